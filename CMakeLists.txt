@@ -1,0 +1,39 @@
+# SAEGT rover-scout mission service. GPL-3.0-or-later.
+cmake_minimum_required(VERSION 3.22)
+project(saegt VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(SAEGT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SAEGT_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
+option(SAEGT_WERROR "Treat warnings in project code as errors" ON)
+
+# Warnings for the project's own targets only (third-party headers are system includes).
+add_library(saegt_warnings INTERFACE)
+target_compile_options(saegt_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
+if(SAEGT_WERROR)
+  target_compile_options(saegt_warnings INTERFACE -Werror)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(common)
+add_subdirectory(services)
+
+if(SAEGT_BUILD_TESTS OR SAEGT_BUILD_BENCHMARKS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

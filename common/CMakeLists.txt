@@ -1,0 +1,14 @@
+# common/: the pure algorithm library (no DDS, no simulator, no I/O).
+add_library(saegt_common STATIC
+  src/core/grid.cpp
+  src/core/error.cpp
+  src/core/format.cpp
+  src/gp/gp_map.cpp
+  src/gp/exact_gp.cpp
+  src/safety/safe_set.cpp
+  src/explore/subgoal.cpp
+  src/explore/explorer.cpp
+)
+add_library(saegt::common ALIAS saegt_common)
+target_include_directories(saegt_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(saegt_common PRIVATE Eigen3::Eigen saegt_warnings)

@@ -1,0 +1,167 @@
+#pragma once
+/// @file
+/// GP traversability map over the grid, updated incrementally and locally (paper Sec. III-A).
+///
+/// ## Model
+/// `mu(x) = m0 + k(x,X) K^-1 (y - m0)`, `sigma^2(x) = sigma_f^2 - k(x,X) K^-1 k(X,x)` (clipped at
+/// 0 by stddev()), `K = k(X,X) + (sigma_noise^2 + jitter) I`: the noise-free posterior of f.
+///
+/// ## Algorithm (sequential Bayes with a sparse Cholesky factor)
+/// With `K = L L^T` (rows appended one measurement at a time), the posterior is the sum of rank-1
+/// terms `phi_i(x) = (L^-1 k(X, x))_i`: `mu = m0 + sum_i phi_i(x) z_i`, `sigma^2 = sigma_f^2 -
+/// sum_i phi_i(x)^2`, where `z = L^-1 (y - m0)` are whitened innovations. Adding measurement n:
+///  1. `l = L^-1 k(X, x_n)`: sparse forward substitution from the measurements that interact with
+///     x_n (kernel above tolerance), propagated only along non-negligible entries of L;
+///  2. `d_n^2 = sigma_f^2 + sigma_noise^2 + jitter - |l|^2`, `z_n = (y_n - m0 - l.z) / d_n`;
+///  3. `w = L^-T l = K^-1 k(X, x_n)`: sparse backward substitution;
+///  4. the posterior covariance column `c_n(x) = k(x, x_n) - sum_j w_j k(x, x_j)` is accumulated
+///     on the cells only where each term exceeds the tolerance (a disc per term, separable
+///     exponentials, one exp per row and column), then `mu += (c_n / d_n) z_n` and
+///     `sigma^2 -= (c_n / d_n)^2` on exactly those cells.
+///
+/// ## Tolerance and error bound
+/// One relative tolerance `tau` (default 1e-12) drops, and only drops, terms smaller than
+/// `tau * sigma_f^2` (kernel values and covariance contributions) or `tau * sigma_f` (entries of
+/// l, units of sqrt(f^2)) or `tau` (entries of w, dimensionless). Hence a measurement changes only
+/// the cells within `r_n = lengthscale * sqrt(2 ln(1/tau))` of x_n (7.43 lengthscales) plus the
+/// cells within `lengthscale * sqrt(2 ln(|w_j| / tau))` of those earlier measurements whose weight
+/// `|w_j| >= tau` (the posterior correlation that measurement n really has with them). The dropped
+/// part of `c_n(x)` is below `(1 + |W|) tau sigma_f^2` per cell and update, |W| the number of
+/// retained weights, so `|d mu| <= (1 + |W|) tau sigma_f^2 |z_n| / d_n` and
+/// `|d sigma^2| <= 2 (1 + |W|) tau sigma_f^2 |c_n| / d_n^2` per update, plus the (same-order)
+/// effect of the entries dropped from L. Measured against the exact dense recomputation
+/// (exact_gp.hpp) on random walks: relative differences below 1e-11 (tests/unit/gp).
+///
+/// ## Cost (per add(), n measurements so far)
+/// O(R log R + sum over retained l_i of |column i of L| + sum over retained w_j of |row j of L| +
+/// cells changed), where R is the number of measurements reached. This follows the neighbourhood a
+/// measurement changes, not |D| or n. Memory: O(|D| + nnz(L)).
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "saegt/core/grid.hpp"
+#include "saegt/core/types.hpp"
+#include "saegt/gp/kernel.hpp"
+#include "saegt/gp/measurement.hpp"
+
+namespace saegt::gp {
+
+/// Parameters of GpMap.
+struct GpMapParams {
+  KernelParams kernel;                  ///< hyperparameters (fixed)
+  double truncation_tolerance = 1e-12;  ///< relative drop tolerance tau, in [1e-16, 1e-6]
+
+  /// @throws core::ConfigError naming `kernel.<field>` or `gp.truncation_tolerance`.
+  void validate() const;
+};
+
+/// Posterior of f at one point.
+struct PointPosterior {
+  double mean = 0.0;      ///< mu(x), units of f
+  double variance = 0.0;  ///< sigma^2(x) clipped at 0, units of f^2
+};
+
+/// Outcome of GpMap::add().
+enum class AddStatus {
+  kOk,          ///< the measurement was added
+  kDegenerate,  ///< `d_n^2 = sigma^2(x_n) + sigma_noise^2 + jitter` is not positive (a repeated
+                ///< position with zero noise and zero jitter): nothing was changed
+};
+
+/// Work done by the last add(), for benchmarks and diagnostics.
+struct UpdateStats {
+  std::size_t interacting = 0;      ///< measurements with k(x_i, x_n) above tolerance
+  std::size_t forward_entries = 0;  ///< retained entries of l (the new row of L)
+  std::size_t weights = 0;          ///< retained entries of w = K^-1 k(X, x_n)
+  std::size_t cells_changed = 0;    ///< cells whose mean or variance changed
+};
+
+/// The GP map: per-cell posterior mean and variance, kept exact up to the documented tolerance.
+class GpMap {
+ public:
+  /// @throws core::ConfigError when `params` is invalid.
+  GpMap(const core::Grid& grid, const GpMapParams& params);
+
+  /// Adds one measurement and updates every cell it changes (see the file comment for cost).
+  /// @pre m.position and m.value are finite.
+  AddStatus add(const Measurement& m);
+
+  /// Posterior at an arbitrary point (not necessarily a cell centre). Cost: one sparse forward
+  /// substitution, O(R log R + sum of column sizes).
+  PointPosterior predict(core::Vec2 p) const;
+
+  /// Posterior mean per cell (row-major), units of f.
+  const std::vector<double>& mean() const { return mean_; }
+  /// Posterior variance per cell as accumulated (may be a rounding error below 0; use stddev()).
+  const std::vector<double>& raw_variance() const { return var_; }
+  /// sqrt(max(sigma^2(x), 0)) at cell k.
+  double stddev(core::CellIndex k) const { return var_[k] > 0.0 ? std::sqrt(var_[k]) : 0.0; }
+
+  /// Cells whose posterior changed since the last clear_changed_cells(), each listed once.
+  const std::vector<core::CellIndex>& changed_cells() const { return changed_; }
+  /// Forgets the changed-cell list (the consumer has processed it). O(list size).
+  void clear_changed_cells();
+
+  std::size_t num_measurements() const { return px_.size(); }
+  /// Stored off-diagonal entries of the sparse factor L.
+  std::size_t factor_nonzeros() const { return factor_nnz_; }
+  const UpdateStats& last_update() const { return stats_; }
+  const core::Grid& grid() const { return grid_; }
+  const GpMapParams& params() const { return params_; }
+  /// Radius beyond which a single kernel term is below tau * sigma_f^2, metres.
+  double cutoff_radius() const { return cutoff_; }
+
+ private:
+  struct Entry {
+    std::int32_t index;
+    double value;
+  };
+
+  void collect_neighbours(core::Vec2 p, std::vector<Entry>& out) const;
+  void forward_solve(const std::vector<Entry>& rhs, std::vector<Entry>& out) const;
+  void backward_solve(const std::vector<Entry>& l, std::vector<Entry>& out) const;
+  void accumulate_term(core::Vec2 p, double amplitude);
+  std::size_t bucket_of(double x, double y) const;
+
+  core::Grid grid_;
+  GpMapParams params_;
+  double sf2_;
+  double inv_two_l2_;
+  double cutoff_;
+  double cutoff2_;
+  double tau_;
+
+  // Per cell.
+  std::vector<double> mean_;
+  std::vector<double> var_;
+  std::vector<core::CellIndex> changed_;
+  std::vector<std::uint8_t> changed_flag_;
+
+  // Per measurement.
+  std::vector<double> px_, py_;
+  std::vector<double> diag_;  // d_i = L_ii
+  std::vector<double> z_;     // whitened innovations
+  std::vector<std::vector<Entry>> rows_;  // row i of L: (j < i, L_ij)
+  std::vector<std::vector<Entry>> cols_;  // column i of L: (k > i, L_ki)
+  std::size_t factor_nnz_ = 0;
+
+  // Spatial buckets of measurements (square buckets of side bucket_size_).
+  double bucket_size_;
+  int nbx_, nby_;
+  std::vector<std::vector<std::int32_t>> buckets_;
+
+  // Scratch (mutable: predict() is logically const).
+  mutable std::vector<double> scratch_val_;
+  mutable std::vector<std::uint8_t> scratch_flag_;
+  mutable std::vector<std::int32_t> scratch_heap_;
+  std::vector<double> cell_acc_;            // c_n per cell, zero outside the touched spans
+  std::vector<int> row_lo_, row_hi_;        // touched span per row (lo > hi: untouched)
+  std::vector<int> touched_rows_;
+  std::vector<double> ex_;                  // separable factor per column
+  UpdateStats stats_;
+};
+
+}  // namespace saegt::gp

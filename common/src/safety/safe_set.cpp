@@ -1,0 +1,282 @@
+#include "saegt/safety/safe_set.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "saegt/core/error.hpp"
+#include "saegt/core/format.hpp"
+
+namespace saegt::safety {
+
+using core::CellIndex;
+using core::format_number;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
+
+double SafetyParams::confidence_scale() const {
+  return beta_convention == BetaConvention::kSqrt ? std::sqrt(beta) : beta;
+}
+
+void SafetyParams::validate() const {
+  SAEGT_THROW_UNLESS(std::isfinite(beta) && beta >= 0.0, "beta", format_number(beta),
+                     "a finite number >= 0");
+  SAEGT_THROW_UNLESS(std::isfinite(lipschitz) && lipschitz >= 0.0, "L", format_number(lipschitz),
+                     "a finite number >= 0 (units of f per metre)");
+  SAEGT_THROW_UNLESS(std::isfinite(h), "h", format_number(h), "a finite number");
+}
+
+SafetyMap::SafetyMap(const core::Grid& grid, const SafetyParams& params,
+                     const std::vector<CellIndex>& initial_safe)
+    : grid_(grid), params_(params) {
+  params_.validate();
+  SAEGT_THROW_UNLESS(!initial_safe.empty(), "initial_safe", "[]", "at least one cell");
+  const std::size_t n = static_cast<std::size_t>(grid_.size());
+  lo_.assign(n, -kInf);
+  hi_.assign(n, kInf);
+  safe_flag_.assign(n, 0);
+  frontier_flag_.assign(n, 0);
+  initial_flag_.assign(n, 0);
+  changed_flag_.assign(n, 0);
+  empty_flag_.assign(n, 0);
+  stamp_.assign(n, 0);
+  safe_bits_ = CellBitset(grid_.nx(), grid_.ny());
+  frontier_bits_ = CellBitset(grid_.nx(), grid_.ny());
+  for (std::size_t i = 0; i < initial_safe.size(); ++i) {
+    const CellIndex k = initial_safe[i];
+    SAEGT_THROW_UNLESS(k >= 0 && k < grid_.size(), "initial_safe[" + std::to_string(i) + "]",
+                       std::to_string(k),
+                       "a flat cell index in [0, " + std::to_string(grid_.size() - 1) + "]");
+    initial_flag_[k] = 1;
+  }
+  for (CellIndex k = 0; k < grid_.size(); ++k) {
+    if (!initial_flag_[k]) continue;
+    lo_[k] = params_.h;  // C_0 = [h, inf) on S_0
+    safe_flag_[k] = 1;
+    safe_bits_.set(grid_.ix(k), grid_.iy(k));
+    safe_cells_.push_back(k);
+    pending_sources_.push_back(k);
+  }
+  infinite_upper_ = n;
+  upper_bound_ = kInf;
+}
+
+void SafetyMap::begin_step() {
+  for (CellIndex k : changed_) changed_flag_[k] = 0;
+  changed_.clear();
+  newly_safe_.clear();
+  frontier_added_.clear();
+  frontier_removed_.clear();
+}
+
+void SafetyMap::intersect(CellIndex k, double c_lo, double c_hi) {
+  const double l0 = lo_[k], u0 = hi_[k];
+  const bool empty = std::max(l0, c_lo) > std::min(u0, c_hi);
+  double l1, u1;
+  if (params_.empty_intersection == EmptyIntersection::kClamp) {
+    l1 = std::max(l0, std::min(c_lo, u0));
+    u1 = std::min(u0, std::max(c_hi, l1));
+  } else {
+    l1 = std::max(l0, c_lo);
+    u1 = std::min(u0, c_hi);
+  }
+  if (empty != static_cast<bool>(empty_flag_[k])) {
+    empty_flag_[k] = empty;
+    if (empty) {
+      ++empty_count_;
+    } else {
+      --empty_count_;
+    }
+  }
+  lo_[k] = l1;
+  hi_[k] = u1;
+  if (u0 == kInf && u1 != kInf && --infinite_upper_ == 0) {
+    upper_bound_ = *std::max_element(hi_.begin(), hi_.end());  // once; u never rises after
+  }
+  if ((l1 > l0 || u1 < u0) && !changed_flag_[k]) {
+    changed_flag_[k] = 1;
+    changed_.push_back(k);
+  }
+}
+
+int SafetyMap::max_offset_cells(double value) const {
+  const int whole = std::max(grid_.nx(), grid_.ny());
+  const double L = params_.lipschitz;
+  if (!(L > 0.0) || value == kInf) return whole;
+  const double cells = value / L / grid_.resolution();
+  if (!(cells < whole)) return whole;
+  return static_cast<int>(std::floor(cells)) + 1;
+}
+
+// Visits, row by row, the span of cells (dix, diy) around (cx, cy) where pred(distance) holds;
+// pred must be monotone (true up to some distance). Rows are visited from diy = 0 outward.
+// visit(iy, lo, hi) returns true to stop early; scan_disc returns whether it stopped.
+template <typename Pred, typename Visit>
+bool SafetyMap::scan_disc(int cx, int cy, double value, Pred&& pred, Visit&& visit) const {
+  if (!pred(0.0)) return false;
+  const int R = max_offset_cells(value);
+  const double L = params_.lipschitz;
+  const double rho_cells = (L > 0.0 && value != kInf) ? value / L / grid_.resolution() : kInf;
+  const int nx = grid_.nx(), ny = grid_.ny();
+  for (int step = 0; step <= 2 * R; ++step) {
+    const int dy = (step & 1) ? (step + 1) / 2 : -(step / 2);
+    const int iy = cy + dy;
+    if (iy < 0 || iy >= ny) continue;
+    int m;
+    if (rho_cells == kInf) {
+      m = nx;
+    } else {
+      const double rem = rho_cells * rho_cells - static_cast<double>(dy) * dy;
+      m = rem > 0.0 ? static_cast<int>(std::floor(std::sqrt(rem))) : 0;
+      m = std::min(m, nx);
+      while (m < nx && pred(grid_.offset_distance(m + 1, dy))) ++m;
+      while (m >= 0 && !pred(grid_.offset_distance(m, dy))) --m;
+    }
+    if (m < 0) continue;
+    const int lo = std::max(0, cx - m), hi = std::min(nx - 1, cx + m);
+    if (lo > hi) continue;
+    if (visit(iy, lo, hi)) return true;
+  }
+  return false;
+}
+
+void SafetyMap::paint_from(CellIndex source, std::vector<CellIndex>& added) {
+  const double l = lo_[source], h = params_.h, L = params_.lipschitz;
+  auto pred = [l, h, L](double d) { return (l - L * d) - h >= 0.0; };
+  scan_disc(grid_.ix(source), grid_.iy(source), l - h, pred, [&](int iy, int lo, int hi) {
+    safe_bits_.set_span(iy, lo, hi, [&](int ix) {
+      const CellIndex k = grid_.index(ix, iy);
+      safe_flag_[k] = 1;
+      added.push_back(k);
+    });
+    return false;
+  });
+}
+
+void SafetyMap::update_safe_set() {
+  // Sources: cells of S_{t-1} whose l rose this step, and cells not yet used as sources.
+  ++epoch_;
+  std::vector<CellIndex> sources;
+  auto consider = [&](CellIndex k) {
+    if (stamp_[k] == epoch_) return;
+    stamp_[k] = epoch_;
+    if (safe_flag_[k] && lo_[k] >= params_.h) sources.push_back(k);
+  };
+  for (CellIndex k : pending_sources_) consider(k);
+  for (CellIndex k : changed_) consider(k);
+  pending_sources_.clear();
+  newly_safe_.clear();
+  while (!sources.empty()) {
+    std::vector<CellIndex> added;
+    for (CellIndex s : sources) paint_from(s, added);
+    newly_safe_.insert(newly_safe_.end(), added.begin(), added.end());
+    if (params_.safe_update == SafeUpdate::kOneHop) {
+      pending_sources_ = std::move(added);
+      break;
+    }
+    sources.clear();
+    for (CellIndex k : added) {
+      if (lo_[k] >= params_.h) sources.push_back(k);
+    }
+  }
+  safe_cells_.insert(safe_cells_.end(), newly_safe_.begin(), newly_safe_.end());
+}
+
+bool SafetyMap::can_expand(CellIndex k) const {
+  const double u = hi_[k], h = params_.h, L = params_.lipschitz;
+  if (!(u >= h)) return false;
+  if (u == kInf) return safe_cells_.size() < static_cast<std::size_t>(grid_.size());
+  auto pred = [u, h, L](double d) { return (u - L * d) >= h; };
+  return scan_disc(grid_.ix(k), grid_.iy(k), u - h, pred,
+                   [&](int iy, int lo, int hi) { return safe_bits_.any_clear(iy, lo, hi); });
+}
+
+std::int64_t SafetyMap::expansion_count(CellIndex k) const {
+  const double u = hi_[k], h = params_.h, L = params_.lipschitz;
+  if (!(u >= h)) return 0;
+  if (u == kInf) return grid_.size() - static_cast<std::int64_t>(safe_cells_.size());
+  auto pred = [u, h, L](double d) { return (u - L * d) >= h; };
+  std::int64_t count = 0;
+  scan_disc(grid_.ix(k), grid_.iy(k), u - h, pred, [&](int iy, int lo, int hi) {
+    count += safe_bits_.count_clear(iy, lo, hi);
+    return false;
+  });
+  return count;
+}
+
+void SafetyMap::set_frontier(CellIndex k, bool on) {
+  if (static_cast<bool>(frontier_flag_[k]) == on) return;
+  frontier_flag_[k] = on;
+  if (on) {
+    frontier_bits_.set(grid_.ix(k), grid_.iy(k));
+    ++frontier_count_;
+    frontier_added_.push_back(k);
+  } else {
+    frontier_bits_.reset(grid_.ix(k), grid_.iy(k));
+    --frontier_count_;
+    frontier_removed_.push_back(k);
+  }
+}
+
+void SafetyMap::recompute_frontier() {
+  for (CellIndex k : safe_cells_) set_frontier(k, can_expand(k));
+  frontier_valid_ = true;
+}
+
+void SafetyMap::update_frontier() {
+  if (!frontier_valid_ || upper_bound_ == kInf) {
+    recompute_frontier();
+    return;
+  }
+  ++epoch_;
+  auto retest = [&](CellIndex k) {
+    if (stamp_[k] == epoch_) return;
+    stamp_[k] = epoch_;
+    set_frontier(k, can_expand(k));
+  };
+  for (CellIndex k : newly_safe_) retest(k);
+  for (CellIndex k : changed_) {
+    if (frontier_flag_[k]) retest(k);
+  }
+  if (newly_safe_.empty()) return;
+  // G cells that may have lost their last unsafe cell: within the largest radius of a new cell.
+  int x0 = grid_.nx(), x1 = -1, y0 = grid_.ny(), y1 = -1;
+  for (CellIndex k : newly_safe_) {
+    x0 = std::min(x0, grid_.ix(k));
+    x1 = std::max(x1, grid_.ix(k));
+    y0 = std::min(y0, grid_.iy(k));
+    y1 = std::max(y1, grid_.iy(k));
+  }
+  const int R = max_offset_cells(upper_bound_ - params_.h);
+  x0 = std::max(0, x0 - R);
+  x1 = std::min(grid_.nx() - 1, x1 + R);
+  y0 = std::max(0, y0 - R);
+  y1 = std::min(grid_.ny() - 1, y1 + R);
+  std::vector<CellIndex> box;
+  for (int iy = y0; iy <= y1; ++iy) {
+    frontier_bits_.for_each_set(iy, x0, x1, [&](int ix) { box.push_back(grid_.index(ix, iy)); });
+  }
+  for (CellIndex k : box) retest(k);
+}
+
+std::vector<CellIndex> SafetyMap::frontier_cells() const {
+  std::vector<CellIndex> out;
+  out.reserve(frontier_count_);
+  for (CellIndex k = 0; k < grid_.size(); ++k) {
+    if (frontier_flag_[k]) out.push_back(k);
+  }
+  return out;
+}
+
+double SafetyMap::safe_margin(CellIndex k) const {
+  double best = -kInf;
+  for (CellIndex s : safe_cells_) {
+    best = std::max(best, lo_[s] - params_.lipschitz * grid_.distance(s, k));
+  }
+  return best - params_.h;
+}
+
+}  // namespace saegt::safety

@@ -1,0 +1,318 @@
+#include "replay.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "json_input.hpp"
+#include "saegt/core/error.hpp"
+#include "saegt/core/format.hpp"
+
+namespace saegt::cli {
+
+using core::CellIndex;
+using core::ConfigError;
+using core::format_number;
+using nlohmann::json;
+
+namespace {
+
+gp::Measurement parse_triple(const JsonNode& node, const core::Grid& grid) {
+  node.expect_array(3);
+  gp::Measurement m;
+  m.position.x = node[0].finite_number();
+  m.position.y = node[1].finite_number();
+  m.value = node[2].finite_number();
+  if (!grid.cell_of(m.position)) {
+    node.fail("a position inside the grid [" + format_number(grid.origin().x) + ", " +
+              format_number(grid.x_max()) + ") x [" + format_number(grid.origin().y) + ", " +
+              format_number(grid.y_max()) + ")");
+  }
+  return m;
+}
+
+json encode(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return v;
+}
+
+}  // namespace
+
+ReplayCase parse_replay_case(const json& doc) {
+  const JsonNode root(doc, "");
+  root.expect_object();
+  ReplayCase rc;
+
+  const JsonNode g = root.at("grid");
+  g.expect_object({"nx", "ny", "resolution", "origin"});
+  {
+    const long long nx = g.at("nx").integer();
+    const long long ny = g.at("ny").integer();
+    if (nx < 1 || nx > 1'000'000'000) g.at("nx").fail("an integer >= 1");
+    if (ny < 1 || ny > 1'000'000'000) g.at("ny").fail("an integer >= 1");
+    rc.grid.nx = static_cast<int>(nx);
+    rc.grid.ny = static_cast<int>(ny);
+    const JsonNode res = g.at("resolution");
+    rc.grid.resolution = res.finite_number();
+    if (!(rc.grid.resolution > 0.0)) res.fail("a finite number > 0 (metres)");
+    if (auto o = g.find("origin")) {
+      o->expect_array(2);
+      rc.grid.origin = {(*o)[0].finite_number(), (*o)[1].finite_number()};
+    }
+    rc.grid.validate();
+  }
+  const core::Grid grid(rc.grid);
+
+  const JsonNode k = root.at("kernel");
+  k.expect_object({"sigma_f", "lengthscale", "sigma_noise", "prior_mean", "jitter"});
+  gp::KernelParams& kp = rc.params.gp.kernel;
+  kp.sigma_f = k.at("sigma_f").finite_number();
+  if (!(kp.sigma_f > 0.0)) k.at("sigma_f").fail("a finite number > 0");
+  kp.lengthscale = k.at("lengthscale").finite_number();
+  if (!(kp.lengthscale > 0.0)) k.at("lengthscale").fail("a finite number > 0 (metres)");
+  kp.sigma_noise = k.at("sigma_noise").finite_number();
+  if (kp.sigma_noise < 0.0) k.at("sigma_noise").fail("a finite number >= 0");
+  if (auto pm = k.find("prior_mean")) kp.prior_mean = pm->finite_number();
+  if (auto jt = k.find("jitter")) {
+    kp.jitter = jt->finite_number();
+    if (kp.jitter < 0.0) jt->fail("a finite number >= 0");
+  }
+
+  safety::SafetyParams& sp = rc.params.safety;
+  sp.beta = root.at("beta").finite_number();
+  if (sp.beta < 0.0) root.at("beta").fail("a finite number >= 0");
+  sp.lipschitz = root.at("L").finite_number();
+  if (sp.lipschitz < 0.0) root.at("L").fail("a finite number >= 0");
+  sp.h = root.at("h").finite_number();
+  {
+    const JsonNode nf = root.at("n_frontier");
+    const long long n = nf.integer();
+    if (n < 0 || n > 1'000'000'000) nf.fail("an integer >= 0");
+    rc.params.n_frontier = static_cast<int>(n);
+  }
+  if (auto goal = root.find("goal"); goal && !goal->is_null()) {
+    if (!goal->is_array() || goal->size() != 2) goal->fail("null or [x, y]");
+    rc.params.goal = core::Vec2{(*goal)[0].finite_number(), (*goal)[1].finite_number()};
+  }
+
+  if (auto opt = root.find("options"); opt && !opt->is_null()) {
+    opt->expect_object({"beta_convention", "empty_intersection", "safe_update", "record_steps",
+                        "c0", "tol_width", "tol_dist"});
+    if (auto v = opt->find("beta_convention")) {
+      sp.beta_convention = v->choice({"sqrt", "linear"}) == "sqrt"
+                               ? safety::BetaConvention::kSqrt
+                               : safety::BetaConvention::kLinear;
+    }
+    if (auto v = opt->find("empty_intersection")) {
+      sp.empty_intersection = v->choice({"clamp", "naive"}) == "clamp"
+                                  ? safety::EmptyIntersection::kClamp
+                                  : safety::EmptyIntersection::kNaive;
+    }
+    if (auto v = opt->find("safe_update")) {
+      sp.safe_update = v->choice({"one_hop", "closure"}) == "one_hop"
+                           ? safety::SafeUpdate::kOneHop
+                           : safety::SafeUpdate::kClosure;
+    }
+    if (auto v = opt->find("c0")) {
+      rc.params.c0 = v->choice({"R", "prior"}) == "R" ? explore::InitialInterval::kReals
+                                                      : explore::InitialInterval::kPrior;
+    }
+    if (auto v = opt->find("record_steps")) rc.record_steps = v->boolean();
+    // tol_width / tol_dist only shape the reference's list of acceptable subgoals.
+    for (const char* key : {"tol_width", "tol_dist"}) {
+      if (auto v = opt->find(key)) {
+        if (v->finite_number() < 0.0) v->fail("a finite number >= 0");
+      }
+    }
+  }
+
+  const JsonNode s0 = root.at("initial_safe");
+  s0.expect_array();
+  if (s0.size() == 0) s0.fail("a non-empty list of flat indices and/or [x, y] points");
+  for (std::size_t i = 0; i < s0.size(); ++i) {
+    const JsonNode item = s0[i];
+    if (item.is_array()) {
+      item.expect_array(2);
+      const core::Vec2 p{item[0].finite_number(), item[1].finite_number()};
+      rc.initial_safe.push_back(
+          explore::Explorer::cells_of_points(grid, {p}, ("initial_safe[" + std::to_string(i) + "]").c_str())
+              .front());
+    } else {
+      if (!item.is_number()) item.fail("a flat cell index or an [x, y] point");
+      const long long idx = item.integer();
+      if (idx < 0 || idx >= grid.size()) {
+        item.fail("a flat cell index in [0, " + std::to_string(grid.size() - 1) + "]");
+      }
+      rc.initial_safe.push_back(static_cast<CellIndex>(idx));
+    }
+  }
+
+  if (auto ms = root.find("measurements"); ms && !ms->is_null()) {
+    ms->expect_array();
+    for (std::size_t i = 0; i < ms->size(); ++i) {
+      const JsonNode entry = (*ms)[i];
+      if (!entry.is_array()) entry.fail("[x, y, y_obs] or a list of such triples");
+      std::vector<gp::Measurement> batch;
+      if (entry.size() > 0 && entry[0].is_array()) {
+        for (std::size_t j = 0; j < entry.size(); ++j) batch.push_back(parse_triple(entry[j], grid));
+      } else if (entry.size() > 0) {
+        batch.push_back(parse_triple(entry, grid));
+      }
+      rc.steps.push_back(std::move(batch));
+    }
+  }
+  rc.params.validate();
+  return rc;
+}
+
+json run_replay(const ReplayCase& rc) {
+  const core::Grid grid(rc.grid);
+  explore::Explorer ex(grid, rc.params, rc.initial_safe);
+  json history = json::array();
+  json steps = json::array();
+  auto record = [&]() {
+    const explore::StepSummary& s = ex.last_step();
+    history.push_back({{"t", s.t},
+                       {"n_safe", s.n_safe},
+                       {"n_frontier", s.n_frontier},
+                       {"n_empty_intersections", s.n_empty_intersections},
+                       {"subgoal_index", s.subgoal_index ? json(*s.subgoal_index) : json()}});
+    if (rc.record_steps) {
+      std::vector<CellIndex> safe = ex.safety().safe_cells();
+      std::sort(safe.begin(), safe.end());
+      steps.push_back({{"t", s.t},
+                       {"safe_indices", safe},
+                       {"frontier_indices", ex.safety().frontier_cells()},
+                       {"subgoal_index", s.subgoal_index ? json(*s.subgoal_index) : json()}});
+    }
+  };
+  std::size_t n_data = 0;
+  for (std::size_t i = 0; i < rc.steps.size(); ++i) {
+    ex.advance();
+    record();
+    const explore::ObserveResult r = ex.observe(rc.steps[i]);
+    if (!r) {
+      const bool batch = rc.steps[i].size() > 1;
+      const gp::Measurement& m = rc.steps[i][*r.degenerate_index];
+      throw ConfigError(
+          "measurements[" + std::to_string(i) + "]" +
+              (batch ? "[" + std::to_string(*r.degenerate_index) + "]" : std::string()),
+          "[" + format_number(m.position.x) + ", " + format_number(m.position.y) + ", " +
+              format_number(m.value) + "] (a repeated position: K is singular)",
+          "kernel.sigma_noise > 0 or kernel.jitter > 0 when positions repeat");
+    }
+    n_data += r.added;
+  }
+  ex.advance();
+  record();
+
+  const std::size_t n = static_cast<std::size_t>(grid.size());
+  const safety::SafetyMap& sm = ex.safety();
+  json mu = json::array(), sigma = json::array(), lower = json::array(), upper = json::array();
+  json safe = json::array(), frontier = json::array(), g = json::array();
+  for (std::size_t k = 0; k < n; ++k) {
+    const CellIndex c = static_cast<CellIndex>(k);
+    mu.push_back(encode(ex.gp().mean()[k]));
+    sigma.push_back(encode(ex.gp().stddev(c)));
+    lower.push_back(encode(sm.lower()[k]));
+    upper.push_back(encode(sm.upper()[k]));
+    safe.push_back(sm.is_safe(c) ? 1 : 0);
+    frontier.push_back(sm.is_frontier(c) ? 1 : 0);
+    g.push_back(sm.expansion_count(c));
+  }
+  std::vector<CellIndex> safe_idx = sm.safe_cells();
+  std::sort(safe_idx.begin(), safe_idx.end());
+  json subgoal;
+  if (const auto& s = ex.subgoal()) {
+    subgoal = {{"index", s->index},
+               {"ix", s->ix},
+               {"iy", s->iy},
+               {"x", s->position.x},
+               {"y", s->position.y},
+               {"width", encode(s->width)},
+               {"dist_to_goal", s->dist_to_goal ? json(*s->dist_to_goal) : json()}};
+  }
+  json out = {{"nx", grid.nx()},
+              {"ny", grid.ny()},
+              {"n_cells", n},
+              {"n_measurements", rc.steps.size()},
+              {"n_data", n_data},
+              {"t_final", ex.t()},
+              {"mu", std::move(mu)},
+              {"sigma", std::move(sigma)},
+              {"lower", std::move(lower)},
+              {"upper", std::move(upper)},
+              {"safe", std::move(safe)},
+              {"frontier", std::move(frontier)},
+              {"g", std::move(g)},
+              {"safe_indices", safe_idx},
+              {"frontier_indices", sm.frontier_cells()},
+              {"subgoal", subgoal},
+              {"history", std::move(history)}};
+  if (rc.record_steps) out["steps"] = std::move(steps);
+  return out;
+}
+
+std::string summarize_replay(const json& out, double resolution) {
+  const json& last = out["history"].back();
+  std::ostringstream s;
+  const double area = last["n_safe"].get<double>() * resolution * resolution;
+  s << "replayed " << out["n_measurements"].get<long>() << " steps (" << out["n_data"].get<long>()
+    << " measurements) on a " << out["nx"].get<int>() << "x" << out["ny"].get<int>()
+    << " grid: |S| = " << last["n_safe"].get<long>() << " cells (" << format_number(area)
+    << " m^2), |G| = " << last["n_frontier"].get<long>() << ", empty intersections "
+    << last["n_empty_intersections"].get<long>();
+  const json& sg = out["subgoal"];
+  if (sg.is_null()) {
+    s << ", no subgoal (frontier empty)";
+  } else {
+    s << ", next subgoal cell " << sg["index"].get<long>() << " at ("
+      << format_number(sg["x"].get<double>()) << ", " << format_number(sg["y"].get<double>())
+      << ")";
+    if (!sg["dist_to_goal"].is_null()) {
+      s << ", " << format_number(sg["dist_to_goal"].get<double>()) << " m from the goal";
+    }
+  }
+  return s.str();
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) {
+      throw ConfigError("-o", "\"" + path + "\"",
+                        "a writable file path (" + std::string(std::strerror(errno)) + ")");
+    }
+    f << text;
+    f.flush();
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw ConfigError("-o", "\"" + path + "\"", "a file path with space to write");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw ConfigError("-o", "\"" + path + "\"", "a path that can be replaced (" + why + ")");
+  }
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) {
+    throw ConfigError("CASE", "\"" + path + "\"",
+                      "a readable JSON file (" + std::string(std::strerror(errno)) + ")");
+  }
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace saegt::cli

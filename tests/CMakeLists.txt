@@ -1,0 +1,18 @@
+if(SAEGT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  # One executable per module, mirroring common/ (and later sim/).
+  function(saegt_unit_test name)
+    add_executable(${name} ${ARGN})
+    target_link_libraries(${name} PRIVATE saegt_common GTest::gtest GTest::gtest_main
+                          saegt_warnings)
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS unit
+                         ENVIRONMENT SAEGT_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data)
+  endfunction()
+  add_subdirectory(unit)
+endif()
+if(SAEGT_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+saegt_unit_test(core_test )

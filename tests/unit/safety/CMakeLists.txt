@@ -1,0 +1,1 @@
+saegt_unit_test(safety_test )
