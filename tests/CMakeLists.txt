@@ -1,3 +1,4 @@
+set(SAEGT_TEST_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 if(SAEGT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
@@ -6,10 +7,10 @@ if(SAEGT_BUILD_TESTS)
     add_executable(${name} ${ARGN})
     target_link_libraries(${name} PRIVATE saegt_common GTest::gtest GTest::gtest_main
                           saegt_warnings)
-    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit)
+    target_include_directories(${name} PRIVATE ${SAEGT_TEST_ROOT}/unit)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                          PROPERTIES LABELS unit
-                         ENVIRONMENT SAEGT_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data)
+                         ENVIRONMENT SAEGT_TEST_DATA=${SAEGT_TEST_ROOT}/data)
   endfunction()
   add_subdirectory(unit)
 endif()

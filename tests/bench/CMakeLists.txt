@@ -1,1 +1,6 @@
-
+find_package(benchmark REQUIRED)
+function(saegt_benchmark name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE saegt_common benchmark::benchmark saegt_warnings)
+endfunction()
+saegt_benchmark(bench_core bench_core.cpp)

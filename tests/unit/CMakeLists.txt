@@ -1,5 +1,2 @@
 add_subdirectory(core)
 add_subdirectory(gp)
-add_subdirectory(safety)
-add_subdirectory(explore)
-add_subdirectory(cli)

@@ -194,24 +194,22 @@ void GpMap::accumulate_term(Vec2 p, double amplitude) {
     const double dx = grid_.centre_x(ix) - p.x;
     ex_[ix] = std::exp(-dx * dx * inv_two_l2_);
   }
+  // Whole rows of the bounding box: the cells outside the disc get terms below the tolerance,
+  // which are kept (harmless and slightly more exact) because a branch-free row is cheaper.
+  const double* ex = ex_.data();
   for (int iy = iy0; iy <= iy1; ++iy) {
     const double dy = grid_.centre_y(iy) - p.y;
-    const double rem = rho2 - dy * dy;
-    if (rem < 0.0) continue;
-    const double half = std::sqrt(rem);
-    const int lo = std::max(ix0, static_cast<int>(std::ceil((p.x - half - ox) / res - 0.5)));
-    const int hi = std::min(ix1, static_cast<int>(std::floor((p.x + half - ox) / res - 0.5)));
-    if (lo > hi) continue;
     const double ey = amplitude * std::exp(-dy * dy * inv_two_l2_);
+    if (!(std::abs(ey) >= thresh)) continue;
     double* row = cell_acc_.data() + static_cast<std::size_t>(iy) * nx;
-    for (int ix = lo; ix <= hi; ++ix) row[ix] += ey * ex_[ix];
+    for (int ix = ix0; ix <= ix1; ++ix) row[ix] += ey * ex[ix];
     if (row_lo_[iy] > row_hi_[iy]) {
       touched_rows_.push_back(iy);
-      row_lo_[iy] = lo;
-      row_hi_[iy] = hi;
+      row_lo_[iy] = ix0;
+      row_hi_[iy] = ix1;
     } else {
-      row_lo_[iy] = std::min(row_lo_[iy], lo);
-      row_hi_[iy] = std::max(row_hi_[iy], hi);
+      row_lo_[iy] = std::min(row_lo_[iy], ix0);
+      row_hi_[iy] = std::max(row_hi_[iy], ix1);
     }
   }
 }

@@ -43,6 +43,9 @@ SafetyMap::SafetyMap(const core::Grid& grid, const SafetyParams& params,
   changed_flag_.assign(n, 0);
   empty_flag_.assign(n, 0);
   stamp_.assign(n, 0);
+  painted_q_.assign(n, -1);
+  witness_.assign(n, -1);
+  dependents_.resize(n);
   safe_bits_ = CellBitset(grid_.nx(), grid_.ny());
   frontier_bits_ = CellBitset(grid_.nx(), grid_.ny());
   for (std::size_t i = 0; i < initial_safe.size(); ++i) {
@@ -60,8 +63,6 @@ SafetyMap::SafetyMap(const core::Grid& grid, const SafetyParams& params,
     safe_cells_.push_back(k);
     pending_sources_.push_back(k);
   }
-  infinite_upper_ = n;
-  upper_bound_ = kInf;
 }
 
 void SafetyMap::begin_step() {
@@ -93,9 +94,6 @@ void SafetyMap::intersect(CellIndex k, double c_lo, double c_hi) {
   }
   lo_[k] = l1;
   hi_[k] = u1;
-  if (u0 == kInf && u1 != kInf && --infinite_upper_ == 0) {
-    upper_bound_ = *std::max_element(hi_.begin(), hi_.end());  // once; u never rises after
-  }
   if ((l1 > l0 || u1 < u0) && !changed_flag_[k]) {
     changed_flag_[k] = 1;
     changed_.push_back(k);
@@ -146,6 +144,29 @@ bool SafetyMap::scan_disc(int cx, int cy, double value, Pred&& pred, Visit&& vis
 void SafetyMap::paint_from(CellIndex source, std::vector<CellIndex>& added) {
   const double l = lo_[source], h = params_.h, L = params_.lipschitz;
   auto pred = [l, h, L](double d) { return (l - L * d) - h >= 0.0; };
+  // The disc is {(i, j) : pred(res sqrt(i^2 + j^2))}; pred is monotone in q = i^2 + j^2, so the
+  // disc is unchanged unless the next q beyond the painted one now passes.
+  constexpr std::int64_t kAll = std::numeric_limits<std::int64_t>::max();
+  std::int64_t& painted = painted_q_[source];
+  if (painted == kAll) return;
+  const double res = grid_.resolution();
+  if (painted >= 0 && !pred(res * std::sqrt(static_cast<double>(painted + 1)))) return;
+  if (!pred(0.0)) return;
+  if (!(L > 0.0)) {
+    painted = kAll;
+  } else {
+    const double rc = (l - h) / L / res;
+    const double cap = 4.0 * (static_cast<double>(grid_.nx()) * grid_.nx() +
+                              static_cast<double>(grid_.ny()) * grid_.ny());
+    if (!(rc * rc < cap)) {
+      painted = kAll;  // the disc covers the whole grid
+    } else {
+      std::int64_t q = static_cast<std::int64_t>(std::floor(rc * rc));
+      while (pred(res * std::sqrt(static_cast<double>(q + 1)))) ++q;
+      while (q > 0 && !pred(res * std::sqrt(static_cast<double>(q)))) --q;
+      painted = q;
+    }
+  }
   scan_disc(grid_.ix(source), grid_.iy(source), l - h, pred, [&](int iy, int lo, int hi) {
     safe_bits_.set_span(iy, lo, hi, [&](int ix) {
       const CellIndex k = grid_.index(ix, iy);
@@ -221,45 +242,64 @@ void SafetyMap::set_frontier(CellIndex k, bool on) {
   }
 }
 
+// An unsafe cell x' with u(k) - L |k - x'| >= h, or -1. Prefers, in each row, the clear cell
+// farthest from k: the S boundary moves outward, so far witnesses stay unsafe longer.
+CellIndex SafetyMap::find_witness(CellIndex k) const {
+  const double u = hi_[k], h = params_.h, L = params_.lipschitz;
+  if (!(u >= h)) return -1;
+  const int cx = grid_.ix(k), cy = grid_.iy(k);
+  CellIndex found = -1;
+  auto pred = [u, h, L](double d) { return (u - L * d) >= h; };
+  scan_disc(cx, cy, u - h, pred, [&](int iy, int lo, int hi) {
+    const int a = safe_bits_.find_clear(iy, lo, hi, false);
+    if (a < 0) return false;
+    const int b = safe_bits_.find_clear(iy, lo, hi, true);
+    found = grid_.index(std::abs(a - cx) >= std::abs(b - cx) ? a : b, iy);
+    return true;
+  });
+  return found;
+}
+
+void SafetyMap::retest(CellIndex k) {
+  const CellIndex w = find_witness(k);
+  witness_[k] = w;
+  if (w >= 0) dependents_[w].push_back(k);
+  set_frontier(k, w >= 0);
+}
+
 void SafetyMap::recompute_frontier() {
-  for (CellIndex k : safe_cells_) set_frontier(k, can_expand(k));
+  for (CellIndex k : safe_cells_) retest(k);
   frontier_valid_ = true;
 }
 
 void SafetyMap::update_frontier() {
-  if (!frontier_valid_ || upper_bound_ == kInf) {
+  if (!frontier_valid_) {
     recompute_frontier();
     return;
   }
   ++epoch_;
-  auto retest = [&](CellIndex k) {
+  std::vector<CellIndex> queue;
+  auto enqueue = [&](CellIndex k) {
     if (stamp_[k] == epoch_) return;
     stamp_[k] = epoch_;
-    set_frontier(k, can_expand(k));
+    queue.push_back(k);
   };
-  for (CellIndex k : newly_safe_) retest(k);
+  for (CellIndex w : newly_safe_) {
+    for (CellIndex k : dependents_[w]) {
+      if (frontier_flag_[k] && witness_[k] == w) enqueue(k);
+    }
+    std::vector<CellIndex>().swap(dependents_[w]);  // w is safe for good: never a witness again
+    enqueue(w);
+  }
+  const double h = params_.h, L = params_.lipschitz;
   for (CellIndex k : changed_) {
-    if (frontier_flag_[k]) retest(k);
+    if (!frontier_flag_[k] || stamp_[k] == epoch_) continue;
+    const CellIndex w = witness_[k];
+    // u fell: the witness still counts if it is within the smaller radius.
+    if (w >= 0 && !safe_flag_[w] && (hi_[k] - L * grid_.distance(k, w)) >= h) continue;
+    enqueue(k);
   }
-  if (newly_safe_.empty()) return;
-  // G cells that may have lost their last unsafe cell: within the largest radius of a new cell.
-  int x0 = grid_.nx(), x1 = -1, y0 = grid_.ny(), y1 = -1;
-  for (CellIndex k : newly_safe_) {
-    x0 = std::min(x0, grid_.ix(k));
-    x1 = std::max(x1, grid_.ix(k));
-    y0 = std::min(y0, grid_.iy(k));
-    y1 = std::max(y1, grid_.iy(k));
-  }
-  const int R = max_offset_cells(upper_bound_ - params_.h);
-  x0 = std::max(0, x0 - R);
-  x1 = std::min(grid_.nx() - 1, x1 + R);
-  y0 = std::max(0, y0 - R);
-  y1 = std::min(grid_.ny() - 1, y1 + R);
-  std::vector<CellIndex> box;
-  for (int iy = y0; iy <= y1; ++iy) {
-    frontier_bits_.for_each_set(iy, x0, x1, [&](int ix) { box.push_back(grid_.index(ix, iy)); });
-  }
-  for (CellIndex k : box) retest(k);
+  for (CellIndex k : queue) retest(k);
 }
 
 std::vector<CellIndex> SafetyMap::frontier_cells() const {

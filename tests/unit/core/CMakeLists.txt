@@ -1,1 +1,1 @@
-saegt_unit_test(core_test )
+saegt_unit_test(core_test grid_test.cpp)

@@ -1,1 +1,1 @@
-saegt_unit_test(gp_test )
+saegt_unit_test(gp_test gp_map_test.cpp)

@@ -20,17 +20,21 @@
 ///     `sigma^2 -= (c_n / d_n)^2` on exactly those cells.
 ///
 /// ## Tolerance and error bound
-/// One relative tolerance `tau` (default 1e-12) drops, and only drops, terms smaller than
+/// One relative tolerance `tau` (default 1e-14) drops, and only drops, terms smaller than
 /// `tau * sigma_f^2` (kernel values and covariance contributions) or `tau * sigma_f` (entries of
 /// l, units of sqrt(f^2)) or `tau` (entries of w, dimensionless). Hence a measurement changes only
-/// the cells within `r_n = lengthscale * sqrt(2 ln(1/tau))` of x_n (7.43 lengthscales) plus the
+/// the cells within `r_n = lengthscale * sqrt(2 ln(1/tau))` of x_n (8.03 lengthscales) plus the
 /// cells within `lengthscale * sqrt(2 ln(|w_j| / tau))` of those earlier measurements whose weight
 /// `|w_j| >= tau` (the posterior correlation that measurement n really has with them). The dropped
 /// part of `c_n(x)` is below `(1 + |W|) tau sigma_f^2` per cell and update, |W| the number of
 /// retained weights, so `|d mu| <= (1 + |W|) tau sigma_f^2 |z_n| / d_n` and
 /// `|d sigma^2| <= 2 (1 + |W|) tau sigma_f^2 |c_n| / d_n^2` per update, plus the (same-order)
-/// effect of the entries dropped from L. Measured against the exact dense recomputation
-/// (exact_gp.hpp) on random walks: relative differences below 1e-11 (tests/unit/gp).
+/// effect of the entries dropped from L. The dropped terms are amplified by the conditioning of K
+/// (dense data, small noise). Measured against the exact dense recomputation (exact_gp.hpp) on
+/// persistent random walks of 150-600 measurements, 1-3 cells per step, lengthscale 1.5-4 cells,
+/// sigma_noise / sigma_f 0.006-0.1, the largest difference relative to sigma_f (mean) or
+/// sigma_f^2 (variance) was: tau 1e-12 -> 1.7e-8, tau 1e-14 -> 2.2e-10, tau 1e-16 -> 1.7e-11,
+/// growing linearly with tau. The default 1e-14 costs ~17 % more cells per update than 1e-12.
 ///
 /// ## Cost (per add(), n measurements so far)
 /// O(R log R + sum over retained l_i of |column i of L| + sum over retained w_j of |row j of L| +
@@ -52,7 +56,7 @@ namespace saegt::gp {
 /// Parameters of GpMap.
 struct GpMapParams {
   KernelParams kernel;                  ///< hyperparameters (fixed)
-  double truncation_tolerance = 1e-12;  ///< relative drop tolerance tau, in [1e-16, 1e-6]
+  double truncation_tolerance = 1e-14;  ///< relative drop tolerance tau, in [1e-16, 1e-6]
 
   /// @throws core::ConfigError naming `kernel.<field>` or `gp.truncation_tolerance`.
   void validate() const;

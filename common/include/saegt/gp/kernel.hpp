@@ -31,7 +31,7 @@ struct KernelParams {
   }
 
   /// Distance beyond which k / sigma_f^2 < `relative_tolerance`:
-  /// `lengthscale * sqrt(2 ln(1 / relative_tolerance))` (7.43 lengthscales for 1e-12).
+  /// `lengthscale * sqrt(2 ln(1 / relative_tolerance))` (7.43 lengthscales for 1e-12, 8.03 for 1e-14).
   double cutoff_radius(double relative_tolerance) const {
     return lengthscale * std::sqrt(2.0 * std::log(1.0 / relative_tolerance));
   }

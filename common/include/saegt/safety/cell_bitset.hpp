@@ -26,6 +26,9 @@ class CellBitset {
 
   /// True when some bit in columns [lo, hi] of row iy is clear. O((hi - lo) / 64 + 1).
   bool any_clear(int iy, int lo, int hi) const;
+  /// Lowest (or, with `highest`, highest) clear column in [lo, hi] of row iy, or -1.
+  /// O((hi - lo) / 64 + 1).
+  int find_clear(int iy, int lo, int hi, bool highest) const;
   /// Number of clear bits in columns [lo, hi] of row iy. O((hi - lo) / 64 + 1).
   int count_clear(int iy, int lo, int hi) const;
   /// Sets columns [lo, hi] of row iy and calls `on_new(ix)` for every bit that was clear.
@@ -59,6 +62,22 @@ inline bool CellBitset::any_clear(int iy, int lo, int hi) const {
     if (~row[w] & span_mask(w, lo, hi)) return true;
   }
   return false;
+}
+
+inline int CellBitset::find_clear(int iy, int lo, int hi, bool highest) const {
+  const std::uint64_t* row = words_.data() + static_cast<std::size_t>(iy) * words_per_row_;
+  if (highest) {
+    for (int w = hi >> 6; w >= (lo >> 6); --w) {
+      const std::uint64_t bits = ~row[w] & span_mask(w, lo, hi);
+      if (bits) return w * 64 + 63 - __builtin_clzll(bits);
+    }
+  } else {
+    for (int w = lo >> 6; w <= (hi >> 6); ++w) {
+      const std::uint64_t bits = ~row[w] & span_mask(w, lo, hi);
+      if (bits) return w * 64 + __builtin_ctzll(bits);
+    }
+  }
+  return -1;
 }
 
 inline int CellBitset::count_clear(int iy, int lo, int hi) const {

@@ -73,14 +73,16 @@ class SafetyMap {
   void intersect(core::CellIndex k, double c_lo, double c_hi);
 
   /// Line 6: grows S from the sources that can certify something new (cells of S whose l rose
-  /// since the last call, and cells added to S that have not yet been used as sources).
-  /// Cost: O(sum over sources of (certified radius / resolution) * (1 + radius / 64)).
+  /// since the last call, and cells added to S that have not yet been used as sources). A source
+  /// whose disc of certified cells is the same as when it was last painted is skipped in O(1).
+  /// Cost: O(sources) + O(sum over repainted sources of (radius / res) * (1 + radius / 64)).
   void update_safe_set();
 
-  /// Line 7: updates G for cells that joined S, cells of G whose u fell, and cells of G within
-  /// the largest expansion radius of a newly safe cell. Cells of S outside G are never re-tested:
-  /// u only falls and the unsafe set only shrinks, so they cannot re-enter G.
-  /// Cost: O(re-tested cells * (expansion radius / resolution) * (1 + radius / 64)).
+  /// Line 7: updates G. Every cell of G keeps a witness, an unsafe cell within its expansion
+  /// radius `(u - h) / L`; only cells that joined S, cells whose witness became safe and cells
+  /// whose u fell below their witness's distance are re-tested. Cells of S outside G are never
+  /// re-tested: u only falls and the unsafe set only shrinks, so they cannot re-enter G.
+  /// Cost: O(newly safe + changed cells) plus, per re-test, O((radius / res) (1 + radius / 64)).
   void update_frontier();
 
   /// Recomputes G from scratch over all of S (exact; used on the first step and in tests). O(|S| r^2/64).
@@ -124,6 +126,8 @@ class SafetyMap {
   template <typename Pred, typename Visit>
   bool scan_disc(int cx, int cy, double value, Pred&& pred, Visit&& visit) const;
   void paint_from(core::CellIndex source, std::vector<core::CellIndex>& added);
+  core::CellIndex find_witness(core::CellIndex k) const;
+  void retest(core::CellIndex k);
   void set_frontier(core::CellIndex k, bool on);
   int max_offset_cells(double value) const;
 
@@ -136,9 +140,10 @@ class SafetyMap {
   std::vector<core::CellIndex> frontier_added_, frontier_removed_;
   std::size_t frontier_count_ = 0;
   std::size_t empty_count_ = 0;
-  double upper_bound_;  // >= every u; never increases (valid once no u is infinite)
-  std::size_t infinite_upper_ = 0;  // cells with u = +inf
   std::vector<std::uint32_t> stamp_;
+  std::vector<std::int64_t> painted_q_;      // largest i^2 + j^2 painted from this source, -1
+  std::vector<core::CellIndex> witness_;     // an unsafe cell within reach of each G cell
+  std::vector<std::vector<core::CellIndex>> dependents_;  // G cells (maybe stale) per witness
   std::uint32_t epoch_ = 0;
   bool frontier_valid_ = false;
 };
