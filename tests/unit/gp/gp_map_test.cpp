@@ -147,18 +147,22 @@ TEST(GpMap, FirstMeasurementChangesOnlyCellsWithinCutoff) {
   gp.add({x, 2.0});
   const double r = gp.cutoff_radius();
   EXPECT_NEAR(r, 0.2 * std::sqrt(2 * std::log(1e14)), 1e-12);
-  std::size_t inside = 0;
+  // Changed: at least the disc where the kernel is above tolerance, at most its bounding square.
+  std::size_t in_square = 0;
   for (core::CellIndex k = 0; k < grid.size(); ++k) {
-    const double d = (grid.centre(k) - x).norm();
-    if (d > r) {
+    const core::Vec2 d = grid.centre(k) - x;
+    const bool square = std::abs(d.x) <= r && std::abs(d.y) <= r;
+    in_square += square;
+    if (!square) {
       EXPECT_EQ(gp.mean()[k], 0.0);
       EXPECT_EQ(gp.raw_variance()[k], 1.0);
-    } else {
-      ++inside;
+    } else if (d.norm() <= r) {
+      EXPECT_GT(gp.mean()[k], 0.0);
+      EXPECT_LT(gp.raw_variance()[k], 1.0);
     }
   }
-  EXPECT_EQ(gp.changed_cells().size(), inside);
-  EXPECT_EQ(gp.last_update().cells_changed, inside);
+  EXPECT_EQ(gp.changed_cells().size(), in_square);
+  EXPECT_EQ(gp.last_update().cells_changed, in_square);
 }
 
 TEST(GpMap, RepeatedPositionWithoutNoiseIsDegenerate) {

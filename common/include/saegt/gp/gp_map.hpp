@@ -25,7 +25,9 @@
 /// l, units of sqrt(f^2)) or `tau` (entries of w, dimensionless). Hence a measurement changes only
 /// the cells within `r_n = lengthscale * sqrt(2 ln(1/tau))` of x_n (8.03 lengthscales) plus the
 /// cells within `lengthscale * sqrt(2 ln(|w_j| / tau))` of those earlier measurements whose weight
-/// `|w_j| >= tau` (the posterior correlation that measurement n really has with them). The dropped
+/// `|w_j| >= tau` (the posterior correlation that measurement n really has with them); each disc
+/// is rounded out to the rows of its bounding square, whose corners receive the (sub-tolerance)
+/// exact terms too, because whole rows vectorise better than disc spans. The dropped
 /// part of `c_n(x)` is below `(1 + |W|) tau sigma_f^2` per cell and update, |W| the number of
 /// retained weights, so `|d mu| <= (1 + |W|) tau sigma_f^2 |z_n| / d_n` and
 /// `|d sigma^2| <= 2 (1 + |W|) tau sigma_f^2 |c_n| / d_n^2` per update, plus the (same-order)
