@@ -158,7 +158,7 @@ TEST(GpMap, FirstMeasurementChangesOnlyCellsWithinCutoff) {
       EXPECT_EQ(gp.raw_variance()[k], 1.0);
     } else if (d.norm() <= r) {
       EXPECT_GT(gp.mean()[k], 0.0);
-      EXPECT_LT(gp.raw_variance()[k], 1.0);
+      EXPECT_LE(gp.raw_variance()[k], 1.0);  // (k^2 underflows against 1 near the edge)
     }
   }
   EXPECT_EQ(gp.changed_cells().size(), in_square);
