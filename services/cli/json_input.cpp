@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "saegt/core/error.hpp"
+#include "saegt/core/format.hpp"
 
 namespace saegt::cli {
 
@@ -35,7 +36,7 @@ std::string protect_non_finite(const std::string& text) {
     for (const char* token : {"-Infinity", "Infinity", "NaN"}) {
       const std::size_t len = std::char_traits<char>::length(token);
       if (text.compare(i, len, token) == 0) {
-        out += std::string("\"") + kNonFinitePrefix + token + "\"";
+        out += std::string("\"\\u0001nonfinite:") + token + "\"";
         i += len - 1;
         goto next;
       }
@@ -65,6 +66,7 @@ std::string describe(const nlohmann::json& value) {
     const std::string& str = value.get_ref<const std::string&>();
     if (str.rfind(kNonFinitePrefix, 0) == 0) return str.substr(std::strlen(kNonFinitePrefix));
   }
+  if (value.is_number_float()) return core::format_number(value.get<double>());
   s = value.dump();
   if (s.size() > 60) s = s.substr(0, 57) + "...";
   return s;

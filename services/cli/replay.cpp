@@ -140,9 +140,13 @@ ReplayCase parse_replay_case(const json& doc) {
     if (item.is_array()) {
       item.expect_array(2);
       const core::Vec2 p{item[0].finite_number(), item[1].finite_number()};
-      rc.initial_safe.push_back(
-          explore::Explorer::cells_of_points(grid, {p}, ("initial_safe[" + std::to_string(i) + "]").c_str())
-              .front());
+      const auto cell = grid.cell_of(p);
+      if (!cell) {
+        item.fail("a point inside the grid [" + format_number(grid.origin().x) + ", " +
+                  format_number(grid.x_max()) + ") x [" + format_number(grid.origin().y) + ", " +
+                  format_number(grid.y_max()) + ")");
+      }
+      rc.initial_safe.push_back(*cell);
     } else {
       if (!item.is_number()) item.fail("a flat cell index or an [x, y] point");
       const long long idx = item.integer();

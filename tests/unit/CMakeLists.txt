@@ -1,3 +1,5 @@
 add_subdirectory(core)
 add_subdirectory(gp)
+add_subdirectory(safety)
 add_subdirectory(explore)
+add_subdirectory(cli)

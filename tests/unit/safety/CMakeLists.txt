@@ -1,1 +1,1 @@
-saegt_unit_test(safety_test )
+saegt_unit_test(safety_test safe_set_test.cpp)
