@@ -100,7 +100,9 @@ JsonNode JsonNode::operator[](std::size_t i) const {
   return JsonNode((*v_)[i], path_ + "[" + std::to_string(i) + "]");
 }
 
-bool JsonNode::is_number() const { return v_->is_number(); }
+bool JsonNode::is_number() const {
+  return v_->is_number();
+}
 
 void JsonNode::expect_object(std::initializer_list<const char*> allowed) const {
   if (!v_->is_object()) fail("an object");

@@ -32,7 +32,10 @@ int main(int argc, char** argv) {
   bool summary = false;
   CLI::App* replay = app.add_subcommand(
       "replay", "Replay Algorithm 1 over the measurements of CASE.json and write the final state");
-  replay->add_option("CASE", case_path, "input case (JSON, see docs/replay.md)")->required();
+  replay
+      ->add_option("CASE", case_path,
+                   "input case (JSON; format in README.md, section saegt replay)")
+      ->required();
   replay->add_option("-o,--output", out_path, "output file (JSON); written only on success")
       ->required();
   replay->add_flag("--summary", summary, "print a one-line human summary to stdout");

@@ -1,5 +1,6 @@
 #include "replay.hpp"
 
+#include <unistd.h>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -7,7 +8,6 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 #include "json_input.hpp"
 #include "saegt/core/error.hpp"
@@ -21,6 +21,12 @@ using core::format_number;
 using nlohmann::json;
 
 namespace {
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.4g", v);
+  return buf;
+}
 
 gp::Measurement parse_triple(const JsonNode& node, const core::Grid& grid) {
   node.expect_array(3);
@@ -164,7 +170,8 @@ ReplayCase parse_replay_case(const json& doc) {
       if (!entry.is_array()) entry.fail("[x, y, y_obs] or a list of such triples");
       std::vector<gp::Measurement> batch;
       if (entry.size() > 0 && entry[0].is_array()) {
-        for (std::size_t j = 0; j < entry.size(); ++j) batch.push_back(parse_triple(entry[j], grid));
+        for (std::size_t j = 0; j < entry.size(); ++j)
+          batch.push_back(parse_triple(entry[j], grid));
       } else if (entry.size() > 0) {
         batch.push_back(parse_triple(entry, grid));
       }
@@ -269,7 +276,7 @@ std::string summarize_replay(const json& out, double resolution) {
   const double area = last["n_safe"].get<double>() * resolution * resolution;
   s << "replayed " << out["n_measurements"].get<long>() << " steps (" << out["n_data"].get<long>()
     << " measurements) on a " << out["nx"].get<int>() << "x" << out["ny"].get<int>()
-    << " grid: |S| = " << last["n_safe"].get<long>() << " cells (" << format_number(area)
+    << " grid: |S| = " << last["n_safe"].get<long>() << " cells (" << short_number(area)
     << " m^2), |G| = " << last["n_frontier"].get<long>() << ", empty intersections "
     << last["n_empty_intersections"].get<long>();
   const json& sg = out["subgoal"];
@@ -277,10 +284,9 @@ std::string summarize_replay(const json& out, double resolution) {
     s << ", no subgoal (frontier empty)";
   } else {
     s << ", next subgoal cell " << sg["index"].get<long>() << " at ("
-      << format_number(sg["x"].get<double>()) << ", " << format_number(sg["y"].get<double>())
-      << ")";
+      << short_number(sg["x"].get<double>()) << ", " << short_number(sg["y"].get<double>()) << ")";
     if (!sg["dist_to_goal"].is_null()) {
-      s << ", " << format_number(sg["dist_to_goal"].get<double>()) << " m from the goal";
+      s << ", " << short_number(sg["dist_to_goal"].get<double>()) << " m from the goal";
     }
   }
   return s.str();

@@ -18,8 +18,8 @@ namespace saegt::cli {
 struct ReplayCase {
   core::GridParams grid;
   explore::ExplorerParams params;
-  std::vector<core::CellIndex> initial_safe;           ///< S_0 (flat indices)
-  std::vector<std::vector<gp::Measurement>> steps;     ///< one batch per time step
+  std::vector<core::CellIndex> initial_safe;        ///< S_0 (flat indices)
+  std::vector<std::vector<gp::Measurement>> steps;  ///< one batch per time step
   bool record_steps = false;
 };
 

@@ -7,10 +7,10 @@
 // at least 4, amplitude -1.2..0.5, width 4-12 lengthscales (lengthscale capped at 10 cells);
 // h = 0.3; L = 1.5 x the terrain's largest gradient; sigma_f 1, sigma_noise 0.05, prior mean 1,
 // beta 9, n_frontier 10, goal near the far corner), S_0 a disc of radius 3 cells around the
-// cell nearest the centre with f >= 0.9, where the scout starts a persistent random walk (1.5 cells per step, heading noise
-// N(0, 0.3 rad), reflected at the border), measuring at every footstep and running Algorithm 1
-// step by step for t measurements. Timed: the next 200 iterations of the same walk
-// (observe + advance), each timed alone; counters give the median and p95 per iteration, the
+// cell nearest the centre with f >= 0.9, where the scout starts a persistent random walk (1.5 cells
+// per step, heading noise N(0, 0.3 rad), reflected at the border), measuring at every footstep and
+// running Algorithm 1 step by step for t measurements. Timed: the next 200 iterations of the same
+// walk (observe + advance), each timed alone; counters give the median and p95 per iteration, the
 // work done (cells changed, retained weights) and the process's peak resident memory.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -158,7 +158,8 @@ void ScoutIteration(benchmark::State& state) {
   std::sort(times.begin(), times.end());
   const auto n = static_cast<double>(times.size());
   state.counters["median_ms"] = 1e3 * times[times.size() / 2];
-  state.counters["p95_ms"] = 1e3 * times[std::min(times.size() - 1, static_cast<std::size_t>(0.95 * n))];
+  state.counters["p95_ms"] =
+      1e3 * times[std::min(times.size() - 1, static_cast<std::size_t>(0.95 * n))];
   state.counters["cells_changed"] = cells / n;
   state.counters["weights"] = weights / n;
   state.counters["safe_cells"] = static_cast<double>(ex.safety().safe_count());

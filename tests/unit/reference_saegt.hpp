@@ -147,9 +147,8 @@ inline ReferenceResult reference_replay(const ReferenceCase& c, double tie_tol =
           const core::Vec2 p = grid.centre(x);
           return std::hypot(p.x - c.goal->x, p.y - c.goal->y);
         };
-        std::stable_sort(cand.begin(), cand.end(), [&](int p, int q) {
-          return gd(p) < gd(q) || (gd(p) == gd(q) && p < q);
-        });
+        std::stable_sort(cand.begin(), cand.end(),
+                         [&](int p, int q) { return gd(p) < gd(q) || (gd(p) == gd(q) && p < q); });
         const std::size_t m = std::min<std::size_t>(std::max(c.n_frontier, 0), cand.size());
         if (m > 0) {
           int best = cand[0];

@@ -14,8 +14,7 @@ using core::format_number;
 void ExplorerParams::validate() const {
   gp.validate();
   safety.validate();
-  SAEGT_THROW_UNLESS(n_frontier >= 0, "n_frontier", std::to_string(n_frontier),
-                     "an integer >= 0");
+  SAEGT_THROW_UNLESS(n_frontier >= 0, "n_frontier", std::to_string(n_frontier), "an integer >= 0");
   if (goal) {
     SAEGT_THROW_UNLESS(std::isfinite(goal->x), "goal[0]", format_number(goal->x),
                        "a finite number (metres)");
@@ -44,9 +43,8 @@ std::vector<CellIndex> Explorer::cells_of_points(const core::Grid& grid,
     SAEGT_THROW_UNLESS(cell.has_value(), std::string(key) + "[" + std::to_string(i) + "]",
                        "[" + format_number(points[i].x) + ", " + format_number(points[i].y) + "]",
                        "a point inside the grid [" + format_number(grid.origin().x) + ", " +
-                           format_number(grid.x_max()) + ") x [" +
-                           format_number(grid.origin().y) + ", " + format_number(grid.y_max()) +
-                           ")");
+                           format_number(grid.x_max()) + ") x [" + format_number(grid.origin().y) +
+                           ", " + format_number(grid.y_max()) + ")");
     out.push_back(*cell);
   }
   return out;
@@ -77,8 +75,8 @@ const std::optional<Subgoal>& Explorer::advance() {
     }
     gp_.clear_changed_cells();
   }
-  safety_.update_safe_set();   // line 6
-  safety_.update_frontier();   // line 7
+  safety_.update_safe_set();  // line 6
+  safety_.update_frontier();  // line 7
   selector_.sync(safety_);
   subgoal_ = selector_.select(safety_);  // lines 8-10
   last_.t = t_;

@@ -39,8 +39,8 @@ void SubgoalSelector::sync(const safety::SafetyMap& safety) {
   }
 }
 
-Subgoal SubgoalSelector::make(const core::Grid& grid, const safety::SafetyMap& safety,
-                              CellIndex k, std::optional<double> dist) {
+Subgoal SubgoalSelector::make(const core::Grid& grid, const safety::SafetyMap& safety, CellIndex k,
+                              std::optional<double> dist) {
   Subgoal s;
   s.index = k;
   s.ix = grid.ix(k);
@@ -90,8 +90,8 @@ std::optional<Subgoal> SubgoalSelector::select_brute_force(const safety::SafetyM
     order.push_back({std::hypot(c.x - goal->x, c.y - goal->y), k});
   }
   std::sort(order.begin(), order.end());
-  const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(std::max(n_frontier, 0)),
-                                              order.size());
+  const std::size_t n =
+      std::min<std::size_t>(static_cast<std::size_t>(std::max(n_frontier, 0)), order.size());
   if (n == 0) return std::nullopt;
   std::size_t best = 0;
   for (std::size_t i = 1; i < n; ++i) {

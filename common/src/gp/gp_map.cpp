@@ -22,8 +22,8 @@ void KernelParams::validate() const {
                      format_number(sigma_noise), "a finite number >= 0");
   SAEGT_THROW_UNLESS(std::isfinite(prior_mean), "kernel.prior_mean", format_number(prior_mean),
                      "a finite number");
-  SAEGT_THROW_UNLESS(std::isfinite(jitter) && jitter >= 0.0, "kernel.jitter",
-                     format_number(jitter), "a finite number >= 0");
+  SAEGT_THROW_UNLESS(std::isfinite(jitter) && jitter >= 0.0, "kernel.jitter", format_number(jitter),
+                     "a finite number >= 0");
 }
 
 void GpMapParams::validate() const {
@@ -67,10 +67,10 @@ GpMap::GpMap(const core::Grid& grid, const GpMapParams& params) : grid_(grid), p
 }
 
 std::size_t GpMap::bucket_of(double x, double y) const {
-  const int bx = std::clamp(static_cast<int>(std::floor((x - grid_.origin().x) / bucket_size_)),
-                            0, nbx_ - 1);
-  const int by = std::clamp(static_cast<int>(std::floor((y - grid_.origin().y) / bucket_size_)),
-                            0, nby_ - 1);
+  const int bx =
+      std::clamp(static_cast<int>(std::floor((x - grid_.origin().x) / bucket_size_)), 0, nbx_ - 1);
+  const int by =
+      std::clamp(static_cast<int>(std::floor((y - grid_.origin().y) / bucket_size_)), 0, nby_ - 1);
   return static_cast<std::size_t>(by) * nbx_ + bx;
 }
 

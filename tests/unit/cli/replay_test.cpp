@@ -21,10 +21,16 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json load(const fs::path& p) { return parse_json_text(read_file(p.string()), p.string()); }
+json load(const fs::path& p) {
+  return parse_json_text(read_file(p.string()), p.string());
+}
 
-fs::path examples_dir() { return fs::path(SAEGT_SOURCE_DIR) / "config" / "examples"; }
-fs::path data_dir() { return fs::path(test::data_dir()); }
+fs::path examples_dir() {
+  return fs::path(SAEGT_SOURCE_DIR) / "config" / "examples";
+}
+fs::path data_dir() {
+  return fs::path(test::data_dir());
+}
 
 // --- outputs against reference outputs -------------------------------------------------------
 
@@ -76,9 +82,9 @@ TEST(Replay, OracleCasesMatch) {
 
 TEST(Replay, OutputHasTheSpecifiedShape) {
   const json out = run_replay(parse_replay_case(load(examples_dir() / "c5_hand_8x6.json")));
-  for (const char* key : {"nx", "ny", "n_cells", "n_measurements", "t_final", "mu", "sigma",
-                          "lower", "upper", "safe", "frontier", "g", "safe_indices",
-                          "frontier_indices", "subgoal", "history", "steps"}) {
+  for (const char* key :
+       {"nx", "ny", "n_cells", "n_measurements", "t_final", "mu", "sigma", "lower", "upper", "safe",
+        "frontier", "g", "safe_indices", "frontier_indices", "subgoal", "history", "steps"}) {
     EXPECT_TRUE(out.contains(key)) << key;
   }
   EXPECT_EQ(out["n_cells"], 48);
@@ -144,8 +150,7 @@ TEST(ReplayBadInput, WrongTypes) {
   expect_error([](json& c) { c["grid"]["origin"] = {1.0}; }, "grid.origin", "2 elements");
   expect_error([](json& c) { c["goal"] = {1.0, 2.0, 3.0}; }, "goal", "null or [x, y]");
   expect_error([](json& c) { c["measurements"] = 5; }, "measurements", "an array");
-  expect_error([](json& c) { c["measurements"][1] = {0.1, 2.5}; }, "measurements[1]",
-               "3 elements");
+  expect_error([](json& c) { c["measurements"][1] = {0.1, 2.5}; }, "measurements[1]", "3 elements");
   expect_error([](json& c) { c["measurements"][2][1] = "x"; }, "measurements[2][1]");
   expect_error([](json& c) { c["initial_safe"][0] = "a"; }, "initial_safe[0]");
   expect_error([](json& c) { c["options"]["record_steps"] = "yes"; }, "options.record_steps");
@@ -173,16 +178,24 @@ TEST(ReplayBadInput, OutOfRangeValues) {
 }
 
 TEST(ReplayBadInput, MeasurementsAndInitialSafeSet) {
-  expect_error([](json& c) { c["measurements"][0] = {9.0, 3.0, 1.0}; }, "measurements[0]",
-               "inside the grid");
-  expect_error([](json& c) { c["measurements"][2][1] = {-0.6, 1.99, 1.0}; },
-               "measurements[2][1]", "inside the grid");
-  expect_error([](json& c) { c["measurements"][3][2] = "inf"; }, "measurements[3][2]",
-               "finite");
+  expect_error(
+      [](json& c) {
+        c["measurements"][0] = {9.0, 3.0, 1.0};
+      },
+      "measurements[0]", "inside the grid");
+  expect_error(
+      [](json& c) {
+        c["measurements"][2][1] = {-0.6, 1.99, 1.0};
+      },
+      "measurements[2][1]", "inside the grid");
+  expect_error([](json& c) { c["measurements"][3][2] = "inf"; }, "measurements[3][2]", "finite");
   expect_error([](json& c) { c["initial_safe"] = json::array(); }, "initial_safe", "non-empty");
   expect_error([](json& c) { c["initial_safe"][2] = 48; }, "initial_safe[2]", "[0, 47]");
-  expect_error([](json& c) { c["initial_safe"][0] = {5.0, 2.25}; }, "initial_safe[0]",
-               "inside the grid");
+  expect_error(
+      [](json& c) {
+        c["initial_safe"][0] = {5.0, 2.25};
+      },
+      "initial_safe[0]", "inside the grid");
   expect_error(
       [](json& c) {
         c["kernel"]["sigma_noise"] = 0.0;
@@ -234,8 +247,8 @@ CliRun run_cli(const std::string& args) {
 TEST(ReplayCli, SuccessWritesTheOutput) {
   const fs::path out = fs::temp_directory_path() / "saegt_replay_ok.json";
   fs::remove(out);
-  const CliRun r = run_cli("replay " + (examples_dir() / "c5_hand_8x6.json").string() + " -o " +
-                        out.string());
+  const CliRun r =
+      run_cli("replay " + (examples_dir() / "c5_hand_8x6.json").string() + " -o " + out.string());
   EXPECT_EQ(r.status, 0) << r.err;
   ASSERT_TRUE(fs::exists(out));
   EXPECT_EQ(load(out)["t_final"], 8);

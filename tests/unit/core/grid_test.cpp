@@ -32,8 +32,8 @@ TEST(Grid, IndexingIsRowMajorXFastest) {
 
 TEST(Grid, CellOfUsesFloorAndRejectsOutside) {
   const Grid g = make(8, 6, 0.5, {-1.0, 2.0});
-  EXPECT_EQ(g.cell_of({-1.0, 2.0}), 0);             // the outer corner belongs to cell 0
-  EXPECT_EQ(g.cell_of({-0.5, 2.0}), 1);             // a cell edge belongs to the upper cell
+  EXPECT_EQ(g.cell_of({-1.0, 2.0}), 0);  // the outer corner belongs to cell 0
+  EXPECT_EQ(g.cell_of({-0.5, 2.0}), 1);  // a cell edge belongs to the upper cell
   EXPECT_EQ(g.cell_of({-0.75, 2.25}), 0);
   EXPECT_EQ(g.cell_of({2.999, 4.999}), 47);
   EXPECT_FALSE(g.cell_of({3.0, 3.0}).has_value());  // x_max is outside

@@ -44,7 +44,8 @@ test::ReferenceCase random_case(std::uint64_t seed) {
     const Vec2 p = grid.centre(k);
     const double e = 1e-4;
     gmax = std::max(gmax, std::hypot(terrain({p.x + e, p.y}) - terrain({p.x - e, p.y}),
-                                     terrain({p.x, p.y + e}) - terrain({p.x, p.y - e})) / (2 * e));
+                                     terrain({p.x, p.y + e}) - terrain({p.x, p.y - e})) /
+                              (2 * e));
   }
   c.L = (1.1 + u01(rng)) * std::max(gmax, 0.05);
   c.n_frontier = 1 + static_cast<int>(rng() % 8);
@@ -60,12 +61,15 @@ test::ReferenceCase random_case(std::uint64_t seed) {
   c.initial_safe.push_back(start);
   for (int d : {-1, 1}) {
     const int ix = grid.ix(start) + d, iy = grid.iy(start) + d;
-    if (grid.in_bounds(ix, grid.iy(start))) c.initial_safe.push_back(grid.index(ix, grid.iy(start)));
-    if (grid.in_bounds(grid.ix(start), iy)) c.initial_safe.push_back(grid.index(grid.ix(start), iy));
+    if (grid.in_bounds(ix, grid.iy(start)))
+      c.initial_safe.push_back(grid.index(ix, grid.iy(start)));
+    if (grid.in_bounds(grid.ix(start), iy))
+      c.initial_safe.push_back(grid.index(grid.ix(start), iy));
   }
   c.initial_safe.push_back(start);  // a duplicate is allowed
   const int T = 5 + static_cast<int>(rng() % 30);
-  const auto walk = test::random_walk(rng, grid, grid.centre(start), 3 * T, c.grid.resolution * 0.8);
+  const auto walk =
+      test::random_walk(rng, grid, grid.centre(start), 3 * T, c.grid.resolution * 0.8);
   std::normal_distribution<double> noise(0.0, c.sigma_noise);
   std::size_t w = 0;
   for (int t = 0; t < T; ++t) {
@@ -212,7 +216,7 @@ TEST(Explorer, FirstStepKeepsS0AndUsesInfiniteUpperBounds) {
   p.n_frontier = 1;
   Explorer ex(grid, p, {12});
   const auto& sg = ex.advance();
-  EXPECT_EQ(ex.safety().safe_count(), 1u);  // S_1 = S_0 (c_0 = R, l = h on S_0)
+  EXPECT_EQ(ex.safety().safe_count(), 1u);      // S_1 = S_0 (c_0 = R, l = h on S_0)
   EXPECT_EQ(ex.safety().frontier_count(), 1u);  // u = inf: S_0 can expand
   ASSERT_TRUE(sg.has_value());
   EXPECT_EQ(sg->index, 12);

@@ -112,8 +112,8 @@ TEST_P(GpMapAgreement, MatchesExactRecomputation) {
   double worst_mu = 0, worst_var = 0;
   for (core::CellIndex k = 0; k < grid.size(); ++k) {
     worst_mu = std::max(worst_mu, std::abs(gp.mean()[k] - exact.mean[k]) / p.kernel.sigma_f);
-    worst_var = std::max(worst_var, std::abs(std::max(0.0, gp.raw_variance()[k]) -
-                                             exact.variance[k]) / sf2);
+    worst_var = std::max(worst_var,
+                         std::abs(std::max(0.0, gp.raw_variance()[k]) - exact.variance[k]) / sf2);
   }
   EXPECT_LT(worst_mu, 1e-9) << "mean, relative to sigma_f";
   EXPECT_LT(worst_var, 1e-9) << "variance, relative to sigma_f^2";

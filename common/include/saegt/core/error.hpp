@@ -41,11 +41,11 @@ namespace internal {
 }  // namespace saegt::core
 
 /// Aborts with a message when an internal invariant does not hold (always on).
-#define SAEGT_DEMAND(condition)                                                   \
-  do {                                                                            \
-    if (!(condition)) {                                                           \
-      ::saegt::core::internal::demand_failed(#condition, __FILE__, __LINE__);     \
-    }                                                                             \
+#define SAEGT_DEMAND(condition)                                               \
+  do {                                                                        \
+    if (!(condition)) {                                                       \
+      ::saegt::core::internal::demand_failed(#condition, __FILE__, __LINE__); \
+    }                                                                         \
   } while (false)
 
 /// Throws saegt::core::ConfigError(key, value, expected) unless `condition` holds.

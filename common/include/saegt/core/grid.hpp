@@ -10,10 +10,10 @@ namespace saegt::core {
 
 /// Geometry of the grid D. Validated by validate() (called by the Grid constructor).
 struct GridParams {
-  int nx = 1;                 ///< columns (x direction), >= 1
-  int ny = 1;                 ///< rows (y direction), >= 1; nx * ny <= kMaxCells
-  double resolution = 1.0;    ///< cell side, metres, finite and > 0
-  Vec2 origin{0.0, 0.0};      ///< outer corner of cell (0, 0), metres, finite
+  int nx = 1;               ///< columns (x direction), >= 1
+  int ny = 1;               ///< rows (y direction), >= 1; nx * ny <= kMaxCells
+  double resolution = 1.0;  ///< cell side, metres, finite and > 0
+  Vec2 origin{0.0, 0.0};    ///< outer corner of cell (0, 0), metres, finite
 
   /// Largest supported number of cells (flat indices are 32-bit).
   static constexpr long long kMaxCells = 200'000'000;

@@ -36,10 +36,10 @@ enum class InitialInterval { kReals, kPrior };
 
 /// Parameters of one exploration.
 struct ExplorerParams {
-  gp::GpMapParams gp;                      ///< GP hyperparameters and truncation tolerance
-  safety::SafetyParams safety;             ///< beta, L, h, modes
-  std::optional<core::Vec2> goal;          ///< mission goal (metres) or nullopt: goal-free
-  int n_frontier = 10;                     ///< nearest frontier cells considered, >= 0
+  gp::GpMapParams gp;              ///< GP hyperparameters and truncation tolerance
+  safety::SafetyParams safety;     ///< beta, L, h, modes
+  std::optional<core::Vec2> goal;  ///< mission goal (metres) or nullopt: goal-free
+  int n_frontier = 10;             ///< nearest frontier cells considered, >= 0
   InitialInterval c0 = InitialInterval::kReals;
 
   /// @throws core::ConfigError naming the field (`n_frontier`, `goal`, `kernel.*`, ...).
@@ -48,18 +48,18 @@ struct ExplorerParams {
 
 /// Summary of one time step (the reference's `history` entry).
 struct StepSummary {
-  int t = 0;                         ///< time step, 1-based
-  std::size_t n_safe = 0;            ///< |S_t|
-  std::size_t n_frontier = 0;        ///< |G_t|
+  int t = 0;                              ///< time step, 1-based
+  std::size_t n_safe = 0;                 ///< |S_t|
+  std::size_t n_frontier = 0;             ///< |G_t|
   std::size_t n_empty_intersections = 0;  ///< cells whose C_{t-1} ∩ c_{t-1} was empty
   std::optional<core::CellIndex> subgoal_index;
 };
 
 /// Result of observe().
 struct ObserveResult {
-  std::size_t added = 0;                       ///< measurements added to the GP
-  std::optional<std::size_t> degenerate_index; ///< first measurement of the batch that was
-                                               ///< skipped as degenerate (see GpMap::add)
+  std::size_t added = 0;                        ///< measurements added to the GP
+  std::optional<std::size_t> degenerate_index;  ///< first measurement of the batch that was
+                                                ///< skipped as degenerate (see GpMap::add)
   explicit operator bool() const { return !degenerate_index.has_value(); }
 };
 
@@ -105,7 +105,7 @@ class Explorer {
   safety::SafetyMap safety_;
   SubgoalSelector selector_;
   double a_;
-  bool c_defined_;        // false while c = R (before the first observe with c0 = R)
+  bool c_defined_;          // false while c = R (before the first observe with c0 = R)
   bool c_applied_ = false;  // the first full pass of line 5 has been done
   int t_ = 0;
   std::size_t skipped_ = 0;

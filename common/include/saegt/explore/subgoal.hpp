@@ -22,9 +22,9 @@ struct Subgoal {
   core::CellIndex index = 0;  ///< flat index of the cell
   int ix = 0;
   int iy = 0;
-  core::Vec2 position;                ///< cell centre, metres
-  double width = 0.0;                 ///< u - l at the cell (units of f)
-  std::optional<double> dist_to_goal; ///< centre-to-goal distance, metres (nullopt: goal-free)
+  core::Vec2 position;                 ///< cell centre, metres
+  double width = 0.0;                  ///< u - l at the cell (units of f)
+  std::optional<double> dist_to_goal;  ///< centre-to-goal distance, metres (nullopt: goal-free)
 };
 
 /// Keeps G_t ordered for subgoal queries. Update it after each SafetyMap::update_frontier() with

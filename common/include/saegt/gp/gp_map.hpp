@@ -148,8 +148,8 @@ class GpMap {
 
   // Per measurement.
   std::vector<double> px_, py_;
-  std::vector<double> diag_;  // d_i = L_ii
-  std::vector<double> z_;     // whitened innovations
+  std::vector<double> diag_;              // d_i = L_ii
+  std::vector<double> z_;                 // whitened innovations
   std::vector<std::vector<Entry>> rows_;  // row i of L: (j < i, L_ij)
   std::vector<std::vector<Entry>> cols_;  // column i of L: (k > i, L_ki)
   std::size_t factor_nnz_ = 0;
@@ -163,10 +163,10 @@ class GpMap {
   mutable std::vector<double> scratch_val_;
   mutable std::vector<std::uint8_t> scratch_flag_;
   mutable std::vector<std::int32_t> scratch_heap_;
-  std::vector<double> cell_acc_;            // c_n per cell, zero outside the touched spans
-  std::vector<int> row_lo_, row_hi_;        // touched span per row (lo > hi: untouched)
+  std::vector<double> cell_acc_;      // c_n per cell, zero outside the touched spans
+  std::vector<int> row_lo_, row_hi_;  // touched span per row (lo > hi: untouched)
   std::vector<int> touched_rows_;
-  std::vector<double> ex_;                  // separable factor per column
+  std::vector<double> ex_;  // separable factor per column
   UpdateStats stats_;
 };
 

@@ -27,11 +27,13 @@ struct KernelParams {
 
   /// k(a, b) = sigma_f^2 exp(-|a - b|^2 / (2 lengthscale^2)).
   double operator()(core::Vec2 a, core::Vec2 b) const {
-    return signal_variance() * std::exp(-(a - b).squared_norm() / (2.0 * lengthscale * lengthscale));
+    return signal_variance() *
+           std::exp(-(a - b).squared_norm() / (2.0 * lengthscale * lengthscale));
   }
 
   /// Distance beyond which k / sigma_f^2 < `relative_tolerance`:
-  /// `lengthscale * sqrt(2 ln(1 / relative_tolerance))` (7.43 lengthscales for 1e-12, 8.03 for 1e-14).
+  /// `lengthscale * sqrt(2 ln(1 / relative_tolerance))` (7.43 lengthscales for 1e-12, 8.03 for
+  /// 1e-14).
   double cutoff_radius(double relative_tolerance) const {
     return lengthscale * std::sqrt(2.0 * std::log(1.0 / relative_tolerance));
   }

@@ -16,11 +16,11 @@ class CellBitset {
  public:
   CellBitset() = default;
   CellBitset(int nx, int ny)
-      : nx_(nx), words_per_row_((nx + 63) / 64), words_(static_cast<std::size_t>(ny) * ((nx + 63) / 64), 0) {}
+      : nx_(nx),
+        words_per_row_((nx + 63) / 64),
+        words_(static_cast<std::size_t>(ny) * ((nx + 63) / 64), 0) {}
 
-  bool test(int ix, int iy) const {
-    return (words_[word_index(ix, iy)] >> (ix & 63)) & 1u;
-  }
+  bool test(int ix, int iy) const { return (words_[word_index(ix, iy)] >> (ix & 63)) & 1u; }
   void set(int ix, int iy) { words_[word_index(ix, iy)] |= std::uint64_t{1} << (ix & 63); }
   void reset(int ix, int iy) { words_[word_index(ix, iy)] &= ~(std::uint64_t{1} << (ix & 63)); }
 

@@ -41,7 +41,7 @@ enum class EmptyIntersection {
 
 /// Parameters of the safety computations.
 struct SafetyParams {
-  double beta = 9.0;       ///< confidence parameter, finite, >= 0 (9: 3 sigma with kSqrt)
+  double beta = 9.0;  ///< confidence parameter, finite, >= 0 (9: 3 sigma with kSqrt)
   BetaConvention beta_convention = BetaConvention::kSqrt;
   double lipschitz = 1.0;  ///< Lipschitz constant L of f, units of f per metre, finite, >= 0
   double h = 0.0;          ///< safety threshold on f, finite
@@ -85,7 +85,8 @@ class SafetyMap {
   /// Cost: O(newly safe + changed cells) plus, per re-test, O((radius / res) (1 + radius / 64)).
   void update_frontier();
 
-  /// Recomputes G from scratch over all of S (exact; used on the first step and in tests). O(|S| r^2/64).
+  /// Recomputes G from scratch over all of S (exact; used on the first step and in tests). O(|S|
+  /// r^2/64).
   void recompute_frontier();
 
   // --- queries -------------------------------------------------------------------------------
@@ -141,8 +142,8 @@ class SafetyMap {
   std::size_t frontier_count_ = 0;
   std::size_t empty_count_ = 0;
   std::vector<std::uint32_t> stamp_;
-  std::vector<std::int64_t> painted_q_;      // largest i^2 + j^2 painted from this source, -1
-  std::vector<core::CellIndex> witness_;     // an unsafe cell within reach of each G cell
+  std::vector<std::int64_t> painted_q_;   // largest i^2 + j^2 painted from this source, -1
+  std::vector<core::CellIndex> witness_;  // an unsafe cell within reach of each G cell
   std::vector<std::vector<core::CellIndex>> dependents_;  // G cells (maybe stale) per witness
   std::uint32_t epoch_ = 0;
   bool frontier_valid_ = false;
