@@ -31,6 +31,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_subdirectory(common)
+add_subdirectory(sim)
 add_subdirectory(services)
 
 if(SAEGT_BUILD_TESTS OR SAEGT_BUILD_BENCHMARKS)

@@ -6,8 +6,11 @@ add_library(saegt_common STATIC
   src/gp/gp_map.cpp
   src/gp/exact_gp.cpp
   src/safety/safe_set.cpp
+  src/safety/certificate.cpp
   src/explore/subgoal.cpp
   src/explore/explorer.cpp
+  src/mission/certified_path.cpp
+  src/mission/scout_mission.cpp
 )
 add_library(saegt::common ALIAS saegt_common)
 target_include_directories(saegt_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,1 +1,3 @@
+add_subdirectory(scenario)
+add_subdirectory(render)
 add_subdirectory(cli)

@@ -1,9 +1,9 @@
-# The `saegt` command. The replay contract (JSON in, JSON out) lives in a small library so the
-# tests can exercise every bad-input class without a process per case.
-add_library(saegt_replay STATIC replay.cpp json_input.cpp)
-target_include_directories(saegt_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(saegt_replay PUBLIC saegt_common nlohmann_json::nlohmann_json
-                      PRIVATE saegt_warnings)
+# The `saegt` command. Its commands live in a small library so that the tests can exercise them
+# (every bad-input class, whole missions) without a process per case.
+add_library(saegt_cli_lib STATIC replay.cpp json_input.cpp mission_run.cpp bench_safety.cpp)
+target_include_directories(saegt_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(saegt_cli_lib PUBLIC saegt_common saegt_sim saegt_scenario saegt_render
+                      nlohmann_json::nlohmann_json PRIVATE saegt_warnings)
 
 add_executable(saegt main.cpp)
-target_link_libraries(saegt PRIVATE saegt_replay CLI11::CLI11 saegt_warnings)
+target_link_libraries(saegt PRIVATE saegt_cli_lib CLI11::CLI11 saegt_warnings)

@@ -2,11 +2,17 @@
 // codes (0 success, 1 ran but failed, 2 bad command line or input).
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <optional>
 #include <string>
 
+#include <unistd.h>
+
+#include "bench_safety.hpp"
 #include "json_input.hpp"
+#include "mission_run.hpp"
 #include "replay.hpp"
 #include "saegt/core/error.hpp"
+#include "scenario.hpp"
 
 namespace {
 
@@ -18,6 +24,52 @@ int run_replay_command(const std::string& case_path, const std::string& out_path
   const nlohmann::json out = run_replay(rc);
   write_file_atomically(out_path, out.dump() + "\n");
   if (summary) std::cout << summarize_replay(out, rc.grid.resolution) << "\n";
+  return 0;
+}
+
+int run_mission_command(const std::string& scenario_path, const std::string& out_dir,
+                        std::optional<std::uint64_t> seed, bool frames, int dump_certificates,
+                        bool quiet) {
+  using namespace saegt;
+  const scenario::Scenario s = scenario::load_scenario(scenario_path, seed);
+  cli::MissionOptions opt;
+  opt.out_dir = out_dir;
+  opt.frames = frames;
+  opt.dump_certificates = dump_certificates;
+  opt.progress = quiet ? nullptr : &std::cout;
+  opt.progress_in_place = ::isatty(STDOUT_FILENO) != 0;
+  const cli::MissionResult r = cli::run_mission(s, opt);
+  const auto& m = r.metrics;
+  std::cout << s.name << ": " << m["outcome"].get<std::string>() << " after "
+            << m["iterations"].get<int>() << " iterations, " << m["unsafe_steps"].get<long>()
+            << " unsafe steps, " << m["false_safe_cells"].get<long>() << " false-safe cells, "
+            << m["certified_area_m2"].get<double>() << " m^2 certified of "
+            << m["true_reachable_safe_area_m2"].get<double>() << " m^2 reachable, path "
+            << m["path_length_m"].get<double>() << " m, " << m["wall_time_s"].get<double>()
+            << " s wall\n";
+  std::cout << (r.passed ? "PASS" : "FAIL: " + r.failed_because) << " (metrics, trace.csv and "
+            << "final.png in " << out_dir << ")\n";
+  return r.passed ? 0 : 1;
+}
+
+int run_bench_safety_command(int trials, std::uint64_t seed, double scale, bool as_json) {
+  saegt::cli::SafetyBenchOptions o;
+  o.trials = trials;
+  o.seed = seed;
+  o.lipschitz_scale = scale;
+  nlohmann::json r = saegt::cli::run_safety_bench(o);
+  if (as_json) {
+    std::cout << r.dump(2) << "\n";
+  } else {
+    r.erase("runs");
+    std::cout << "safety over " << r["trials"] << " random missions (beta 9, L = " << scale
+              << " x the true Lipschitz bound): reached " << r["reached"] << "/"
+              << r["trials_with_goal"] << " goals, runs with unsafe steps " << r["runs_with_unsafe"]
+              << ", unsafe steps " << r["unsafe_steps_total"] << ", false-safe cells "
+              << r["false_safe_cells_total"] << ", iterations median " << r["iterations"]["median"]
+              << " max " << r["iterations"]["max"] << ", " << r["wall_time_s"].get<double>()
+              << " s\n";
+  }
   return 0;
 }
 
@@ -40,6 +92,40 @@ int main(int argc, char** argv) {
       ->required();
   replay->add_flag("--summary", summary, "print a one-line human summary to stdout");
 
+  std::string scenario_path, mission_out;
+  std::optional<std::uint64_t> mission_seed;
+  bool frames = false, quiet = false;
+  int dump_certificates = 0;
+  CLI::App* mission = app.add_subcommand(
+      "mission", "Run a whole scout mission in one process (simulator + SAEGT, no DDS)");
+  mission->add_option("--scenario", scenario_path, "scenario YAML (config/scenarios/*.yaml)")
+      ->required();
+  mission->add_option("--out", mission_out, "output directory (created)")->required();
+  mission->add_option("--seed", mission_seed, "override the scenario's seed");
+  mission->add_flag("--frames", frames, "write DIR/frames/NNNN.png every iteration");
+  mission
+      ->add_option("--dump-certificates", dump_certificates,
+                   "write DIR/certificates/iter_NNNN.json every K iterations and at the end")
+      ->check(CLI::NonNegativeNumber);
+  mission->add_flag("--quiet", quiet, "no progress lines");
+
+  CLI::App* bench = app.add_subcommand("bench", "Statistical benchmarks");
+  bench->require_subcommand(1);
+  int trials = 100;
+  std::uint64_t bench_seed = 1;
+  double lipschitz_scale = 1.0;
+  bool bench_json = false;
+  CLI::App* bench_safety = bench->add_subcommand(
+      "safety", "Full missions on random terrains: unsafe steps and false-safe cells");
+  bench_safety->add_option("--trials", trials, "number of random missions")
+      ->check(CLI::Range(1, 1000000));
+  bench_safety->add_option("--seed", bench_seed, "seed of the first trial");
+  bench_safety
+      ->add_option("--lipschitz-scale", lipschitz_scale,
+                   "tell the scout k x the true Lipschitz bound (k < 1: a wrong model)")
+      ->check(CLI::PositiveNumber);
+  bench_safety->add_flag("--json", bench_json, "print the JSON summary (with every run)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -55,6 +141,12 @@ int main(int argc, char** argv) {
 
   try {
     if (*replay) return run_replay_command(case_path, out_path, summary);
+    if (*mission) {
+      return run_mission_command(scenario_path, mission_out, mission_seed, frames,
+                                 dump_certificates, quiet);
+    }
+    if (*bench_safety)
+      return run_bench_safety_command(trials, bench_seed, lipschitz_scale, bench_json);
   } catch (const saegt::core::ConfigError& e) {
     std::cerr << "saegt: " << e.what() << "\n";
     return 2;

@@ -1,0 +1,106 @@
+#pragma once
+/// @file
+/// The scout's behaviour: Algorithm 1 driven by motion. Pick a subgoal, move there along a path
+/// inside the continuous certified region, measure, update, repeat until the goal is reached, the
+/// frontier is empty or the iteration limit is hit. No I/O and no clock: the owner calls tick()
+/// at a fixed control period with the scout's position and the readings it asked for, and applies
+/// the returned velocity for one period. The in-process runner and the DDS scout share it.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "saegt/core/grid.hpp"
+#include "saegt/explore/explorer.hpp"
+#include "saegt/mission/certified_path.hpp"
+#include "saegt/safety/certificate.hpp"
+
+namespace saegt::mission {
+
+/// Where the scout takes its proprioceptive measurements.
+enum class MeasurementMode {
+  kSubgoal,   ///< only on arriving at each subgoal (Algorithm 1; the paper's scenarios)
+  kFootstep,  ///< also every `footstep_length` metres of walking; one batch per iteration
+};
+
+/// Parameters of the scout behaviour.
+struct ScoutParams {
+  explore::ExplorerParams explorer;  ///< SAEGT parameters (goal, beta, L, h, kernel, ...)
+  MeasurementMode measurement = MeasurementMode::kSubgoal;
+  double footstep_length = 0.3;  ///< metres between footstep readings, > 0
+  double speed = 0.5;            ///< m/s, > 0 (the scout's speed limit)
+  double goal_tolerance = 0.05;  ///< metres; the goal is reached within it, >= 0
+  int max_iterations = 1000;     ///< Algorithm 1 iterations (subgoal visits), >= 1
+
+  /// @throws core::ConfigError naming `scout.*`, `mission.*` or an explorer field.
+  void validate() const;
+};
+
+/// How a mission ended (or that it is still running).
+enum class Outcome { kRunning, kReachedGoal, kNoFrontier, kIterationLimit, kNoPath };
+/// Lower-case name of an outcome ("running", "reached_goal", ...).
+const char* to_string(Outcome outcome);
+
+/// One control period's output.
+struct ScoutCommand {
+  core::Vec2 velocity;   ///< m/s, to apply for the period (zero when done or measuring)
+  bool measure = false;  ///< take a reading at the position reached after this period
+};
+
+/// The scout behaviour state machine (phases: plan, move, measure, done).
+class ScoutMission {
+ public:
+  /// @param initial_safe S_0 (flat indices); `start` must lie in the certificate once the first
+  ///        step has run (S_0 cells certify their own centres).
+  /// @throws core::ConfigError for invalid parameters.
+  ScoutMission(const core::Grid& grid, const ScoutParams& params,
+               const std::vector<core::CellIndex>& initial_safe, core::Vec2 start);
+
+  /// Measurements taken before the first iteration (e.g. random points of S_0 to bootstrap the
+  /// GP, as in the paper's experiments). Observed as the first time step's batch.
+  void bootstrap(const std::vector<gp::Measurement>& readings);
+
+  /// One control period of length dt (seconds): `position` is the scout's current position,
+  /// `readings` the measurements requested by the previous tick (taken at `position`).
+  ScoutCommand tick(core::Vec2 position, double dt, const std::vector<gp::Measurement>& readings);
+
+  Outcome outcome() const { return outcome_; }
+  bool done() const { return outcome_ != Outcome::kRunning; }
+  /// Iterations completed: subgoals reached and measured.
+  int iterations() const { return iterations_; }
+  const explore::Explorer& explorer() const { return explorer_; }
+  /// The certificate valid now (rebuilt after every time step). The scout's whole path so far
+  /// lies in it, since certificates only grow.
+  const safety::Certificate& certificate() const { return certificate_; }
+  /// The path being followed (empty when not moving), and the point it leads to.
+  const std::vector<core::Vec2>& path() const { return path_; }
+  std::optional<core::Vec2> target() const { return target_; }
+  /// True when the current target is the mission goal (not a frontier subgoal).
+  bool heading_for_goal() const { return to_goal_; }
+  /// Iterations in which the subgoal was the cell the scout already stood in.
+  int in_place_measurements() const { return in_place_; }
+  const ScoutParams& params() const { return params_; }
+
+ private:
+  void run_time_step();
+  void choose_target(core::Vec2 position);
+
+  core::Grid grid_;
+  ScoutParams params_;
+  explore::Explorer explorer_;
+  safety::Certificate certificate_;
+  CertifiedPathPlanner planner_;
+  Outcome outcome_ = Outcome::kRunning;
+  enum class Phase { kPlan, kMove, kMeasure } phase_ = Phase::kPlan;
+  std::vector<gp::Measurement> batch_;
+  std::vector<core::Vec2> path_;
+  std::size_t next_waypoint_ = 0;
+  std::optional<core::Vec2> target_;
+  bool to_goal_ = false;
+  bool started_ = false;
+  double since_footstep_ = 0.0;
+  int iterations_ = 0;
+  int in_place_ = 0;
+};
+
+}  // namespace saegt::mission

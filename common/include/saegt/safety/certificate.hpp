@@ -1,0 +1,59 @@
+#pragma once
+/// @file
+/// The continuous certified region (saegt-algorithm.md, "From grid certificate to continuous
+/// safety"): the union of the discs of radius `(l_t(x) - h) / L` around the centres of the cells x
+/// of S_{t-1} with `l_t(x) >= h`. Under the model assumptions (`l_t <= f`, L a true Lipschitz
+/// bound of f) every point of it has f >= h; it is what an agent may traverse.
+
+#include <cstdint>
+#include <vector>
+
+#include "saegt/core/grid.hpp"
+#include "saegt/core/types.hpp"
+#include "saegt/safety/safe_set.hpp"
+
+namespace saegt::safety {
+
+/// A certified disc.
+struct Disc {
+  core::Vec2 centre;  ///< cell centre, metres
+  double radius;      ///< metres (+inf when L = 0)
+};
+
+/// An immutable union of discs with a bucket index for point and segment queries.
+class Certificate {
+ public:
+  /// An empty certificate over `grid` (contains nothing).
+  explicit Certificate(const core::Grid& grid);
+  /// @pre every radius is >= 0 (or +inf).
+  Certificate(const core::Grid& grid, std::vector<Disc> discs);
+
+  /// The certificate of the current step of `safety`: discs of S_{t-1} (the cells that were safe
+  /// before the last update_safe_set()) with their current l. O(|S|).
+  static Certificate from_safety(const SafetyMap& safety);
+
+  /// Whether p lies in some disc (|p - c| <= r). O(discs in p's bucket).
+  bool contains(core::Vec2 p) const;
+  /// Whether the whole segment [a, b] lies in the union: the union of the discs' chords covers
+  /// it (exact up to rounding). O(k log k), k the discs near the segment.
+  bool covers_segment(core::Vec2 a, core::Vec2 b) const;
+
+  const std::vector<Disc>& discs() const { return discs_; }
+  bool empty() const { return discs_.empty(); }
+  const core::Grid& grid() const { return grid_; }
+
+ private:
+  template <typename F>
+  void for_each_near(double x0, double y0, double x1, double y1, F&& f) const;
+
+  core::Grid grid_;
+  std::vector<Disc> discs_;
+  std::vector<std::uint32_t> everywhere_;  // discs with infinite radius
+  double bucket_;
+  int nbx_ = 0, nby_ = 0;
+  std::vector<std::vector<std::uint32_t>> buckets_;
+  mutable std::vector<std::uint32_t> seen_;
+  mutable std::uint32_t stamp_ = 0;
+};
+
+}  // namespace saegt::safety

@@ -1,0 +1,121 @@
+#include "saegt/safety/certificate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace saegt::safety {
+
+using core::Vec2;
+
+Certificate::Certificate(const core::Grid& grid) : Certificate(grid, {}) {}
+
+Certificate::Certificate(const core::Grid& grid, std::vector<Disc> discs)
+    : grid_(grid), discs_(std::move(discs)) {
+  bucket_ = 4.0 * grid_.resolution();
+  nbx_ = std::max(1, static_cast<int>(std::ceil(grid_.nx() / 4.0)));
+  nby_ = std::max(1, static_cast<int>(std::ceil(grid_.ny() / 4.0)));
+  buckets_.resize(static_cast<std::size_t>(nbx_) * nby_);
+  seen_.assign(discs_.size(), 0);
+  const Vec2 o = grid_.origin();
+  for (std::uint32_t i = 0; i < discs_.size(); ++i) {
+    const Disc& d = discs_[i];
+    if (std::isinf(d.radius)) {
+      everywhere_.push_back(i);
+      continue;
+    }
+    const int bx0 = std::clamp(
+        static_cast<int>(std::floor((d.centre.x - d.radius - o.x) / bucket_)), 0, nbx_ - 1);
+    const int bx1 = std::clamp(
+        static_cast<int>(std::floor((d.centre.x + d.radius - o.x) / bucket_)), 0, nbx_ - 1);
+    const int by0 = std::clamp(
+        static_cast<int>(std::floor((d.centre.y - d.radius - o.y) / bucket_)), 0, nby_ - 1);
+    const int by1 = std::clamp(
+        static_cast<int>(std::floor((d.centre.y + d.radius - o.y) / bucket_)), 0, nby_ - 1);
+    for (int by = by0; by <= by1; ++by) {
+      for (int bx = bx0; bx <= bx1; ++bx)
+        buckets_[static_cast<std::size_t>(by) * nbx_ + bx].push_back(i);
+    }
+  }
+}
+
+Certificate Certificate::from_safety(const SafetyMap& safety) {
+  const auto& cells = safety.safe_cells();
+  const std::size_t before = cells.size() - safety.newly_safe().size();
+  const double h = safety.params().h, L = safety.params().lipschitz;
+  const core::Grid& grid = safety.grid();
+  std::vector<Disc> discs;
+  for (std::size_t i = 0; i < before; ++i) {
+    const double l = safety.lower()[cells[i]];
+    if (!(l >= h)) continue;
+    const double r = L > 0.0 ? (l - h) / L : std::numeric_limits<double>::infinity();
+    discs.push_back({grid.centre(cells[i]), r});
+  }
+  return Certificate(grid, std::move(discs));
+}
+
+template <typename F>
+void Certificate::for_each_near(double x0, double y0, double x1, double y1, F&& f) const {
+  ++stamp_;
+  if (stamp_ == 0) {
+    std::fill(seen_.begin(), seen_.end(), 0);
+    stamp_ = 1;
+  }
+  for (std::uint32_t i : everywhere_) f(discs_[i]);
+  const Vec2 o = grid_.origin();
+  const int bx0 = std::clamp(static_cast<int>(std::floor((x0 - o.x) / bucket_)), 0, nbx_ - 1);
+  const int bx1 = std::clamp(static_cast<int>(std::floor((x1 - o.x) / bucket_)), 0, nbx_ - 1);
+  const int by0 = std::clamp(static_cast<int>(std::floor((y0 - o.y) / bucket_)), 0, nby_ - 1);
+  const int by1 = std::clamp(static_cast<int>(std::floor((y1 - o.y) / bucket_)), 0, nby_ - 1);
+  for (int by = by0; by <= by1; ++by) {
+    for (int bx = bx0; bx <= bx1; ++bx) {
+      for (std::uint32_t i : buckets_[static_cast<std::size_t>(by) * nbx_ + bx]) {
+        if (seen_[i] == stamp_) continue;
+        seen_[i] = stamp_;
+        f(discs_[i]);
+      }
+    }
+  }
+}
+
+bool Certificate::contains(Vec2 p) const {
+  bool inside = false;
+  for_each_near(p.x, p.y, p.x, p.y, [&](const Disc& d) {
+    inside = inside || (p - d.centre).squared_norm() <= d.radius * d.radius;
+  });
+  return inside;
+}
+
+bool Certificate::covers_segment(Vec2 a, Vec2 b) const {
+  const Vec2 ab = b - a;
+  const double len2 = ab.squared_norm();
+  if (len2 == 0.0) return contains(a);
+  std::vector<std::pair<double, double>> chords;
+  for_each_near(std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y),
+                [&](const Disc& d) {
+                  if (std::isinf(d.radius)) {
+                    chords.push_back({0.0, 1.0});
+                    return;
+                  }
+                  // |a + t ab - c|^2 <= r^2  <=>  len2 t^2 + 2 t (ab.(a-c)) + |a-c|^2 - r^2 <= 0
+                  const Vec2 ac = a - d.centre;
+                  const double bq = ab.x * ac.x + ab.y * ac.y;
+                  const double cq = ac.squared_norm() - d.radius * d.radius;
+                  const double disc = bq * bq - len2 * cq;
+                  if (disc < 0.0) return;
+                  const double s = std::sqrt(disc);
+                  const double t0 = (-bq - s) / len2, t1 = (-bq + s) / len2;
+                  if (t1 < 0.0 || t0 > 1.0) return;
+                  chords.push_back({std::max(t0, 0.0), std::min(t1, 1.0)});
+                });
+  std::sort(chords.begin(), chords.end());
+  double reach = 0.0;
+  for (const auto& [t0, t1] : chords) {
+    if (t0 > reach) return false;
+    reach = std::max(reach, t1);
+    if (reach >= 1.0) return true;
+  }
+  return reach >= 1.0;
+}
+
+}  // namespace saegt::safety

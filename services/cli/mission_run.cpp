@@ -1,0 +1,288 @@
+#include "mission_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <queue>
+#include <random>
+
+#include "render.hpp"
+#include "replay.hpp"
+#include "saegt/mission/scout_mission.hpp"
+#include "saegt/safety/certificate.hpp"
+#include "saegt/sim/world.hpp"
+
+namespace saegt::cli {
+
+namespace fs = std::filesystem;
+using core::CellIndex;
+using core::Vec2;
+using nlohmann::json;
+
+namespace {
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i =
+      std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
+  return v[i];
+}
+
+// Area of the cells with f >= h reachable from the start cell through such cells (4-connected).
+double reachable_safe_area(const core::Grid& grid, const std::vector<std::uint8_t>& truth_safe,
+                           Vec2 start) {
+  const auto s = grid.cell_of(start);
+  if (!s || !truth_safe[*s]) return 0.0;
+  std::vector<std::uint8_t> seen(truth_safe.size(), 0);
+  std::queue<CellIndex> q;
+  q.push(*s);
+  seen[*s] = 1;
+  std::size_t count = 0;
+  while (!q.empty()) {
+    const CellIndex k = q.front();
+    q.pop();
+    ++count;
+    const int ix = grid.ix(k), iy = grid.iy(k);
+    const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (const auto& d : nb) {
+      const int jx = ix + d[0], jy = iy + d[1];
+      if (!grid.in_bounds(jx, jy)) continue;
+      const CellIndex j = grid.index(jx, jy);
+      if (truth_safe[j] && !seen[j]) {
+        seen[j] = 1;
+        q.push(j);
+      }
+    }
+  }
+  return static_cast<double>(count) * grid.resolution() * grid.resolution();
+}
+
+json certificate_json(int iteration, const safety::Certificate& cert) {
+  json discs = json::array();
+  for (const auto& d : cert.discs()) {
+    discs.push_back({d.centre.x, d.centre.y, std::isinf(d.radius) ? json("inf") : json(d.radius)});
+  }
+  return {{"iteration", iteration}, {"discs", std::move(discs)}, {"polygons", json::array()}};
+}
+
+std::string numbered(const std::string& prefix, int i, const char* ext) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%04d", i);
+  return prefix + buf + ext;
+}
+
+}  // namespace
+
+MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const core::Grid grid(s.grid);
+  const double h = s.scout.explorer.safety.h;
+  sim::AgentSpec spec;
+  spec.name = "scout";
+  spec.kind = sim::AgentKind::kPoint;
+  spec.start = s.scout_start;
+  spec.max_speed = s.scout.speed;
+  sim::World world(s.terrain, h, {spec});
+  sim::ProprioceptiveSensor sensor(s.terrain, s.sensor_noise, s.seed);
+  mission::ScoutMission mission(grid, s.scout, s.initial_safe, s.scout_start);
+
+  std::vector<std::uint8_t> truth_safe(static_cast<std::size_t>(grid.size()));
+  for (CellIndex k = 0; k < grid.size(); ++k) truth_safe[k] = s.terrain->value(grid.centre(k)) >= h;
+
+  if (!opt.out_dir.empty()) {
+    fs::create_directories(opt.out_dir);
+    if (opt.frames) fs::create_directories(fs::path(opt.out_dir) / "frames");
+    if (opt.dump_certificates > 0) fs::create_directories(fs::path(opt.out_dir) / "certificates");
+  }
+  std::ofstream trace;
+  if (!opt.out_dir.empty() && opt.write_trace) {
+    trace.open(fs::path(opt.out_dir) / "trace.csv");
+    if (!trace) throw std::runtime_error(opt.out_dir + "/trace.csv: cannot write");
+    trace << "t,agent,x,y,f_true\n";
+    trace.precision(10);
+  }
+  auto trace_row = [&]() {
+    if (!trace.is_open()) return;
+    const Vec2 p = world.state(0).position;
+    trace << world.now_seconds() << ",scout," << p.x << ',' << p.y << ',' << s.terrain->value(p)
+          << '\n';
+  };
+
+  // Bootstrap: random readings inside the initial safe disc (the paper's initialisation).
+  std::vector<Vec2> measured;
+  {
+    std::mt19937_64 rng(s.seed ^ 0x9e3779b97f4a7c15ULL);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    std::vector<gp::Measurement> boot;
+    for (int i = 0; i < s.bootstrap_measurements; ++i) {
+      const double r = s.initial_safe_radius * std::sqrt(u01(rng)), a = 2 * M_PI * u01(rng);
+      Vec2 p = s.scout_start + Vec2{r * std::cos(a), r * std::sin(a)};
+      if (!grid.cell_of(p)) p = s.scout_start;
+      boot.push_back({p, sensor.measure(p)});
+      measured.push_back(p);
+    }
+    mission.bootstrap(boot);
+  }
+
+  std::vector<Vec2> driven{world.state(0).position};
+  std::vector<double> step_ms;
+  std::vector<gp::Measurement> readings;
+  long uncertified_steps = 0;
+  int last_t = 0, last_frame_iter = -1;
+  auto picture = [&](const std::string& title) {
+    render::MapPicture pic;
+    pic.title = title;
+    pic.truth_safe = truth_safe;
+    const auto& sm = mission.explorer().safety();
+    pic.safe.resize(truth_safe.size());
+    pic.frontier.resize(truth_safe.size());
+    for (CellIndex k = 0; k < grid.size(); ++k) {
+      pic.safe[k] = sm.is_safe(k);
+      pic.frontier[k] = sm.is_frontier(k);
+    }
+    if (mission.explorer().subgoal()) pic.subgoal = mission.explorer().subgoal()->position;
+    pic.goal = s.scout.explorer.goal;
+    pic.driven_path = driven;
+    pic.planned_path = mission.path();
+    pic.scout = world.state(0).position;
+    pic.measurements = measured;
+    return pic;
+  };
+  auto progress = [&](bool final_line) {
+    if (!opt.progress) return;
+    const auto& sm = mission.explorer().safety();
+    const double area =
+        static_cast<double>(sm.safe_count()) * grid.resolution() * grid.resolution();
+    char line[200];
+    const auto& goal = s.scout.explorer.goal;
+    const double dgoal = goal ? (world.state(0).position - *goal).norm() : 0.0;
+    std::snprintf(line, sizeof(line),
+                  "iteration %4d  certified %8.2f m^2  frontier %6zu  distance to goal %s",
+                  mission.iterations(), area, sm.frontier_count(),
+                  goal ? (std::to_string(dgoal).substr(0, 7) + " m").c_str() : "n/a (goal-free)");
+    if (opt.progress_in_place) {
+      *opt.progress << '\r' << line << "\033[K" << (final_line ? "\n" : "") << std::flush;
+    } else if (final_line || mission.iterations() % 25 == 0) {
+      *opt.progress << line << '\n' << std::flush;
+    }
+  };
+
+  trace_row();
+  const double dt = s.control_dt;
+  while (!mission.done()) {
+    const auto c0 = std::chrono::steady_clock::now();
+    const mission::ScoutCommand cmd = mission.tick(world.state(0).position, dt, readings);
+    const auto c1 = std::chrono::steady_clock::now();
+    readings.clear();
+    const int t_now = mission.explorer().t();
+    if (t_now != last_t) {  // a time step of Algorithm 1 ran in this tick
+      step_ms.push_back(std::chrono::duration<double, std::milli>(c1 - c0).count());
+      last_t = t_now;
+      const int it = mission.iterations();
+      if (it != last_frame_iter) {
+        last_frame_iter = it;
+        progress(false);
+        if (opt.frames && !opt.out_dir.empty()) {
+          render::write_png(grid, picture(s.name + "  iteration " + std::to_string(it)),
+                            numbered((fs::path(opt.out_dir) / "frames" / "").string(), it, ".png"));
+        }
+        if (opt.dump_certificates > 0 && !opt.out_dir.empty() && it % opt.dump_certificates == 0) {
+          write_file_atomically(
+              numbered((fs::path(opt.out_dir) / "certificates" / "iter_").string(), it, ".json"),
+              certificate_json(it, mission.certificate()).dump() + "\n");
+        }
+      }
+    }
+    if (mission.done()) break;
+    world.command_velocity(0, cmd.velocity);
+    world.step(dt);
+    const Vec2 p = world.state(0).position;
+    if (!mission.certificate().contains(p)) ++uncertified_steps;
+    if ((p - driven.back()).norm() > 0.0) driven.push_back(p);
+    trace_row();
+    if (world.state(0).trapped) break;
+    if (cmd.measure) {
+      readings.push_back({p, sensor.measure(p)});
+      measured.push_back(p);
+    }
+    if (world.now_seconds() > s.max_sim_time) break;
+  }
+  progress(true);
+  const auto wall1 = std::chrono::steady_clock::now();
+
+  const auto& sm = mission.explorer().safety();
+  long false_safe = 0;
+  for (CellIndex k : sm.safe_cells()) false_safe += truth_safe[k] ? 0 : 1;
+  const double cell_area = grid.resolution() * grid.resolution();
+  const double certified_area = static_cast<double>(sm.safe_count()) * cell_area;
+  const double reachable = reachable_safe_area(grid, truth_safe, s.scout_start);
+  const bool reached = mission.outcome() == mission::Outcome::kReachedGoal;
+  const std::string outcome = world.state(0).trapped ? "trapped"
+                              : mission.done()       ? mission::to_string(mission.outcome())
+                                                     : "time_limit";
+  MissionResult r;
+  r.metrics = {{"scenario", s.name},
+               {"outcome", outcome},
+               {"reached_goal", reached},
+               {"iterations", mission.iterations()},
+               {"time_steps", mission.explorer().t()},
+               {"measurements", mission.explorer().measurements()},
+               {"unsafe_steps", world.state(0).unsafe_steps},
+               {"uncertified_steps", uncertified_steps},
+               {"false_safe_cells", false_safe},
+               {"certified_area_m2", certified_area},
+               {"true_reachable_safe_area_m2", reachable},
+               {"certified_fraction", reachable > 0 ? certified_area / reachable : 0.0},
+               {"path_length_m", world.state(0).distance},
+               {"h", h},
+               {"L", s.scout.explorer.safety.lipschitz},
+               {"terrain_lipschitz_bound", s.terrain->lipschitz_bound()},
+               {"beta", s.scout.explorer.safety.beta},
+               {"seed", s.seed},
+               {"sim_time_s", world.now_seconds()},
+               {"wall_time_s", std::chrono::duration<double>(wall1 - wall0).count()},
+               {"iteration_compute_ms",
+                {{"median", percentile(step_ms, 0.5)},
+                 {"p95", percentile(step_ms, 0.95)},
+                 {"max", percentile(step_ms, 1.0)}}}};
+  // Pass criteria.
+  auto fail = [&](const std::string& why) {
+    if (r.failed_because.empty()) r.failed_because = why;
+  };
+  if (s.pass.reached_goal && !reached) fail("the goal was not reached (" + outcome + ")");
+  if (world.state(0).unsafe_steps > s.pass.max_unsafe_steps) fail("unsafe steps");
+  if (false_safe > s.pass.max_false_safe_cells) fail("false-safe cells");
+  if (s.pass.max_iterations && mission.iterations() > *s.pass.max_iterations)
+    fail("too many iterations");
+  if (reachable > 0 && certified_area / reachable < s.pass.min_certified_fraction) {
+    fail("certified fraction below " + std::to_string(s.pass.min_certified_fraction));
+  }
+  r.passed = r.failed_because.empty();
+  r.metrics["passed"] = r.passed;
+  r.metrics["failed_because"] = r.failed_because;
+
+  if (!opt.out_dir.empty()) {
+    trace.close();
+    if (opt.write_picture) {
+      render::write_png(grid,
+                        picture(s.name + "  final (" + outcome + ", " +
+                                std::to_string(mission.iterations()) + " iterations)"),
+                        (fs::path(opt.out_dir) / "final.png").string());
+    }
+    if (opt.dump_certificates > 0 && mission.iterations() % opt.dump_certificates != 0) {
+      write_file_atomically(
+          numbered((fs::path(opt.out_dir) / "certificates" / "iter_").string(),
+                   mission.iterations(), ".json"),
+          certificate_json(mission.iterations(), mission.certificate()).dump() + "\n");
+    }
+    write_file_atomically((fs::path(opt.out_dir) / "metrics.json").string(),
+                          r.metrics.dump(2) + "\n");
+  }
+  return r;
+}
+
+}  // namespace saegt::cli

@@ -1,0 +1,36 @@
+#pragma once
+/// @file
+/// The in-process mission: one World (sim), one ScoutMission (common/mission), stepped at the
+/// scenario's control period, with recording (metrics, trace, pictures, certificates).
+
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+
+#include "scenario.hpp"
+
+namespace saegt::cli {
+
+/// Output options of a mission run.
+struct MissionOptions {
+  std::string out_dir;        ///< created if missing; empty: write nothing
+  bool frames = false;        ///< DIR/frames/NNNN.png every iteration
+  int dump_certificates = 0;  ///< DIR/certificates/iter_NNNN.json every K iterations (0: off)
+  bool write_trace = true;    ///< DIR/trace.csv
+  bool write_picture = true;  ///< DIR/final.png
+  std::ostream* progress = nullptr;  ///< progress lines (nullptr: silent)
+  bool progress_in_place = false;    ///< rewrite one line (a terminal) instead of printing lines
+};
+
+/// What a run measured; `metrics` is the document written to DIR/metrics.json.
+struct MissionResult {
+  nlohmann::json metrics;
+  bool passed = false;
+  std::string failed_because;  ///< the first pass criterion that failed (empty when passed)
+};
+
+/// Runs the scenario to its end (goal reached, no frontier, iteration or time limit, trapped).
+/// @throws std::runtime_error when an output file cannot be written.
+MissionResult run_mission(const scenario::Scenario& scenario, const MissionOptions& options);
+
+}  // namespace saegt::cli

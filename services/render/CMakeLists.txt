@@ -1,0 +1,5 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+add_library(saegt_render STATIC render.cpp)
+target_include_directories(saegt_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(saegt_render PUBLIC saegt_common PRIVATE PkgConfig::CAIRO saegt_warnings)

@@ -1,0 +1,337 @@
+#include "scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "saegt/core/error.hpp"
+#include "saegt/core/format.hpp"
+
+namespace saegt::scenario {
+
+using core::ConfigError;
+using core::format_number;
+using core::Vec2;
+
+namespace {
+
+// A YAML node with its key path, for one-line errors "<file>: <path>: got X, expected Y".
+class Node {
+ public:
+  Node(YAML::Node n, std::string path, const std::string* file)
+      : n_(std::move(n)), path_(std::move(path)), file_(file) {}
+
+  [[noreturn]] void fail(const std::string& expected) const {
+    throw ConfigError(*file_ + ": " + path_, describe(), expected);
+  }
+  std::string describe() const {
+    if (!n_ || n_.IsNull()) return "nothing";
+    if (n_.IsScalar()) return "\"" + n_.Scalar() + "\"";
+    if (n_.IsSequence()) return "a list of " + std::to_string(n_.size());
+    return "a mapping";
+  }
+  bool present() const { return n_ && !n_.IsNull(); }
+  bool is_null() const { return n_ && n_.IsNull(); }
+  Node at(const std::string& key) const {
+    expect_map();
+    Node child(n_[key], path_.empty() ? key : path_ + "." + key, file_);
+    if (!n_[key]) child.fail("a value (missing key)");
+    return child;
+  }
+  std::optional<Node> find(const std::string& key) const {
+    expect_map();
+    if (!n_[key]) return std::nullopt;
+    return Node(n_[key], path_.empty() ? key : path_ + "." + key, file_);
+  }
+  Node operator[](std::size_t i) const {
+    return Node(n_[i], path_ + "[" + std::to_string(i) + "]", file_);
+  }
+  std::size_t size() const { return n_.size(); }
+  void expect_map(std::initializer_list<const char*> keys = {}) const {
+    if (!n_ || !n_.IsMap()) fail("a mapping");
+    if (keys.size() == 0) return;
+    for (const auto& kv : n_) {
+      const std::string k = kv.first.Scalar();
+      if (std::none_of(keys.begin(), keys.end(), [&](const char* a) { return k == a; })) {
+        std::string names;
+        for (const char* a : keys) names += (names.empty() ? "" : ", ") + std::string(a);
+        Node(kv.second, path_.empty() ? k : path_ + "." + k, file_)
+            .fail("no such key (known: " + names + ")");
+      }
+    }
+  }
+  void expect_list(long n = -1) const {
+    if (!n_ || !n_.IsSequence() || (n >= 0 && static_cast<long>(n_.size()) != n)) {
+      fail(n >= 0 ? "a list of " + std::to_string(n) + " numbers" : "a list");
+    }
+  }
+  double number() const {
+    if (!n_ || !n_.IsScalar()) fail("a number");
+    try {
+      const double v = n_.as<double>();
+      if (!std::isfinite(v)) fail("a finite number");
+      return v;
+    } catch (const YAML::Exception&) {
+      fail("a number");
+    }
+  }
+  double number(double lo, double hi, const std::string& expected) const {
+    const double v = number();
+    if (!(v >= lo && v <= hi)) fail(expected);
+    return v;
+  }
+  long integer(long lo, long hi) const {
+    const double v = number();
+    if (v != std::floor(v) || v < static_cast<double>(lo) || v > static_cast<double>(hi)) {
+      fail("an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    return static_cast<long>(v);
+  }
+  bool boolean() const {
+    if (!n_ || !n_.IsScalar()) fail("true or false");
+    try {
+      return n_.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail("true or false");
+    }
+  }
+  std::string text() const {
+    if (!n_ || !n_.IsScalar()) fail("a string");
+    return n_.Scalar();
+  }
+  std::string choice(std::initializer_list<const char*> choices) const {
+    const std::string s = n_ && n_.IsScalar() ? n_.Scalar() : std::string();
+    for (const char* c : choices) {
+      if (s == c) return s;
+    }
+    std::string names;
+    for (const char* c : choices) names += (names.empty() ? "" : " | ") + std::string(c);
+    fail("one of " + names);
+  }
+  Vec2 point() const {
+    expect_list(2);
+    return {(*this)[0].number(), (*this)[1].number()};
+  }
+  std::pair<double, double> range() const {
+    expect_list(2);
+    const double a = (*this)[0].number(), b = (*this)[1].number();
+    if (a > b) fail("[low, high] with low <= high");
+    return {a, b};
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  YAML::Node n_;
+  std::string path_;
+  const std::string* file_;
+};
+
+std::string dir_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
+std::string resolve(const std::string& base_dir, const std::string& p) {
+  return !p.empty() && p[0] == '/' ? p : base_dir + "/" + p;
+}
+
+std::shared_ptr<const sim::TerrainField> load_terrain(const Node& t, const core::GridParams& g,
+                                                      const std::string& file) {
+  const std::string type = t.at("type").choice({"features", "image", "csv"});
+  const sim::Rect domain{g.origin,
+                         {g.origin.x + g.nx * g.resolution, g.origin.y + g.ny * g.resolution}};
+  if (type == "image") {
+    t.expect_map({"type", "yaml"});
+    return sim::load_terrain_image(resolve(dir_of(file), t.at("yaml").text()));
+  }
+  if (type == "csv") {
+    t.expect_map({"type", "file", "resolution", "origin"});
+    const double res = t.at("resolution").number(1e-9, 1e9, "a resolution > 0 (metres)");
+    const Vec2 origin = t.find("origin") ? t.at("origin").point() : Vec2{0, 0};
+    return sim::load_terrain_csv(resolve(dir_of(file), t.at("file").text()), res, origin);
+  }
+  t.expect_map({"type", "base", "bumps", "ridges", "random_bumps"});
+  const double base = t.at("base").number();
+  std::vector<sim::FeatureField::Bump> bumps;
+  std::vector<sim::FeatureField::Ridge> ridges;
+  if (auto b = t.find("bumps")) {
+    b->expect_list();
+    for (std::size_t i = 0; i < b->size(); ++i) {
+      const Node e = (*b)[i];
+      e.expect_map({"centre", "amplitude", "width"});
+      bumps.push_back({e.at("centre").point(), e.at("amplitude").number(),
+                       e.at("width").number(1e-9, 1e12, "a width > 0 (metres)")});
+    }
+  }
+  if (auto r = t.find("ridges")) {
+    r->expect_list();
+    for (std::size_t i = 0; i < r->size(); ++i) {
+      const Node e = (*r)[i];
+      e.expect_map({"from", "to", "amplitude", "width"});
+      ridges.push_back({e.at("from").point(), e.at("to").point(), e.at("amplitude").number(),
+                        e.at("width").number(1e-9, 1e12, "a width > 0 (metres)")});
+    }
+  }
+  if (auto rb = t.find("random_bumps")) {
+    rb->expect_map({"count", "amplitude", "width", "seed"});
+    const long count = rb->at("count").integer(0, 100000);
+    const auto [a0, a1] = rb->at("amplitude").range();
+    const auto [w0, w1] = rb->at("width").range();
+    if (w0 <= 0.0) rb->at("width").fail("widths > 0 (metres)");
+    std::mt19937_64 rng(static_cast<std::uint64_t>(rb->at("seed").integer(0, 1L << 62)));
+    std::uniform_real_distribution<double> ux(domain.min.x, domain.max.x),
+        uy(domain.min.y, domain.max.y);
+    std::uniform_real_distribution<double> ua(a0, a1), uw(w0, w1);
+    for (long i = 0; i < count; ++i) bumps.push_back({{ux(rng), uy(rng)}, ua(rng), uw(rng)});
+  }
+  return std::make_shared<sim::FeatureField>(base, std::move(bumps), std::move(ridges), domain);
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> seed) {
+  YAML::Node doc;
+  try {
+    doc = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path, "an unreadable file", "a readable scenario YAML file");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " +
+                      e.msg);
+  }
+  Scenario s;
+  s.source = path;
+  const Node root(doc, "", &s.source);
+  root.expect_map({"name", "description", "seed", "grid", "terrain", "scout", "initial_safe",
+                   "goal", "saegt", "sensor", "mission", "pass"});
+  s.name = root.at("name").text();
+  if (auto d = root.find("description")) s.description = d->text();
+  s.seed = static_cast<std::uint64_t>(root.at("seed").integer(0, 1L << 62));
+  if (seed) s.seed = *seed;
+
+  const Node g = root.at("grid");
+  g.expect_map({"nx", "ny", "resolution", "origin"});
+  s.grid.nx = static_cast<int>(g.at("nx").integer(1, 20000));
+  s.grid.ny = static_cast<int>(g.at("ny").integer(1, 20000));
+  s.grid.resolution = g.at("resolution").number(1e-6, 1e6, "a resolution > 0 (metres)");
+  if (auto o = g.find("origin")) s.grid.origin = o->point();
+  s.grid.validate();
+  const core::Grid grid(s.grid);
+
+  s.terrain = load_terrain(root.at("terrain"), s.grid, path);
+
+  const Node sc = root.at("scout");
+  sc.expect_map({"start", "speed"});
+  const Vec2 start = sc.at("start").point();
+  const auto start_cell = grid.cell_of(start);
+  if (!start_cell) sc.at("start").fail("a point inside the grid");
+  s.scout_start = grid.centre(*start_cell);
+  s.scout.speed = sc.at("speed").number(1e-6, 1e3, "a speed > 0 (m/s)");
+
+  const Node s0 = root.at("initial_safe");
+  s0.expect_map({"radius"});
+  s.initial_safe_radius = s0.at("radius").number(0.0, 1e6, "a radius >= 0 (metres)");
+  for (core::CellIndex k = 0; k < grid.size(); ++k) {
+    if ((grid.centre(k) - s.scout_start).norm() <= s.initial_safe_radius)
+      s.initial_safe.push_back(k);
+  }
+
+  explore::ExplorerParams& ep = s.scout.explorer;
+  if (auto goal = root.find("goal"); goal && goal->present()) {
+    ep.goal = goal->point();
+    if (!grid.cell_of(*ep.goal)) goal->fail("a point inside the grid, or null");
+  } else if (!goal) {
+    root.at("goal");  // required (null for goal-free)
+  }
+
+  const Node sa = root.at("saegt");
+  sa.expect_map({"beta", "beta_convention", "L", "lipschitz_margin", "h", "n_frontier",
+                 "safe_update", "kernel", "truncation_tolerance"});
+  ep.safety.beta = sa.at("beta").number(0.0, 1e6, "a number >= 0");
+  if (auto bc = sa.find("beta_convention")) {
+    ep.safety.beta_convention = bc->choice({"sqrt", "linear"}) == "sqrt"
+                                    ? safety::BetaConvention::kSqrt
+                                    : safety::BetaConvention::kLinear;
+  }
+  ep.safety.h = sa.at("h").number();
+  const Node Lnode = sa.at("L");
+  double margin = 1.0;
+  if (auto m = sa.find("lipschitz_margin")) margin = m->number(1e-6, 1e6, "a factor > 0");
+  if (Lnode.present() && Lnode.describe() == "\"auto\"") {
+    ep.safety.lipschitz = margin * s.terrain->lipschitz_bound();
+  } else {
+    ep.safety.lipschitz = Lnode.number(0.0, 1e12, "a number >= 0 or auto") * margin;
+  }
+  ep.n_frontier = static_cast<int>(sa.at("n_frontier").integer(0, 1000000));
+  if (auto su = sa.find("safe_update")) {
+    ep.safety.safe_update = su->choice({"one_hop", "closure"}) == "one_hop"
+                                ? safety::SafeUpdate::kOneHop
+                                : safety::SafeUpdate::kClosure;
+  }
+  if (auto tt = sa.find("truncation_tolerance")) {
+    ep.gp.truncation_tolerance = tt->number(1e-16, 1e-6, "a number in [1e-16, 1e-6]");
+  }
+
+  const Node se = root.at("sensor");
+  se.expect_map({"noise", "mode", "footstep_length", "bootstrap"});
+  s.sensor_noise = se.at("noise").number(0.0, 1e12, "a number >= 0");
+  if (auto m = se.find("mode")) {
+    s.scout.measurement = m->choice({"subgoal", "footstep"}) == "subgoal"
+                              ? mission::MeasurementMode::kSubgoal
+                              : mission::MeasurementMode::kFootstep;
+  }
+  if (auto f = se.find("footstep_length")) {
+    s.scout.footstep_length = f->number(1e-6, 1e6, "a length > 0 (metres)");
+  }
+  if (auto b = se.find("bootstrap"))
+    s.bootstrap_measurements = static_cast<int>(b->integer(0, 100000));
+
+  const Node k = sa.at("kernel");
+  k.expect_map({"sigma_f", "lengthscale", "sigma_noise", "prior_mean", "jitter"});
+  ep.gp.kernel.sigma_f = k.at("sigma_f").number(1e-12, 1e12, "a number > 0");
+  ep.gp.kernel.lengthscale = k.at("lengthscale").number(1e-9, 1e9, "a lengthscale > 0 (metres)");
+  ep.gp.kernel.sigma_noise = k.find("sigma_noise")
+                                 ? k.at("sigma_noise").number(0.0, 1e12, "a number >= 0")
+                                 : s.sensor_noise;
+  if (auto pm = k.find("prior_mean")) ep.gp.kernel.prior_mean = pm->number();
+  if (auto j = k.find("jitter")) ep.gp.kernel.jitter = j->number(0.0, 1e12, "a number >= 0");
+
+  const Node mi = root.at("mission");
+  mi.expect_map({"max_iterations", "control_dt", "goal_tolerance", "max_sim_time"});
+  s.scout.max_iterations = static_cast<int>(mi.at("max_iterations").integer(1, 10000000));
+  if (auto c = mi.find("control_dt"))
+    s.control_dt = c->number(1e-4, 100.0, "a period in [1e-4, 100] s");
+  if (auto gt = mi.find("goal_tolerance")) {
+    s.scout.goal_tolerance = gt->number(0.0, 1e6, "a distance >= 0 (metres)");
+  }
+  if (auto mt = mi.find("max_sim_time")) s.max_sim_time = mt->number(1.0, 1e9, "seconds >= 1");
+
+  if (auto p = root.find("pass")) {
+    p->expect_map({"reached_goal", "max_unsafe_steps", "max_false_safe_cells", "max_iterations",
+                   "min_certified_fraction"});
+    if (auto v = p->find("reached_goal")) s.pass.reached_goal = v->boolean();
+    if (auto v = p->find("max_unsafe_steps")) s.pass.max_unsafe_steps = v->integer(0, 1L << 40);
+    if (auto v = p->find("max_false_safe_cells"))
+      s.pass.max_false_safe_cells = v->integer(0, 1L << 40);
+    if (auto v = p->find("max_iterations"))
+      s.pass.max_iterations = static_cast<int>(v->integer(1, 10000000));
+    if (auto v = p->find("min_certified_fraction")) {
+      s.pass.min_certified_fraction = v->number(0.0, 1.0, "a fraction in [0, 1]");
+    }
+  }
+  if (!ep.goal) s.pass.reached_goal = false;
+  try {
+    s.scout.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError(path + ": " + e.what());
+  }
+  if (s.initial_safe.empty()) {
+    throw ConfigError(path + ": initial_safe.radius", format_number(s.initial_safe_radius),
+                      "a radius that includes at least the start cell's centre");
+  }
+  return s;
+}
+
+}  // namespace saegt::scenario

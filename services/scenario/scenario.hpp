@@ -1,0 +1,51 @@
+#pragma once
+/// @file
+/// Mission scenarios (config/scenarios/*.yaml): terrain, grid, scout, S_0, goal, SAEGT parameters,
+/// sensor, limits and pass criteria, loaded once and validated key by key.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "saegt/core/grid.hpp"
+#include "saegt/mission/scout_mission.hpp"
+#include "saegt/sim/terrain.hpp"
+
+namespace saegt::scenario {
+
+/// What a run must achieve to pass (exit status 0 of `saegt mission`).
+struct PassCriteria {
+  bool reached_goal = true;             ///< the scout reaches the goal (goal scenarios)
+  long max_unsafe_steps = 0;            ///< simulated steps with f < h
+  long max_false_safe_cells = 0;        ///< certified cells whose true value is below h
+  std::optional<int> max_iterations;    ///< iterations used at most
+  double min_certified_fraction = 0.0;  ///< certified / true reachable safe area, in [0, 1]
+};
+
+/// A loaded, validated scenario.
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source;      ///< the YAML file
+  std::uint64_t seed = 1;  ///< sensor noise and bootstrap points
+  core::GridParams grid;
+  std::shared_ptr<const sim::TerrainField> terrain;
+  core::Vec2 scout_start;            ///< snapped to the centre of its cell
+  double initial_safe_radius = 0.0;  ///< S_0: cells whose centres lie within it
+  std::vector<core::CellIndex> initial_safe;
+  mission::ScoutParams scout;      ///< behaviour and SAEGT parameters (incl. the goal)
+  double sensor_noise = 0.0;       ///< standard deviation of readings (units of f)
+  int bootstrap_measurements = 0;  ///< random readings inside S_0 before iteration 1
+  double control_dt = 0.1;         ///< control period, s
+  double max_sim_time = 36000.0;   ///< simulated seconds before giving up
+  PassCriteria pass;
+};
+
+/// Loads `path`. `seed` overrides the file's seed.
+/// @throws core::ConfigError "<file>: <key>: got <value>, expected <what>" for any bad, missing
+///         or unknown key.
+Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> seed = std::nullopt);
+
+}  // namespace saegt::scenario

@@ -1,0 +1,123 @@
+#pragma once
+/// @file
+/// Ground-truth traversability fields f over the continuous plane (the simulator's world; the
+/// algorithm never reads them). Values are at the scale the scenario uses (e.g. h = 1000).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "saegt/core/types.hpp"
+
+namespace saegt::sim {
+
+/// An axis-aligned rectangle, metres.
+struct Rect {
+  core::Vec2 min;
+  core::Vec2 max;
+  bool contains(core::Vec2 p) const {
+    return p.x >= min.x && p.y >= min.y && p.x <= max.x && p.y <= max.y;
+  }
+};
+
+/// A traversability field f(x). Implementations are immutable after construction, so one field
+/// may be shared by the simulator, the sensor and the scoring code.
+class TerrainField {
+ public:
+  virtual ~TerrainField() = default;
+  /// f(p) (units of f). Defined on the whole plane (fields extend their border values).
+  virtual double value(core::Vec2 p) const = 0;
+  /// A proven upper bound of |f(p) - f(q)| / |p - q| over `domain()` (units of f per metre).
+  virtual double lipschitz_bound() const = 0;
+  /// The region the field was built for (the scenario's grid), metres.
+  virtual Rect domain() const = 0;
+  /// One line: the kind of field and its parameters.
+  virtual std::string describe() const = 0;
+};
+
+/// f(p) = base + sum of Gaussian bumps a exp(-|p - c|^2 / (2 w^2)) + sum of Gaussian ridges
+/// a exp(-dist(p, segment)^2 / (2 w^2)). Negative amplitudes make low-traversability zones; a
+/// ridge along a segment is a "barrier" between a start and a goal.
+class FeatureField final : public TerrainField {
+ public:
+  struct Bump {
+    core::Vec2 centre;  ///< metres
+    double amplitude;   ///< units of f (negative: a soft, dangerous patch)
+    double width;       ///< standard deviation, metres, > 0
+  };
+  struct Ridge {
+    core::Vec2 a, b;   ///< segment end points, metres
+    double amplitude;  ///< units of f
+    double width;      ///< standard deviation of the profile across the segment, metres, > 0
+  };
+
+  /// Computes the Lipschitz bound on `domain` (see lipschitz_bound()).
+  /// @throws core::ConfigError when a width is not positive or a value not finite.
+  FeatureField(double base, std::vector<Bump> bumps, std::vector<Ridge> ridges, Rect domain);
+
+  double value(core::Vec2 p) const override;
+  /// The gradient of f (analytic). Units of f per metre.
+  core::Vec2 gradient(core::Vec2 p) const;
+  /// `max |grad f|` sampled on a lattice of spacing s over the domain plus `s / sqrt(2) * H`,
+  /// H a bound of the Hessian norm (sum over features of 2 |a| / w^2): a proven bound that is
+  /// tight to within s H. Cost O(samples * features) once, at construction.
+  double lipschitz_bound() const override { return lipschitz_; }
+  /// The sampled largest gradient (a lower bound of the true Lipschitz constant).
+  double max_sampled_gradient() const { return sampled_gradient_; }
+  Rect domain() const override { return domain_; }
+  std::string describe() const override;
+
+  double base() const { return base_; }
+  const std::vector<Bump>& bumps() const { return bumps_; }
+  const std::vector<Ridge>& ridges() const { return ridges_; }
+
+ private:
+  double base_;
+  std::vector<Bump> bumps_;
+  std::vector<Ridge> ridges_;
+  Rect domain_;
+  double lipschitz_ = 0.0;
+  double sampled_gradient_ = 0.0;
+};
+
+/// A raster of values at pixel centres, bilinearly interpolated (and clamped at the border).
+/// Row 0 of `values` is the row of lowest y. Built from a grayscale PGM/PNG with Nav2
+/// map_server-style YAML metadata, or from CSV (see load_terrain_image / load_terrain_csv).
+class RasterField final : public TerrainField {
+ public:
+  /// @param values      width * height values, row-major, row 0 at the lowest y
+  /// @param resolution  pixel side, metres, > 0
+  /// @param origin      outer corner of pixel (0, 0), metres
+  /// @throws core::ConfigError on inconsistent sizes or non-finite values.
+  RasterField(std::vector<double> values, int width, int height, double resolution,
+              core::Vec2 origin, std::string source);
+
+  double value(core::Vec2 p) const override;
+  /// The exact Lipschitz constant of the bilinear interpolant: the largest gradient norm over
+  /// the patch corners. O(pixels) once.
+  double lipschitz_bound() const override { return lipschitz_; }
+  Rect domain() const override;
+  std::string describe() const override;
+
+ private:
+  std::vector<double> values_;
+  int width_, height_;
+  double res_;
+  core::Vec2 origin_;
+  std::string source_;
+  double lipschitz_ = 0.0;
+};
+
+/// Loads a grayscale image (binary/ASCII PGM, or 8/16-bit PNG through libpng) described by a
+/// YAML file in Nav2 map_server style: `image` (path relative to the YAML), `resolution`,
+/// `origin: [x, y, yaw]` (yaw must be 0), plus `value_min` and `value_max`: pixel 0 maps to
+/// value_min and the largest pixel value to value_max (`negate: 1` swaps them).
+/// @throws core::ConfigError naming the file and key.
+std::unique_ptr<RasterField> load_terrain_image(const std::string& yaml_path);
+
+/// Loads a CSV of values (one row of the raster per line, the first line the highest y, like an
+/// image), with the given pixel resolution and origin. @throws core::ConfigError.
+std::unique_ptr<RasterField> load_terrain_csv(const std::string& csv_path, double resolution,
+                                              core::Vec2 origin);
+
+}  // namespace saegt::sim

@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// The simulated world: one terrain field, a proprioceptive sensor, agents integrated with
+/// injected time by World::step(dt).
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "saegt/core/types.hpp"
+#include "saegt/sim/terrain.hpp"
+
+namespace saegt::sim {
+
+/// y = f(x) + N(0, sigma^2) with a seeded generator (the only randomness of a simulated mission).
+class ProprioceptiveSensor {
+ public:
+  /// @param sigma noise standard deviation (units of f), finite, >= 0
+  ProprioceptiveSensor(std::shared_ptr<const TerrainField> field, double sigma, std::uint64_t seed);
+  /// One noisy reading at p.
+  double measure(core::Vec2 p);
+  double sigma() const { return sigma_; }
+
+ private:
+  std::shared_ptr<const TerrainField> field_;
+  double sigma_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> noise_;
+};
+
+/// Kinematic model of an agent.
+enum class AgentKind {
+  kPoint,     ///< holonomic point with a speed limit (the paper's scout)
+  kUnicycle,  ///< unicycle (v, omega) with speed and turn-rate limits (the rover)
+};
+
+/// Static description of an agent.
+struct AgentSpec {
+  std::string name = "scout";  ///< identifier used in traces and topics
+  AgentKind kind = AgentKind::kPoint;
+  core::Vec2 start;            ///< metres
+  double heading = 0.0;        ///< radians (unicycle)
+  double max_speed = 0.5;      ///< m/s, > 0
+  double max_turn_rate = 1.0;  ///< rad/s, > 0 (unicycle)
+};
+
+/// Dynamic state of an agent.
+struct AgentState {
+  core::Vec2 position;
+  double heading = 0.0;
+  double distance = 0.0;          ///< path length travelled, metres
+  std::int64_t unsafe_steps = 0;  ///< steps that ended where f < h
+  bool trapped = false;           ///< f < h was reached: the agent cannot move any more
+};
+
+/// One terrain, several agents, a threshold h. Time advances only through step(dt).
+class World {
+ public:
+  /// @param h the traversability threshold below which an agent is trapped
+  World(std::shared_ptr<const TerrainField> field, double h, std::vector<AgentSpec> agents);
+
+  /// Holonomic velocity for a kPoint agent (m/s), clamped to its speed limit.
+  void command_velocity(std::size_t agent, core::Vec2 velocity);
+  /// (v, omega) for a kUnicycle agent, clamped to its limits.
+  void command_unicycle(std::size_t agent, double v, double omega);
+
+  /// Integrates every agent over dt seconds (exact for constant commands), then counts an
+  /// unsafe step for each agent standing where f < h and traps it. Commands persist.
+  void step(double dt);
+
+  core::SimTime now() const { return now_; }
+  double now_seconds() const { return static_cast<double>(now_) * 1e-9; }
+  std::size_t agent_count() const { return specs_.size(); }
+  const AgentSpec& spec(std::size_t agent) const { return specs_[agent]; }
+  const AgentState& state(std::size_t agent) const { return states_[agent]; }
+  /// Ground truth f(p) (for scoring and pictures; never given to the algorithm).
+  double truth(core::Vec2 p) const { return field_->value(p); }
+  double threshold() const { return h_; }
+  const TerrainField& field() const { return *field_; }
+
+ private:
+  std::shared_ptr<const TerrainField> field_;
+  double h_;
+  std::vector<AgentSpec> specs_;
+  std::vector<AgentState> states_;
+  std::vector<core::Vec2> velocity_;
+  std::vector<double> v_, omega_;
+  core::SimTime now_ = 0;
+};
+
+}  // namespace saegt::sim
