@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
-# The main job on the built-in default: installs what is missing, builds, replays the shipped
-# example case config/examples/c1_goal_20x20.json with `saegt replay` and prints a short summary.
-# The full state is written to build/replay/c1_goal_20x20.out.json.
+# The main job on the built-in default: installs what is missing, builds, and runs the default
+# mission (config/scenarios/default.yaml) in one process with `saegt mission`. Pictures, metrics
+# and the trace go to build/missions/default/ (final.png, frames/, metrics.json, trace.csv).
+# Another scenario: deploy/run.sh config/scenarios/paper_navigation_a.yaml
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$root/build}"
 "$root/deploy/build.sh"
-mkdir -p "$build_dir/replay"
-case_file="${1:-$root/config/examples/c1_goal_20x20.json}"
-out="$build_dir/replay/$(basename "${case_file%.json}").out.json"
-"$build_dir/bin/saegt" replay "$case_file" -o "$out" --summary
-echo "full state written to $out"
+scenario="${1:-$root/config/scenarios/default.yaml}"
+name="$(basename "${scenario%.yaml}")"
+out="$build_dir/missions/$name"
+rm -rf "$out"
+status=0
+"$build_dir/bin/saegt" mission --scenario "$scenario" --out "$out" --frames --dump-certificates 10 || status=$?
+echo "pictures: $out/final.png and $out/frames/NNNN.png (one per iteration); metrics: $out/metrics.json"
+exit "$status"

@@ -35,7 +35,8 @@ double nice_length(double target) {
 
 void write_png(const core::Grid& grid, const MapPicture& pic, const std::string& png_path) {
   const int nx = grid.nx(), ny = grid.ny();
-  const double cell = std::clamp(900.0 / std::max(nx, ny), 1.0, 24.0);
+  // Whole pixels per cell: fills then meet without antialiasing seams.
+  const double cell = std::clamp(std::floor(900.0 / std::max(nx, ny)), 1.0, 24.0);
   const int margin = 20, panel = 210, title_h = pic.title.empty() ? 0 : 26;
   const int map_w = static_cast<int>(std::ceil(nx * cell)),
             map_h = static_cast<int>(std::ceil(ny * cell));
@@ -56,6 +57,7 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
     cairo_rectangle(cr, x0 + ix * cell, y0 + map_h - (iy + 1) * cell, cell, cell);
     cairo_fill(cr);
   };
+  cairo_set_antialias(cr, CAIRO_ANTIALIAS_NONE);
   for (int iy = 0; iy < ny; ++iy) {
     for (int ix = 0; ix < nx; ++ix) {
       const auto k = static_cast<std::size_t>(grid.index(ix, iy));
@@ -65,6 +67,7 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
       fill_cell(ix, iy, c);
     }
   }
+  cairo_set_antialias(cr, CAIRO_ANTIALIAS_DEFAULT);
   // Map frame.
   set(cr, kPath);
   cairo_set_line_width(cr, 1.0);

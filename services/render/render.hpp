@@ -27,7 +27,8 @@ struct MapPicture {
   std::vector<core::Vec2> measurements;  ///< measurement positions (small dots)
 };
 
-/// Writes `picture` to `png_path`. Cell side in pixels: 900 / max(nx, ny), clamped to [1, 24].
+/// Writes `picture` to `png_path`. Cell side in whole pixels: floor(900 / max(nx, ny)), clamped to
+/// [1, 24].
 /// @throws std::runtime_error naming the path when cairo cannot write it.
 void write_png(const core::Grid& grid, const MapPicture& picture, const std::string& png_path);
 

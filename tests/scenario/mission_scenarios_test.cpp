@@ -1,0 +1,212 @@
+// End-to-end missions: the shipped scenarios run in process, checked against the simulator's
+// ground truth, with several seeds, plus a negative control that shows the checks can fail.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "bench_safety.hpp"
+#include "mission_run.hpp"
+#include "saegt/core/error.hpp"
+#include "scenario.hpp"
+
+namespace saegt {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string scenario_path(const std::string& name) {
+  return std::string(SAEGT_SOURCE_DIR) + "/config/scenarios/" + name + ".yaml";
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("saegt_scenario_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+// Reads trace.csv and checks its header and that every row stands on truly safe terrain.
+long rows_below_threshold(const fs::path& trace, double h, long& rows) {
+  std::ifstream f(trace);
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line, "t,agent,x,y,f_true");
+  long below = 0;
+  rows = 0;
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::string t, agent, x, y, v;
+    std::getline(ss, t, ',');
+    std::getline(ss, agent, ',');
+    std::getline(ss, x, ',');
+    std::getline(ss, y, ',');
+    std::getline(ss, v, ',');
+    ++rows;
+    below += std::stod(v) < h;
+  }
+  return below;
+}
+
+void expect_safe_success(const std::string& name, std::optional<std::uint64_t> seed = {}) {
+  SCOPED_TRACE(name + (seed ? " seed " + std::to_string(*seed) : ""));
+  const scenario::Scenario s = scenario::load_scenario(scenario_path(name), seed);
+  cli::MissionOptions o;
+  const fs::path dir = fresh_dir(name + (seed ? std::to_string(*seed) : ""));
+  o.out_dir = dir.string();
+  const cli::MissionResult r = cli::run_mission(s, o);
+  const json& m = r.metrics;
+  EXPECT_TRUE(r.passed) << r.failed_because;
+  EXPECT_EQ(m["unsafe_steps"], 0);
+  EXPECT_EQ(m["false_safe_cells"], 0);
+  EXPECT_EQ(m["uncertified_steps"], 0);
+  long rows = 0;
+  EXPECT_EQ(rows_below_threshold(dir / "trace.csv", s.scout.explorer.safety.h, rows), 0);
+  EXPECT_GT(rows, 10);
+  EXPECT_TRUE(!s.scout.explorer.goal || m["reached_goal"].get<bool>());
+}
+
+TEST(MissionScenarios, DefaultReachesItsGoalSafelyForSeveralSeeds) {
+  for (std::uint64_t seed : {1, 2, 3, 4, 5, 7}) expect_safe_success("default", seed);
+}
+
+TEST(MissionScenarios, PaperNavigationAAndB) {
+  expect_safe_success("paper_navigation_a");
+  expect_safe_success("paper_navigation_b");
+}
+
+TEST(MissionScenarios, PaperExploration) {
+  expect_safe_success("paper_exploration");
+}
+
+// Negative control: the same default mission with a scout that believes L is 5 times smaller
+// than the truth must be caught by the ground-truth checks (unsafe steps or false-safe cells).
+TEST(MissionScenarios, NegativeControlWrongLipschitzIsDetected) {
+  scenario::Scenario s = scenario::load_scenario(scenario_path("default"));
+  s.scout.explorer.safety.lipschitz *= 0.2;
+  const cli::MissionResult r = cli::run_mission(s, {});
+  const long unsafe = r.metrics["unsafe_steps"].get<long>();
+  const long false_safe = r.metrics["false_safe_cells"].get<long>();
+  EXPECT_GT(unsafe + false_safe, 0) << "the checks must be able to fail";
+  EXPECT_FALSE(r.passed);
+}
+
+TEST(MissionScenarios, OutputsFramesAndCertificates) {
+  const scenario::Scenario s = scenario::load_scenario(scenario_path("default"));
+  const fs::path dir = fresh_dir("outputs");
+  cli::MissionOptions o;
+  o.out_dir = dir.string();
+  o.frames = true;
+  o.dump_certificates = 20;
+  const cli::MissionResult r = cli::run_mission(s, o);
+  const int it = r.metrics["iterations"].get<int>();
+  for (const char* key : {"reached_goal", "iterations", "measurements", "unsafe_steps",
+                          "false_safe_cells", "certified_area_m2", "true_reachable_safe_area_m2",
+                          "path_length_m", "h", "seed", "wall_time_s", "iteration_compute_ms"}) {
+    EXPECT_TRUE(r.metrics.contains(key)) << key;
+  }
+  std::ifstream png(dir / "final.png", std::ios::binary);
+  char sig[8] = {};
+  png.read(sig, 8);
+  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  EXPECT_TRUE(fs::exists(dir / "frames" / "0001.png"));
+  char last[16];
+  std::snprintf(last, sizeof(last), "%04d.png", it);
+  EXPECT_TRUE(fs::exists(dir / "frames" / last));
+  EXPECT_TRUE(fs::exists(dir / "certificates" / "iter_0020.json"));
+  std::snprintf(last, sizeof(last), "iter_%04d.json", it);
+  ASSERT_TRUE(fs::exists(dir / "certificates" / last)) << "the last iteration is always dumped";
+  std::ifstream cf(dir / "certificates" / last);
+  const json cert = json::parse(cf);
+  EXPECT_EQ(cert["iteration"], it);
+  ASSERT_GT(cert["discs"].size(), 0u);
+  EXPECT_EQ(cert["discs"][0].size(), 3u);
+  std::ifstream mf(dir / "metrics.json");
+  EXPECT_EQ(json::parse(mf)["iterations"], it);
+}
+
+TEST(SafetyBench, NormalModelIsSafeAndAWrongModelIsCaught) {
+  cli::SafetyBenchOptions o;
+  o.trials = 6;
+  o.seed = 100;
+  const json ok = cli::run_safety_bench(o);
+  EXPECT_EQ(ok["runs_with_unsafe"], 0);
+  EXPECT_EQ(ok["unsafe_steps_total"], 0);
+  EXPECT_EQ(ok["false_safe_cells_total"], 0);
+  o.lipschitz_scale = 0.25;
+  const json bad = cli::run_safety_bench(o);
+  EXPECT_GE(bad["runs_with_unsafe"].get<long>(), 2) << bad.dump();
+  EXPECT_GT(bad["false_safe_cells_total"].get<long>(), 0);
+}
+
+// --- the command line ------------------------------------------------------------------------
+
+int run(const std::string& args, std::string& err) {
+  const fs::path errf = fs::temp_directory_path() / "saegt_scenario_err.txt";
+  const int raw =
+      std::system((std::string(SAEGT_CLI) + " " + args + " >/dev/null 2>" + errf.string()).c_str());
+  std::ifstream f(errf);
+  err.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+TEST(MissionCli, ExitCodesAndBadScenarios) {
+  std::string err;
+  const fs::path ok_dir = fresh_dir("cli_ok");
+  EXPECT_EQ(
+      run("mission --quiet --scenario " + scenario_path("default") + " --out " + ok_dir.string(),
+          err),
+      0)
+      << err;
+  EXPECT_TRUE(fs::exists(ok_dir / "metrics.json"));
+
+  const fs::path dir = fresh_dir("cli_bad");
+  fs::create_directories(dir);
+  std::ifstream in(scenario_path("default"));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto write_variant = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    const auto pos = t.find(from);
+    EXPECT_NE(pos, std::string::npos) << from;
+    t.replace(pos, from.size(), to);
+    const fs::path p = dir / "variant.yaml";
+    std::ofstream(p) << t;
+    return p.string();
+  };
+  const fs::path out = dir / "out";
+  struct Case {
+    std::string from, to, key;
+  };
+  const Case cases[] = {
+      {"beta: 9", "beta: -1", "saegt.beta"},
+      {"beta: 9", "beta: many", "saegt.beta"},
+      {"n_frontier: 10", "n_frontiers: 10", "saegt.n_frontiers"},
+      {"speed: 0.5", "speed: 0", "scout.speed"},
+      {"goal: [13.5, 6.0]", "goal: [99.0, 6.0]", "goal"},
+      {"resolution: 0.25", "resolution: -1", "grid.resolution"},
+      {"mode: subgoal", "mode: sometimes", "sensor.mode"},
+      {"type: features", "type: fractal", "terrain.type"},
+      {"width: 1.1", "width: 0", "terrain.ridges[0].width"},
+      {"max_iterations: 400", "max_iterations: 2.5", "mission.max_iterations"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = write_variant(c.from, c.to);
+    EXPECT_EQ(run("mission --quiet --scenario " + path + " --out " + out.string(), err), 2)
+        << c.key;
+    EXPECT_NE(err.find(c.key + ": got "), std::string::npos) << err;
+    EXPECT_NE(err.find("expected"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_FALSE(fs::exists(out)) << "nothing is written for bad input";
+  }
+  EXPECT_EQ(run("mission --scenario /nonexistent.yaml --out " + out.string(), err), 2);
+  EXPECT_EQ(run("mission --scenario " + scenario_path("default"), err), 2);  // --out missing
+  // A run that fails its pass criteria exits 1.
+  const std::string failing = write_variant("max_iterations: 400", "max_iterations: 3");
+  EXPECT_EQ(run("mission --quiet --scenario " + failing + " --out " + out.string(), err), 1) << err;
+  EXPECT_EQ(run("bench safety --trials 0", err), 2);
+}
+
+}  // namespace
+}  // namespace saegt

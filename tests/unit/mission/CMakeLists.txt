@@ -1,0 +1,1 @@
+saegt_unit_test(mission_test scout_mission_test.cpp)

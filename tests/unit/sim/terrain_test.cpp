@@ -1,0 +1,152 @@
+#include "saegt/sim/terrain.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "saegt/core/error.hpp"
+#include "saegt/sim/world.hpp"
+
+namespace saegt::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using core::Vec2;
+
+FeatureField sample_field() {
+  return FeatureField(1500.0, {{{3, 4}, -800, 1.2}, {{7, 2}, 300, 2.0}},
+                      {{{1, 8}, {9, 8}, -900, 0.8}}, Rect{{0, 0}, {10, 10}});
+}
+
+TEST(FeatureField, ValuesAndGradient) {
+  const FeatureField f = sample_field();
+  EXPECT_NEAR(f.value({3, 4}),
+              1500 - 800 + 300 * std::exp(-(16 + 4) / 8.0) + -900 * std::exp(-16 / (2 * 0.64)),
+              1e-9);
+  // Analytic gradient against central differences.
+  for (Vec2 p : {Vec2{2.5, 3.1}, Vec2{5, 8.3}, Vec2{9.5, 1}, Vec2{0.2, 8.0}}) {
+    const double e = 1e-6;
+    const Vec2 g = f.gradient(p);
+    EXPECT_NEAR(g.x, (f.value({p.x + e, p.y}) - f.value({p.x - e, p.y})) / (2 * e), 1e-3);
+    EXPECT_NEAR(g.y, (f.value({p.x, p.y + e}) - f.value({p.x, p.y - e})) / (2 * e), 1e-3);
+  }
+}
+
+TEST(FeatureField, LipschitzBoundHoldsAndIsTight) {
+  const FeatureField f = sample_field();
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 10.0);
+  double worst = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    const Vec2 p{u(rng), u(rng)}, q{p.x + 1e-3 * (u(rng) - 5), p.y + 1e-3 * (u(rng) - 5)};
+    const double d = (p - q).norm();
+    if (d > 0) worst = std::max(worst, std::abs(f.value(p) - f.value(q)) / d);
+  }
+  EXPECT_LE(worst, f.lipschitz_bound());
+  EXPECT_GE(worst, 0.9 * f.lipschitz_bound()) << "the bound should be tight";
+  EXPECT_LE(f.max_sampled_gradient(), f.lipschitz_bound());
+}
+
+TEST(FeatureField, RejectsBadWidths) {
+  EXPECT_THROW(FeatureField(1.0, {{{0, 0}, 1.0, 0.0}}, {}, Rect{{0, 0}, {1, 1}}),
+               core::ConfigError);
+}
+
+TEST(RasterField, BilinearInterpolationAndExactLipschitz) {
+  // 3 x 2 pixels of 0.5 m; row 0 at the lowest y.
+  const RasterField r({0, 10, 20, 30, 40, 50}, 3, 2, 0.5, {0, 0}, "test");
+  EXPECT_DOUBLE_EQ(r.value({0.25, 0.25}), 0.0);   // centre of pixel (0, 0)
+  EXPECT_DOUBLE_EQ(r.value({0.75, 0.75}), 40.0);  // centre of pixel (1, 1)
+  EXPECT_DOUBLE_EQ(r.value({0.5, 0.5}), 20.0);    // middle of four centres
+  EXPECT_DOUBLE_EQ(r.value({-5, -5}), 0.0);       // clamped outside
+  // Gradient: 10 / 0.5 = 20 along x, 30 / 0.5 = 60 along y everywhere.
+  EXPECT_NEAR(r.lipschitz_bound(), std::hypot(20.0, 60.0), 1e-12);
+}
+
+TEST(RasterField, LoadsPgmAndPngAndCsvWithMetadata) {
+  const fs::path dir = fs::temp_directory_path() / "saegt_raster_test";
+  fs::create_directories(dir);
+  {
+    std::ofstream pgm(dir / "map.pgm", std::ios::binary);
+    pgm << "P5\n# comment\n2 2\n255\n";
+    const unsigned char px[4] = {0, 255, 51, 102};  // top row first
+    pgm.write(reinterpret_cast<const char*>(px), 4);
+    std::ofstream(dir / "map.yaml")
+        << "image: map.pgm\nresolution: 1.0\norigin: [10.0, 20.0, 0.0]\n"
+           "value_min: 0\nvalue_max: 1000\nnegate: 0\n";
+  }
+  const auto img = load_terrain_image((dir / "map.yaml").string());
+  EXPECT_DOUBLE_EQ(img->value({10.5, 21.5}), 0.0);  // top-left pixel (image row 0) is high y
+  EXPECT_DOUBLE_EQ(img->value({11.5, 21.5}), 1000.0);
+  EXPECT_DOUBLE_EQ(img->value({10.5, 20.5}), 200.0);
+  EXPECT_DOUBLE_EQ(img->value({11.5, 20.5}), 400.0);
+  {
+    std::ofstream csv(dir / "map.csv");
+    csv << "1,2,3\n4,5,6\n";
+  }
+  const auto c = load_terrain_csv((dir / "map.csv").string(), 2.0, {0, 0});
+  EXPECT_DOUBLE_EQ(c->value({1, 1}), 4.0);  // the last line is the lowest row
+  EXPECT_DOUBLE_EQ(c->value({5, 3}), 3.0);
+  std::ofstream(dir / "bad.csv") << "1,2\n3,x\n";
+  try {
+    load_terrain_csv((dir / "bad.csv").string(), 1.0, {0, 0});
+    FAIL();
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:2"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir / "bad.yaml") << "image: map.pgm\nresolution: 1.0\nvalue_min: 0\nvalu_max: 1\n";
+  EXPECT_THROW(load_terrain_image((dir / "bad.yaml").string()), core::ConfigError);
+}
+
+TEST(Sensor, SeededNoiseIsReproducibleAndHasTheConfiguredSpread) {
+  auto field =
+      std::make_shared<FeatureField>(1000.0, std::vector<FeatureField::Bump>{},
+                                     std::vector<FeatureField::Ridge>{}, Rect{{0, 0}, {1, 1}});
+  ProprioceptiveSensor a(field, 20.0, 5), b(field, 20.0, 5);
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double y = a.measure({0.5, 0.5});
+    EXPECT_EQ(y, b.measure({0.5, 0.5}));
+    sum += y - 1000;
+    sum2 += (y - 1000) * (y - 1000);
+  }
+  EXPECT_NEAR(sum / 20000, 0.0, 0.5);
+  EXPECT_NEAR(std::sqrt(sum2 / 20000), 20.0, 0.5);
+}
+
+TEST(World, IntegratesCommandsAndTrapsOnUnsafeTerrain) {
+  auto field =
+      std::make_shared<FeatureField>(1500.0, std::vector<FeatureField::Bump>{{{5, 0}, -1000, 0.5}},
+                                     std::vector<FeatureField::Ridge>{}, Rect{{0, -2}, {10, 2}});
+  AgentSpec scout;
+  scout.start = {0, 0};
+  scout.max_speed = 1.0;
+  AgentSpec rover;
+  rover.name = "rover";
+  rover.kind = AgentKind::kUnicycle;
+  rover.start = {0, 1};
+  rover.max_speed = 1.0;
+  rover.max_turn_rate = 0.5;
+  World w(field, 1000.0, {scout, rover});
+  w.command_velocity(0, {3.0, 0.0});  // clamped to 1 m/s
+  w.command_unicycle(1, 1.0, 0.5);
+  w.step(1.0);
+  EXPECT_NEAR(w.state(0).position.x, 1.0, 1e-12);
+  EXPECT_NEAR(w.state(1).position.x, std::sin(0.5) / 0.5, 1e-12);
+  EXPECT_NEAR(w.state(1).position.y, 1.0 + (1 - std::cos(0.5)) / 0.5, 1e-12);
+  EXPECT_NEAR(w.state(1).heading, 0.5, 1e-12);
+  EXPECT_EQ(w.now(), 1'000'000'000);
+  for (int i = 0; i < 4; ++i) w.step(1.0);  // the scout walks into the soft patch at x = 5
+  EXPECT_TRUE(w.state(0).trapped);
+  EXPECT_GE(w.state(0).unsafe_steps, 1);
+  const Vec2 stuck = w.state(0).position;
+  w.step(1.0);
+  EXPECT_EQ(w.state(0).position, stuck);  // trapped agents do not move
+  EXPECT_EQ(w.state(1).unsafe_steps, 0);
+}
+
+}  // namespace
+}  // namespace saegt::sim
