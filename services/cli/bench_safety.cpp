@@ -82,7 +82,7 @@ scenario::Scenario random_safety_scenario(std::uint64_t seed, double lipschitz_s
   }
   s.bootstrap_measurements = 8;
   s.scout.speed = 0.5;
-  s.scout.max_iterations = 150;
+  s.scout.max_iterations = 300;
   s.scout.goal_tolerance = 0.05;
   s.control_dt = 0.1;
   s.pass.reached_goal = ep.goal.has_value();

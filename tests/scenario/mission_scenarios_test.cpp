@@ -81,6 +81,19 @@ TEST(MissionScenarios, PaperExploration) {
   expect_safe_success("paper_exploration");
 }
 
+// Measuring at every footstep (legged robots sense at each footfall): more readings per
+// iteration, still no unsafe step and still inside the certificate.
+TEST(MissionScenarios, FootstepMeasurementsStaySafe) {
+  scenario::Scenario s = scenario::load_scenario(scenario_path("default"));
+  s.scout.measurement = mission::MeasurementMode::kFootstep;
+  s.scout.footstep_length = 0.3;
+  const cli::MissionResult r = cli::run_mission(s, {});
+  EXPECT_TRUE(r.passed) << r.failed_because;
+  EXPECT_EQ(r.metrics["unsafe_steps"], 0);
+  EXPECT_EQ(r.metrics["uncertified_steps"], 0);
+  EXPECT_GT(r.metrics["measurements"].get<long>(), r.metrics["iterations"].get<long>() + 8);
+}
+
 // Negative control: the same default mission with a scout that believes L is 5 times smaller
 // than the truth must be caught by the ground-truth checks (unsafe steps or false-safe cells).
 TEST(MissionScenarios, NegativeControlWrongLipschitzIsDetected) {
