@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -79,6 +80,41 @@ TEST(MissionScenarios, PaperNavigationAAndB) {
 
 TEST(MissionScenarios, PaperExploration) {
   expect_safe_success("paper_exploration");
+}
+
+// A scenario whose terrain is a PGM image with map_server-style metadata.
+TEST(MissionScenarios, ImageTerrainScenarioRuns) {
+  const fs::path dir = fresh_dir("image");
+  fs::create_directories(dir);
+  {
+    std::ofstream pgm(dir / "field.pgm");
+    pgm << "P2\n20 12\n255\n";
+    for (int row = 0; row < 12; ++row) {
+      for (int col = 0; col < 20; ++col) {
+        // A smooth soft wall hanging from the top edge (image row 0 is the highest y).
+        const double dx = col - 9.5, dy = std::max(0.0, row - 6.0);
+        const double v = 230.0 - 200.0 * std::exp(-(dx * dx + dy * dy) / (2 * 2.0 * 2.0));
+        pgm << static_cast<int>(std::lround(v)) << (col + 1 < 20 ? " " : "\n");
+      }
+    }
+    std::ofstream(dir / "field.yaml") << "image: field.pgm\nresolution: 0.5\n"
+                                         "origin: [0.0, 0.0, 0.0]\nvalue_min: 600\n"
+                                         "value_max: 1620\n";
+  }
+  std::ifstream in(scenario_path("default"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto from = text.find("terrain:"), to = text.find("scout:");
+  text.replace(from, to - from, "terrain: {type: image, yaml: field.yaml}\n");
+  text.replace(text.find("grid: {nx: 60, ny: 40"), 21, "grid: {nx: 40, ny: 24");
+  text.replace(text.find("goal: [13.5, 6.0]"), 17, "goal: [8.5, 5.0]");
+  text.replace(text.find("start: [1.5, 5.0]"), 17, "start: [1.5, 3.0]");
+  std::ofstream(dir / "scenario.yaml") << text;
+  const scenario::Scenario s = scenario::load_scenario((dir / "scenario.yaml").string());
+  EXPECT_NE(s.terrain->describe().find("field.pgm"), std::string::npos);
+  const cli::MissionResult r = cli::run_mission(s, {});
+  EXPECT_EQ(r.metrics["unsafe_steps"], 0);
+  EXPECT_EQ(r.metrics["false_safe_cells"], 0);
+  EXPECT_TRUE(r.metrics["reached_goal"].get<bool>()) << r.metrics.dump();
 }
 
 // Measuring at every footstep (legged robots sense at each footfall): more readings per

@@ -1,6 +1,7 @@
 #include "saegt/sim/terrain.hpp"
 
 #include <gtest/gtest.h>
+#include <png.h>
 
 #include <cmath>
 #include <filesystem>
@@ -99,6 +100,27 @@ TEST(RasterField, LoadsPgmAndPngAndCsvWithMetadata) {
   }
   std::ofstream(dir / "bad.yaml") << "image: map.pgm\nresolution: 1.0\nvalue_min: 0\nvalu_max: 1\n";
   EXPECT_THROW(load_terrain_image((dir / "bad.yaml").string()), core::ConfigError);
+}
+
+TEST(RasterField, LoadsAnEightBitPngThroughLibpng) {
+  const fs::path dir = fs::temp_directory_path() / "saegt_png_test";
+  fs::create_directories(dir);
+  // 3 x 2 grayscale image, top row first: 0 128 255 / 255 0 64.
+  const png_byte px[6] = {0, 128, 255, 255, 0, 64};
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  image.width = 3;
+  image.height = 2;
+  image.format = PNG_FORMAT_GRAY;
+  ASSERT_TRUE(png_image_write_to_file(&image, (dir / "map.png").c_str(), 0, px, 0, nullptr));
+  std::ofstream(dir / "map.yaml") << "image: map.png\nresolution: 0.5\norigin: [0, 0, 0]\n"
+                                     "value_min: 500\nvalue_max: 1520\nnegate: 1\n";
+  const auto r = load_terrain_image((dir / "map.yaml").string());
+  EXPECT_DOUBLE_EQ(r->domain().max.x, 1.5);
+  EXPECT_DOUBLE_EQ(r->value({0.25, 0.75}), 1520.0);             // pixel 0, negated: high
+  EXPECT_DOUBLE_EQ(r->value({1.25, 0.75}), 500.0);              // pixel 255, negated: low
+  EXPECT_DOUBLE_EQ(r->value({1.25, 0.25}), 1520.0 - 64 * 4.0);  // bottom row, pixel 64
+  EXPECT_GT(r->lipschitz_bound(), 0.0);
 }
 
 TEST(Sensor, SeededNoiseIsReproducibleAndHasTheConfiguredSpread) {
