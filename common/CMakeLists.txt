@@ -9,9 +9,12 @@ add_library(saegt_common STATIC
   src/safety/certificate.cpp
   src/explore/subgoal.cpp
   src/explore/explorer.cpp
+  src/geometry/cell_region.cpp
+  src/geometry/certified_region.cpp
   src/mission/certified_path.cpp
   src/mission/scout_mission.cpp
 )
 add_library(saegt::common ALIAS saegt_common)
 target_include_directories(saegt_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(saegt_common PRIVATE Eigen3::Eigen saegt_warnings)
+find_package(CGAL 5.5 REQUIRED)
+target_link_libraries(saegt_common PRIVATE Eigen3::Eigen CGAL::CGAL saegt_warnings)

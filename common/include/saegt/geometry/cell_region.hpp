@@ -1,0 +1,61 @@
+#pragma once
+/// @file
+/// From the continuous certificate to cell sets and their exact outline (design note
+/// reactive-navigation.md, Part A, with the project decision: a cell square counts only when one
+/// certified disc covers it whole). Pure grid code, no CGAL.
+
+#include <cstdint>
+#include <vector>
+
+#include "saegt/core/grid.hpp"
+#include "saegt/core/types.hpp"
+#include "saegt/safety/certificate.hpp"
+
+namespace saegt::geometry {
+
+/// One flag per cell, row-major.
+using CellMask = std::vector<std::uint8_t>;
+
+/// A closed polygonal ring (the last point is not repeated), metres.
+using Ring = std::vector<core::Vec2>;
+
+/// A polygon with holes: outer ring counter-clockwise, holes clockwise.
+struct PolygonWithHoles {
+  Ring outer;
+  std::vector<Ring> holes;
+  /// Signed-area sum (outer positive, holes negative), m^2.
+  double area() const;
+  /// Point-in-polygon-with-holes (strictly inside the outer ring and outside every hole); points
+  /// on the boundary count as outside. O(vertices).
+  bool strictly_contains(core::Vec2 p) const;
+  std::size_t vertex_count() const;
+};
+
+/// Signed area of a ring (positive when counter-clockwise), m^2.
+double signed_area(const Ring& ring);
+
+/// Cells whose whole square lies inside one disc of `certificate` (the farthest corner within
+/// the radius). A subset of S_t. Cost O(sum over discs of (radius / res)^2).
+CellMask strictly_certified_cells(const core::Grid& grid, const safety::Certificate& certificate);
+
+/// 4-connected component labels (-1 outside the mask), components numbered from 0 in order of
+/// their lowest flat index. O(|D|).
+std::vector<int> label_components(const core::Grid& grid, const CellMask& mask,
+                                  int* count = nullptr);
+
+/// The cells of `label` in `labels` as a mask.
+CellMask component_mask(const std::vector<int>& labels, int label);
+
+/// Removes diagonal-only contacts (2x2 blocks where exactly two diagonal cells are set), which
+/// would make the outline touch itself at a vertex, by clearing one cell of each such pair (the
+/// one with fewer 4-neighbours in the mask), repeating until none is left. The result is a subset
+/// of the input. Returns the number of cells removed. O(|D| + removed * 9).
+std::size_t remove_diagonal_pinches(const core::Grid& grid, CellMask& mask);
+
+/// The exact outline of the union of the cell squares of `mask` (cell edges traced on the
+/// lattice, collinear vertices merged): one outer ring per connected piece and its holes. With a
+/// single 4-connected component free of diagonal pinches the result is one simple polygon with
+/// simple, pairwise disjoint holes. O(boundary edges).
+std::vector<PolygonWithHoles> trace_outline(const core::Grid& grid, const CellMask& mask);
+
+}  // namespace saegt::geometry

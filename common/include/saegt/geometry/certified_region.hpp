@@ -1,0 +1,70 @@
+#pragma once
+/// @file
+/// The certified polygon P of the robot's component, the workspace W = bbox(P) and the obstacles
+/// W \ P (boundary pockets and interior holes), built exactly (CGAL, exact constructions) and
+/// validated: P is a subset of the union U of strictly certified squares, simple, oriented, and
+/// contains the robot strictly. CGAL stays inside the one translation unit that implements this.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "saegt/core/grid.hpp"
+#include "saegt/geometry/cell_region.hpp"
+#include "saegt/safety/certificate.hpp"
+
+namespace saegt::geometry {
+
+/// Parameters of the region construction.
+struct RegionParams {
+  /// Vertex-removal simplification tolerance, metres (0: keep the exact outline). The result is
+  /// kept only when it validates as a subset of U; otherwise the exact outline is used.
+  double simplify_tolerance = 0.0;
+  /// Validate P ⊆ U with exact Boolean operations (cost O(n log n)); always on in tests.
+  bool validate = true;
+  /// @throws core::ConfigError naming `geometry.simplify_tolerance`.
+  void validate_params() const;
+};
+
+/// An axis-aligned rectangle, metres.
+struct Box {
+  core::Vec2 min, max;
+};
+
+/// The geometry of one certificate, as seen from the robot.
+struct CertifiedRegion {
+  PolygonWithHoles polygon;         ///< P (simplified when that validated, else = exact)
+  PolygonWithHoles exact;           ///< U restricted to the robot's component (after pinch removal)
+  bool simplified = false;          ///< the simplification was kept
+  Box workspace;                    ///< W = bbox(P)
+  std::vector<Ring> pockets;        ///< components of W minus P's outer ring (counter-clockwise)
+  std::vector<Ring> interior;       ///< P's holes as obstacles (counter-clockwise)
+  std::size_t certified_cells = 0;  ///< strictly certified cells of the robot's component
+  std::size_t pinch_cells_removed = 0;
+  double obstacle_area = 0.0;  ///< area of pockets + interior, m^2
+};
+
+/// Why no region could be built.
+enum class RegionStatus {
+  kOk,
+  kRobotNotCertified,  ///< the robot's cell is not a strictly certified square
+};
+
+struct RegionResult {
+  RegionStatus status = RegionStatus::kOk;
+  std::optional<CertifiedRegion> region;
+  explicit operator bool() const { return region.has_value(); }
+};
+
+/// Builds the region of the component that contains `robot`. Cost: O(|D| + sum of disc areas)
+/// for the mask, O(boundary) for the outline, O(n log n) for the exact Boolean operations on the
+/// n outline vertices.
+RegionResult build_certified_region(const core::Grid& grid, const safety::Certificate& certificate,
+                                    core::Vec2 robot, const RegionParams& params = {});
+
+/// Exact checks (CGAL, exact constructions): whether `inner` minus `outer` has zero area.
+bool is_subset(const PolygonWithHoles& inner, const PolygonWithHoles& outer);
+/// Whether every ring is simple, the outer ring counter-clockwise and the holes clockwise.
+bool is_valid(const PolygonWithHoles& p);
+
+}  // namespace saegt::geometry

@@ -1,0 +1,263 @@
+#include "saegt/geometry/cell_region.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace saegt::geometry {
+
+using core::CellIndex;
+using core::Vec2;
+
+double signed_area(const Ring& r) {
+  double a = 0.0;
+  for (std::size_t i = 0, n = r.size(); i < n; ++i) {
+    const Vec2& p = r[i];
+    const Vec2& q = r[(i + 1) % n];
+    a += p.x * q.y - q.x * p.y;
+  }
+  return 0.5 * a;
+}
+
+double PolygonWithHoles::area() const {
+  double a = signed_area(outer);
+  for (const Ring& h : holes) a += signed_area(h);
+  return a;
+}
+
+std::size_t PolygonWithHoles::vertex_count() const {
+  std::size_t n = outer.size();
+  for (const Ring& h : holes) n += h.size();
+  return n;
+}
+
+namespace {
+// Crossing-number test; -1 on the boundary, 1 inside, 0 outside.
+int ring_side(const Ring& r, Vec2 p) {
+  bool inside = false;
+  for (std::size_t i = 0, n = r.size(); i < n; ++i) {
+    const Vec2& a = r[i];
+    const Vec2& b = r[(i + 1) % n];
+    // On the segment?
+    const double cross = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+    if (cross == 0.0 && std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x) &&
+        std::min(a.y, b.y) <= p.y && p.y <= std::max(a.y, b.y)) {
+      return -1;
+    }
+    if ((a.y > p.y) != (b.y > p.y)) {
+      const double x = a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y);
+      if (x > p.x) inside = !inside;
+    }
+  }
+  return inside ? 1 : 0;
+}
+}  // namespace
+
+bool PolygonWithHoles::strictly_contains(Vec2 p) const {
+  if (ring_side(outer, p) != 1) return false;
+  for (const Ring& h : holes) {
+    if (ring_side(h, p) != 0) return false;
+  }
+  return true;
+}
+
+CellMask strictly_certified_cells(const core::Grid& grid, const safety::Certificate& cert) {
+  CellMask mask(static_cast<std::size_t>(grid.size()), 0);
+  const double res = grid.resolution();
+  for (const safety::Disc& d : cert.discs()) {
+    const auto c = grid.cell_of(d.centre);
+    if (!c) continue;
+    if (std::isinf(d.radius)) {
+      std::fill(mask.begin(), mask.end(), 1);
+      return mask;
+    }
+    const int cx = grid.ix(*c), cy = grid.iy(*c);
+    const double half = 0.5 * res;
+    const int R = static_cast<int>(std::floor(d.radius / res)) + 1;
+    const double r2 = d.radius * d.radius;
+    for (int dy = -R; dy <= R; ++dy) {
+      const int iy = cy + dy;
+      if (iy < 0 || iy >= grid.ny()) continue;
+      const double y0 = grid.centre_y(iy) - half - d.centre.y, y1 = y0 + res;
+      const double fy = std::max(y0 * y0, y1 * y1);  // farthest corner, y part
+      for (int dx = -R; dx <= R; ++dx) {
+        const int ix = cx + dx;
+        if (ix < 0 || ix >= grid.nx()) continue;
+        const double x0 = grid.centre_x(ix) - half - d.centre.x, x1 = x0 + res;
+        if (std::max(x0 * x0, x1 * x1) + fy <= r2) mask[grid.index(ix, iy)] = 1;
+      }
+    }
+  }
+  return mask;
+}
+
+std::vector<int> label_components(const core::Grid& grid, const CellMask& mask, int* count) {
+  std::vector<int> label(mask.size(), -1);
+  int next = 0;
+  std::vector<CellIndex> stack;
+  for (CellIndex k = 0; k < grid.size(); ++k) {
+    if (!mask[k] || label[k] >= 0) continue;
+    label[k] = next;
+    stack.push_back(k);
+    while (!stack.empty()) {
+      const CellIndex c = stack.back();
+      stack.pop_back();
+      const int ix = grid.ix(c), iy = grid.iy(c);
+      const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+      for (const auto& d : nb) {
+        const int jx = ix + d[0], jy = iy + d[1];
+        if (!grid.in_bounds(jx, jy)) continue;
+        const CellIndex j = grid.index(jx, jy);
+        if (mask[j] && label[j] < 0) {
+          label[j] = next;
+          stack.push_back(j);
+        }
+      }
+    }
+    ++next;
+  }
+  if (count) *count = next;
+  return label;
+}
+
+CellMask component_mask(const std::vector<int>& labels, int label) {
+  CellMask m(labels.size(), 0);
+  for (std::size_t k = 0; k < labels.size(); ++k) m[k] = labels[k] == label;
+  return m;
+}
+
+std::size_t remove_diagonal_pinches(const core::Grid& grid, CellMask& mask) {
+  auto at = [&](int ix, int iy) { return grid.in_bounds(ix, iy) && mask[grid.index(ix, iy)] != 0; };
+  auto degree = [&](int ix, int iy) {
+    return at(ix + 1, iy) + at(ix - 1, iy) + at(ix, iy + 1) + at(ix, iy - 1);
+  };
+  std::size_t removed = 0;
+  // Blocks are identified by their lower-left cell (bx, by), covering (bx..bx+1, by..by+1).
+  std::vector<std::pair<int, int>> todo;
+  for (int by = -1; by < grid.ny(); ++by) {
+    for (int bx = -1; bx < grid.nx(); ++bx) todo.push_back({bx, by});
+  }
+  while (!todo.empty()) {
+    const auto [bx, by] = todo.back();
+    todo.pop_back();
+    const bool a = at(bx, by), b = at(bx + 1, by), c = at(bx, by + 1), d = at(bx + 1, by + 1);
+    int rx = 0, ry = 0;
+    if (a && d && !b && !c) {
+      // Keep the better connected one.
+      if (degree(bx, by) <= degree(bx + 1, by + 1)) {
+        rx = bx, ry = by;
+      } else {
+        rx = bx + 1, ry = by + 1;
+      }
+    } else if (b && c && !a && !d) {
+      if (degree(bx + 1, by) <= degree(bx, by + 1)) {
+        rx = bx + 1, ry = by;
+      } else {
+        rx = bx, ry = by + 1;
+      }
+    } else {
+      continue;
+    }
+    mask[grid.index(rx, ry)] = 0;
+    ++removed;
+    for (int dy = -1; dy <= 0; ++dy) {
+      for (int dx = -1; dx <= 0; ++dx) todo.push_back({rx + dx, ry + dy});
+    }
+  }
+  return removed;
+}
+
+std::vector<PolygonWithHoles> trace_outline(const core::Grid& grid, const CellMask& mask) {
+  // Lattice vertices (ix, iy) in [0, nx] x [0, ny]; directed boundary edges keep the cells on
+  // their left, so outer rings run counter-clockwise and holes clockwise.
+  const int nx = grid.nx();
+  auto vid = [&](int ix, int iy) { return static_cast<long long>(iy) * (nx + 1) + ix; };
+  std::unordered_map<long long, std::vector<long long>> out;  // vertex -> successors
+  auto in = [&](int ix, int iy) { return grid.in_bounds(ix, iy) && mask[grid.index(ix, iy)]; };
+  for (int iy = 0; iy < grid.ny(); ++iy) {
+    for (int ix = 0; ix < nx; ++ix) {
+      if (!in(ix, iy)) continue;
+      if (!in(ix, iy - 1)) out[vid(ix, iy)].push_back(vid(ix + 1, iy));          // bottom
+      if (!in(ix + 1, iy)) out[vid(ix + 1, iy)].push_back(vid(ix + 1, iy + 1));  // right
+      if (!in(ix, iy + 1)) out[vid(ix + 1, iy + 1)].push_back(vid(ix, iy + 1));  // top
+      if (!in(ix - 1, iy)) out[vid(ix, iy + 1)].push_back(vid(ix, iy));          // left
+    }
+  }
+  auto point = [&](long long v) {
+    const int ix = static_cast<int>(v % (nx + 1)), iy = static_cast<int>(v / (nx + 1));
+    return Vec2{grid.origin().x + ix * grid.resolution(), grid.origin().y + iy * grid.resolution()};
+  };
+  auto dir = [&](long long a, long long b) {
+    const long long d = b - a;
+    if (d == 1) return 0;       // +x
+    if (d == nx + 1) return 1;  // +y
+    if (d == -1) return 2;      // -x
+    return 3;                   // -y
+  };
+  std::vector<Ring> rings;
+  while (!out.empty()) {
+    auto it = out.begin();
+    const long long start = it->first;
+    std::vector<long long> loop{start};
+    long long cur = start, prev = -1;
+    for (;;) {
+      auto& succ = out[cur];
+      std::size_t pick = 0;
+      if (succ.size() > 1 && prev >= 0) {  // pinch: turn left (keep to the current cell)
+        const int din = dir(prev, cur);
+        for (std::size_t i = 0; i < succ.size(); ++i) {
+          if (dir(cur, succ[i]) == (din + 1) % 4) pick = i;
+        }
+      }
+      const long long next = succ[pick];
+      succ.erase(succ.begin() + static_cast<long>(pick));
+      if (succ.empty()) out.erase(cur);
+      prev = cur;
+      cur = next;
+      if (cur == start) break;
+      loop.push_back(cur);
+    }
+    // Merge collinear vertices.
+    Ring ring;
+    const std::size_t n = loop.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const long long a = loop[(i + n - 1) % n], b = loop[i], c = loop[(i + 1) % n];
+      if (dir(a, b) != dir(b, c)) ring.push_back(point(b));
+    }
+    rings.push_back(std::move(ring));
+  }
+  // Assign holes (negative area) to the smallest outer ring containing them.
+  std::vector<PolygonWithHoles> polys;
+  std::vector<const Ring*> holes;
+  for (const Ring& r : rings) {
+    if (signed_area(r) > 0) {
+      polys.push_back({r, {}});
+    } else {
+      holes.push_back(&r);
+    }
+  }
+  for (const Ring* h : holes) {
+    // A point just inside the hole's first edge, on the hole side (right of a CW edge... the
+    // hole's interior is on the right of its directed edges).
+    const Vec2 a = (*h)[0], b = (*h)[1];
+    const Vec2 mid = (a + b) * 0.5;
+    const Vec2 t = b - a;
+    const double len = t.norm();
+    const Vec2 probe = mid + Vec2{t.y, -t.x} * (1e-3 * grid.resolution() / len);
+    int best = -1;
+    double best_area = 0;
+    for (std::size_t i = 0; i < polys.size(); ++i) {
+      PolygonWithHoles only_outer{polys[i].outer, {}};
+      if (!only_outer.strictly_contains(probe)) continue;
+      const double ar = signed_area(polys[i].outer);
+      if (best < 0 || ar < best_area) {
+        best = static_cast<int>(i);
+        best_area = ar;
+      }
+    }
+    if (best >= 0) polys[static_cast<std::size_t>(best)].holes.push_back(*h);
+  }
+  return polys;
+}
+
+}  // namespace saegt::geometry

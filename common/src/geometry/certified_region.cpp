@@ -1,0 +1,161 @@
+// The only translation unit of common/ that includes CGAL (exact constructions kernel, Boolean
+// set operations, polyline simplification): heavy headers are compiled once.
+#include "saegt/geometry/certified_region.hpp"
+
+#include <CGAL/Boolean_set_operations_2.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Polygon_2.h>
+#include <CGAL/Polygon_with_holes_2.h>
+#include <CGAL/Polyline_simplification_2/simplify.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <list>
+
+#include "saegt/core/error.hpp"
+#include "saegt/core/format.hpp"
+
+namespace saegt::geometry {
+
+namespace {
+
+using K = CGAL::Exact_predicates_exact_constructions_kernel;
+using Point = K::Point_2;
+using Polygon = CGAL::Polygon_2<K>;
+using Pwh = CGAL::Polygon_with_holes_2<K>;
+namespace PS = CGAL::Polyline_simplification_2;
+
+Polygon to_cgal(const Ring& r) {
+  Polygon p;
+  for (const core::Vec2& v : r) p.push_back(Point(v.x, v.y));
+  return p;
+}
+
+Pwh to_cgal(const PolygonWithHoles& p) {
+  Pwh out(to_cgal(p.outer));
+  for (const Ring& h : p.holes) out.add_hole(to_cgal(h));
+  return out;
+}
+
+Ring from_cgal(const Polygon& p) {
+  Ring r;
+  for (auto it = p.vertices_begin(); it != p.vertices_end(); ++it) {
+    r.push_back({CGAL::to_double(it->x()), CGAL::to_double(it->y())});
+  }
+  return r;
+}
+
+PolygonWithHoles from_cgal(const Pwh& p) {
+  PolygonWithHoles out;
+  out.outer = from_cgal(p.outer_boundary());
+  for (auto h = p.holes_begin(); h != p.holes_end(); ++h) out.holes.push_back(from_cgal(*h));
+  return out;
+}
+
+double exact_area(const Pwh& p) {
+  K::FT a = p.outer_boundary().area();
+  for (auto h = p.holes_begin(); h != p.holes_end(); ++h) a += h->area();
+  return CGAL::to_double(a);
+}
+
+}  // namespace
+
+void RegionParams::validate_params() const {
+  SAEGT_THROW_UNLESS(std::isfinite(simplify_tolerance) && simplify_tolerance >= 0.0,
+                     "geometry.simplify_tolerance", core::format_number(simplify_tolerance),
+                     "a distance >= 0 (metres)");
+}
+
+bool is_valid(const PolygonWithHoles& p) {
+  if (p.outer.size() < 3) return false;
+  const Polygon outer = to_cgal(p.outer);
+  if (!outer.is_simple() || outer.orientation() != CGAL::COUNTERCLOCKWISE) return false;
+  for (const Ring& h : p.holes) {
+    const Polygon hole = to_cgal(h);
+    if (h.size() < 3 || !hole.is_simple() || hole.orientation() != CGAL::CLOCKWISE) return false;
+  }
+  return true;
+}
+
+bool is_subset(const PolygonWithHoles& inner, const PolygonWithHoles& outer) {
+  std::list<Pwh> diff;
+  CGAL::difference(to_cgal(inner), to_cgal(outer), std::back_inserter(diff));
+  K::FT area = 0;
+  for (const Pwh& d : diff) {
+    area += d.outer_boundary().area();
+    for (auto h = d.holes_begin(); h != d.holes_end(); ++h) area += h->area();
+  }
+  return area == 0;
+}
+
+RegionResult build_certified_region(const core::Grid& grid, const safety::Certificate& certificate,
+                                    core::Vec2 robot, const RegionParams& params) {
+  params.validate_params();
+  RegionResult result;
+  CellMask mask = strictly_certified_cells(grid, certificate);
+  const auto robot_cell = grid.cell_of(robot);
+  if (!robot_cell || !mask[*robot_cell]) {
+    result.status = RegionStatus::kRobotNotCertified;
+    return result;
+  }
+  std::vector<int> labels = label_components(grid, mask);
+  CellMask comp = component_mask(labels, labels[*robot_cell]);
+  CertifiedRegion region;
+  region.pinch_cells_removed = remove_diagonal_pinches(grid, comp);
+  if (!comp[*robot_cell]) {  // the robot's own cell was a pinch: keep its side of it
+    comp[*robot_cell] = 1;
+  }
+  labels = label_components(grid, comp);
+  comp = component_mask(labels, labels[*robot_cell]);
+  region.certified_cells = static_cast<std::size_t>(std::count(comp.begin(), comp.end(), 1));
+  std::vector<PolygonWithHoles> outline = trace_outline(grid, comp);
+  SAEGT_DEMAND(outline.size() == 1);
+  region.exact = std::move(outline.front());
+  region.polygon = region.exact;
+
+  const Pwh exact = to_cgal(region.exact);
+  if (params.simplify_tolerance > 0.0) {
+    const double t2 = params.simplify_tolerance * params.simplify_tolerance;
+    const Pwh simple =
+        PS::simplify(exact, PS::Squared_distance_cost(), PS::Stop_above_cost_threshold(t2));
+    PolygonWithHoles candidate = from_cgal(simple);
+    if (is_valid(candidate) && candidate.strictly_contains(robot) &&
+        (!params.validate || is_subset(candidate, region.exact))) {
+      region.polygon = std::move(candidate);
+      region.simplified = true;
+    }
+  }
+  // Workspace and obstacles.
+  const Ring& outer = region.polygon.outer;
+  Box w{outer.front(), outer.front()};
+  for (const core::Vec2& v : outer) {
+    w.min = {std::min(w.min.x, v.x), std::min(w.min.y, v.y)};
+    w.max = {std::max(w.max.x, v.x), std::max(w.max.y, v.y)};
+  }
+  region.workspace = w;
+  Polygon box;
+  box.push_back(Point(w.min.x, w.min.y));
+  box.push_back(Point(w.max.x, w.min.y));
+  box.push_back(Point(w.max.x, w.max.y));
+  box.push_back(Point(w.min.x, w.max.y));
+  std::list<Pwh> pockets;
+  CGAL::difference(box, to_cgal(outer), std::back_inserter(pockets));
+  double obstacle_area = 0.0;
+  for (const Pwh& p : pockets) {
+    Polygon ring = p.outer_boundary();
+    if (ring.orientation() == CGAL::CLOCKWISE) ring.reverse_orientation();
+    region.pockets.push_back(from_cgal(ring));
+    obstacle_area += exact_area(p);
+  }
+  for (const Ring& h : region.polygon.holes) {
+    Ring obstacle(h.rbegin(), h.rend());
+    obstacle_area += signed_area(obstacle);
+    region.interior.push_back(std::move(obstacle));
+  }
+  region.obstacle_area = obstacle_area;
+  result.region = std::move(region);
+  return result;
+}
+
+}  // namespace saegt::geometry

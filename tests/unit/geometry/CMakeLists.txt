@@ -1,0 +1,1 @@
+saegt_unit_test(geometry_test region_test.cpp)

@@ -1,0 +1,141 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "saegt/geometry/cell_region.hpp"
+#include "saegt/geometry/certified_region.hpp"
+
+namespace saegt::geometry {
+namespace {
+
+using core::CellIndex;
+using core::Vec2;
+
+core::Grid grid_of(int nx, int ny, double res, Vec2 origin = {0, 0}) {
+  core::GridParams p;
+  p.nx = nx;
+  p.ny = ny;
+  p.resolution = res;
+  p.origin = origin;
+  return core::Grid(p);
+}
+
+CellMask mask_from(const core::Grid& g, const std::vector<const char*>& rows) {
+  // rows[0] is the top row (highest y), like a picture.
+  CellMask m(static_cast<std::size_t>(g.size()), 0);
+  for (int r = 0; r < static_cast<int>(rows.size()); ++r) {
+    for (int c = 0; rows[r][c]; ++c) {
+      if (rows[r][c] == '#') m[g.index(c, g.ny() - 1 - r)] = 1;
+    }
+  }
+  return m;
+}
+
+// G1: 4-connectivity; diagonal-only contact gives two components.
+TEST(Geometry, G1FourConnectedLabels) {
+  const core::Grid g = grid_of(4, 3, 1.0);
+  int count = 0;
+  const auto labels = label_components(g, mask_from(g, {"##..", "..#.", "...#"}), &count);
+  EXPECT_EQ(count, 3);
+  EXPECT_EQ(labels[g.index(0, 2)], labels[g.index(1, 2)]);
+  EXPECT_NE(labels[g.index(1, 2)], labels[g.index(2, 1)]);
+  EXPECT_EQ(labels[g.index(0, 0)], -1);
+}
+
+// G2: the exact union has area #cells * res^2, holes are the enclosed uncertified regions, every
+// certified centre is strictly inside and every uncertified centre outside.
+TEST(Geometry, G2ExactUnionWithHoles) {
+  const core::Grid g = grid_of(8, 7, 0.5, {-1.0, 2.0});
+  const CellMask m = mask_from(
+      g, {"########", "#......#", "#.####.#", "#.#..#.#", "#.####.#", "#......#", "########"});
+  const auto polys = trace_outline(g, m);
+  ASSERT_EQ(polys.size(), 2u);  // the outer frame (with one hole) and the inner ring (with one)
+  double area = 0;
+  for (const auto& p : polys) {
+    area += p.area();
+    EXPECT_TRUE(is_valid(p));
+    EXPECT_EQ(p.holes.size(), 1u);
+  }
+  EXPECT_DOUBLE_EQ(area, 36 * 0.25);
+  for (CellIndex k = 0; k < g.size(); ++k) {
+    bool inside = false;
+    for (const auto& p : polys) inside = inside || p.strictly_contains(g.centre(k));
+    EXPECT_EQ(inside, m[k] != 0) << k;
+  }
+  // Collinear vertices are merged: a rectangle has 4 vertices.
+  const core::Grid g2 = grid_of(6, 3, 1.0);
+  const auto rect = trace_outline(g2, mask_from(g2, {"......", ".####.", "......"}));
+  ASSERT_EQ(rect.size(), 1u);
+  EXPECT_EQ(rect[0].outer.size(), 4u);
+}
+
+TEST(Geometry, DiagonalPinchesAreRemovedConservatively) {
+  const core::Grid g = grid_of(5, 5, 1.0);
+  // A ring closed only by a diagonal contact at its top-right corner.
+  CellMask m = mask_from(g, {"...#.", "###..", "#.#..", "###..", "....."});
+  const CellMask before = m;
+  EXPECT_EQ(remove_diagonal_pinches(g, m), 1u);
+  for (CellIndex k = 0; k < g.size(); ++k) EXPECT_LE(m[k], before[k]);
+  const auto polys = trace_outline(g, m);
+  for (const auto& p : polys) EXPECT_TRUE(is_valid(p));
+}
+
+safety::Certificate random_certificate(const core::Grid& g, std::mt19937_64& rng, Vec2 centre) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::vector<safety::Disc> discs;
+  // A blob of discs around the centre with random soft spots left out.
+  for (CellIndex k = 0; k < g.size(); ++k) {
+    const Vec2 c = g.centre(k);
+    const double d = (c - centre).norm();
+    if (d < 0.4 * (g.x_max() - g.origin().x) && u01(rng) < 0.8) {
+      discs.push_back({c, g.resolution() * (0.75 + 1.5 * u01(rng))});
+    }
+  }
+  discs.push_back({centre, 3 * g.resolution()});
+  return safety::Certificate(g, discs);
+}
+
+// G3 and G7: for random certificates the polygon is valid, a subset of U (exactly), contains the
+// robot strictly; every point of P is inside one certified disc; obstacles + P = W.
+TEST(Geometry, G3G7RandomRegionsAreValidSubsetsAndPartitionTheWorkspace) {
+  std::mt19937_64 rng(11);
+  const core::Grid g = grid_of(40, 40, 0.25);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vec2 robot = g.centre(g.index(20, 20));
+    const safety::Certificate cert = random_certificate(g, rng, robot);
+    for (double tol : {0.0, 0.3}) {
+      RegionParams params;
+      params.simplify_tolerance = tol;
+      const RegionResult r = build_certified_region(g, cert, robot, params);
+      ASSERT_TRUE(r) << "trial " << trial;
+      const CertifiedRegion& reg = *r.region;
+      EXPECT_TRUE(is_valid(reg.polygon));
+      EXPECT_TRUE(is_subset(reg.polygon, reg.exact));
+      EXPECT_TRUE(reg.polygon.strictly_contains(robot));
+      EXPECT_NEAR(reg.exact.area(), static_cast<double>(reg.certified_cells) * 0.0625, 1e-9);
+      const double w =
+          (reg.workspace.max.x - reg.workspace.min.x) * (reg.workspace.max.y - reg.workspace.min.y);
+      EXPECT_NEAR(reg.obstacle_area + reg.polygon.area(), w, 1e-9);
+      // Dense check against the continuous certificate: P lies inside the union of discs.
+      std::uniform_real_distribution<double> ux(reg.workspace.min.x, reg.workspace.max.x);
+      std::uniform_real_distribution<double> uy(reg.workspace.min.y, reg.workspace.max.y);
+      for (int s = 0; s < 3000; ++s) {
+        const Vec2 p{ux(rng), uy(rng)};
+        ASSERT_TRUE(!reg.polygon.strictly_contains(p) || cert.contains(p)) << p.x << " " << p.y;
+      }
+    }
+  }
+}
+
+TEST(Geometry, RobotOutsideStrictlyCertifiedSquaresIsReported) {
+  const core::Grid g = grid_of(10, 10, 1.0);
+  const safety::Certificate cert(g, {{{2.5, 2.5}, 0.6}});  // covers the centre, not the square
+  const RegionResult r = build_certified_region(g, cert, {2.5, 2.5});
+  EXPECT_FALSE(r);
+  EXPECT_EQ(r.status, RegionStatus::kRobotNotCertified);
+  const safety::Certificate cert2(g, {{{2.5, 2.5}, 0.71}});  // res / sqrt(2) = 0.7071
+  EXPECT_TRUE(build_certified_region(g, cert2, {2.5, 2.5}));
+}
+
+}  // namespace
+}  // namespace saegt::geometry
