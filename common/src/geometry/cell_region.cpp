@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <queue>
 #include <unordered_map>
 
 namespace saegt::geometry {
@@ -258,6 +260,151 @@ std::vector<PolygonWithHoles> trace_outline(const core::Grid& grid, const CellMa
     if (best >= 0) polys[static_cast<std::size_t>(best)].holes.push_back(*h);
   }
   return polys;
+}
+
+}  // namespace saegt::geometry
+
+namespace saegt::geometry {
+
+namespace {
+
+double cross(Vec2 a, Vec2 b, Vec2 c) {
+  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+double distance_to_segment(Vec2 p, Vec2 a, Vec2 b) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.squared_norm();
+  double t = len2 > 0 ? ((p.x - a.x) * ab.x + (p.y - a.y) * ab.y) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  return (p - (a + ab * t)).norm();
+}
+
+// p strictly inside triangle abc (counter-clockwise), or on its open edge bc... we reject points
+// inside or on the closed triangle except the three corners.
+bool in_closed_triangle(Vec2 p, Vec2 a, Vec2 b, Vec2 c) {
+  if (p == a || p == b || p == c) return false;
+  const double d1 = cross(a, b, p), d2 = cross(b, c, p), d3 = cross(c, a, p);
+  const bool has_neg = d1 < 0 || d2 < 0 || d3<0, has_pos = d1> 0 || d2 > 0 || d3 > 0;
+  return !(has_neg && has_pos);
+}
+
+}  // namespace
+
+PolygonWithHoles simplify_inward(const PolygonWithHoles& polygon, double tolerance,
+                                 Vec2 keep_inside) {
+  // All rings in one doubly linked structure.
+  struct V {
+    Vec2 p;
+    int prev, next, ring;
+    bool alive;
+  };
+  std::vector<V> v;
+  std::vector<int> ring_size;
+  auto add_ring = [&](const Ring& r) {
+    const int base = static_cast<int>(v.size()), n = static_cast<int>(r.size());
+    const int id = static_cast<int>(ring_size.size());
+    for (int i = 0; i < n; ++i)
+      v.push_back({r[i], base + (i + n - 1) % n, base + (i + 1) % n, id, true});
+    ring_size.push_back(n);
+  };
+  add_ring(polygon.outer);
+  for (const Ring& h : polygon.holes) add_ring(h);
+  if (v.empty()) return polygon;
+  // Buckets of vertices for the empty-triangle test.
+  double x0 = v[0].p.x, y0 = v[0].p.y, x1 = x0, y1 = y0;
+  for (const V& a : v) {
+    x0 = std::min(x0, a.p.x), y0 = std::min(y0, a.p.y);
+    x1 = std::max(x1, a.p.x), y1 = std::max(y1, a.p.y);
+  }
+  const double cell = std::max(tolerance, 1e-9) * 2.0;
+  const int bx = static_cast<int>((x1 - x0) / cell) + 1,
+            by = static_cast<int>((y1 - y0) / cell) + 1;
+  std::vector<std::vector<int>> buckets(static_cast<std::size_t>(bx) * by);
+  auto bucket = [&](Vec2 p) {
+    const int i = std::clamp(static_cast<int>((p.x - x0) / cell), 0, bx - 1);
+    const int j = std::clamp(static_cast<int>((p.y - y0) / cell), 0, by - 1);
+    return static_cast<std::size_t>(j) * bx + i;
+  };
+  for (int i = 0; i < static_cast<int>(v.size()); ++i) buckets[bucket(v[i].p)].push_back(i);
+
+  // removed[i]: the original vertices already removed between alive vertex i and its successor;
+  // the chord that replaces them must stay within `tolerance` of all of them (Hausdorff bound).
+  std::vector<std::vector<Vec2>> removed(v.size());
+  // Cost of removing i, or +inf when not allowed.
+  auto cost = [&](int i) {
+    const V& a = v[i];
+    if (!a.alive || ring_size[a.ring] <= 3) return std::numeric_limits<double>::infinity();
+    const Vec2 p = v[a.prev].p, q = v[a.next].p;
+    if (cross(p, a.p, q) < 0) return std::numeric_limits<double>::infinity();  // would add area
+    double d = distance_to_segment(a.p, p, q);
+    for (const Vec2& r : removed[a.prev]) d = std::max(d, distance_to_segment(r, p, q));
+    for (const Vec2& r : removed[i]) d = std::max(d, distance_to_segment(r, p, q));
+    if (d > tolerance) return std::numeric_limits<double>::infinity();
+    if (in_closed_triangle(keep_inside, p, a.p, q)) return std::numeric_limits<double>::infinity();
+    // No other vertex in the cut-off triangle (its extent is within the chord plus tolerance).
+    const double tx0 = std::min({p.x, a.p.x, q.x}), tx1 = std::max({p.x, a.p.x, q.x});
+    const double ty0 = std::min({p.y, a.p.y, q.y}), ty1 = std::max({p.y, a.p.y, q.y});
+    const int i0 = std::clamp(static_cast<int>((tx0 - x0) / cell), 0, bx - 1);
+    const int i1 = std::clamp(static_cast<int>((tx1 - x0) / cell), 0, bx - 1);
+    const int j0 = std::clamp(static_cast<int>((ty0 - y0) / cell), 0, by - 1);
+    const int j1 = std::clamp(static_cast<int>((ty1 - y0) / cell), 0, by - 1);
+    for (int j = j0; j <= j1; ++j) {
+      for (int ii = i0; ii <= i1; ++ii) {
+        for (int o : buckets[static_cast<std::size_t>(j) * bx + ii]) {
+          if (o == i || o == a.prev || o == a.next || !v[o].alive) continue;
+          if (in_closed_triangle(v[o].p, p, a.p, q)) return std::numeric_limits<double>::infinity();
+        }
+      }
+    }
+    return d;
+  };
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+  std::vector<double> current(v.size());
+  for (int i = 0; i < static_cast<int>(v.size()); ++i) {
+    current[i] = cost(i);
+    if (std::isfinite(current[i])) heap.push({current[i], i});
+  }
+  while (!heap.empty()) {
+    const auto [c, i] = heap.top();
+    heap.pop();
+    if (!v[i].alive || c != current[i]) continue;
+    const double now = cost(i);  // neighbours may have changed the triangle
+    if (now != c) {
+      current[i] = now;
+      if (std::isfinite(now)) heap.push({now, i});
+      continue;
+    }
+    v[i].alive = false;
+    --ring_size[v[i].ring];
+    auto& keep = removed[v[i].prev];
+    keep.push_back(v[i].p);
+    keep.insert(keep.end(), removed[i].begin(), removed[i].end());
+    removed[i].clear();
+    v[v[i].prev].next = v[i].next;
+    v[v[i].next].prev = v[i].prev;
+    for (int n : {v[i].prev, v[i].next}) {
+      current[n] = cost(n);
+      if (std::isfinite(current[n])) heap.push({current[n], n});
+    }
+  }
+  PolygonWithHoles out;
+  std::vector<Ring> rings(ring_size.size());
+  std::vector<int> first(ring_size.size(), -1);
+  for (int i = 0; i < static_cast<int>(v.size()); ++i) {
+    if (v[i].alive && first[v[i].ring] < 0) first[v[i].ring] = i;
+  }
+  for (std::size_t r = 0; r < rings.size(); ++r) {
+    for (int i = first[r];;) {
+      rings[r].push_back(v[i].p);
+      i = v[i].next;
+      if (i == first[r]) break;
+    }
+  }
+  out.outer = std::move(rings[0]);
+  for (std::size_t r = 1; r < rings.size(); ++r) out.holes.push_back(std::move(rings[r]));
+  return out;
 }
 
 }  // namespace saegt::geometry

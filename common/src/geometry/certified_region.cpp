@@ -6,7 +6,6 @@
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Polygon_2.h>
 #include <CGAL/Polygon_with_holes_2.h>
-#include <CGAL/Polyline_simplification_2/simplify.h>
 
 #include <algorithm>
 #include <cmath>
@@ -24,7 +23,6 @@ using K = CGAL::Exact_predicates_exact_constructions_kernel;
 using Point = K::Point_2;
 using Polygon = CGAL::Polygon_2<K>;
 using Pwh = CGAL::Polygon_with_holes_2<K>;
-namespace PS = CGAL::Polyline_simplification_2;
 
 Polygon to_cgal(const Ring& r) {
   Polygon p;
@@ -44,13 +42,6 @@ Ring from_cgal(const Polygon& p) {
     r.push_back({CGAL::to_double(it->x()), CGAL::to_double(it->y())});
   }
   return r;
-}
-
-PolygonWithHoles from_cgal(const Pwh& p) {
-  PolygonWithHoles out;
-  out.outer = from_cgal(p.outer_boundary());
-  for (auto h = p.holes_begin(); h != p.holes_end(); ++h) out.holes.push_back(from_cgal(*h));
-  return out;
 }
 
 double exact_area(const Pwh& p) {
@@ -114,12 +105,8 @@ RegionResult build_certified_region(const core::Grid& grid, const safety::Certif
   region.exact = std::move(outline.front());
   region.polygon = region.exact;
 
-  const Pwh exact = to_cgal(region.exact);
   if (params.simplify_tolerance > 0.0) {
-    const double t2 = params.simplify_tolerance * params.simplify_tolerance;
-    const Pwh simple =
-        PS::simplify(exact, PS::Squared_distance_cost(), PS::Stop_above_cost_threshold(t2));
-    PolygonWithHoles candidate = from_cgal(simple);
+    PolygonWithHoles candidate = simplify_inward(region.exact, params.simplify_tolerance, robot);
     if (is_valid(candidate) && candidate.strictly_contains(robot) &&
         (!params.validate || is_subset(candidate, region.exact))) {
       region.polygon = std::move(candidate);

@@ -139,3 +139,84 @@ TEST(Geometry, RobotOutsideStrictlyCertifiedSquaresIsReported) {
 
 }  // namespace
 }  // namespace saegt::geometry
+
+namespace saegt::geometry {
+namespace {
+
+// G6: the conservative simplification stays inside U, within the tolerance, keeps the robot and
+// removes most vertices of a 45-degree staircase.
+TEST(Geometry, G6ConservativeSimplificationOfAStaircase) {
+  const core::Grid g = grid_of(30, 30, 0.2);
+  CellMask m(static_cast<std::size_t>(g.size()), 0);
+  for (int iy = 0; iy < 30; ++iy) {
+    for (int ix = 0; ix < 30; ++ix) m[g.index(ix, iy)] = ix + iy < 30;  // a staircase hypotenuse
+  }
+  const auto outline = trace_outline(g, m);
+  ASSERT_EQ(outline.size(), 1u);
+  const PolygonWithHoles& exact = outline[0];
+  const Vec2 robot{1.0, 1.0};
+  for (double tol : {0.15, 0.3, 1.0}) {
+    const PolygonWithHoles s = simplify_inward(exact, tol, robot);
+    EXPECT_TRUE(is_valid(s));
+    EXPECT_TRUE(is_subset(s, exact));
+    EXPECT_TRUE(s.strictly_contains(robot));
+    EXPECT_LT(s.vertex_count(), exact.vertex_count() / 2) << tol;
+    // Hausdorff: every original vertex is within tol of the simplified boundary.
+    for (const Vec2& p : exact.outer) {
+      double best = 1e9;
+      for (std::size_t i = 0; i < s.outer.size(); ++i) {
+        const Vec2 a = s.outer[i], b = s.outer[(i + 1) % s.outer.size()];
+        const Vec2 ab = b - a;
+        const double t =
+            std::clamp(((p.x - a.x) * ab.x + (p.y - a.y) * ab.y) / ab.squared_norm(), 0.0, 1.0);
+        best = std::min(best, (p - (a + ab * t)).norm());
+      }
+      EXPECT_LE(best, tol + 1e-12);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace saegt::geometry
+
+namespace saegt::geometry {
+namespace {
+
+// G7 classification: an L-shaped certified region with one interior soft spot has boundary
+// pockets (touching the workspace border) and exactly one interior obstacle.
+TEST(Geometry, G7PocketsAndInteriorObstacles) {
+  const core::Grid g = grid_of(12, 12, 0.5);
+  std::vector<safety::Disc> discs;
+  const CellMask want =
+      mask_from(g, {"............", ".######.....", ".######.....", ".##.###.....", ".######.....",
+                    ".##########.", ".##########.", ".##########.", "............", "............",
+                    "............", "............"});
+  for (CellIndex k = 0; k < g.size(); ++k) {
+    if (want[k]) discs.push_back({g.centre(k), 0.36});  // just covers its own square
+  }
+  const safety::Certificate cert(g, discs);
+  const Vec2 robot = g.centre(g.index(2, 5));
+  const RegionResult r = build_certified_region(g, cert, robot);
+  ASSERT_TRUE(r);
+  const CertifiedRegion& reg = *r.region;
+  EXPECT_EQ(reg.certified_cells, 53u);
+  EXPECT_EQ(reg.interior.size(), 1u);
+  EXPECT_GE(reg.pockets.size(), 1u);
+  for (const Ring& pocket : reg.pockets) {
+    EXPECT_GT(signed_area(pocket), 0.0);
+    bool touches = false;
+    for (const Vec2& p : pocket) {
+      touches = touches || p.x == reg.workspace.min.x || p.x == reg.workspace.max.x ||
+                p.y == reg.workspace.min.y || p.y == reg.workspace.max.y;
+    }
+    EXPECT_TRUE(touches) << "pockets touch the workspace border";
+  }
+  EXPECT_NEAR(signed_area(reg.interior[0]), 0.25, 1e-12);
+  EXPECT_NEAR(
+      reg.obstacle_area + reg.polygon.area(),
+      (reg.workspace.max.x - reg.workspace.min.x) * (reg.workspace.max.y - reg.workspace.min.y),
+      1e-12);
+}
+
+}  // namespace
+}  // namespace saegt::geometry

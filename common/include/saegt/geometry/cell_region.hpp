@@ -59,3 +59,17 @@ std::size_t remove_diagonal_pinches(const core::Grid& grid, CellMask& mask);
 std::vector<PolygonWithHoles> trace_outline(const core::Grid& grid, const CellMask& mask);
 
 }  // namespace saegt::geometry
+
+namespace saegt::geometry {
+
+/// Conservative simplification: removes vertices whose removal only cuts area off the polygon
+/// (turns towards the polygon's side: convex corners of the outer ring, reflex corners of holes,
+/// and collinear vertices), nearest to their new chord first, while the removed vertex is within
+/// `tolerance` of the chord, no other vertex lies in the cut-off triangle (so rings stay simple
+/// and disjoint) and `keep_inside` stays out of it. The result is a subset of the input, with
+/// Hausdorff distance at most `tolerance`. Rings keep at least 3 vertices.
+/// Cost: O(n log n) plus O(vertices per bucket) per candidate, n the vertex count.
+PolygonWithHoles simplify_inward(const PolygonWithHoles& polygon, double tolerance,
+                                 core::Vec2 keep_inside);
+
+}  // namespace saegt::geometry

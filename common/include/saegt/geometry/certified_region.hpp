@@ -17,8 +17,9 @@ namespace saegt::geometry {
 
 /// Parameters of the region construction.
 struct RegionParams {
-  /// Vertex-removal simplification tolerance, metres (0: keep the exact outline). The result is
-  /// kept only when it validates as a subset of U; otherwise the exact outline is used.
+  /// Tolerance of the conservative (inward-only) simplification, metres (0: keep the exact
+  /// outline). The result is kept only when it validates (simple, oriented, robot strictly
+  /// inside, a subset of U by exact Boolean difference); otherwise the exact outline is used.
   double simplify_tolerance = 0.0;
   /// Validate P ⊆ U with exact Boolean operations (cost O(n log n)); always on in tests.
   bool validate = true;
