@@ -4,8 +4,10 @@
 
 #include <CGAL/Boolean_set_operations_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Partition_traits_2.h>
 #include <CGAL/Polygon_2.h>
 #include <CGAL/Polygon_with_holes_2.h>
+#include <CGAL/partition_2.h>
 
 #include <algorithm>
 #include <cmath>
@@ -50,7 +52,46 @@ double exact_area(const Pwh& p) {
   return CGAL::to_double(a);
 }
 
+// Drops vertices on the line through their neighbours (exactly, with the kernel's predicates).
+Polygon without_collinear(const Polygon& p) {
+  std::vector<Point> pts(p.vertices_begin(), p.vertices_end());
+  bool changed = true;
+  while (changed && pts.size() > 3) {
+    changed = false;
+    for (std::size_t i = 0; i < pts.size() && pts.size() > 3; ++i) {
+      const Point& a = pts[(i + pts.size() - 1) % pts.size()];
+      const Point& c = pts[(i + 1) % pts.size()];
+      if (CGAL::collinear(a, pts[i], c) || a == pts[i]) {
+        pts.erase(pts.begin() + static_cast<long>(i));
+        changed = true;
+        --i;
+      }
+    }
+  }
+  return Polygon(pts.begin(), pts.end());
+}
+
 }  // namespace
+
+std::vector<Ring> convex_partition(const Ring& ring) {
+  using Traits = CGAL::Partition_traits_2<K>;
+  const Polygon p = without_collinear(to_cgal(ring));
+  std::vector<Ring> out;
+  if (p.is_convex()) {
+    out.push_back(from_cgal(p));
+    return out;
+  }
+  std::list<Traits::Polygon_2> parts;
+  CGAL::approx_convex_partition_2(p.vertices_begin(), p.vertices_end(), std::back_inserter(parts));
+  for (const auto& part : parts) {
+    Ring r;
+    for (auto it = part.vertices_begin(); it != part.vertices_end(); ++it) {
+      r.push_back({CGAL::to_double(it->x()), CGAL::to_double(it->y())});
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
 
 void RegionParams::validate_params() const {
   SAEGT_THROW_UNLESS(std::isfinite(simplify_tolerance) && simplify_tolerance >= 0.0,
@@ -141,6 +182,8 @@ RegionResult build_certified_region(const core::Grid& grid, const safety::Certif
     region.interior.push_back(std::move(obstacle));
   }
   region.obstacle_area = obstacle_area;
+  for (const Ring& o : region.pockets) region.obstacle_pieces.push_back(convex_partition(o));
+  for (const Ring& o : region.interior) region.obstacle_pieces.push_back(convex_partition(o));
   result.region = std::move(region);
   return result;
 }

@@ -220,3 +220,40 @@ TEST(Geometry, G7PocketsAndInteriorObstacles) {
 
 }  // namespace
 }  // namespace saegt::geometry
+
+namespace saegt::geometry {
+namespace {
+
+bool is_convex_ccw(const Ring& r) {
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const Vec2 a = r[i], b = r[(i + 1) % r.size()], c = r[(i + 2) % r.size()];
+    if ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x) < -1e-12) return false;
+  }
+  return true;
+}
+
+// Obstacles split into convex pieces whose areas add up to the obstacle's (random regions).
+TEST(Geometry, ObstaclesSplitIntoConvexPieces) {
+  std::mt19937_64 rng(21);
+  const core::Grid g = grid_of(40, 40, 0.25);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Vec2 robot = g.centre(g.index(20, 20));
+    const RegionResult r = build_certified_region(g, random_certificate(g, rng, robot), robot);
+    ASSERT_TRUE(r);
+    const CertifiedRegion& reg = *r.region;
+    ASSERT_EQ(reg.obstacle_pieces.size(), reg.pockets.size() + reg.interior.size());
+    double pieces_area = 0.0;
+    for (const auto& pieces : reg.obstacle_pieces) {
+      ASSERT_FALSE(pieces.empty());
+      for (const Ring& piece : pieces) {
+        EXPECT_TRUE(is_convex_ccw(piece));
+        EXPECT_GE(piece.size(), 3u);
+        pieces_area += signed_area(piece);
+      }
+    }
+    EXPECT_NEAR(pieces_area, reg.obstacle_area, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace saegt::geometry

@@ -34,12 +34,16 @@ struct Box {
 
 /// The geometry of one certificate, as seen from the robot.
 struct CertifiedRegion {
-  PolygonWithHoles polygon;         ///< P (simplified when that validated, else = exact)
-  PolygonWithHoles exact;           ///< U restricted to the robot's component (after pinch removal)
-  bool simplified = false;          ///< the simplification was kept
-  Box workspace;                    ///< W = bbox(P)
-  std::vector<Ring> pockets;        ///< components of W minus P's outer ring (counter-clockwise)
-  std::vector<Ring> interior;       ///< P's holes as obstacles (counter-clockwise)
+  PolygonWithHoles polygon;    ///< P (simplified when that validated, else = exact)
+  PolygonWithHoles exact;      ///< U restricted to the robot's component (after pinch removal)
+  bool simplified = false;     ///< the simplification was kept
+  Box workspace;               ///< W = bbox(P)
+  std::vector<Ring> pockets;   ///< components of W minus P's outer ring (counter-clockwise)
+  std::vector<Ring> interior;  ///< P's holes as obstacles (counter-clockwise)
+  /// Convex pieces of every obstacle (pockets first, then interior), counter-clockwise, from
+  /// Hertel-Mehlhorn (`approx_convex_partition_2`, at most 4x the optimal count) after removing
+  /// collinear vertices; their areas sum to the obstacle's.
+  std::vector<std::vector<Ring>> obstacle_pieces;
   std::size_t certified_cells = 0;  ///< strictly certified cells of the robot's component
   std::size_t pinch_cells_removed = 0;
   double obstacle_area = 0.0;  ///< area of pockets + interior, m^2
@@ -59,12 +63,15 @@ struct RegionResult {
 
 /// Builds the region of the component that contains `robot`. Cost: O(|D| + sum of disc areas)
 /// for the mask, O(boundary) for the outline, O(n log n) for the exact Boolean operations on the
-/// n outline vertices.
+/// n outline vertices, O(n log n) for the convex partition of the obstacles.
 RegionResult build_certified_region(const core::Grid& grid, const safety::Certificate& certificate,
                                     core::Vec2 robot, const RegionParams& params = {});
 
 /// Exact checks (CGAL, exact constructions): whether `inner` minus `outer` has zero area.
 bool is_subset(const PolygonWithHoles& inner, const PolygonWithHoles& outer);
+/// Convex partition of a simple counter-clockwise polygon (collinear vertices removed first).
+/// @pre `ring` is simple and counter-clockwise.
+std::vector<Ring> convex_partition(const Ring& ring);
 /// Whether every ring is simple, the outer ring counter-clockwise and the holes clockwise.
 bool is_valid(const PolygonWithHoles& p);
 
