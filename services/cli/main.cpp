@@ -29,9 +29,11 @@ int run_replay_command(const std::string& case_path, const std::string& out_path
 
 int run_mission_command(const std::string& scenario_path, const std::string& out_dir,
                         std::optional<std::uint64_t> seed, bool frames, int dump_certificates,
-                        bool quiet) {
+                        bool quiet, const std::string& controller) {
   using namespace saegt;
-  const scenario::Scenario s = scenario::load_scenario(scenario_path, seed);
+  scenario::Scenario s = scenario::load_scenario(scenario_path, seed);
+  if (controller == "grid") s.scout.controller = mission::Controller::kGrid;
+  if (controller == "fallback") s.scout.controller = mission::Controller::kFallback;
   cli::MissionOptions opt;
   opt.out_dir = out_dir;
   opt.frames = frames;
@@ -108,6 +110,12 @@ int main(int argc, char** argv) {
                    "write DIR/certificates/iter_NNNN.json every K iterations and at the end")
       ->check(CLI::NonNegativeNumber);
   mission->add_flag("--quiet", quiet, "no progress lines");
+  std::string controller;
+  mission
+      ->add_option("--controller", controller,
+                   "grid (certified grid path) or fallback (reactive local free space); "
+                   "default: the scenario's mission.controller")
+      ->check(CLI::IsMember({"grid", "fallback"}));
 
   CLI::App* bench = app.add_subcommand("bench", "Statistical benchmarks");
   bench->require_subcommand(1);
@@ -143,7 +151,7 @@ int main(int argc, char** argv) {
     if (*replay) return run_replay_command(case_path, out_path, summary);
     if (*mission) {
       return run_mission_command(scenario_path, mission_out, mission_seed, frames,
-                                 dump_certificates, quiet);
+                                 dump_certificates, quiet, controller);
     }
     if (*bench_safety)
       return run_bench_safety_command(trials, bench_seed, lipschitz_scale, bench_json);

@@ -11,6 +11,7 @@
 
 #include "render.hpp"
 #include "replay.hpp"
+#include "saegt/geometry/certified_region.hpp"
 #include "saegt/mission/scout_mission.hpp"
 #include "saegt/safety/certificate.hpp"
 #include "saegt/sim/world.hpp"
@@ -61,12 +62,27 @@ double reachable_safe_area(const core::Grid& grid, const std::vector<std::uint8_
   return static_cast<double>(count) * grid.resolution() * grid.resolution();
 }
 
-json certificate_json(int iteration, const safety::Certificate& cert) {
+json ring_json(const geometry::Ring& r) {
+  json a = json::array();
+  for (const Vec2& p : r) a.push_back({p.x, p.y});
+  return a;
+}
+
+json certificate_json(int iteration, const safety::Certificate& cert, const core::Grid& grid,
+                      Vec2 robot) {
   json discs = json::array();
   for (const auto& d : cert.discs()) {
     discs.push_back({d.centre.x, d.centre.y, std::isinf(d.radius) ? json("inf") : json(d.radius)});
   }
-  return {{"iteration", iteration}, {"discs", std::move(discs)}, {"polygons", json::array()}};
+  // The certified polygon of the robot's component (strictly certified squares), when it has one.
+  json polygons = json::array();
+  if (const auto r = geometry::build_certified_region(grid, cert, robot)) {
+    json holes = json::array();
+    for (const auto& h : r.region->polygon.holes) holes.push_back(ring_json(h));
+    polygons.push_back(
+        {{"outer", ring_json(r.region->polygon.outer)}, {"holes", std::move(holes)}});
+  }
+  return {{"iteration", iteration}, {"discs", std::move(discs)}, {"polygons", std::move(polygons)}};
 }
 
 std::string numbered(const std::string& prefix, int i, const char* ext) {
@@ -150,6 +166,11 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
     pic.planned_path = mission.path();
     pic.scout = world.state(0).position;
     pic.measurements = measured;
+    if (const auto& reg = mission.region()) {
+      pic.obstacles = reg->pockets;
+      pic.obstacles.insert(pic.obstacles.end(), reg->interior.begin(), reg->interior.end());
+    }
+    pic.local_free_space = mission.local_free_space();
     return pic;
   };
   auto progress = [&](bool final_line) {
@@ -193,7 +214,8 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
         if (opt.dump_certificates > 0 && !opt.out_dir.empty() && it % opt.dump_certificates == 0) {
           write_file_atomically(
               numbered((fs::path(opt.out_dir) / "certificates" / "iter_").string(), it, ".json"),
-              certificate_json(it, mission.certificate()).dump() + "\n");
+              certificate_json(it, mission.certificate(), grid, world.state(0).position).dump() +
+                  "\n");
         }
       }
     }
@@ -225,30 +247,34 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
                               : mission.done()       ? mission::to_string(mission.outcome())
                                                      : "time_limit";
   MissionResult r;
-  r.metrics = {{"scenario", s.name},
-               {"outcome", outcome},
-               {"reached_goal", reached},
-               {"iterations", mission.iterations()},
-               {"time_steps", mission.explorer().t()},
-               {"measurements", mission.explorer().measurements()},
-               {"unsafe_steps", world.state(0).unsafe_steps},
-               {"uncertified_steps", uncertified_steps},
-               {"false_safe_cells", false_safe},
-               {"certified_area_m2", certified_area},
-               {"true_reachable_safe_area_m2", reachable},
-               {"certified_fraction", reachable > 0 ? certified_area / reachable : 0.0},
-               {"path_length_m", world.state(0).distance},
-               {"h", h},
-               {"L", s.scout.explorer.safety.lipschitz},
-               {"terrain_lipschitz_bound", s.terrain->lipschitz_bound()},
-               {"beta", s.scout.explorer.safety.beta},
-               {"seed", s.seed},
-               {"sim_time_s", world.now_seconds()},
-               {"wall_time_s", std::chrono::duration<double>(wall1 - wall0).count()},
-               {"iteration_compute_ms",
-                {{"median", percentile(step_ms, 0.5)},
-                 {"p95", percentile(step_ms, 0.95)},
-                 {"max", percentile(step_ms, 1.0)}}}};
+  r.metrics = {
+      {"scenario", s.name},
+      {"outcome", outcome},
+      {"reached_goal", reached},
+      {"iterations", mission.iterations()},
+      {"time_steps", mission.explorer().t()},
+      {"measurements", mission.explorer().measurements()},
+      {"unsafe_steps", world.state(0).unsafe_steps},
+      {"uncertified_steps", uncertified_steps},
+      {"false_safe_cells", false_safe},
+      {"certified_area_m2", certified_area},
+      {"true_reachable_safe_area_m2", reachable},
+      {"certified_fraction", reachable > 0 ? certified_area / reachable : 0.0},
+      {"path_length_m", world.state(0).distance},
+      {"controller", s.scout.controller == mission::Controller::kGrid ? "grid" : "fallback"},
+      {"shield_activations", mission.shield_activations()},
+      {"controller_fallbacks", mission.controller_fallbacks()},
+      {"h", h},
+      {"L", s.scout.explorer.safety.lipschitz},
+      {"terrain_lipschitz_bound", s.terrain->lipschitz_bound()},
+      {"beta", s.scout.explorer.safety.beta},
+      {"seed", s.seed},
+      {"sim_time_s", world.now_seconds()},
+      {"wall_time_s", std::chrono::duration<double>(wall1 - wall0).count()},
+      {"iteration_compute_ms",
+       {{"median", percentile(step_ms, 0.5)},
+        {"p95", percentile(step_ms, 0.95)},
+        {"max", percentile(step_ms, 1.0)}}}};
   // Pass criteria.
   auto fail = [&](const std::string& why) {
     if (r.failed_because.empty()) r.failed_because = why;
@@ -274,10 +300,12 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
                         (fs::path(opt.out_dir) / "final.png").string());
     }
     if (opt.dump_certificates > 0 && mission.iterations() % opt.dump_certificates != 0) {
-      write_file_atomically(
-          numbered((fs::path(opt.out_dir) / "certificates" / "iter_").string(),
-                   mission.iterations(), ".json"),
-          certificate_json(mission.iterations(), mission.certificate()).dump() + "\n");
+      write_file_atomically(numbered((fs::path(opt.out_dir) / "certificates" / "iter_").string(),
+                                     mission.iterations(), ".json"),
+                            certificate_json(mission.iterations(), mission.certificate(), grid,
+                                             world.state(0).position)
+                                    .dump() +
+                                "\n");
     }
     write_file_atomically((fs::path(opt.out_dir) / "metrics.json").string(),
                           r.metrics.dump(2) + "\n");

@@ -17,7 +17,7 @@ struct Rgb {
 };
 constexpr Rgb kWhite{1, 1, 1}, kGray{0.62, 0.62, 0.62}, kLightBlue{0.62, 0.81, 0.97},
     kRed{0.86, 0.16, 0.16}, kPurple{0.58, 0.2, 0.78}, kDarkBlue{0.05, 0.15, 0.55},
-    kPath{0.1, 0.1, 0.1}, kPlan{0.95, 0.55, 0.05};
+    kPath{0.1, 0.1, 0.1}, kPlan{0.95, 0.55, 0.05}, kBlack{0.0, 0.0, 0.0}, kGreen{0.1, 0.75, 0.2};
 
 void set(cairo_t* cr, Rgb c) {
   cairo_set_source_rgb(cr, c.r, c.g, c.b);
@@ -92,6 +92,20 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
     cairo_arc(cr, qx, qy, r, 0, 2 * M_PI);
     cairo_fill(cr);
   };
+  auto fill_ring = [&](const std::vector<core::Vec2>& ring, Rgb c, double alpha) {
+    if (ring.size() < 3) return;
+    cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha);
+    const auto [sx, sy] = px(ring.front());
+    cairo_move_to(cr, sx, sy);
+    for (std::size_t i = 1; i < ring.size(); ++i) {
+      const auto [qx, qy] = px(ring[i]);
+      cairo_line_to(cr, qx, qy);
+    }
+    cairo_close_path(cr);
+    cairo_fill(cr);
+  };
+  for (const auto& o : pic.obstacles) fill_ring(o, kBlack, 0.55);
+  fill_ring(pic.local_free_space, kGreen, 0.45);
   for (const core::Vec2& m : pic.measurements) dot(m, {0.3, 0.3, 0.3}, std::max(1.0, cell * 0.12));
   polyline(pic.planned_path, kPlan, 1.5);
   polyline(pic.driven_path, kPath, 1.8);
@@ -123,6 +137,7 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
   const Entry entries[] = {{kWhite, "true f >= h", false},      {kGray, "true f < h", false},
                            {kLightBlue, "safe set S_t", false}, {kRed, "frontier G_t", false},
                            {kPurple, "subgoal", true},          {kDarkBlue, "goal", true},
+                           {kBlack, "obstacles", false},        {kGreen, "local free space", false},
                            {kPath, "scout path", false},        {kPlan, "planned path", false}};
   const double lh = 22, box_h = lh * static_cast<double>(std::size(entries)) + 14;
   set(cr, kWhite);
@@ -138,7 +153,7 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
     if (entries[i].round) {
       cairo_arc(cr, lx + 17, ey + 7, 6, 0, 2 * M_PI);
       cairo_fill(cr);
-    } else if (i >= 6) {
+    } else if (i >= 8) {
       cairo_set_line_width(cr, 2.0);
       cairo_move_to(cr, lx + 8, ey + 7);
       cairo_line_to(cr, lx + 26, ey + 7);

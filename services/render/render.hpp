@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// Mission pictures in the paper's legend (white: true f >= h; gray: f < h; light blue: S_t;
-/// red: G_t; purple: current subgoal; dark blue: goal), with the scout's path, a legend box and a
-/// scale bar, drawn with cairo and written as PNG by cairo.
+/// red: G_t; purple: current subgoal; dark blue: goal; black: obstacles; green: local free space),
+/// with the scout's path, a legend box and a scale bar, drawn with cairo and written as PNG by
+/// cairo.
 
 #include <optional>
 #include <string>
@@ -25,6 +26,9 @@ struct MapPicture {
   std::vector<core::Vec2> planned_path;  ///< where it is heading
   std::optional<core::Vec2> scout;
   std::vector<core::Vec2> measurements;  ///< measurement positions (small dots)
+  std::vector<std::vector<core::Vec2>>
+      obstacles;                             ///< workspace minus the certified polygon (black)
+  std::vector<core::Vec2> local_free_space;  ///< the reactive controller's LF (green, physical)
 };
 
 /// Writes `picture` to `png_path`. Cell side in whole pixels: floor(900 / max(nx, ny)), clamped to

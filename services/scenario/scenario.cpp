@@ -299,7 +299,11 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   if (auto j = k.find("jitter")) ep.gp.kernel.jitter = j->number(0.0, 1e12, "a number >= 0");
 
   const Node mi = root.at("mission");
-  mi.expect_map({"max_iterations", "control_dt", "goal_tolerance", "max_sim_time"});
+  mi.expect_map({"max_iterations", "control_dt", "goal_tolerance", "max_sim_time", "controller"});
+  if (auto c = mi.find("controller")) {
+    s.scout.controller = c->choice({"grid", "fallback"}) == "grid" ? mission::Controller::kGrid
+                                                                   : mission::Controller::kFallback;
+  }
   s.scout.max_iterations = static_cast<int>(mi.at("max_iterations").integer(1, 10000000));
   if (auto c = mi.find("control_dt"))
     s.control_dt = c->number(1e-4, 100.0, "a period in [1e-4, 100] s");

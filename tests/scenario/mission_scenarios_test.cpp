@@ -117,6 +117,38 @@ TEST(MissionScenarios, ImageTerrainScenarioRuns) {
   EXPECT_TRUE(r.metrics["reached_goal"].get<bool>()) << r.metrics.dump();
 }
 
+// The reactive fallback controller (local free space of the certified polygon's obstacle pieces,
+// shielded) drives the same missions safely; its stalls switch legs to the grid path.
+TEST(MissionScenarios, FallbackControllerIsSafeOnThePaperScenarios) {
+  for (const char* name : {"default", "paper_navigation_a", "paper_navigation_b"}) {
+    SCOPED_TRACE(name);
+    scenario::Scenario s = scenario::load_scenario(scenario_path(name));
+    s.scout.controller = mission::Controller::kFallback;
+    const fs::path dir = fresh_dir(std::string("fallback_") + name);
+    cli::MissionOptions o;
+    o.out_dir = dir.string();
+    o.dump_certificates = 1000000;  // only the last one
+    const cli::MissionResult r = cli::run_mission(s, o);
+    EXPECT_TRUE(r.metrics["reached_goal"].get<bool>()) << r.metrics.dump();
+    EXPECT_EQ(r.metrics["unsafe_steps"], 0);
+    EXPECT_EQ(r.metrics["uncertified_steps"], 0);
+    // beta = 3 (1.73 sigma, the paper's setting) does not promise zero false-safe cells: with the
+    // measurement positions of this controller paper_navigation_a certifies 2 cells whose true
+    // value is below h (never stepped on). The default beta = 9 must certify none.
+    EXPECT_TRUE(std::string(name) != "default" || r.metrics["false_safe_cells"] == 0);
+    EXPECT_EQ(r.metrics["controller"], "fallback");
+    EXPECT_TRUE(r.metrics.contains("shield_activations"));
+    long rows = 0;
+    EXPECT_EQ(rows_below_threshold(dir / "trace.csv", s.scout.explorer.safety.h, rows), 0);
+    char last[32];
+    std::snprintf(last, sizeof(last), "iter_%04d.json", r.metrics["iterations"].get<int>());
+    std::ifstream cf(dir / "certificates" / last);
+    const json cert = json::parse(cf);
+    ASSERT_EQ(cert["polygons"].size(), 1u);
+    EXPECT_GE(cert["polygons"][0]["outer"].size(), 4u);
+  }
+}
+
 // Measuring at every footstep (legged robots sense at each footfall): more readings per
 // iteration, still no unsafe step and still inside the certificate.
 TEST(MissionScenarios, FootstepMeasurementsStaySafe) {

@@ -141,6 +141,7 @@ RegionResult build_certified_region(const core::Grid& grid, const safety::Certif
   labels = label_components(grid, comp);
   comp = component_mask(labels, labels[*robot_cell]);
   region.certified_cells = static_cast<std::size_t>(std::count(comp.begin(), comp.end(), 1));
+  region.component = comp;
   std::vector<PolygonWithHoles> outline = trace_outline(grid, comp);
   SAEGT_DEMAND(outline.size() == 1);
   region.exact = std::move(outline.front());

@@ -1,6 +1,9 @@
 #include "saegt/mission/scout_mission.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <queue>
 #include <string>
 
 #include "saegt/core/error.hpp"
@@ -22,6 +25,8 @@ void ScoutParams::validate() const {
                      "mission.goal_tolerance", format_number(goal_tolerance),
                      "a distance >= 0 (metres)");
   SAEGT_THROW_UNLESS(max_iterations >= 1, "mission.max_iterations", std::to_string(max_iterations),
+                     "an integer >= 1");
+  SAEGT_THROW_UNLESS(stall_ticks >= 1, "mission.stall_ticks", std::to_string(stall_ticks),
                      "an integer >= 1");
 }
 
@@ -72,7 +77,25 @@ void ScoutMission::choose_target(Vec2 position) {
   path_.clear();
   target_.reset();
   to_goal_ = false;
+  reactive_leg_ = false;
+  region_.reset();
+  lf_.clear();
   const auto& goal = params_.explorer.goal;
+  const auto& sub = explorer_.subgoal();
+  if (params_.controller == Controller::kFallback) {
+    std::optional<Vec2> aim;
+    if (goal && certificate_.contains(*goal)) {
+      aim = *goal;
+    } else if (sub) {
+      aim = sub->position;
+    }
+    if (aim && plan_reactive_leg(position, *aim)) {
+      target_ = leg_target_;
+      to_goal_ = goal && (leg_target_ - *goal).norm() <= params_.goal_tolerance;
+      return;
+    }
+    if (aim) ++controller_fallbacks_;
+  }
   if (goal && certificate_.contains(*goal)) {
     if (auto p = planner_.plan(explorer_.safety(), certificate_, position, *goal)) {
       path_ = std::move(*p);
@@ -81,7 +104,6 @@ void ScoutMission::choose_target(Vec2 position) {
       return;
     }
   }
-  const auto& sub = explorer_.subgoal();
   if (!sub) {
     outcome_ = Outcome::kNoFrontier;
     return;
@@ -92,6 +114,172 @@ void ScoutMission::choose_target(Vec2 position) {
     return;
   }
   outcome_ = Outcome::kNoPath;
+}
+
+// A reactive leg: the certified polygon of the robot's component, the target (projected onto the
+// nearest certified cell centre when it is not strictly inside), and A* waypoints over the
+// component's cells (8-connected; a diagonal step needs both side cells, so every segment between
+// consecutive centres lies in the polygon).
+bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
+  geometry::RegionParams rp;
+  const geometry::RegionResult r =
+      geometry::build_certified_region(grid_, certificate_, position, rp);
+  if (!r) return false;
+  const geometry::CertifiedRegion& reg = *r.region;
+  const geometry::CellMask& comp = reg.component;
+  if (!reg.exact.strictly_contains(target)) {
+    // The point of the polygon nearest to the target, nudged inside by 1 % of a cell along the
+    // inward normal of its edge (the polygon lies on the left of every directed edge).
+    const double res = grid_.resolution();
+    double best = std::numeric_limits<double>::infinity();
+    Vec2 projected = target;
+    auto scan = [&](const geometry::Ring& ring) {
+      for (std::size_t i = 0; i < ring.size(); ++i) {
+        const Vec2 a = ring[i], b = ring[(i + 1) % ring.size()];
+        const Vec2 ab = b - a;
+        const double len2 = ab.squared_norm();
+        const double t =
+            std::clamp(((target.x - a.x) * ab.x + (target.y - a.y) * ab.y) / len2, 0.01, 0.99);
+        const Vec2 q = a + ab * t;
+        const double d = (q - target).norm();
+        if (d < best) {
+          const double len = std::sqrt(len2);
+          const Vec2 inside = q + Vec2{-ab.y / len, ab.x / len} * (0.01 * res);
+          if (reg.exact.strictly_contains(inside)) {
+            best = d;
+            projected = inside;
+          }
+        }
+      }
+    };
+    scan(reg.exact.outer);
+    for (const auto& h : reg.exact.holes) scan(h);
+    if (!std::isfinite(best)) return false;
+    target = projected;
+  }
+  const auto from = grid_.cell_of(position), to = grid_.cell_of(target);
+  if (!from || !to || !comp[*from] || !comp[*to]) return false;
+  // A* over the component.
+  const std::size_t n = static_cast<std::size_t>(grid_.size());
+  std::vector<double> g(n, std::numeric_limits<double>::infinity());
+  std::vector<core::CellIndex> parent(n, -1);
+  using Item = std::pair<double, core::CellIndex>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  g[*from] = 0.0;
+  open.push({(grid_.centre(*from) - target).norm(), *from});
+  auto in = [&](int ix, int iy) { return grid_.in_bounds(ix, iy) && comp[grid_.index(ix, iy)]; };
+  while (!open.empty()) {
+    const auto [f, k] = open.top();
+    open.pop();
+    if (k == *to) break;
+    if (f - (grid_.centre(k) - target).norm() > g[k] + 1e-12) continue;
+    const int ix = grid_.ix(k), iy = grid_.iy(k);
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((dx == 0 && dy == 0) || !in(ix + dx, iy + dy)) continue;
+        if (dx != 0 && dy != 0 && !(in(ix + dx, iy) && in(ix, iy + dy))) continue;
+        const core::CellIndex j = grid_.index(ix + dx, iy + dy);
+        const double gj = g[k] + grid_.offset_distance(dx, dy);
+        if (gj < g[j]) {
+          g[j] = gj;
+          parent[j] = k;
+          open.push({gj + (grid_.centre(j) - target).norm(), j});
+        }
+      }
+    }
+  }
+  if (!std::isfinite(g[*to])) return false;
+  std::vector<Vec2> cells;
+  for (core::CellIndex k = *to; k >= 0; k = parent[k]) cells.push_back(grid_.centre(k));
+  std::reverse(cells.begin(), cells.end());
+  path_ = {position};
+  for (const Vec2& c : cells) {
+    if ((c - path_.back()).norm() > 1e-12) path_.push_back(c);
+  }
+  if ((target - path_.back()).norm() > 1e-12) path_.push_back(target);
+  pieces_.clear();
+  for (const auto& obstacle : reg.obstacle_pieces) {
+    pieces_.insert(pieces_.end(), obstacle.begin(), obstacle.end());
+  }
+  region_ = reg;
+  reactive_leg_ = true;
+  leg_target_ = target;
+  best_distance_ = std::numeric_limits<double>::infinity();
+  stalled_ = 0;
+  return true;
+}
+
+void ScoutMission::fall_back_to_grid(Vec2 position) {
+  ++controller_fallbacks_;
+  reactive_leg_ = false;
+  lf_.clear();
+  region_.reset();
+  next_waypoint_ = 1;
+  if (auto p = planner_.plan(explorer_.safety(), certificate_, position, leg_target_)) {
+    path_ = std::move(*p);
+  } else {
+    outcome_ = Outcome::kNoPath;
+  }
+}
+
+ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
+  while (next_waypoint_ < path_.size() && (path_[next_waypoint_] - position).norm() <= 1e-9) {
+    ++next_waypoint_;
+  }
+  if (next_waypoint_ >= path_.size()) {
+    phase_ = Phase::kMeasure;
+    return {{0.0, 0.0}, true};
+  }
+  const geometry::CertifiedRegion& reg = *region_;
+  // Aim at the farthest of the next few waypoints in plain view inside the polygon.
+  std::size_t aim = next_waypoint_;
+  const double res = grid_.resolution();
+  for (std::size_t j = next_waypoint_ + 1; j < std::min(path_.size(), next_waypoint_ + 6); ++j) {
+    const Vec2 d = path_[j] - position;
+    const int samples = static_cast<int>(std::ceil(d.norm() / (0.25 * res))) + 1;
+    bool visible = true;
+    for (int s = 1; s <= samples && visible; ++s) {
+      visible = reg.exact.strictly_contains(position + d * (static_cast<double>(s) / samples));
+    }
+    if (!visible) break;
+    aim = j;
+  }
+  control::FallbackParams fp = params_.fallback;
+  fp.max_speed = params_.speed;
+  fp.gain = 1.0 / dt;  // deadbeat: the largest gain whose step stays in LF
+  const control::StepResult step =
+      control::fallback_step(position, path_[aim], dt, reg.workspace, pieces_, reg.exact, fp);
+  lf_ = step.local_free_space;
+  if (step.shield_halvings > 0) ++shield_activations_;
+  double remaining = (path_[next_waypoint_] - position).norm();
+  for (std::size_t k = next_waypoint_; k + 1 < path_.size(); ++k) {
+    remaining += (path_[k + 1] - path_[k]).norm();
+  }
+  if (remaining < best_distance_ - 1e-9) {
+    best_distance_ = remaining;
+    stalled_ = 0;
+  } else {
+    ++stalled_;
+  }
+  if (step.refused || stalled_ > params_.stall_ticks) {
+    fall_back_to_grid(position);
+    return {{0.0, 0.0}, false};
+  }
+  ScoutCommand cmd;
+  cmd.velocity = step.velocity;
+  const double moved = step.velocity.norm() * dt;
+  if (params_.measurement == MeasurementMode::kFootstep) {
+    since_footstep_ += moved;
+    if (since_footstep_ >= params_.footstep_length) {
+      since_footstep_ = 0.0;
+      cmd.measure = true;
+    }
+  }
+  if ((position + step.velocity * dt - path_.back()).norm() <= 1e-9) {
+    phase_ = Phase::kMeasure;
+    cmd.measure = true;
+  }
+  return cmd;
 }
 
 ScoutCommand ScoutMission::tick(Vec2 position, double dt,
@@ -119,6 +307,7 @@ ScoutCommand ScoutMission::tick(Vec2 position, double dt,
     next_waypoint_ = 1;
     since_footstep_ = 0.0;
   }
+  if (reactive_leg_) return reactive_tick(position, dt);
   // Move along the path; a period never turns a corner, so the scout stays on the polyline.
   while (next_waypoint_ < path_.size() && (path_[next_waypoint_] - position).norm() <= 1e-12) {
     ++next_waypoint_;

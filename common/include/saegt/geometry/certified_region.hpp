@@ -45,6 +45,7 @@ struct CertifiedRegion {
   /// collinear vertices; their areas sum to the obstacle's.
   std::vector<std::vector<Ring>> obstacle_pieces;
   std::size_t certified_cells = 0;  ///< strictly certified cells of the robot's component
+  CellMask component;               ///< those cells (row-major); their centres are inside `exact`
   std::size_t pinch_cells_removed = 0;
   double obstacle_area = 0.0;  ///< area of pockets + interior, m^2
 };

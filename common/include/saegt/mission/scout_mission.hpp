@@ -10,8 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "saegt/control/local_free_space.hpp"
 #include "saegt/core/grid.hpp"
 #include "saegt/explore/explorer.hpp"
+#include "saegt/geometry/certified_region.hpp"
 #include "saegt/mission/certified_path.hpp"
 #include "saegt/safety/certificate.hpp"
 
@@ -23,14 +25,25 @@ enum class MeasurementMode {
   kFootstep,  ///< also every `footstep_length` metres of walking; one batch per iteration
 };
 
+/// How the scout moves between sampling points.
+enum class Controller {
+  kGrid,      ///< shortest path over certified cells, every segment covered by the discs
+  kFallback,  ///< reactive: local free space of the certified polygon's obstacle pieces, towards
+              ///< the farthest visible waypoint of an A* over the polygon's cells, shielded
+};
+
 /// Parameters of the scout behaviour.
 struct ScoutParams {
   explore::ExplorerParams explorer;  ///< SAEGT parameters (goal, beta, L, h, kernel, ...)
   MeasurementMode measurement = MeasurementMode::kSubgoal;
-  double footstep_length = 0.3;  ///< metres between footstep readings, > 0
-  double speed = 0.5;            ///< m/s, > 0 (the scout's speed limit)
-  double goal_tolerance = 0.05;  ///< metres; the goal is reached within it, >= 0
-  int max_iterations = 1000;     ///< Algorithm 1 iterations (subgoal visits), >= 1
+  double footstep_length = 0.3;               ///< metres between footstep readings, > 0
+  double speed = 0.5;                         ///< m/s, > 0 (the scout's speed limit)
+  double goal_tolerance = 0.05;               ///< metres; the goal is reached within it, >= 0
+  int max_iterations = 1000;                  ///< Algorithm 1 iterations (subgoal visits), >= 1
+  Controller controller = Controller::kGrid;  ///< how the scout moves between sampling points
+  control::FallbackParams fallback;  ///< reactive gain and shield (the speed limit is `speed`)
+  int stall_ticks = 200;  ///< reactive legs without progress for this many periods switch to the
+                          ///< grid path (counted as a controller fallback), >= 1
 
   /// @throws core::ConfigError naming `scout.*`, `mission.*` or an explorer field.
   void validate() const;
@@ -80,10 +93,21 @@ class ScoutMission {
   /// Iterations in which the subgoal was the cell the scout already stood in.
   int in_place_measurements() const { return in_place_; }
   const ScoutParams& params() const { return params_; }
+  /// Reactive controller: the certified region of the current leg (nullopt for grid legs).
+  const std::optional<geometry::CertifiedRegion>& region() const { return region_; }
+  /// The local free space of the last reactive period (empty otherwise).
+  const control::ConvexPolygon& local_free_space() const { return lf_; }
+  /// Periods in which the shield had to shorten the reactive step.
+  long shield_activations() const { return shield_activations_; }
+  /// Legs switched from the reactive controller to the grid path (no region, stall, refusal).
+  long controller_fallbacks() const { return controller_fallbacks_; }
 
  private:
   void run_time_step();
   void choose_target(core::Vec2 position);
+  bool plan_reactive_leg(core::Vec2 position, core::Vec2 target);
+  void fall_back_to_grid(core::Vec2 position);
+  ScoutCommand reactive_tick(core::Vec2 position, double dt);
 
   core::Grid grid_;
   ScoutParams params_;
@@ -101,6 +125,16 @@ class ScoutMission {
   double since_footstep_ = 0.0;
   int iterations_ = 0;
   int in_place_ = 0;
+  // Reactive controller state.
+  bool reactive_leg_ = false;
+  std::optional<geometry::CertifiedRegion> region_;
+  std::vector<control::ConvexPolygon> pieces_;
+  control::ConvexPolygon lf_;
+  core::Vec2 leg_target_;
+  double best_distance_ = 0.0;
+  int stalled_ = 0;
+  long shield_activations_ = 0;
+  long controller_fallbacks_ = 0;
 };
 
 }  // namespace saegt::mission
