@@ -10,6 +10,7 @@ add_library(saegt_common STATIC
   src/explore/subgoal.cpp
   src/explore/explorer.cpp
   src/control/local_free_space.cpp
+  src/control/diffeomorphism.cpp
   src/geometry/cell_region.cpp
   src/geometry/certified_region.cpp
   src/mission/certified_path.cpp

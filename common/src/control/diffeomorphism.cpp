@@ -1,0 +1,280 @@
+#include "saegt/control/diffeomorphism.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <string>
+
+#include "saegt/core/error.hpp"
+#include "saegt/core/format.hpp"
+
+namespace saegt::control {
+
+using core::Vec2;
+
+namespace {
+
+double dot(Vec2 a, Vec2 b) {
+  return a.x * b.x + a.y * b.y;
+}
+Vec2 rot90(Vec2 v) {
+  return {-v.y, v.x};
+}  // J(a, b) = (-b, a)
+Vec2 unit(Vec2 v) {
+  return v * (1.0 / v.norm());
+}
+
+struct Value {
+  double v;
+  Vec2 g;
+};
+
+// R-conjunction φ_p(a, b) = a + b - (|a|^p + |b|^p)^(1/p), scaled against overflow.
+Value r_and(Value a, Value b, double p) {
+  const double m = std::max(std::abs(a.v), std::abs(b.v));
+  if (m == 0.0) return {0.0, a.g + b.g};
+  const double root =
+      m * std::pow(std::pow(std::abs(a.v) / m, p) + std::pow(std::abs(b.v) / m, p), 1.0 / p);
+  const double fa = 1.0 - std::copysign(std::pow(std::abs(a.v) / root, p - 1.0), a.v);
+  const double fb = 1.0 - std::copysign(std::pow(std::abs(b.v) / root, p - 1.0), b.v);
+  return {a.v + b.v - root, a.g * fa + b.g * fb};
+}
+
+Value fold(const std::vector<InwardHalfPlane>& hs, Vec2 x, double p) {
+  Value acc{hs.front()(x), hs.front().n};
+  for (std::size_t i = 1; i < hs.size(); ++i) acc = r_and(acc, {hs[i](x), hs[i].n}, p);
+  return acc;
+}
+
+// Half-planes of a counter-clockwise polygon, duplicates (collinear edges) and zero-length
+// edges dropped.
+std::vector<InwardHalfPlane> halfplanes(const std::vector<Vec2>& poly) {
+  std::vector<InwardHalfPlane> out;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
+    const Vec2 t = b - a;
+    if (t.norm() <= 1e-12) continue;
+    const InwardHalfPlane h{rot90(unit(t)), a};
+    bool duplicate = false;
+    for (const InwardHalfPlane& o : out) {
+      duplicate = duplicate || ((o.n - h.n).norm() < 1e-12 && std::abs(o(h.a)) < 1e-12);
+    }
+    if (!duplicate) out.push_back(h);
+  }
+  return out;
+}
+
+std::vector<InwardHalfPlane> offset(std::vector<InwardHalfPlane> hs, double e) {
+  for (InwardHalfPlane& h : hs) h.a = h.a - h.n * e;
+  return hs;
+}
+
+std::vector<InwardHalfPlane> box_halfplanes(const geometry::Box& w) {
+  return {{{0, 1}, w.min}, {{-1, 0}, w.max}, {{0, -1}, w.max}, {{1, 0}, w.min}};
+}
+
+double polygon_area(const ConvexPolygon& p) {
+  double a = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec2 u = p[i], v = p[(i + 1) % p.size()];
+    a += u.x * v.y - v.x * u.y;
+  }
+  return 0.5 * a;
+}
+
+}  // namespace
+
+void DiffeoParams::validate() const {
+  using core::format_number;
+  SAEGT_THROW_UNLESS(p >= 2 && std::fmod(p, 2.0) == 0.0, "diffeo.p", format_number(p),
+                     "an even number >= 2");
+  for (const auto& [key, v] : {std::pair<const char*, double>{"diffeo.epsilon", epsilon},
+                               {"diffeo.collar", collar},
+                               {"diffeo.mu1", mu1},
+                               {"diffeo.mu2", mu2},
+                               {"diffeo.ray_offset", ray_offset}}) {
+    SAEGT_THROW_UNLESS(std::isfinite(v) && v > 0.0, key, format_number(v), "a number > 0");
+  }
+  SAEGT_THROW_UNLESS(root_radius > 0.0 && root_radius < 1.0, "diffeo.root_radius",
+                     format_number(root_radius), "a fraction in (0, 1)");
+}
+
+bool DiffeoValue::finite() const {
+  return std::isfinite(y.x) && std::isfinite(y.y) && std::isfinite(j[0][0]) &&
+         std::isfinite(j[0][1]) && std::isfinite(j[1][0]) && std::isfinite(j[1][1]);
+}
+
+Diffeomorphism::Diffeomorphism(std::vector<DiffeoNode> nodes, DiffeoParams params)
+    : nodes_(std::move(nodes)), params_(params) {
+  params_.validate();
+}
+
+void Diffeomorphism::add_interior_obstacle(const std::vector<ConvexPolygon>& pieces,
+                                           const geometry::Box& w) {
+  params_.validate();
+  const std::size_t n = pieces.size();
+  SAEGT_THROW_UNLESS(n > 0, "obstacle", "no pieces", "at least one convex piece");
+  // Adjacency by full shared edges: (a, b) in one piece is (b, a) in the other.
+  auto same = [](Vec2 a, Vec2 b) { return (a - b).norm() <= 1e-9; };
+  std::size_t root = 0;
+  for (std::size_t i = 1; i < n; ++i) {
+    if (polygon_area(pieces[i]) > polygon_area(pieces[root])) root = i;
+  }
+  std::vector<int> parent(n, -1), depth(n, -1);
+  std::vector<std::size_t> shared_edge(n, 0);  // index k of the child's edge (k, k+1)
+  std::queue<std::size_t> q;
+  q.push(root);
+  depth[root] = 0;
+  while (!q.empty()) {
+    const std::size_t i = q.front();
+    q.pop();
+    for (std::size_t j = 0; j < n; ++j) {
+      if (depth[j] >= 0) continue;
+      const ConvexPolygon& a = pieces[i];
+      const ConvexPolygon& b = pieces[j];
+      for (std::size_t k = 0; k < b.size() && depth[j] < 0; ++k) {
+        const Vec2 b0 = b[k], b1 = b[(k + 1) % b.size()];
+        for (std::size_t l = 0; l < a.size(); ++l) {
+          if (same(a[l], b1) && same(a[(l + 1) % a.size()], b0)) {
+            depth[j] = depth[i] + 1;
+            parent[j] = static_cast<int>(i);
+            shared_edge[j] = k;
+            q.push(j);
+            break;
+          }
+        }
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    SAEGT_THROW_UNLESS(depth[i] >= 0, "obstacle pieces", "piece " + std::to_string(i),
+                       "pieces connected through full shared edges");
+  }
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return depth[a] > depth[b]; });
+  const std::vector<InwardHalfPlane> wh = box_halfplanes(w);
+  for (std::size_t i : order) {
+    DiffeoNode node;
+    const ConvexPolygon& piece = pieces[i];
+    if (parent[i] < 0) {
+      node.root = true;
+      Vec2 c{0, 0};
+      for (const Vec2& v : piece) c = c + v;
+      node.c = c * (1.0 / static_cast<double>(piece.size()));
+      node.augmented = halfplanes(piece);
+      double clearance = std::numeric_limits<double>::infinity();
+      for (const InwardHalfPlane& h : node.augmented) clearance = std::min(clearance, h(node.c));
+      node.rho = params_.root_radius * clearance;
+      node.collar = offset(node.augmented, params_.collar);
+    } else {
+      // Child: vertices rotated so that v0 -> v1 is the shared edge.
+      ConvexPolygon v;
+      for (std::size_t k = 0; k < piece.size(); ++k)
+        v.push_back(piece[(shared_edge[i] + k) % piece.size()]);
+      const Vec2 v0 = v[0], v1 = v[1], m = (v0 + v1) * 0.5;
+      node.n_e = rot90(unit(v1 - v0));
+      node.v0 = v0;
+      std::size_t far = 2;
+      for (std::size_t k = 2; k < v.size(); ++k) {
+        if (dot(node.n_e, v[k] - v0) > dot(node.n_e, v[far] - v0)) far = k;
+      }
+      const Vec2 d = unit(m - v[far]);
+      // Admissible region: the parent and the child's two edges next to the shared edge.
+      std::vector<InwardHalfPlane> region = halfplanes(pieces[static_cast<std::size_t>(parent[i])]);
+      const std::vector<InwardHalfPlane> own = halfplanes(v);
+      for (const InwardHalfPlane& h : own) {
+        const bool next_edge = std::abs(h(v1)) < 1e-12 && std::abs(h(v[2])) < 1e-12;
+        const bool prev_edge = std::abs(h(v.back())) < 1e-12 && std::abs(h(v0)) < 1e-12;
+        if (next_edge || prev_edge) region.push_back(h);
+      }
+      const Vec2 start = m + d * params_.ray_offset;
+      double t_exit = std::numeric_limits<double>::infinity();
+      for (const InwardHalfPlane& h : region) {
+        const double nd = dot(h.n, d);
+        if (nd < 0) t_exit = std::min(t_exit, -h(start) / nd);
+      }
+      SAEGT_DEMAND(std::isfinite(t_exit));
+      node.c = (m + (start + d * t_exit)) * 0.5;
+      ConvexPolygon aug{v0, node.c};
+      for (std::size_t k = 1; k < v.size(); ++k) aug.push_back(v[k]);
+      node.augmented = halfplanes(aug);
+      node.collar = offset(node.augmented, params_.collar);
+      node.collar.push_back({rot90(unit(node.c - v0)), node.c});  // the wedge at c
+      node.collar.push_back({rot90(unit(v1 - node.c)), node.c});
+    }
+    node.collar.insert(node.collar.end(), wh.begin(), wh.end());
+    nodes_.push_back(std::move(node));
+  }
+}
+
+DiffeoValue Diffeomorphism::eval_node(const DiffeoNode& node, Vec2 x) const {
+  DiffeoValue out;
+  out.y = x;
+  const DiffeoParams& P = params_;
+  const Value B = fold(node.augmented, x, P.p);
+  const double beta = -B.v;
+  if (!(beta < P.epsilon)) return out;  // σ_β = 0
+  const Value G = fold(node.collar, x, P.p);
+  if (!(G.v > 0.0)) return out;  // σ_γ = 0
+  const Vec2 xc = x - node.c;
+  const double r = xc.norm();
+  if (r == 0.0) return out;
+  const Vec2 grad_beta = B.g * -1.0;
+  const double sb = std::exp(P.mu1 / P.epsilon - P.mu1 / (P.epsilon - beta));
+  const Vec2 gsb = grad_beta * (-P.mu1 * sb / ((P.epsilon - beta) * (P.epsilon - beta)));
+  const double alpha = G.v / r;
+  const Vec2 galpha = G.g * (1.0 / r) - xc * (G.v / (r * r * r));
+  const double sg = std::exp(-P.mu2 / alpha);
+  const Vec2 gsg = galpha * (P.mu2 * sg / (alpha * alpha));
+  const double N = sg * sb, D = N + 1.0 - sb;
+  double sigma;
+  Vec2 gsigma{0, 0};
+  if (D <= 0.0) {
+    sigma = 1.0;
+  } else {
+    const Vec2 gN = gsb * sg + gsg * sb;
+    const Vec2 gD = gN - gsb;
+    sigma = N / D;
+    gsigma = (gN * D - gD * N) * (1.0 / (D * D));
+  }
+  if (sigma == 0.0) return out;
+  double nu;
+  Vec2 gnu;
+  if (node.root) {
+    nu = node.rho / r;
+    gnu = xc * (-node.rho / (r * r * r));
+  } else {
+    const double num = dot(node.n_e, node.v0 - node.c), den = dot(node.n_e, xc);
+    nu = num / den;
+    gnu = node.n_e * (-num / (den * den));
+  }
+  const double f = 1.0 + sigma * (nu - 1.0);
+  out.y = x + xc * (sigma * (nu - 1.0));
+  out.j[0][0] = f + (nu - 1.0) * xc.x * gsigma.x + sigma * xc.x * gnu.x;
+  out.j[0][1] = (nu - 1.0) * xc.x * gsigma.y + sigma * xc.x * gnu.y;
+  out.j[1][0] = (nu - 1.0) * xc.y * gsigma.x + sigma * xc.y * gnu.x;
+  out.j[1][1] = f + (nu - 1.0) * xc.y * gsigma.y + sigma * xc.y * gnu.y;
+  return out;
+}
+
+DiffeoValue Diffeomorphism::eval(Vec2 x) const {
+  DiffeoValue acc;
+  acc.y = x;
+  for (const DiffeoNode& node : nodes_) {
+    const DiffeoValue v = eval_node(node, acc.y);
+    double j[2][2];
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) j[r][c] = v.j[r][0] * acc.j[0][c] + v.j[r][1] * acc.j[1][c];
+    }
+    acc.y = v.y;
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) acc.j[r][c] = j[r][c];
+    }
+  }
+  return acc;
+}
+
+}  // namespace saegt::control

@@ -1,0 +1,132 @@
+#include "saegt/control/diffeomorphism.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "saegt/core/error.hpp"
+
+namespace saegt::control {
+namespace {
+
+using core::Vec2;
+
+// The design note's reference L obstacle: root pentagon plus a child square, p = 20,
+// epsilon = collar = 0.4, mu1 = 0.8, mu2 = 0.05, mitred collars, W = [-2, 7] x [-2, 6].
+Diffeomorphism l_shape() {
+  DiffeoParams p;
+  p.p = 20;
+  p.epsilon = 0.4;
+  p.collar = 0.4;
+  p.mu1 = 0.8;
+  p.mu2 = 0.05;
+  Diffeomorphism h({}, p);
+  h.add_interior_obstacle(
+      {{{0, 0}, {4, 0}, {4, 1}, {1, 1}, {0, 1}}, {{0, 1}, {1, 1}, {1, 3}, {0, 3}}},
+      geometry::Box{{-2, -2}, {7, 6}});
+  return h;
+}
+
+bool in_l(Vec2 x) {
+  return (x.x >= 0 && x.x <= 4 && x.y >= 0 && x.y <= 1) ||
+         (x.x >= 0 && x.x <= 1 && x.y >= 1 && x.y <= 3);
+}
+
+TEST(Diffeomorphism, NodeGeometryMatchesTheReferenceVector) {
+  const Diffeomorphism h = l_shape();
+  ASSERT_EQ(h.nodes().size(), 2u);
+  const DiffeoNode& child = h.nodes()[0];
+  const DiffeoNode& root = h.nodes()[1];
+  EXPECT_FALSE(child.root);
+  EXPECT_NEAR(child.c.x, 0.375, 1e-12);
+  EXPECT_NEAR(child.c.y, 0.5, 1e-12);
+  EXPECT_TRUE(root.root);
+  EXPECT_NEAR(root.c.x, 1.8, 1e-12);
+  EXPECT_NEAR(root.c.y, 0.6, 1e-12);
+  EXPECT_NEAR(root.rho, 0.32, 1e-12);
+}
+
+// D1: the identity, exactly, outside every support.
+TEST(Diffeomorphism, D1IdentityFarAway) {
+  const Diffeomorphism h = l_shape();
+  for (Vec2 x : {Vec2{6, 5}, Vec2{-1.5, -1.5}, Vec2{3, 3}, Vec2{5.5, 0.5}}) {
+    const DiffeoValue v = h.eval(x);
+    EXPECT_EQ(v.y, x);
+    EXPECT_EQ(v.j[0][0], 1.0);
+    EXPECT_EQ(v.j[0][1], 0.0);
+    EXPECT_EQ(v.j[1][0], 0.0);
+    EXPECT_EQ(v.j[1][1], 1.0);
+  }
+}
+
+// D2: the exposed boundary of the obstacle lands on the model circle.
+TEST(Diffeomorphism, D2BoundaryMapsOntoTheModelDisk) {
+  const Diffeomorphism h = l_shape();
+  const DiffeoNode& root = h.nodes()[1];
+  double worst = 0;
+  auto check = [&](Vec2 x) {
+    const DiffeoValue v = h.eval(x);
+    worst = std::max(worst, std::abs((v.y - root.c).norm() - root.rho));
+  };
+  for (double t = 0.05; t < 0.96; t += 0.05) {
+    check({4.0 * t, 0.0});        // bottom
+    check({4.0, 1.0 * t});        // right end
+    check({1.0 + 3.0 * t, 1.0});  // top of the arm
+    check({1.0, 1.0 + 2.0 * t});  // child, right side
+    check({1.0 * t, 3.0});        // child, top
+    check({0.0, 3.0 * t});        // left side
+  }
+  RecordProperty("max_circle_error", std::to_string(worst));
+  EXPECT_LT(worst, 1e-9);
+}
+
+// D3 and D4: the analytic Jacobian matches central differences away from corners, and its
+// determinant is positive on free samples; D9: no NaN anywhere.
+TEST(Diffeomorphism, D3D4D9JacobianAndDeterminant) {
+  const Diffeomorphism h = l_shape();
+  double worst = 0, min_det = 1e9;
+  int samples = 0;
+  for (double x = -1.0; x <= 5.0; x += 0.037) {
+    for (double y = -1.0; y <= 4.0; y += 0.041) {
+      const Vec2 p{x, y};
+      if (in_l(p)) continue;
+      const DiffeoValue v = h.eval(p);
+      ASSERT_TRUE(v.finite()) << x << " " << y;
+      min_det = std::min(min_det, v.det());
+      const double e = 1e-6;
+      const DiffeoValue ax = h.eval({x + e, y}), bx = h.eval({x - e, y});
+      const DiffeoValue ay = h.eval({x, y + e}), by = h.eval({x, y - e});
+      const double fd[2][2] = {{(ax.y.x - bx.y.x) / (2 * e), (ay.y.x - by.y.x) / (2 * e)},
+                               {(ax.y.y - bx.y.y) / (2 * e), (ay.y.y - by.y.y) / (2 * e)}};
+      double scale = 1.0;
+      for (auto& row : v.j) {
+        for (double c : row) scale = std::max(scale, std::abs(c));
+      }
+      for (int r = 0; r < 2; ++r) {
+        for (int c = 0; c < 2; ++c) worst = std::max(worst, std::abs(fd[r][c] - v.j[r][c]) / scale);
+      }
+      ++samples;
+    }
+  }
+  RecordProperty("max_relative_jacobian_error", std::to_string(worst));
+  RecordProperty("min_det", std::to_string(min_det));
+  EXPECT_GT(samples, 10000);
+  EXPECT_LT(worst, 1e-4) << "analytic vs finite-difference Jacobian";
+  EXPECT_GT(min_det, 0.0);
+  // D9: the line through the child's centre parallel to its shared edge.
+  const DiffeoNode& child = h.nodes()[0];
+  for (double x = -2; x <= 7; x += 0.01) EXPECT_TRUE(h.eval({x, child.c.y}).finite());
+}
+
+TEST(DiffeoParams, Validation) {
+  DiffeoParams p;
+  p.p = 3;
+  EXPECT_THROW(p.validate(), core::ConfigError);
+  p = DiffeoParams{};
+  p.epsilon = 0;
+  EXPECT_THROW(p.validate(), core::ConfigError);
+}
+
+}  // namespace
+}  // namespace saegt::control
