@@ -112,15 +112,97 @@ Diffeomorphism::Diffeomorphism(std::vector<DiffeoNode> nodes, DiffeoParams param
 
 void Diffeomorphism::add_interior_obstacle(const std::vector<ConvexPolygon>& pieces,
                                            const geometry::Box& w) {
+  add_obstacle(pieces, w, false);
+}
+
+void Diffeomorphism::add_boundary_obstacle(const std::vector<ConvexPolygon>& pieces,
+                                           const geometry::Box& w) {
+  add_obstacle(pieces, w, true);
+}
+
+namespace {
+
+// Whether segment (a, b) lies on the border of w.
+bool on_border(Vec2 a, Vec2 b, const geometry::Box& w) {
+  const double e = 1e-9;
+  return (std::abs(a.x - w.min.x) < e && std::abs(b.x - w.min.x) < e) ||
+         (std::abs(a.x - w.max.x) < e && std::abs(b.x - w.max.x) < e) ||
+         (std::abs(a.y - w.min.y) < e && std::abs(b.y - w.min.y) < e) ||
+         (std::abs(a.y - w.max.y) < e && std::abs(b.y - w.max.y) < e);
+}
+
+// Convex polygons overlapping with positive area (touching does not count): separating axes.
+bool overlap(const ConvexPolygon& a, const ConvexPolygon& b) {
+  if (a.size() < 3 || b.size() < 3) return false;
+  for (const ConvexPolygon* poly : {&a, &b}) {
+    for (std::size_t i = 0; i < poly->size(); ++i) {
+      const Vec2 p = (*poly)[i], q = (*poly)[(i + 1) % poly->size()];
+      const Vec2 n = rot90(q - p);
+      double amin = 1e300, amax = -1e300, bmin = 1e300, bmax = -1e300;
+      for (const Vec2& v : a) amin = std::min(amin, dot(n, v)), amax = std::max(amax, dot(n, v));
+      for (const Vec2& v : b) bmin = std::min(bmin, dot(n, v)), bmax = std::max(bmax, dot(n, v));
+      const double tol = 1e-9 * n.norm();
+      if (amax <= bmin + tol || bmax <= amin + tol) return false;
+    }
+  }
+  return true;
+}
+
+ConvexPolygon polygon_of(const std::vector<InwardHalfPlane>& hs, const geometry::Box& w,
+                         double margin) {
+  ConvexPolygon poly{{w.min.x - margin, w.min.y - margin},
+                     {w.max.x + margin, w.min.y - margin},
+                     {w.max.x + margin, w.max.y + margin},
+                     {w.min.x - margin, w.max.y + margin}};
+  for (const InwardHalfPlane& h : hs) poly = clip(poly, {h.n * -1.0, -dot(h.n, h.a)});
+  return poly;
+}
+
+}  // namespace
+
+void Diffeomorphism::set_collar(DiffeoNode& node, double width) const {
+  node.collar_width = width;
+  node.collar = offset(halfplanes(node.augmented_polygon), width);
+  if (!(node.root && !node.boundary)) {
+    const Vec2 v0 = node.v0;
+    // v1 follows c in the augmented polygon (v0, c, v1, ...).
+    const Vec2 v1 = node.augmented_polygon[2];
+    node.collar.push_back({rot90(unit(node.c - v0)), node.c});  // the wedge at c
+    node.collar.push_back({rot90(unit(v1 - node.c)), node.c});
+  }
+  if (!node.boundary) {
+    const std::vector<InwardHalfPlane> wh = box_halfplanes(workspace_);
+    node.collar.insert(node.collar.end(), wh.begin(), wh.end());
+  }
+}
+
+void Diffeomorphism::add_obstacle(const std::vector<ConvexPolygon>& pieces, const geometry::Box& w,
+                                  bool boundary) {
   params_.validate();
+  workspace_ = w;
   const std::size_t n = pieces.size();
   SAEGT_THROW_UNLESS(n > 0, "obstacle", "no pieces", "at least one convex piece");
-  // Adjacency by full shared edges: (a, b) in one piece is (b, a) in the other.
+  const int obstacle = obstacles_++;
+  const int base = static_cast<int>(pieces_.size());
+  pieces_.insert(pieces_.end(), pieces.begin(), pieces.end());
   auto same = [](Vec2 a, Vec2 b) { return (a - b).norm() <= 1e-9; };
-  std::size_t root = 0;
-  for (std::size_t i = 1; i < n; ++i) {
-    if (polygon_area(pieces[i]) > polygon_area(pieces[root])) root = i;
+  // Root: the largest piece (interior) or the piece with the longest border edge (pocket).
+  std::size_t root = 0, root_edge = 0;
+  double best = -1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!boundary) {
+      if (polygon_area(pieces[i]) > best) best = polygon_area(pieces[i]), root = i;
+      continue;
+    }
+    for (std::size_t k = 0; k < pieces[i].size(); ++k) {
+      const Vec2 a = pieces[i][k], b = pieces[i][(k + 1) % pieces[i].size()];
+      if (on_border(a, b, w) && (b - a).norm() > best)
+        best = (b - a).norm(), root = i, root_edge = k;
+    }
   }
+  SAEGT_THROW_UNLESS(
+      best > 0.0, "obstacle", boundary ? "a pocket off the border" : "empty pieces",
+      boundary ? "a piece with an edge on the workspace border" : "pieces with area");
   std::vector<int> parent(n, -1), depth(n, -1);
   std::vector<std::size_t> shared_edge(n, 0);  // index k of the child's edge (k, k+1)
   std::queue<std::size_t> q;
@@ -155,11 +237,13 @@ void Diffeomorphism::add_interior_obstacle(const std::vector<ConvexPolygon>& pie
   for (std::size_t i = 0; i < n; ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return depth[a] > depth[b]; });
-  const std::vector<InwardHalfPlane> wh = box_halfplanes(w);
   for (std::size_t i : order) {
     DiffeoNode node;
+    node.obstacle = obstacle;
+    node.piece = base + static_cast<int>(i);
+    node.parent_piece = parent[i] < 0 ? -1 : base + parent[i];
     const ConvexPolygon& piece = pieces[i];
-    if (parent[i] < 0) {
+    if (parent[i] < 0 && !boundary) {
       node.root = true;
       Vec2 c{0, 0};
       for (const Vec2& v : piece) c = c + v;
@@ -168,46 +252,82 @@ void Diffeomorphism::add_interior_obstacle(const std::vector<ConvexPolygon>& pie
       double clearance = std::numeric_limits<double>::infinity();
       for (const InwardHalfPlane& h : node.augmented) clearance = std::min(clearance, h(node.c));
       node.rho = params_.root_radius * clearance;
-      node.collar = offset(node.augmented, params_.collar);
+      node.augmented_polygon = piece;
     } else {
-      // Child: vertices rotated so that v0 -> v1 is the shared edge.
+      // Vertices rotated so that v0 -> v1 is the shared edge (child) or the border edge (root).
+      const std::size_t first = parent[i] < 0 ? root_edge : shared_edge[i];
       ConvexPolygon v;
-      for (std::size_t k = 0; k < piece.size(); ++k)
-        v.push_back(piece[(shared_edge[i] + k) % piece.size()]);
+      for (std::size_t k = 0; k < piece.size(); ++k) v.push_back(piece[(first + k) % piece.size()]);
       const Vec2 v0 = v[0], v1 = v[1], m = (v0 + v1) * 0.5;
       node.n_e = rot90(unit(v1 - v0));
       node.v0 = v0;
-      std::size_t far = 2;
-      for (std::size_t k = 2; k < v.size(); ++k) {
-        if (dot(node.n_e, v[k] - v0) > dot(node.n_e, v[far] - v0)) far = k;
+      if (parent[i] < 0) {
+        node.root = true;
+        node.boundary = true;
+        node.c = m - node.n_e * (2.0 * params_.ray_offset);  // just outside the border
+      } else {
+        std::size_t far = 2;
+        for (std::size_t k = 2; k < v.size(); ++k) {
+          if (dot(node.n_e, v[k] - v0) > dot(node.n_e, v[far] - v0)) far = k;
+        }
+        const Vec2 d = unit(m - v[far]);
+        // Admissible region: the parent and the child's two edges next to the shared edge.
+        std::vector<InwardHalfPlane> region =
+            halfplanes(pieces[static_cast<std::size_t>(parent[i])]);
+        for (const InwardHalfPlane& h : halfplanes(v)) {
+          const bool next_edge = std::abs(h(v1)) < 1e-12 && std::abs(h(v[2 % v.size()])) < 1e-12;
+          const bool prev_edge = std::abs(h(v.back())) < 1e-12 && std::abs(h(v0)) < 1e-12;
+          if (next_edge || prev_edge) region.push_back(h);
+        }
+        const Vec2 start = m + d * params_.ray_offset;
+        double t_exit = std::numeric_limits<double>::infinity();
+        for (const InwardHalfPlane& h : region) {
+          const double nd = dot(h.n, d);
+          if (nd < 0) t_exit = std::min(t_exit, -h(start) / nd);
+        }
+        SAEGT_DEMAND(std::isfinite(t_exit));
+        node.c = (m + (start + d * t_exit)) * 0.5;
       }
-      const Vec2 d = unit(m - v[far]);
-      // Admissible region: the parent and the child's two edges next to the shared edge.
-      std::vector<InwardHalfPlane> region = halfplanes(pieces[static_cast<std::size_t>(parent[i])]);
-      const std::vector<InwardHalfPlane> own = halfplanes(v);
-      for (const InwardHalfPlane& h : own) {
-        const bool next_edge = std::abs(h(v1)) < 1e-12 && std::abs(h(v[2])) < 1e-12;
-        const bool prev_edge = std::abs(h(v.back())) < 1e-12 && std::abs(h(v0)) < 1e-12;
-        if (next_edge || prev_edge) region.push_back(h);
-      }
-      const Vec2 start = m + d * params_.ray_offset;
-      double t_exit = std::numeric_limits<double>::infinity();
-      for (const InwardHalfPlane& h : region) {
-        const double nd = dot(h.n, d);
-        if (nd < 0) t_exit = std::min(t_exit, -h(start) / nd);
-      }
-      SAEGT_DEMAND(std::isfinite(t_exit));
-      node.c = (m + (start + d * t_exit)) * 0.5;
       ConvexPolygon aug{v0, node.c};
       for (std::size_t k = 1; k < v.size(); ++k) aug.push_back(v[k]);
+      node.augmented_polygon = aug;
       node.augmented = halfplanes(aug);
-      node.collar = offset(node.augmented, params_.collar);
-      node.collar.push_back({rot90(unit(node.c - v0)), node.c});  // the wedge at c
-      node.collar.push_back({rot90(unit(v1 - node.c)), node.c});
     }
-    node.collar.insert(node.collar.end(), wh.begin(), wh.end());
+    set_collar(node, params_.collar);
     nodes_.push_back(std::move(node));
   }
+}
+
+void Diffeomorphism::separate_collars() {
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    DiffeoNode& node = nodes_[i];
+    for (int halvings = 0; halvings <= 8; ++halvings) {
+      set_collar(node, params_.collar * std::ldexp(1.0, -halvings));
+      const ConvexPolygon collar = polygon_of(node.collar, workspace_, 4.0 * params_.collar);
+      bool clear = true;
+      for (std::size_t k = 0; k < pieces_.size() && clear; ++k) {
+        const int kp = static_cast<int>(k);
+        if (kp == node.piece || kp == node.parent_piece) continue;
+        // Pieces of the same obstacle evaluated earlier are already purged into their parents.
+        bool earlier_same = false;
+        for (std::size_t e = 0; e < i; ++e) {
+          earlier_same =
+              earlier_same || (nodes_[e].piece == kp && nodes_[e].obstacle == node.obstacle);
+        }
+        if (earlier_same) continue;
+        clear = !overlap(collar, pieces_[k]);
+      }
+      if (clear) break;
+    }
+  }
+}
+
+std::vector<std::pair<Vec2, double>> Diffeomorphism::model_disks() const {
+  std::vector<std::pair<Vec2, double>> out;
+  for (const DiffeoNode& n : nodes_) {
+    if (n.root && !n.boundary) out.push_back({n.c, n.rho});
+  }
+  return out;
 }
 
 DiffeoValue Diffeomorphism::eval_node(const DiffeoNode& node, Vec2 x) const {
@@ -243,7 +363,7 @@ DiffeoValue Diffeomorphism::eval_node(const DiffeoNode& node, Vec2 x) const {
   if (sigma == 0.0) return out;
   double nu;
   Vec2 gnu;
-  if (node.root) {
+  if (node.root && !node.boundary) {
     nu = node.rho / r;
     gnu = xc * (-node.rho / (r * r * r));
   } else {

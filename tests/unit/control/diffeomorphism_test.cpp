@@ -130,3 +130,58 @@ TEST(DiffeoParams, Validation) {
 
 }  // namespace
 }  // namespace saegt::control
+
+namespace saegt::control {
+namespace {
+
+// D2 for a boundary pocket: [3, 5] x [0, 2] on the bottom of [0, 10]^2 is squeezed onto the
+// border: its exposed boundary maps to y = 0; the map stays finite with a positive determinant.
+TEST(Diffeomorphism, D2BoundaryPocketIsSqueezedOntoTheBorder) {
+  Diffeomorphism h({}, DiffeoParams{});
+  const geometry::Box w{{0, 0}, {10, 10}};
+  h.add_boundary_obstacle({{{3, 0}, {5, 0}, {5, 2}, {3, 2}}}, w);
+  h.separate_collars();
+  ASSERT_EQ(h.nodes().size(), 1u);
+  EXPECT_TRUE(h.nodes()[0].boundary);
+  EXPECT_LT(h.nodes()[0].c.y, 0.0);
+  double worst = 0;
+  for (double t = 0.02; t < 0.99; t += 0.02) {
+    for (Vec2 x : {Vec2{3, 2 * t}, Vec2{5, 2 * t}, Vec2{3 + 2 * t, 2}}) {
+      const DiffeoValue v = h.eval(x);
+      ASSERT_TRUE(v.finite());
+      worst = std::max(worst, std::abs(v.y.y));
+    }
+  }
+  RecordProperty("max_border_error", std::to_string(worst));
+  EXPECT_LT(worst, 1e-9);
+  for (double x = 2.0; x <= 6.0; x += 0.05) {
+    for (double y = 0.01; y <= 3.0; y += 0.05) {
+      if (x > 3 && x < 5 && y < 2) continue;
+      const DiffeoValue v = h.eval({x, y});
+      ASSERT_TRUE(v.finite());
+      EXPECT_GT(v.det(), 0.0) << x << " " << y;
+      EXPECT_GE(v.y.y, -1e-12) << "free space maps into W";
+    }
+  }
+}
+
+// D8 (part): after separation no collar overlaps another obstacle's piece.
+TEST(Diffeomorphism, D8CollarsMissOtherObstacles) {
+  DiffeoParams p;
+  p.collar = 1.0;
+  p.epsilon = 1.0;
+  Diffeomorphism h({}, p);
+  const geometry::Box w{{-5, -5}, {10, 10}};
+  h.add_interior_obstacle({{{0, 0}, {1, 0}, {1, 1}, {0, 1}}}, w);
+  h.add_interior_obstacle({{{1.5, 0}, {2.5, 0}, {2.5, 1}, {1.5, 1}}}, w);  // 0.5 m away
+  h.separate_collars();
+  for (const DiffeoNode& n : h.nodes()) EXPECT_LE(n.collar_width, 0.5 + 1e-12);
+  // The model disks stay disjoint and the map stays finite between the obstacles.
+  const auto disks = h.model_disks();
+  ASSERT_EQ(disks.size(), 2u);
+  EXPECT_GT((disks[0].first - disks[1].first).norm(), disks[0].second + disks[1].second);
+  for (double y = -0.4; y <= 1.4; y += 0.05) EXPECT_TRUE(h.eval({1.25, y}).finite());
+}
+
+}  // namespace
+}  // namespace saegt::control

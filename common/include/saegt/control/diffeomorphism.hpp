@@ -9,11 +9,12 @@
 /// with R-function implicit functions β (outside the augmented polygon A) and γ (inside the collar
 /// C), switches σ_β, σ_γ and σ = σ_γσ_β / (σ_γσ_β + 1 - σ_β).
 ///
-/// Status (issue #4 in progress): evaluation (h, Dh, model disks) and the construction of a tree
-/// from convex pieces of one interior obstacle with mitred collars clipped to the workspace are
-/// implemented and tested; collars are not yet clipped against other pieces or obstacles (needed
-/// when trees have more than one level below a node or when obstacles are close), boundary
-/// obstacles are not built yet.
+/// Construction: interior obstacles (root = largest piece, model disk of radius 0.8 x the root
+/// centre's clearance) and boundary pockets (root = the piece with the longest edge on the
+/// workspace border, centre just outside it, ρ = 0: the pocket is squeezed onto the border).
+/// Collars are mitred ϵ̃-offsets of the augmented polygons, cut by the wedge, clipped to the
+/// workspace, and halved (up to 8 times) until they miss every other piece of every obstacle
+/// except the node's parent (the design note's ϵ̃-halving, with convex collars kept convex).
 
 #include <vector>
 
@@ -44,8 +45,14 @@ struct InwardHalfPlane {
 
 /// One node of an obstacle tree.
 struct DiffeoNode {
-  core::Vec2 c;      ///< centre
-  double rho = 0.0;  ///< model disk radius (interior root), 0 otherwise
+  core::Vec2 c;                     ///< centre
+  bool boundary = false;            ///< root of a boundary pocket (ρ = 0, c outside W)
+  int obstacle = 0;                 ///< obstacle number
+  int piece = 0;                    ///< this node's piece (index into pieces())
+  int parent_piece = -1;            ///< parent's piece, -1 for roots
+  double collar_width = 0.0;        ///< ϵ̃ actually used
+  ConvexPolygon augmented_polygon;  ///< A's vertices
+  double rho = 0.0;                 ///< model disk radius (interior root), 0 otherwise
   bool root = false;
   core::Vec2 n_e;                          ///< inward normal of the shared edge (children)
   core::Vec2 v0;                           ///< first end point of the shared edge (children)
@@ -73,17 +80,32 @@ class Diffeomorphism {
   /// the workspace. @throws core::ConfigError when the pieces are not edge-connected.
   void add_interior_obstacle(const std::vector<ConvexPolygon>& pieces,
                              const geometry::Box& workspace);
+  /// The same for an obstacle touching the workspace border along one chain (a pocket).
+  void add_boundary_obstacle(const std::vector<ConvexPolygon>& pieces,
+                             const geometry::Box& workspace);
+  /// Shrinks collars that overlap pieces other than their own and their parent's. Call once
+  /// after every obstacle was added. O(nodes * pieces * halvings).
+  void separate_collars();
+  /// Model disks (centre, radius) of the interior obstacles.
+  std::vector<std::pair<core::Vec2, double>> model_disks() const;
 
   /// h(x) and Dh(x). O(nodes * halfplanes); exactly the identity outside every support.
   DiffeoValue eval(core::Vec2 x) const;
 
   const std::vector<DiffeoNode>& nodes() const { return nodes_; }
+  const std::vector<ConvexPolygon>& pieces() const { return pieces_; }
   const DiffeoParams& params() const { return params_; }
 
  private:
   DiffeoValue eval_node(const DiffeoNode& node, core::Vec2 x) const;
+  void add_obstacle(const std::vector<ConvexPolygon>& pieces, const geometry::Box& workspace,
+                    bool boundary);
+  void set_collar(DiffeoNode& node, double width) const;
 
   std::vector<DiffeoNode> nodes_;
+  std::vector<ConvexPolygon> pieces_;
+  geometry::Box workspace_{};
+  int obstacles_ = 0;
   DiffeoParams params_;
 };
 
