@@ -398,3 +398,67 @@ DiffeoValue Diffeomorphism::eval(Vec2 x) const {
 }
 
 }  // namespace saegt::control
+
+namespace saegt::control {
+
+DiffeoStep diffeo_step(const Diffeomorphism& h, Vec2 x, Vec2 model_goal, double dt,
+                       const geometry::Box& w, const geometry::PolygonWithHoles& safe,
+                       const DiffeoControlParams& p) {
+  DiffeoStep r;
+  const DiffeoValue v = h.eval(x);
+  if (!v.finite()) {
+    r.fault = true;
+    r.reason = "non-finite h or Dh";
+    return r;
+  }
+  const double det = v.det();
+  if (!(det > p.det_min)) {
+    r.fault = true;
+    r.reason = "det Dh below the minimum";
+    return r;
+  }
+  const Vec2 y = v.y;
+  ConvexPolygon lf{w.min, {w.max.x, w.min.y}, w.max, {w.min.x, w.max.y}};
+  for (const DiffeoNode& n : h.nodes()) {
+    if (!n.root) continue;
+    Vec2 pi = n.c;
+    const Vec2 yc = y - n.c;
+    const double d = yc.norm();
+    if (!n.boundary && d > 0) pi = n.c + yc * (n.rho / d);
+    const Vec2 dir = pi - y;
+    if (dir.squared_norm() == 0.0) {
+      r.fault = true;
+      r.reason = "the model point is on an obstacle";
+      return r;
+    }
+    const Vec2 m = (y + pi) * 0.5;
+    lf = clip(lf, {dir, dot(m, dir)});
+  }
+  r.model_free_space = lf;
+  if (lf.size() < 3) {
+    r.fault = true;
+    r.reason = "empty local free space";
+    return r;
+  }
+  const Vec2 target = closest_point(lf, model_goal);
+  const Vec2 u = (target - y) * std::min(p.gain, 1.0 / dt);
+  // ẋ = Dh^-1 u.
+  Vec2 xdot{(v.j[1][1] * u.x - v.j[0][1] * u.y) / det, (-v.j[1][0] * u.x + v.j[0][0] * u.y) / det};
+  const double speed = xdot.norm();
+  if (speed > p.max_speed) xdot = xdot * (p.max_speed / speed);
+  if (xdot.squared_norm() == 0.0) return r;
+  for (int halvings = 0; halvings <= p.max_shield_halvings; ++halvings) {
+    const Vec2 step = xdot * std::ldexp(1.0, -halvings);
+    if (safe.strictly_contains(x + step * dt)) {
+      r.velocity = step;
+      r.shield_halvings = halvings;
+      return r;
+    }
+  }
+  r.fault = true;
+  r.reason = "the shield refused every step";
+  r.shield_halvings = p.max_shield_halvings + 1;
+  return r;
+}
+
+}  // namespace saegt::control

@@ -185,3 +185,56 @@ TEST(Diffeomorphism, D8CollarsMissOtherObstacles) {
 
 }  // namespace
 }  // namespace saegt::control
+
+namespace saegt::control {
+namespace {
+
+// C4/C5: closed loop on the L obstacle, 3 starts x 3 goals, k = 1, dt = 0.05, v_max = 0.5: every
+// run stays in the free space at every step and converges; the shield is counted.
+TEST(DiffeoController, C4C5ConvergesAroundTheLShapeSafely) {
+  const Diffeomorphism h = l_shape();
+  const geometry::Box w{{-2, -2}, {7, 6}};
+  geometry::PolygonWithHoles free_space;
+  free_space.outer = {w.min, {w.max.x, w.min.y}, w.max, {w.min.x, w.max.y}};
+  free_space.holes = {{{0, 0}, {0, 3}, {1, 3}, {1, 1}, {4, 1}, {4, 0}}};  // clockwise
+  DiffeoControlParams p;
+  p.gain = 1.0;
+  p.max_speed = 0.5;
+  int converged = 0;
+  long halvings = 0, steps = 0;
+  for (Vec2 start : {Vec2{2.0, 2.5}, Vec2{-1.0, 4.0}, Vec2{5.5, 3.0}}) {
+    for (Vec2 goal : {Vec2{2.0, -1.0}, Vec2{0.5, -1.5}, Vec2{5.0, -0.5}}) {
+      const Vec2 model_goal = h.eval(goal).y;
+      Vec2 x = start;
+      for (int k = 0; k < 4000 && (x - goal).norm() > 1e-3; ++k) {
+        const DiffeoStep s = diffeo_step(h, x, model_goal, 0.05, w, free_space, p);
+        ASSERT_FALSE(s.fault) << s.reason << " at " << x.x << " " << x.y;
+        halvings += s.shield_halvings;
+        x = x + s.velocity * 0.05;
+        ++steps;
+        ASSERT_TRUE(free_space.strictly_contains(x));
+      }
+      converged += (x - goal).norm() <= 1e-3;
+    }
+  }
+  RecordProperty("converged", converged);
+  RecordProperty("shield_halvings", static_cast<int>(halvings));
+  RecordProperty("steps", static_cast<int>(steps));
+  EXPECT_EQ(converged, 9);
+}
+
+// C7: a forced singular Jacobian (det_min above any det) is reported as a fault.
+TEST(DiffeoController, C7DeterminantGuardRaisesAFault) {
+  const Diffeomorphism h = l_shape();
+  const geometry::Box w{{-2, -2}, {7, 6}};
+  geometry::PolygonWithHoles free_space;
+  free_space.outer = {w.min, {w.max.x, w.min.y}, w.max, {w.min.x, w.max.y}};
+  DiffeoControlParams p;
+  p.det_min = 1e9;
+  const DiffeoStep s = diffeo_step(h, {2.0, 2.0}, {0, 0}, 0.05, w, free_space, p);
+  EXPECT_TRUE(s.fault);
+  EXPECT_EQ(s.velocity, (Vec2{0, 0}));
+}
+
+}  // namespace
+}  // namespace saegt::control

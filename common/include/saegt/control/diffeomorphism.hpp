@@ -110,3 +110,31 @@ class Diffeomorphism {
 };
 
 }  // namespace saegt::control
+
+namespace saegt::control {
+
+/// Parameters of the diffeomorphic controller.
+struct DiffeoControlParams {
+  double gain = 1.0;            ///< k, 1/s (the step uses min(k, 1/dt) so that y stays in LF)
+  double max_speed = 0.5;       ///< m/s, > 0 (saturation keeps the direction)
+  double det_min = 1e-3;        ///< det Dh below this is a fault
+  int max_shield_halvings = 6;  ///< halvings before the step is refused (a fault)
+};
+
+/// One period of the diffeomorphic controller.
+struct DiffeoStep {
+  core::Vec2 velocity;      ///< physical velocity, m/s
+  int shield_halvings = 0;  ///< halvings the shield needed
+  bool fault = false;       ///< non-finite values, det Dh < det_min, empty LF or refused step
+  const char* reason = "";  ///< why, when fault
+  ConvexPolygon model_free_space;  ///< LF(y) in model space
+};
+
+/// y = h(x); LF(y) = W ∩ bisector half-planes to the closest point of every model disk (and the
+/// point obstacles of boundary roots); u = -k (y - Π_LF(y*)); ẋ = Dh(x)^-1 u, saturated; shielded
+/// so that x + ẋ dt ends strictly inside `safe`. O(nodes * halfplanes + disks + |safe|).
+DiffeoStep diffeo_step(const Diffeomorphism& h, core::Vec2 x, core::Vec2 model_goal, double dt,
+                       const geometry::Box& workspace, const geometry::PolygonWithHoles& safe,
+                       const DiffeoControlParams& params);
+
+}  // namespace saegt::control
