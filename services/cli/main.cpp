@@ -34,6 +34,7 @@ int run_mission_command(const std::string& scenario_path, const std::string& out
   scenario::Scenario s = scenario::load_scenario(scenario_path, seed);
   if (controller == "grid") s.scout.controller = mission::Controller::kGrid;
   if (controller == "fallback") s.scout.controller = mission::Controller::kFallback;
+  if (controller == "diffeomorphic") s.scout.controller = mission::Controller::kDiffeomorphic;
   cli::MissionOptions opt;
   opt.out_dir = out_dir;
   opt.frames = frames;
@@ -113,9 +114,10 @@ int main(int argc, char** argv) {
   std::string controller;
   mission
       ->add_option("--controller", controller,
-                   "grid (certified grid path) or fallback (reactive local free space); "
+                   "diffeomorphic (the paper's reactive controller), fallback (reactive local "
+                   "free space) or grid (certified grid path); "
                    "default: the scenario's mission.controller")
-      ->check(CLI::IsMember({"grid", "fallback"}));
+      ->check(CLI::IsMember({"grid", "fallback", "diffeomorphic"}));
 
   CLI::App* bench = app.add_subcommand("bench", "Statistical benchmarks");
   bench->require_subcommand(1);

@@ -170,7 +170,7 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
       pic.obstacles = reg->pockets;
       pic.obstacles.insert(pic.obstacles.end(), reg->interior.begin(), reg->interior.end());
     }
-    pic.local_free_space = mission.local_free_space();
+    if (!mission.diffeomorphic_leg()) pic.local_free_space = mission.local_free_space();
     return pic;
   };
   auto progress = [&](bool final_line) {
@@ -261,9 +261,12 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
       {"true_reachable_safe_area_m2", reachable},
       {"certified_fraction", reachable > 0 ? certified_area / reachable : 0.0},
       {"path_length_m", world.state(0).distance},
-      {"controller", s.scout.controller == mission::Controller::kGrid ? "grid" : "fallback"},
+      {"controller", s.scout.controller == mission::Controller::kGrid       ? "grid"
+                     : s.scout.controller == mission::Controller::kFallback ? "fallback"
+                                                                            : "diffeomorphic"},
       {"shield_activations", mission.shield_activations()},
       {"controller_fallbacks", mission.controller_fallbacks()},
+      {"controller_fallback_reasons", mission.fallback_reasons()},
       {"h", h},
       {"L", s.scout.explorer.safety.lipschitz},
       {"terrain_lipschitz_bound", s.terrain->lipschitz_bound()},

@@ -301,8 +301,10 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   const Node mi = root.at("mission");
   mi.expect_map({"max_iterations", "control_dt", "goal_tolerance", "max_sim_time", "controller"});
   if (auto c = mi.find("controller")) {
-    s.scout.controller = c->choice({"grid", "fallback"}) == "grid" ? mission::Controller::kGrid
-                                                                   : mission::Controller::kFallback;
+    const std::string name = c->choice({"grid", "fallback", "diffeomorphic"});
+    s.scout.controller = name == "grid"       ? mission::Controller::kGrid
+                         : name == "fallback" ? mission::Controller::kFallback
+                                              : mission::Controller::kDiffeomorphic;
   }
   s.scout.max_iterations = static_cast<int>(mi.at("max_iterations").integer(1, 10000000));
   if (auto c = mi.find("control_dt"))

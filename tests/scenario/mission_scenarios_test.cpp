@@ -149,6 +149,23 @@ TEST(MissionScenarios, FallbackControllerIsSafeOnThePaperScenarios) {
   }
 }
 
+// The diffeomorphic controller (issue #4's scenario test, in progress): paper_navigation_a reaches
+// its goal with 0 unsafe steps and every position inside the certificate valid at that moment.
+TEST(MissionScenarios, DiffeomorphicControllerReachesTheGoalSafely) {
+  scenario::Scenario s = scenario::load_scenario(scenario_path("paper_navigation_a"));
+  s.scout.controller = mission::Controller::kDiffeomorphic;
+  const fs::path dir = fresh_dir("diffeomorphic");
+  cli::MissionOptions o;
+  o.out_dir = dir.string();
+  const cli::MissionResult r = cli::run_mission(s, o);
+  EXPECT_TRUE(r.metrics["reached_goal"].get<bool>()) << r.metrics.dump();
+  EXPECT_EQ(r.metrics["unsafe_steps"], 0);
+  EXPECT_EQ(r.metrics["uncertified_steps"], 0);
+  EXPECT_EQ(r.metrics["controller"], "diffeomorphic");
+  long rows = 0;
+  EXPECT_EQ(rows_below_threshold(dir / "trace.csv", s.scout.explorer.safety.h, rows), 0);
+}
+
 // Measuring at every footstep (legged robots sense at each footfall): more readings per
 // iteration, still no unsafe step and still inside the certificate.
 TEST(MissionScenarios, FootstepMeasurementsStaySafe) {

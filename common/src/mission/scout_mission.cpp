@@ -78,11 +78,12 @@ void ScoutMission::choose_target(Vec2 position) {
   target_.reset();
   to_goal_ = false;
   reactive_leg_ = false;
+  diffeo_leg_ = false;
   region_.reset();
   lf_.clear();
   const auto& goal = params_.explorer.goal;
   const auto& sub = explorer_.subgoal();
-  if (params_.controller == Controller::kFallback) {
+  if (params_.controller != Controller::kGrid) {
     std::optional<Vec2> aim;
     if (goal && certificate_.contains(*goal)) {
       aim = *goal;
@@ -94,7 +95,7 @@ void ScoutMission::choose_target(Vec2 position) {
       to_goal_ = goal && (leg_target_ - *goal).norm() <= params_.goal_tolerance;
       return;
     }
-    if (aim) ++controller_fallbacks_;
+    if (aim) count_fallback("no certified polygon or waypoints: grid path");
   }
   if (goal && certificate_.contains(*goal)) {
     if (auto p = planner_.plan(explorer_.safety(), certificate_, position, *goal)) {
@@ -203,6 +204,32 @@ bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
   }
   region_ = reg;
   reactive_leg_ = true;
+  diffeo_leg_ = false;
+  model_goal_for_ = static_cast<std::size_t>(-1);
+  if (params_.controller == Controller::kDiffeomorphic) {
+    const double res = grid_.resolution();
+    control::DiffeoParams dp = params_.diffeo_cells;
+    dp.epsilon *= res;
+    dp.collar *= res;
+    dp.mu1 *= res;
+    dp.ray_offset *= res;
+    try {
+      control::Diffeomorphism d({}, dp);
+      for (std::size_t o = 0; o < reg.obstacle_pieces.size(); ++o) {
+        if (o < reg.pockets.size()) {
+          d.add_boundary_obstacle(reg.obstacle_pieces[o], reg.workspace);
+        } else {
+          d.add_interior_obstacle(reg.obstacle_pieces[o], reg.workspace);
+        }
+      }
+      d.separate_collars();
+      diffeo_ = std::move(d);
+      diffeo_leg_ = true;
+    } catch (const core::ConfigError&) {
+      // e.g. a pocket touching the border only at a point (a pinch)
+      count_fallback("diffeomorphism not constructible: fallback");
+    }
+  }
   leg_target_ = target;
   best_distance_ = std::numeric_limits<double>::infinity();
   stalled_ = 0;
@@ -210,8 +237,9 @@ bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
 }
 
 void ScoutMission::fall_back_to_grid(Vec2 position) {
-  ++controller_fallbacks_;
+  count_fallback("fallback stall or refusal: grid path");
   reactive_leg_ = false;
+  diffeo_leg_ = false;
   lf_.clear();
   region_.reset();
   next_waypoint_ = 1;
@@ -244,13 +272,39 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
     if (!visible) break;
     aim = j;
   }
-  control::FallbackParams fp = params_.fallback;
-  fp.max_speed = params_.speed;
-  fp.gain = 1.0 / dt;  // deadbeat: the largest gain whose step stays in LF
-  const control::StepResult step =
-      control::fallback_step(position, path_[aim], dt, reg.workspace, pieces_, reg.exact, fp);
-  lf_ = step.local_free_space;
-  if (step.shield_halvings > 0) ++shield_activations_;
+  Vec2 velocity{0.0, 0.0};
+  bool refused = false;
+  if (diffeo_leg_) {
+    if (model_goal_for_ != aim) {
+      model_goal_ = diffeo_.eval(path_[aim]).y;
+      model_goal_for_ = aim;
+    }
+    control::DiffeoControlParams cp;
+    cp.gain = 1.0 / dt;
+    cp.max_speed = params_.speed;
+    const control::DiffeoStep step =
+        control::diffeo_step(diffeo_, position, model_goal_, dt, reg.workspace, reg.exact, cp);
+    lf_ = step.model_free_space;
+    if (step.shield_halvings > 0) ++shield_activations_;
+    if (step.fault) {
+      diffeo_leg_ = false;  // continue this leg with the always-safe fallback
+      count_fallback(std::string(step.reason) + ": fallback");
+      stalled_ = 0;
+    } else {
+      velocity = step.velocity;
+    }
+  }
+  if (!diffeo_leg_) {
+    control::FallbackParams fp = params_.fallback;
+    fp.max_speed = params_.speed;
+    fp.gain = 1.0 / dt;  // deadbeat: the largest gain whose step stays in LF
+    const control::StepResult step =
+        control::fallback_step(position, path_[aim], dt, reg.workspace, pieces_, reg.exact, fp);
+    lf_ = step.local_free_space;
+    if (step.shield_halvings > 0) ++shield_activations_;
+    velocity = step.velocity;
+    refused = step.refused;
+  }
   double remaining = (path_[next_waypoint_] - position).norm();
   for (std::size_t k = next_waypoint_; k + 1 < path_.size(); ++k) {
     remaining += (path_[k + 1] - path_[k]).norm();
@@ -261,13 +315,17 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
   } else {
     ++stalled_;
   }
-  if (step.refused || stalled_ > params_.stall_ticks) {
+  if (diffeo_leg_ && stalled_ > params_.stall_ticks) {  // stalled: try the fallback first
+    diffeo_leg_ = false;
+    count_fallback("diffeomorphic stall: fallback");
+    stalled_ = 0;
+  } else if (refused || stalled_ > params_.stall_ticks) {
     fall_back_to_grid(position);
     return {{0.0, 0.0}, false};
   }
   ScoutCommand cmd;
-  cmd.velocity = step.velocity;
-  const double moved = step.velocity.norm() * dt;
+  cmd.velocity = velocity;
+  const double moved = velocity.norm() * dt;
   if (params_.measurement == MeasurementMode::kFootstep) {
     since_footstep_ += moved;
     if (since_footstep_ >= params_.footstep_length) {
@@ -275,7 +333,7 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
       cmd.measure = true;
     }
   }
-  if ((position + step.velocity * dt - path_.back()).norm() <= 1e-9) {
+  if ((position + velocity * dt - path_.back()).norm() <= 1e-9) {
     phase_ = Phase::kMeasure;
     cmd.measure = true;
   }

@@ -6,10 +6,12 @@
 /// at a fixed control period with the scout's position and the readings it asked for, and applies
 /// the returned velocity for one period. The in-process runner and the DDS scout share it.
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "saegt/control/diffeomorphism.hpp"
 #include "saegt/control/local_free_space.hpp"
 #include "saegt/core/grid.hpp"
 #include "saegt/explore/explorer.hpp"
@@ -30,6 +32,10 @@ enum class Controller {
   kGrid,      ///< shortest path over certified cells, every segment covered by the discs
   kFallback,  ///< reactive: local free space of the certified polygon's obstacle pieces, towards
               ///< the farthest visible waypoint of an A* over the polygon's cells, shielded
+  kDiffeomorphic,  ///< the paper's controller: the certified polygon's obstacles purged onto
+                   ///< disks (or the border) by a diffeomorphism, a model-space local free
+                   ///< space, the command pulled back through Dh^-1, shielded; faults and stalls
+                   ///< switch the leg to kFallback
 };
 
 /// Parameters of the scout behaviour.
@@ -42,6 +48,16 @@ struct ScoutParams {
   int max_iterations = 1000;                  ///< Algorithm 1 iterations (subgoal visits), >= 1
   Controller controller = Controller::kGrid;  ///< how the scout moves between sampling points
   control::FallbackParams fallback;  ///< reactive gain and shield (the speed limit is `speed`)
+  /// Diffeomorphism parameters with lengths in cells (epsilon, collar, mu1, ray_offset are
+  /// multiplied by the grid resolution): epsilon = collar = 2 cells, mu1 = 2 cells, mu2 = 0.05.
+  control::DiffeoParams diffeo_cells = [] {
+    control::DiffeoParams d;
+    d.epsilon = 2.0;
+    d.collar = 2.0;
+    d.mu1 = 2.0;
+    d.ray_offset = 0.2;
+    return d;
+  }();
   int stall_ticks = 200;  ///< reactive legs without progress for this many periods switch to the
                           ///< grid path (counted as a controller fallback), >= 1
 
@@ -95,12 +111,18 @@ class ScoutMission {
   const ScoutParams& params() const { return params_; }
   /// Reactive controller: the certified region of the current leg (nullopt for grid legs).
   const std::optional<geometry::CertifiedRegion>& region() const { return region_; }
-  /// The local free space of the last reactive period (empty otherwise).
+  /// Whether the current leg is driven by the diffeomorphic controller.
+  bool diffeomorphic_leg() const { return diffeo_leg_; }
+  const control::Diffeomorphism& diffeomorphism() const { return diffeo_; }
+  /// The local free space of the last reactive period (empty otherwise; in model space for
+  /// diffeomorphic periods).
   const control::ConvexPolygon& local_free_space() const { return lf_; }
   /// Periods in which the shield had to shorten the reactive step.
   long shield_activations() const { return shield_activations_; }
   /// Legs switched from the reactive controller to the grid path (no region, stall, refusal).
   long controller_fallbacks() const { return controller_fallbacks_; }
+  /// Why legs left the diffeomorphic or fallback controller, with counts.
+  const std::map<std::string, long>& fallback_reasons() const { return fallback_reasons_; }
 
  private:
   void run_time_step();
@@ -127,6 +149,10 @@ class ScoutMission {
   int in_place_ = 0;
   // Reactive controller state.
   bool reactive_leg_ = false;
+  bool diffeo_leg_ = false;
+  control::Diffeomorphism diffeo_;
+  std::size_t model_goal_for_ = static_cast<std::size_t>(-1);
+  core::Vec2 model_goal_;
   std::optional<geometry::CertifiedRegion> region_;
   std::vector<control::ConvexPolygon> pieces_;
   control::ConvexPolygon lf_;
@@ -135,6 +161,11 @@ class ScoutMission {
   int stalled_ = 0;
   long shield_activations_ = 0;
   long controller_fallbacks_ = 0;
+  std::map<std::string, long> fallback_reasons_;
+  void count_fallback(const std::string& reason) {
+    ++controller_fallbacks_;
+    ++fallback_reasons_[reason];
+  }
 };
 
 }  // namespace saegt::mission
