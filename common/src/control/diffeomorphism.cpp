@@ -174,6 +174,13 @@ void Diffeomorphism::set_collar(DiffeoNode& node, double width) const {
     const std::vector<InwardHalfPlane> wh = box_halfplanes(workspace_);
     node.collar.insert(node.collar.end(), wh.begin(), wh.end());
   }
+  const ConvexPolygon poly = polygon_of(node.collar, workspace_, 4.0 * width + 1.0);
+  geometry::Box b{{1e300, 1e300}, {-1e300, -1e300}};
+  for (const Vec2& v : poly) {
+    b.min = {std::min(b.min.x, v.x), std::min(b.min.y, v.y)};
+    b.max = {std::max(b.max.x, v.x), std::max(b.max.y, v.y)};
+  }
+  node.collar_box = b;
 }
 
 void Diffeomorphism::add_obstacle(const std::vector<ConvexPolygon>& pieces, const geometry::Box& w,
@@ -384,6 +391,11 @@ DiffeoValue Diffeomorphism::eval(Vec2 x) const {
   DiffeoValue acc;
   acc.y = x;
   for (const DiffeoNode& node : nodes_) {
+    const Vec2 y = acc.y;
+    if (y.x < node.collar_box.min.x || y.x > node.collar_box.max.x || y.y < node.collar_box.min.y ||
+        y.y > node.collar_box.max.y) {
+      continue;  // outside the support: h_i is the identity
+    }
     const DiffeoValue v = eval_node(node, acc.y);
     double j[2][2];
     for (int r = 0; r < 2; ++r) {

@@ -51,6 +51,7 @@ struct DiffeoNode {
   int piece = 0;                    ///< this node's piece (index into pieces())
   int parent_piece = -1;            ///< parent's piece, -1 for roots
   double collar_width = 0.0;        ///< ϵ̃ actually used
+  geometry::Box collar_box;         ///< bounding box of the collar (the node's support)
   ConvexPolygon augmented_polygon;  ///< A's vertices
   double rho = 0.0;                 ///< model disk radius (interior root), 0 otherwise
   bool root = false;
@@ -89,7 +90,8 @@ class Diffeomorphism {
   /// Model disks (centre, radius) of the interior obstacles.
   std::vector<std::pair<core::Vec2, double>> model_disks() const;
 
-  /// h(x) and Dh(x). O(nodes * halfplanes); exactly the identity outside every support.
+  /// h(x) and Dh(x). O(nodes) box tests plus O(halfplanes) for the nodes whose collar box
+  /// contains the point; exactly the identity outside every support.
   DiffeoValue eval(core::Vec2 x) const;
 
   const std::vector<DiffeoNode>& nodes() const { return nodes_; }
