@@ -238,3 +238,126 @@ TEST(DiffeoController, C7DeterminantGuardRaisesAFault) {
 
 }  // namespace
 }  // namespace saegt::control
+
+namespace saegt::control {
+namespace {
+
+// D5: free points map into the model free space (inside W, outside the model disk).
+// D6: images of small free grid cells keep a positive orientation (discrete injectivity).
+TEST(Diffeomorphism, D5D6FreeSpaceMapsIntoTheModelAndKeepsOrientation) {
+  const Diffeomorphism h = l_shape();
+  const auto disks = h.model_disks();
+  ASSERT_EQ(disks.size(), 1u);
+  double clearance = 1e9;
+  for (double x = -1.9; x <= 6.9; x += 0.05) {
+    for (double y = -1.9; y <= 5.9; y += 0.05) {
+      const Vec2 p{x, y};
+      if (in_l(p) || in_l({x + 0.05, y}) || in_l({x, y + 0.05}) || in_l({x + 0.05, y + 0.05}))
+        continue;
+      // Away from the obstacle's vertices, where the R-functions are not smooth.
+      bool near_vertex = false;
+      for (Vec2 v : {Vec2{0, 0}, Vec2{4, 0}, Vec2{4, 1}, Vec2{1, 1}, Vec2{1, 3}, Vec2{0, 3}}) {
+        near_vertex = near_vertex || (p - v).norm() < 0.12;
+      }
+      if (near_vertex) continue;
+      const Vec2 a = h.eval(p).y, b = h.eval({x + 0.05, y}).y, c = h.eval({x, y + 0.05}).y;
+      clearance = std::min(clearance, (a - disks[0].first).norm() - disks[0].second);
+      EXPECT_GE(a.x, -2 - 1e-12);
+      EXPECT_LE(a.x, 7 + 1e-12);
+      EXPECT_GT((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x), 0.0) << x << " " << y;
+    }
+  }
+  RecordProperty("min_model_clearance", std::to_string(clearance));
+  EXPECT_GT(clearance, 0.0);
+}
+
+// D7: each node keeps rays from its centre and is monotone along them.
+TEST(Diffeomorphism, D7NodeMapsKeepRaysAndOrder) {
+  const Diffeomorphism h = l_shape();
+  for (const DiffeoNode& node : h.nodes()) {
+    Diffeomorphism single({node}, h.params());
+    for (double ang = 0.05; ang < 2 * M_PI; ang += 0.1) {
+      const Vec2 dir{std::cos(ang), std::sin(ang)};
+      double last = -1.0;
+      for (double t = 0.6; t < 4.0; t += 0.05) {
+        const Vec2 x = node.c + dir * t;
+        if (in_l(x)) continue;
+        const Vec2 y = single.eval(x).y - node.c;
+        EXPECT_NEAR(y.x * dir.y - y.y * dir.x, 0.0, 1e-9) << "ray kept";
+        const double r = y.x * dir.x + y.y * dir.y;
+        EXPECT_GT(r, last - 1e-12) << "monotone along the ray";
+        last = r;
+      }
+    }
+  }
+}
+
+// D10: no Jacobian jump across the extension of the root's collinear top edge (y = 1).
+TEST(Diffeomorphism, D10NoJumpAcrossCollinearEdgeExtensions) {
+  const Diffeomorphism h = l_shape();
+  for (double x = 4.05; x < 4.4; x += 0.05) {
+    const DiffeoValue a = h.eval({x, 1.0 - 1e-7}), b = h.eval({x, 1.0 + 1e-7});
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) EXPECT_NEAR(a.j[r][c], b.j[r][c], 1e-4) << x;
+    }
+  }
+}
+
+// D11: two separated obstacles give the same map whatever their order.
+TEST(Diffeomorphism, D11ObstacleOrderDoesNotMatter) {
+  const geometry::Box w{{-5, -5}, {12, 10}};
+  const std::vector<ConvexPolygon> a{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}};
+  const std::vector<ConvexPolygon> b{{{4, 0}, {5, 0}, {5, 1}, {4, 1}},
+                                     {{4, 1}, {5, 1}, {5, 2}, {4, 2}}};
+  Diffeomorphism ab({}, DiffeoParams{}), ba({}, DiffeoParams{});
+  ab.add_interior_obstacle(a, w);
+  ab.add_interior_obstacle(b, w);
+  ab.separate_collars();
+  ba.add_interior_obstacle(b, w);
+  ba.add_interior_obstacle(a, w);
+  ba.separate_collars();
+  for (double x = -1; x < 7; x += 0.13) {
+    for (double y = -1; y < 3; y += 0.11) {
+      const DiffeoValue u = ab.eval({x, y}), v = ba.eval({x, y});
+      EXPECT_NEAR(u.y.x, v.y.x, 1e-12);
+      EXPECT_NEAR(u.y.y, v.y.y, 1e-12);
+    }
+  }
+}
+
+// C9: after the certified region grows (a new, larger map), the robot is still in the free space
+// and the controller keeps moving it towards the goal.
+TEST(DiffeoController, C9MotionContinuesAfterAMapUpdate) {
+  const geometry::Box w0{{-2, -2}, {5, 5}}, w1{{-2, -2}, {7, 6}};
+  Diffeomorphism before({}, DiffeoParams{});
+  before.add_interior_obstacle({{{0, 0}, {4, 0}, {4, 1}, {0, 1}}}, w0);
+  const Diffeomorphism after = l_shape();
+  auto free_of = [](const geometry::Box& w, std::vector<geometry::Ring> holes) {
+    geometry::PolygonWithHoles p;
+    p.outer = {w.min, {w.max.x, w.min.y}, w.max, {w.min.x, w.max.y}};
+    p.holes = std::move(holes);
+    return p;
+  };
+  const auto f0 = free_of(w0, {{{0, 0}, {0, 1}, {4, 1}, {4, 0}}});
+  const auto f1 = free_of(w1, {{{0, 0}, {0, 3}, {1, 3}, {1, 1}, {4, 1}, {4, 0}}});
+  const Vec2 goal{2.0, -1.0};
+  Vec2 x{3.0, 3.0};
+  DiffeoControlParams p;
+  for (int k = 0; k < 20; ++k) {
+    const DiffeoStep s = diffeo_step(before, x, before.eval(goal).y, 0.05, w0, f0, p);
+    ASSERT_FALSE(s.fault);
+    x = x + s.velocity * 0.05;
+  }
+  ASSERT_TRUE(f1.strictly_contains(x)) << "inside the new free space";
+  const double d0 = (x - goal).norm();
+  for (int k = 0; k < 400 && (x - goal).norm() > 1e-3; ++k) {
+    const DiffeoStep s = diffeo_step(after, x, after.eval(goal).y, 0.05, w1, f1, p);
+    ASSERT_FALSE(s.fault) << s.reason;
+    x = x + s.velocity * 0.05;
+    ASSERT_TRUE(f1.strictly_contains(x));
+  }
+  EXPECT_LT((x - goal).norm(), d0);
+}
+
+}  // namespace
+}  // namespace saegt::control
