@@ -408,3 +408,46 @@ PolygonWithHoles simplify_inward(const PolygonWithHoles& polygon, double toleran
 }
 
 }  // namespace saegt::geometry
+
+namespace saegt::geometry {
+
+namespace {
+double boundary_distance(const PolygonWithHoles& p, Vec2 x) {
+  double d = std::numeric_limits<double>::infinity();
+  auto scan = [&](const Ring& r) {
+    for (std::size_t i = 0; i < r.size(); ++i)
+      d = std::min(d, distance_to_segment(x, r[i], r[(i + 1) % r.size()]));
+  };
+  scan(p.outer);
+  for (const Ring& h : p.holes) scan(h);
+  return d;
+}
+}  // namespace
+
+std::optional<Vec2> project_inside(const PolygonWithHoles& p, Vec2 target, double margin) {
+  if (p.strictly_contains(target) && boundary_distance(p, target) >= margin) return target;
+  std::vector<std::pair<double, Vec2>> candidates;
+  auto scan = [&](const Ring& r) {
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const Vec2 a = r[i], b = r[(i + 1) % r.size()];
+      const Vec2 ab = b - a;
+      const double len2 = ab.squared_norm();
+      if (len2 == 0.0) continue;
+      const double t =
+          std::clamp(((target.x - a.x) * ab.x + (target.y - a.y) * ab.y) / len2, 0.0, 1.0);
+      const double len = std::sqrt(len2);
+      const Vec2 q = a + ab * t + Vec2{-ab.y / len, ab.x / len} * margin;
+      candidates.push_back({(q - target).norm(), q});
+    }
+  };
+  scan(p.outer);
+  for (const Ring& h : p.holes) scan(h);
+  std::sort(candidates.begin(), candidates.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (const auto& [d, q] : candidates) {
+    if (p.strictly_contains(q) && boundary_distance(p, q) >= margin * (1 - 1e-9)) return q;
+  }
+  return std::nullopt;
+}
+
+}  // namespace saegt::geometry

@@ -129,34 +129,11 @@ bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
   const geometry::CertifiedRegion& reg = *r.region;
   const geometry::CellMask& comp = reg.component;
   if (!reg.exact.strictly_contains(target)) {
-    // The point of the polygon nearest to the target, nudged inside by 1 % of a cell along the
-    // inward normal of its edge (the polygon lies on the left of every directed edge).
-    const double res = grid_.resolution();
-    double best = std::numeric_limits<double>::infinity();
-    Vec2 projected = target;
-    auto scan = [&](const geometry::Ring& ring) {
-      for (std::size_t i = 0; i < ring.size(); ++i) {
-        const Vec2 a = ring[i], b = ring[(i + 1) % ring.size()];
-        const Vec2 ab = b - a;
-        const double len2 = ab.squared_norm();
-        const double t =
-            std::clamp(((target.x - a.x) * ab.x + (target.y - a.y) * ab.y) / len2, 0.01, 0.99);
-        const Vec2 q = a + ab * t;
-        const double d = (q - target).norm();
-        if (d < best) {
-          const double len = std::sqrt(len2);
-          const Vec2 inside = q + Vec2{-ab.y / len, ab.x / len} * (0.01 * res);
-          if (reg.exact.strictly_contains(inside)) {
-            best = d;
-            projected = inside;
-          }
-        }
-      }
-    };
-    scan(reg.exact.outer);
-    for (const auto& h : reg.exact.holes) scan(h);
-    if (!std::isfinite(best)) return false;
-    target = projected;
+    // Subgoals outside the polygon (other components, frontier cells whose squares are not
+    // strictly certified) are replaced by the nearest point 1 % of a cell inside it.
+    const auto projected = geometry::project_inside(reg.exact, target, 0.01 * grid_.resolution());
+    if (!projected) return false;
+    target = *projected;
   }
   const auto from = grid_.cell_of(position), to = grid_.cell_of(target);
   if (!from || !to || !comp[*from] || !comp[*to]) return false;

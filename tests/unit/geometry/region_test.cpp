@@ -257,3 +257,34 @@ TEST(Geometry, ObstaclesSplitIntoConvexPieces) {
 
 }  // namespace
 }  // namespace saegt::geometry
+
+namespace saegt::geometry {
+namespace {
+
+// G8: a subgoal in another component is not a target of the robot's component: it is replaced
+// by a point inside the robot's polygon, at least the margin away from its boundary.
+TEST(Geometry, G8SubgoalsOutsideTheComponentAreProjectedInside) {
+  const core::Grid g = grid_of(12, 6, 0.5);
+  std::vector<safety::Disc> discs;
+  const CellMask want = mask_from(g, {"............", ".####...###.", ".####...###.",
+                                      ".####...###.", ".####.......", "............"});
+  for (CellIndex k = 0; k < g.size(); ++k) {
+    if (want[k]) discs.push_back({g.centre(k), 0.36});
+  }
+  const safety::Certificate cert(g, discs);
+  const RegionResult r = build_certified_region(g, cert, g.centre(g.index(2, 2)));
+  ASSERT_TRUE(r);
+  const Vec2 other = g.centre(g.index(9, 3));  // in the right-hand component
+  EXPECT_FALSE(r.region->exact.strictly_contains(other));
+  for (double margin : {0.01, 0.1, 0.25}) {
+    const auto p = project_inside(r.region->exact, other, margin);
+    ASSERT_TRUE(p.has_value());
+    EXPECT_TRUE(r.region->exact.strictly_contains(*p));
+    EXPECT_NEAR(p->x, 2.5 - margin, 1e-9);  // the right edge of the left block, moved inside
+  }
+  const Vec2 inside = g.centre(g.index(2, 2));
+  EXPECT_EQ(*project_inside(r.region->exact, inside, 0.1), inside);
+}
+
+}  // namespace
+}  // namespace saegt::geometry

@@ -5,6 +5,7 @@
 /// certified disc covers it whole). Pure grid code, no CGAL.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "saegt/core/grid.hpp"
@@ -71,5 +72,17 @@ namespace saegt::geometry {
 /// Cost: O(n log n) plus O(vertices per bucket) per candidate, n the vertex count.
 PolygonWithHoles simplify_inward(const PolygonWithHoles& polygon, double tolerance,
                                  core::Vec2 keep_inside);
+
+}  // namespace saegt::geometry
+
+namespace saegt::geometry {
+
+/// The point nearest to `target` that lies strictly inside `polygon` at least `margin` from its
+/// boundary, searched among the boundary points nearest to the target moved inward by `margin`
+/// along their edge's normal (the polygon lies on the left of every directed edge); `target`
+/// itself when it already qualifies. nullopt when no candidate qualifies. O(n^2) worst case for
+/// n vertices (each candidate is checked against every edge), O(n log n) typically.
+std::optional<core::Vec2> project_inside(const PolygonWithHoles& polygon, core::Vec2 target,
+                                         double margin);
 
 }  // namespace saegt::geometry
