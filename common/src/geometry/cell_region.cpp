@@ -451,3 +451,111 @@ std::optional<Vec2> project_inside(const PolygonWithHoles& p, Vec2 target, doubl
 }
 
 }  // namespace saegt::geometry
+
+namespace saegt::geometry {
+
+namespace {
+
+bool segments_cross(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  // Proper or touching intersection of [a, b] and [c, d], shared end points excluded by callers.
+  const double d1 = cross(c, d, a), d2 = cross(c, d, b), d3 = cross(a, b, c), d4 = cross(a, b, d);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) {
+    return true;
+  }
+  auto on = [](Vec2 p, Vec2 q, Vec2 r) {
+    return std::min(p.x, q.x) <= r.x && r.x <= std::max(p.x, q.x) && std::min(p.y, q.y) <= r.y &&
+           r.y <= std::max(p.y, q.y);
+  };
+  return (d1 == 0 && on(c, d, a)) || (d2 == 0 && on(c, d, b)) || (d3 == 0 && on(a, b, c)) ||
+         (d4 == 0 && on(a, b, d));
+}
+
+}  // namespace
+
+Ring concave_hull(const std::vector<Vec2>& input, double concavity, double length_threshold) {
+  std::vector<Vec2> pts = input;
+  std::sort(pts.begin(), pts.end(),
+            [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  // Monotone chain convex hull (counter-clockwise, collinear points dropped).
+  std::vector<Vec2> hull(2 * pts.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  hull.resize(k - 1);
+  // Polygon as a linked list over point indices; inner points are the rest.
+  std::vector<Vec2> verts = hull;
+  std::vector<int> next(verts.size()), prev(verts.size());
+  for (std::size_t i = 0; i < verts.size(); ++i) {
+    next[i] = static_cast<int>((i + 1) % verts.size());
+    prev[i] = static_cast<int>((i + verts.size() - 1) % verts.size());
+  }
+  std::vector<std::uint8_t> used(pts.size(), 0);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    for (const Vec2& h : hull) used[i] = used[i] || pts[i] == h;
+  }
+  std::queue<int> edges;  // edge (v, next[v])
+  for (std::size_t i = 0; i < verts.size(); ++i) edges.push(static_cast<int>(i));
+  auto polygon_edges_cross = [&](Vec2 a, Vec2 b, int skip_from) {
+    int v = 0;
+    do {
+      const int w = next[v];
+      if (v != skip_from) {
+        const Vec2 c = verts[v], d = verts[w];
+        if (!(c == a || c == b || d == a || d == b) && segments_cross(a, b, c, d)) return true;
+      }
+      v = w;
+    } while (v != 0);
+    return false;
+  };
+  while (!edges.empty()) {
+    const int bi = edges.front();
+    edges.pop();
+    const int ci = next[bi];
+    const Vec2 b = verts[bi], c = verts[ci];
+    const double len = (c - b).norm();
+    if (len < length_threshold) continue;
+    const Vec2 a = verts[prev[bi]], d = verts[next[ci]];
+    const double max_d = len / concavity;
+    // Inner points by distance to bc; the nearest admissible one is the only one tried.
+    std::vector<std::pair<double, std::size_t>> cand;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (used[i]) continue;
+      const double dist = distance_to_segment(pts[i], b, c);
+      if (dist <= max_d) cand.push_back({dist, i});
+    }
+    std::sort(cand.begin(), cand.end());
+    for (const auto& [dist, i] : cand) {
+      const Vec2 p = pts[i];
+      if (!(dist < distance_to_segment(p, a, b) && dist < distance_to_segment(p, c, d))) continue;
+      if (polygon_edges_cross(b, p, bi) || polygon_edges_cross(p, c, bi)) continue;
+      if (std::min((p - b).norm(), (p - c).norm()) <= max_d) {
+        verts.push_back(p);
+        const int pi = static_cast<int>(verts.size()) - 1;
+        next.push_back(ci);
+        prev.push_back(bi);
+        next[bi] = pi;
+        prev[ci] = pi;
+        used[i] = 1;
+        edges.push(bi);
+        edges.push(pi);
+      }
+      break;
+    }
+  }
+  Ring out;
+  int v = 0;
+  do {
+    out.push_back(verts[v]);
+    v = next[v];
+  } while (v != 0);
+  return out;
+}
+
+}  // namespace saegt::geometry

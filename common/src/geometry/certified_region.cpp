@@ -147,7 +147,28 @@ RegionResult build_certified_region(const core::Grid& grid, const safety::Certif
   region.exact = std::move(outline.front());
   region.polygon = region.exact;
 
-  if (params.simplify_tolerance > 0.0) {
+  if (params.mode == RegionParams::Mode::kConcaveHull && region.certified_cells >= 3) {
+    std::vector<core::Vec2> centres;
+    for (core::CellIndex k = 0; k < grid.size(); ++k) {
+      if (comp[k]) centres.push_back(grid.centre(k));
+    }
+    const Ring hull = concave_hull(centres, params.concavity);
+    std::list<Pwh> parts;
+    CGAL::intersection(to_cgal(PolygonWithHoles{hull, {}}), to_cgal(region.exact),
+                       std::back_inserter(parts));
+    for (const Pwh& part : parts) {
+      PolygonWithHoles candidate;
+      candidate.outer = from_cgal(part.outer_boundary());
+      for (auto h = part.holes_begin(); h != part.holes_end(); ++h) {
+        candidate.holes.push_back(from_cgal(*h));
+      }
+      if (candidate.strictly_contains(robot) && is_valid(candidate)) {
+        region.polygon = std::move(candidate);
+        region.simplified = true;
+        break;
+      }
+    }
+  } else if (params.simplify_tolerance > 0.0) {
     PolygonWithHoles candidate = simplify_inward(region.exact, params.simplify_tolerance, robot);
     if (is_valid(candidate) && candidate.strictly_contains(robot) &&
         (!params.validate || is_subset(candidate, region.exact))) {

@@ -288,3 +288,95 @@ TEST(Geometry, G8SubgoalsOutsideTheComponentAreProjectedInside) {
 
 }  // namespace
 }  // namespace saegt::geometry
+
+namespace saegt::geometry {
+namespace {
+
+// The design note's regression block: 12 x 12 certified cells with a 2 x 2 hole, a 1 x 4 inlet, a
+// 2 x 3 inlet and a 4 x 3 side notch (26 uncertified cells).
+CellMask regression_block(const core::Grid& g) {
+  CellMask m(static_cast<std::size_t>(g.size()), 0);
+  for (int iy = 0; iy < 12; ++iy) {
+    for (int ix = 0; ix < 12; ++ix) {
+      const bool hole = ix >= 5 && ix <= 6 && iy >= 5 && iy <= 6;
+      const bool inlet1 = ix == 2 && iy >= 8;
+      const bool inlet2 = iy >= 2 && iy <= 3 && ix >= 9;
+      const bool notch = ix >= 5 && ix <= 8 && iy <= 2;
+      m[g.index(ix, iy)] = !(hole || inlet1 || inlet2 || notch);
+    }
+  }
+  return m;
+}
+
+// G4: the raw concave hull (N = 1) of the certified centres covers uncertified cell centres; the
+// `hull ∩ U` mode passes the G3 invariants.
+TEST(Geometry, G4RawConcaveHullCoversUncertifiedCellsAndTheClippedModeIsSafe) {
+  const core::Grid g = grid_of(12, 12, 1.0);
+  const CellMask m = regression_block(g);
+  EXPECT_EQ(std::count(m.begin(), m.end(), 0), 26);
+  std::vector<Vec2> centres;
+  for (CellIndex k = 0; k < g.size(); ++k) {
+    if (m[k]) centres.push_back(g.centre(k));
+  }
+  const PolygonWithHoles hull{concave_hull(centres, 1.0), {}};
+  int uncertified_inside = 0;
+  for (CellIndex k = 0; k < g.size(); ++k) {
+    if (!m[k] && hull.strictly_contains(g.centre(k))) ++uncertified_inside;
+  }
+  RecordProperty("uncertified_centres_inside_raw_hull", uncertified_inside);
+  EXPECT_GT(uncertified_inside, 0) << "the raw hull covers uncertified terrain";
+  const PolygonWithHoles u = trace_outline(g, m).front();
+  EXPECT_FALSE(is_subset(hull, u));
+  // Mode kConcaveHull clips it to U.
+  std::vector<safety::Disc> discs;
+  for (CellIndex k = 0; k < g.size(); ++k) {
+    if (m[k]) discs.push_back({g.centre(k), 0.75});
+  }
+  RegionParams params;
+  params.mode = RegionParams::Mode::kConcaveHull;
+  const Vec2 robot = g.centre(g.index(1, 1));
+  const RegionResult r = build_certified_region(g, safety::Certificate(g, discs), robot, params);
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(r.region->simplified) << "the clipped hull was used";
+  EXPECT_TRUE(is_valid(r.region->polygon));
+  EXPECT_TRUE(is_subset(r.region->polygon, r.region->exact));
+  EXPECT_TRUE(r.region->polygon.strictly_contains(robot));
+}
+
+// G5: N -> infinity gives the convex hull; every point is inside or on the result; it is simple.
+TEST(Geometry, G5ParkAndOhLimits) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 10.0);
+  std::vector<Vec2> pts;
+  for (int i = 0; i < 200; ++i) pts.push_back({u(rng), u(rng)});
+  const Ring convex = concave_hull(pts, 1e9);
+  for (std::size_t i = 0; i < convex.size(); ++i) {
+    const Vec2 a = convex[i], b = convex[(i + 1) % convex.size()],
+               c = convex[(i + 2) % convex.size()];
+    EXPECT_GT((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x), 0.0) << "convex";
+  }
+  const Ring large_lambda = concave_hull(pts, 1.0, 1e9);
+  EXPECT_EQ(large_lambda.size(), convex.size());
+  for (double n : {1.0, 2.0, 3.0}) {
+    const Ring hull = concave_hull(pts, n);
+    const PolygonWithHoles poly{hull, {}};
+    EXPECT_TRUE(is_valid(poly)) << n;
+    EXPECT_LE(std::abs(poly.area()), std::abs(signed_area(convex)) + 1e-9);
+    auto on_edge = [&](Vec2 p) {
+      for (std::size_t i = 0; i < hull.size(); ++i) {
+        const Vec2 a = hull[i], b = hull[(i + 1) % hull.size()];
+        const double c = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+        if (std::abs(c) < 1e-9 && std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x))
+          return true;
+      }
+      return false;
+    };
+    for (const Vec2& p : pts) {
+      const bool vertex = std::find(hull.begin(), hull.end(), p) != hull.end();
+      EXPECT_TRUE(vertex || poly.strictly_contains(p) || on_edge(p));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace saegt::geometry

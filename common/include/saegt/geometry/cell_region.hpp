@@ -86,3 +86,17 @@ std::optional<core::Vec2> project_inside(const PolygonWithHoles& polygon, core::
                                          double margin);
 
 }  // namespace saegt::geometry
+
+namespace saegt::geometry {
+
+/// Park & Oh's concave hull (as in concaveman; the SAEGT authors' construction): start from the
+/// convex hull and dig each edge (b, c) towards its nearest admissible inner point p (closer to bc
+/// than to the neighbouring edges, within |bc| / N of it, bp and pc crossing no edge) when
+/// min(|pb|, |pc|) <= |bc| / N; edges shorter than `length_threshold` are final. The result is a
+/// simple counter-clockwise polygon through a subset of the points containing all of them.
+/// N -> infinity gives the convex hull. Brute force: O(n^2) per dig, for figures (n <= a few
+/// thousand). @pre at least 3 points, not all collinear.
+Ring concave_hull(const std::vector<core::Vec2>& points, double concavity = 1.0,
+                  double length_threshold = 0.0);
+
+}  // namespace saegt::geometry

@@ -17,6 +17,11 @@ namespace saegt::geometry {
 
 /// Parameters of the region construction.
 struct RegionParams {
+  /// kExact: P is the union U of strictly certified squares (optionally simplified);
+  /// kConcaveHull: the paper's construction for figure parity, the Park & Oh concave hull of the
+  /// component's cell centres, always intersected with U (the raw hull covers uncertified cells).
+  enum class Mode { kExact, kConcaveHull } mode = Mode::kExact;
+  double concavity = 1.0;  ///< Park & Oh N (kConcaveHull), > 0
   /// Tolerance of the conservative (inward-only) simplification, metres (0: keep the exact
   /// outline). The result is kept only when it validates (simple, oriented, robot strictly
   /// inside, a subset of U by exact Boolean difference); otherwise the exact outline is used.
