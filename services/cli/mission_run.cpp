@@ -170,7 +170,11 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
       pic.obstacles = reg->pockets;
       pic.obstacles.insert(pic.obstacles.end(), reg->interior.begin(), reg->interior.end());
     }
-    if (!mission.diffeomorphic_leg()) pic.local_free_space = mission.local_free_space();
+    pic.local_free_space = mission.local_free_space();
+    // The diffeomorphic controller's LF is a model-space cell (drawn in map coordinates, as the
+    // paper's figures do); the fallback's is the physical local free space.
+    pic.local_free_space_label =
+        mission.diffeomorphic_leg() ? "free space (model cell)" : "free space (physical)";
     return pic;
   };
   auto progress = [&](bool final_line) {

@@ -134,11 +134,12 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
     const char* label;
     bool round;
   };
-  const Entry entries[] = {{kWhite, "true f >= h", false},      {kGray, "true f < h", false},
-                           {kLightBlue, "safe set S_t", false}, {kRed, "frontier G_t", false},
-                           {kPurple, "subgoal", true},          {kDarkBlue, "goal", true},
-                           {kBlack, "obstacles", false},        {kGreen, "local free space", false},
-                           {kPath, "scout path", false},        {kPlan, "planned path", false}};
+  const Entry entries[] = {
+      {kWhite, "true f >= h", false},      {kGray, "true f < h", false},
+      {kLightBlue, "safe set S_t", false}, {kRed, "frontier G_t", false},
+      {kPurple, "subgoal", true},          {kDarkBlue, "goal", true},
+      {kBlack, "obstacles", false},        {kGreen, pic.local_free_space_label.c_str(), false},
+      {kPath, "scout path", false},        {kPlan, "planned path", false}};
   const double lh = 22, box_h = lh * static_cast<double>(std::size(entries)) + 14;
   set(cr, kWhite);
   cairo_rectangle(cr, lx, ly, panel - 25, box_h);

@@ -28,7 +28,8 @@ struct MapPicture {
   std::vector<core::Vec2> measurements;  ///< measurement positions (small dots)
   std::vector<std::vector<core::Vec2>>
       obstacles;                             ///< workspace minus the certified polygon (black)
-  std::vector<core::Vec2> local_free_space;  ///< the reactive controller's LF (green, physical)
+  std::vector<core::Vec2> local_free_space;  ///< the reactive controller's LF (green)
+  std::string local_free_space_label = "local free space";  ///< legend text (physical or model)
 };
 
 /// Writes `picture` to `png_path`. Cell side in whole pixels: floor(900 / max(nx, ny)), clamped to

@@ -181,6 +181,7 @@ bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
   }
   region_ = reg;
   reactive_leg_ = true;
+  aim_ = static_cast<std::size_t>(-1);
   diffeo_leg_ = false;
   model_goal_for_ = static_cast<std::size_t>(-1);
   if (params_.controller == Controller::kDiffeomorphic) {
@@ -236,19 +237,26 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
     return {{0.0, 0.0}, true};
   }
   const geometry::CertifiedRegion& reg = *region_;
-  // Aim at the farthest of the next few waypoints in plain view inside the polygon.
-  std::size_t aim = next_waypoint_;
-  const double res = grid_.resolution();
-  for (std::size_t j = next_waypoint_ + 1; j < std::min(path_.size(), next_waypoint_ + 6); ++j) {
-    const Vec2 d = path_[j] - position;
-    const int samples = static_cast<int>(std::ceil(d.norm() / (0.25 * res))) + 1;
-    bool visible = true;
-    for (int s = 1; s <= samples && visible; ++s) {
-      visible = reg.exact.strictly_contains(position + d * (static_cast<double>(s) / samples));
+  // Aim at the farthest of the next few waypoints in plain view inside the polygon; the view is
+  // re-examined every 10 periods (and when the aim is passed), point-in-polygon tests being the
+  // costly part of a reactive period.
+  if (aim_ < next_waypoint_ || aim_ >= path_.size() || aim_age_++ >= 10) {
+    aim_age_ = 0;
+    std::size_t aim = next_waypoint_;
+    const double res = grid_.resolution();
+    for (std::size_t j = next_waypoint_ + 1; j < std::min(path_.size(), next_waypoint_ + 6); ++j) {
+      const Vec2 d = path_[j] - position;
+      const int samples = static_cast<int>(std::ceil(d.norm() / (0.5 * res))) + 1;
+      bool visible = true;
+      for (int s = 1; s <= samples && visible; ++s) {
+        visible = reg.exact.strictly_contains(position + d * (static_cast<double>(s) / samples));
+      }
+      if (!visible) break;
+      aim = j;
     }
-    if (!visible) break;
-    aim = j;
+    aim_ = aim;
   }
+  const std::size_t aim = aim_;
   Vec2 velocity{0.0, 0.0};
   bool refused = false;
   if (diffeo_leg_) {

@@ -150,6 +150,8 @@ class ScoutMission {
   // Reactive controller state.
   bool reactive_leg_ = false;
   bool diffeo_leg_ = false;
+  std::size_t aim_ = static_cast<std::size_t>(-1);  // waypoint aimed at
+  int aim_age_ = 0;
   control::Diffeomorphism diffeo_;
   std::size_t model_goal_for_ = static_cast<std::size_t>(-1);
   core::Vec2 model_goal_;
