@@ -25,7 +25,7 @@ saegt:
   h: 1000
   n_frontier: 20
   safe_update: one_hop
-  kernel: {sigma_f: 450, lengthscale: 2.5, prior_mean: 1600}
+  kernel: {sigma_f: 450, lengthscale: 2.2, prior_mean: 1600}   # the soft bands are 2.2 m wide
 sensor: {noise: 20, mode: subgoal, bootstrap: 10}
 mission: {max_iterations: 3000, control_dt: 0.1, goal_tolerance: 0.05}
 pass: {reached_goal: true, max_unsafe_steps: 0, max_false_safe_cells: 0}

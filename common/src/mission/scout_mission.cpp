@@ -294,7 +294,9 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
   for (std::size_t k = next_waypoint_; k + 1 < path_.size(); ++k) {
     remaining += (path_[k + 1] - path_[k]).norm();
   }
-  if (remaining < best_distance_ - 1e-9) {
+  // Progress means the remaining path shrank by at least 1 % of a full-speed step since the best
+  // so far: slow spirals and limit cycles count as stalls.
+  if (remaining < best_distance_ - 0.01 * params_.speed * dt) {
     best_distance_ = remaining;
     stalled_ = 0;
   } else {

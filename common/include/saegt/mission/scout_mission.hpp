@@ -46,7 +46,7 @@ struct ScoutParams {
   double speed = 0.5;                         ///< m/s, > 0 (the scout's speed limit)
   double goal_tolerance = 0.05;               ///< metres; the goal is reached within it, >= 0
   int max_iterations = 1000;                  ///< Algorithm 1 iterations (subgoal visits), >= 1
-  Controller controller = Controller::kGrid;  ///< how the scout moves between sampling points
+  Controller controller = Controller::kDiffeomorphic;  ///< how the scout moves between sampling points
   control::FallbackParams fallback;  ///< reactive gain and shield (the speed limit is `speed`)
   /// Diffeomorphism parameters with lengths in cells (epsilon, collar, mu1, ray_offset are
   /// multiplied by the grid resolution): epsilon = collar = 2 cells, mu1 = 2 cells, mu2 = 0.05.
