@@ -299,7 +299,16 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   if (auto j = k.find("jitter")) ep.gp.kernel.jitter = j->number(0.0, 1e12, "a number >= 0");
 
   const Node mi = root.at("mission");
-  mi.expect_map({"max_iterations", "control_dt", "goal_tolerance", "max_sim_time", "controller"});
+  mi.expect_map({"max_iterations", "control_dt", "goal_tolerance", "max_sim_time", "controller",
+                 "polygon", "simplify_tolerance"});
+  if (auto pg = mi.find("polygon")) {
+    s.scout.region.mode = pg->choice({"exact", "concave_hull"}) == "exact"
+                              ? geometry::RegionParams::Mode::kExact
+                              : geometry::RegionParams::Mode::kConcaveHull;
+  }
+  if (auto st = mi.find("simplify_tolerance")) {
+    s.scout.region.simplify_tolerance = st->number(0.0, 1e6, "a distance >= 0 (metres)");
+  }
   if (auto c = mi.find("controller")) {
     const std::string name = c->choice({"grid", "fallback", "diffeomorphic"});
     s.scout.controller = name == "grid"       ? mission::Controller::kGrid

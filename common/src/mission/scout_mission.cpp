@@ -117,21 +117,21 @@ void ScoutMission::choose_target(Vec2 position) {
   outcome_ = Outcome::kNoPath;
 }
 
-// A reactive leg: the certified polygon of the robot's component, the target (projected onto the
-// nearest certified cell centre when it is not strictly inside), and A* waypoints over the
+// A reactive leg: the certified polygon of the robot's component, the target (projected just
+// inside it when it is not strictly inside), and A* waypoints over the
 // component's cells (8-connected; a diagonal step needs both side cells, so every segment between
 // consecutive centres lies in the polygon).
 bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
-  geometry::RegionParams rp;
   const geometry::RegionResult r =
-      geometry::build_certified_region(grid_, certificate_, position, rp);
+      geometry::build_certified_region(grid_, certificate_, position, params_.region);
   if (!r) return false;
   const geometry::CertifiedRegion& reg = *r.region;
   const geometry::CellMask& comp = reg.component;
-  if (!reg.exact.strictly_contains(target)) {
+  const geometry::PolygonWithHoles& poly = reg.polygon;
+  if (!poly.strictly_contains(target)) {
     // Subgoals outside the polygon (other components, frontier cells whose squares are not
     // strictly certified) are replaced by the nearest point 1 % of a cell inside it.
-    const auto projected = geometry::project_inside(reg.exact, target, 0.01 * grid_.resolution());
+    const auto projected = geometry::project_inside(poly, target, 0.01 * grid_.resolution());
     if (!projected) return false;
     target = *projected;
   }
@@ -249,7 +249,7 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
       const int samples = static_cast<int>(std::ceil(d.norm() / (0.5 * res))) + 1;
       bool visible = true;
       for (int s = 1; s <= samples && visible; ++s) {
-        visible = reg.exact.strictly_contains(position + d * (static_cast<double>(s) / samples));
+        visible = reg.polygon.strictly_contains(position + d * (static_cast<double>(s) / samples));
       }
       if (!visible) break;
       aim = j;
@@ -268,7 +268,7 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
     cp.gain = 1.0 / dt;
     cp.max_speed = params_.speed;
     const control::DiffeoStep step =
-        control::diffeo_step(diffeo_, position, model_goal_, dt, reg.workspace, reg.exact, cp);
+        control::diffeo_step(diffeo_, position, model_goal_, dt, reg.workspace, reg.polygon, cp);
     lf_ = step.model_free_space;
     if (step.shield_halvings > 0) ++shield_activations_;
     if (step.fault) {
@@ -284,7 +284,7 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
     fp.max_speed = params_.speed;
     fp.gain = 1.0 / dt;  // deadbeat: the largest gain whose step stays in LF
     const control::StepResult step =
-        control::fallback_step(position, path_[aim], dt, reg.workspace, pieces_, reg.exact, fp);
+        control::fallback_step(position, path_[aim], dt, reg.workspace, pieces_, reg.polygon, fp);
     lf_ = step.local_free_space;
     if (step.shield_halvings > 0) ++shield_activations_;
     velocity = step.velocity;

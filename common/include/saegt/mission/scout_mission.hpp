@@ -42,12 +42,15 @@ enum class Controller {
 struct ScoutParams {
   explore::ExplorerParams explorer;  ///< SAEGT parameters (goal, beta, L, h, kernel, ...)
   MeasurementMode measurement = MeasurementMode::kSubgoal;
-  double footstep_length = 0.3;               ///< metres between footstep readings, > 0
-  double speed = 0.5;                         ///< m/s, > 0 (the scout's speed limit)
-  double goal_tolerance = 0.05;               ///< metres; the goal is reached within it, >= 0
-  int max_iterations = 1000;                  ///< Algorithm 1 iterations (subgoal visits), >= 1
-  Controller controller = Controller::kDiffeomorphic;  ///< how the scout moves between sampling points
+  double footstep_length = 0.3;  ///< metres between footstep readings, > 0
+  double speed = 0.5;            ///< m/s, > 0 (the scout's speed limit)
+  double goal_tolerance = 0.05;  ///< metres; the goal is reached within it, >= 0
+  int max_iterations = 1000;     ///< Algorithm 1 iterations (subgoal visits), >= 1
+  Controller controller =
+      Controller::kDiffeomorphic;    ///< how the scout moves between sampling points
   control::FallbackParams fallback;  ///< reactive gain and shield (the speed limit is `speed`)
+  geometry::RegionParams region;     ///< certified polygon: exact (default, optionally simplified)
+                                     ///< or the paper's concave hull ∩ U (figure parity)
   /// Diffeomorphism parameters with lengths in cells (epsilon, collar, mu1, ray_offset are
   /// multiplied by the grid resolution): epsilon = collar = 2 cells, mu1 = 2 cells, mu2 = 0.05.
   control::DiffeoParams diffeo_cells = [] {
