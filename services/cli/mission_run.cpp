@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <queue>
 #include <random>
 
 #include "render.hpp"
@@ -38,27 +37,8 @@ double reachable_safe_area(const core::Grid& grid, const std::vector<std::uint8_
                            Vec2 start) {
   const auto s = grid.cell_of(start);
   if (!s || !truth_safe[*s]) return 0.0;
-  std::vector<std::uint8_t> seen(truth_safe.size(), 0);
-  std::queue<CellIndex> q;
-  q.push(*s);
-  seen[*s] = 1;
-  std::size_t count = 0;
-  while (!q.empty()) {
-    const CellIndex k = q.front();
-    q.pop();
-    ++count;
-    const int ix = grid.ix(k), iy = grid.iy(k);
-    const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-    for (const auto& d : nb) {
-      const int jx = ix + d[0], jy = iy + d[1];
-      if (!grid.in_bounds(jx, jy)) continue;
-      const CellIndex j = grid.index(jx, jy);
-      if (truth_safe[j] && !seen[j]) {
-        seen[j] = 1;
-        q.push(j);
-      }
-    }
-  }
+  const std::vector<int> labels = geometry::label_components(grid, truth_safe);
+  const auto count = std::count(labels.begin(), labels.end(), labels[*s]);
   return static_cast<double>(count) * grid.resolution() * grid.resolution();
 }
 

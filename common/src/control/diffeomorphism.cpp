@@ -459,17 +459,15 @@ DiffeoStep diffeo_step(const Diffeomorphism& h, Vec2 x, Vec2 model_goal, double 
   const double speed = xdot.norm();
   if (speed > p.max_speed) xdot = xdot * (p.max_speed / speed);
   if (xdot.squared_norm() == 0.0) return r;
-  for (int halvings = 0; halvings <= p.max_shield_halvings; ++halvings) {
-    const Vec2 step = xdot * std::ldexp(1.0, -halvings);
-    if (safe.strictly_contains(x + step * dt)) {
-      r.velocity = step;
-      r.shield_halvings = halvings;
-      return r;
-    }
+  const int halvings = shield(x, dt, safe, p.max_shield_halvings, xdot);
+  if (halvings < 0) {
+    r.fault = true;
+    r.reason = "the shield refused every step";
+    r.shield_halvings = p.max_shield_halvings + 1;
+    return r;
   }
-  r.fault = true;
-  r.reason = "the shield refused every step";
-  r.shield_halvings = p.max_shield_halvings + 1;
+  r.velocity = xdot;
+  r.shield_halvings = halvings;
   return r;
 }
 

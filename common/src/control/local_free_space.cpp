@@ -90,17 +90,24 @@ StepResult fallback_step(Vec2 x, Vec2 goal, double dt, const geometry::Box& w,
   const double speed = u.norm();
   if (speed > p.max_speed) u = u * (p.max_speed / speed);
   if (u.squared_norm() == 0.0) return r;
-  for (int halvings = 0; halvings <= p.max_shield_halvings; ++halvings) {
-    const Vec2 v = u * std::ldexp(1.0, -halvings);
+  const int halvings = shield(x, dt, safe, p.max_shield_halvings, u);
+  r.velocity = u;
+  r.refused = halvings < 0;
+  r.shield_halvings = halvings < 0 ? p.max_shield_halvings + 1 : halvings;
+  return r;
+}
+
+int shield(Vec2 x, double dt, const geometry::PolygonWithHoles& safe, int max_halvings,
+           Vec2& velocity) {
+  for (int halvings = 0; halvings <= max_halvings; ++halvings) {
+    const Vec2 v = velocity * std::ldexp(1.0, -halvings);
     if (safe.strictly_contains(x + v * dt)) {
-      r.velocity = v;
-      r.shield_halvings = halvings;
-      return r;
+      velocity = v;
+      return halvings;
     }
   }
-  r.refused = true;
-  r.shield_halvings = p.max_shield_halvings + 1;
-  return r;
+  velocity = {0.0, 0.0};
+  return -1;
 }
 
 }  // namespace saegt::control

@@ -38,6 +38,12 @@ bool contains(const ConvexPolygon& polygon, core::Vec2 x);
 ConvexPolygon local_free_space(core::Vec2 x, const geometry::Box& workspace,
                                const std::vector<ConvexPolygon>& pieces);
 
+/// The safety shield: the largest of v, v/2, v/4, ... (at most `max_halvings` halvings) whose
+/// step x + v dt ends strictly inside `safe`. Returns the halvings used, or -1 when every try
+/// was refused (then `velocity` is zero). O(tries * |safe|).
+int shield(core::Vec2 x, double dt, const geometry::PolygonWithHoles& safe, int max_halvings,
+           core::Vec2& velocity);
+
 /// Parameters of the fallback controller.
 struct FallbackParams {
   double gain = 1.0;            ///< k, 1/s; k * dt must be <= 1
