@@ -229,6 +229,12 @@ void ScoutMission::fall_back_to_grid(Vec2 position) {
 }
 
 ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
+  // Intermediate waypoints count as passed within a quarter cell (the diffeomorphic controller
+  // approaches them smoothly); the last one only when reached.
+  const double pass = diffeo_leg_ ? 0.25 * grid_.resolution() : 1e-9;
+  while (next_waypoint_ + 1 < path_.size() && (path_[next_waypoint_] - position).norm() <= pass) {
+    ++next_waypoint_;
+  }
   while (next_waypoint_ < path_.size() && (path_[next_waypoint_] - position).norm() <= 1e-9) {
     ++next_waypoint_;
   }
@@ -255,6 +261,7 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
       aim = j;
     }
     aim_ = aim;
+    next_waypoint_ = aim;  // waypoints before a visible one no longer matter
   }
   const std::size_t aim = aim_;
   Vec2 velocity{0.0, 0.0};
@@ -265,7 +272,7 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
       model_goal_for_ = aim;
     }
     control::DiffeoControlParams cp;
-    cp.gain = 1.0 / dt;
+    cp.gain = params_.diffeo_gain_per_period / dt;
     cp.max_speed = params_.speed;
     const control::DiffeoStep step =
         control::diffeo_step(diffeo_, position, model_goal_, dt, reg.workspace, reg.polygon, cp);
@@ -320,7 +327,8 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
       cmd.measure = true;
     }
   }
-  if ((position + velocity * dt - path_.back()).norm() <= 1e-9) {
+  const double arrive = diffeo_leg_ ? 1e-4 * grid_.resolution() : 1e-9;
+  if ((position + velocity * dt - path_.back()).norm() <= arrive) {
     phase_ = Phase::kMeasure;
     cmd.measure = true;
   }

@@ -61,6 +61,7 @@ struct ScoutParams {
     d.ray_offset = 0.2;
     return d;
   }();
+  double diffeo_gain_per_period = 0.5;  ///< k dt of the diffeomorphic controller, in (0, 1]
   int stall_ticks = 200;  ///< reactive legs without progress for this many periods switch to the
                           ///< grid path (counted as a controller fallback), >= 1
 
