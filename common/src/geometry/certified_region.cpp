@@ -71,6 +71,23 @@ Polygon without_collinear(const Polygon& p) {
   return Polygon(pts.begin(), pts.end());
 }
 
+// Splits a closed vertex chain that visits some vertex more than once into loops that do not.
+std::vector<Ring> split_at_repeated_vertices(const Ring& ring) {
+  std::vector<Ring> out;
+  std::vector<core::Vec2> stack;
+  for (const core::Vec2& v : ring) {
+    auto it = std::find(stack.begin(), stack.end(), v);
+    if (it != stack.end()) {
+      out.emplace_back(it, stack.end());  // the loop from the earlier visit back to here
+      stack.erase(it + 1, stack.end());
+    } else {
+      stack.push_back(v);
+    }
+  }
+  out.push_back(stack);
+  return out;
+}
+
 }  // namespace
 
 std::vector<Ring> convex_partition(const Ring& ring) {
@@ -193,9 +210,21 @@ RegionResult build_certified_region(const core::Grid& grid, const safety::Certif
   CGAL::difference(box, to_cgal(outer), std::back_inserter(pockets));
   double obstacle_area = 0.0;
   for (const Pwh& p : pockets) {
-    Polygon ring = p.outer_boundary();
-    if (ring.orientation() == CGAL::CLOCKWISE) ring.reverse_orientation();
-    region.pockets.push_back(from_cgal(ring));
+    // Boolean results may be weakly simple (a boundary touching itself at a vertex where P meets
+    // the box in a single point): split at repeated vertices into simple loops. Orientation by
+    // signed area (Polygon_2::orientation() requires a simple polygon).
+    for (Ring loop : split_at_repeated_vertices(from_cgal(p.outer_boundary()))) {
+      if (loop.size() < 3) continue;
+      if (signed_area(loop) < 0) std::reverse(loop.begin(), loop.end());
+      if (signed_area(loop) <= 0) continue;
+      bool touches_border = false;
+      for (std::size_t i = 0; i < loop.size(); ++i) {
+        const core::Vec2 a = loop[i], b = loop[(i + 1) % loop.size()];
+        touches_border = touches_border || (a.x == b.x && (a.x == w.min.x || a.x == w.max.x)) ||
+                         (a.y == b.y && (a.y == w.min.y || a.y == w.max.y));
+      }
+      (touches_border ? region.pockets : region.interior).push_back(std::move(loop));
+    }
     obstacle_area += exact_area(p);
   }
   for (const Ring& h : region.polygon.holes) {
