@@ -149,7 +149,7 @@ TEST(MissionScenarios, FallbackControllerIsSafeOnThePaperScenarios) {
   }
 }
 
-// The diffeomorphic controller (issue #4's scenario test, in progress): paper_navigation_a reaches
+// The diffeomorphic controller (issue #4's scenario test): paper_navigation_a reaches
 // its goal with 0 unsafe steps and every position inside the certificate valid at that moment.
 TEST(MissionScenarios, DiffeomorphicControllerReachesTheGoalSafely) {
   scenario::Scenario s = scenario::load_scenario(scenario_path("paper_navigation_a"));
