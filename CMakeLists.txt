@@ -32,6 +32,7 @@ find_package(CLI11 REQUIRED)
 
 add_subdirectory(common)
 add_subdirectory(sim)
+add_subdirectory(idl)
 add_subdirectory(services)
 
 if(SAEGT_BUILD_TESTS OR SAEGT_BUILD_BENCHMARKS)

@@ -1,3 +1,5 @@
+add_subdirectory(transport)
 add_subdirectory(scenario)
+add_subdirectory(record)
 add_subdirectory(render)
 add_subdirectory(cli)

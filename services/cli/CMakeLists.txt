@@ -2,7 +2,7 @@
 # (every bad-input class, whole missions) without a process per case.
 add_library(saegt_cli_lib STATIC replay.cpp json_input.cpp mission_run.cpp bench_safety.cpp)
 target_include_directories(saegt_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(saegt_cli_lib PUBLIC saegt_common saegt_sim saegt_scenario saegt_render
+target_link_libraries(saegt_cli_lib PUBLIC saegt_common saegt_sim saegt_scenario saegt_record saegt_render
                       nlohmann_json::nlohmann_json PRIVATE saegt_warnings)
 
 add_executable(saegt main.cpp)

@@ -24,24 +24,6 @@ using nlohmann::json;
 
 namespace {
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i =
-      std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
-  return v[i];
-}
-
-// Area of the cells with f >= h reachable from the start cell through such cells (4-connected).
-double reachable_safe_area(const core::Grid& grid, const std::vector<std::uint8_t>& truth_safe,
-                           Vec2 start) {
-  const auto s = grid.cell_of(start);
-  if (!s || !truth_safe[*s]) return 0.0;
-  const std::vector<int> labels = geometry::label_components(grid, truth_safe);
-  const auto count = std::count(labels.begin(), labels.end(), labels[*s]);
-  return static_cast<double>(count) * grid.resolution() * grid.resolution();
-}
-
 json ring_json(const geometry::Ring& r) {
   json a = json::array();
   for (const Vec2& p : r) a.push_back({p.x, p.y});
@@ -86,41 +68,26 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   sim::ProprioceptiveSensor sensor(s.terrain, s.sensor_noise, s.seed);
   mission::ScoutMission mission(grid, s.scout, s.initial_safe, s.scout_start);
 
-  std::vector<std::uint8_t> truth_safe(static_cast<std::size_t>(grid.size()));
-  for (CellIndex k = 0; k < grid.size(); ++k) truth_safe[k] = s.terrain->value(grid.centre(k)) >= h;
+  const std::vector<std::uint8_t> truth_safe = record::truth_safe_mask(s);
 
   if (!opt.out_dir.empty()) {
     fs::create_directories(opt.out_dir);
     if (opt.frames) fs::create_directories(fs::path(opt.out_dir) / "frames");
     if (opt.dump_certificates > 0) fs::create_directories(fs::path(opt.out_dir) / "certificates");
   }
-  std::ofstream trace;
-  if (!opt.out_dir.empty() && opt.write_trace) {
-    trace.open(fs::path(opt.out_dir) / "trace.csv");
-    if (!trace) throw std::runtime_error(opt.out_dir + "/trace.csv: cannot write");
-    trace << "t,agent,x,y,f_true\n";
-    trace.precision(10);
-  }
+  record::TraceWriter trace(!opt.out_dir.empty() && opt.write_trace
+                                ? (fs::path(opt.out_dir) / "trace.csv").string()
+                                : std::string());
   auto trace_row = [&]() {
-    if (!trace.is_open()) return;
     const Vec2 p = world.state(0).position;
-    trace << world.now_seconds() << ",scout," << p.x << ',' << p.y << ',' << s.terrain->value(p)
-          << '\n';
+    trace.row(world.now_seconds(), "scout", p, s.terrain->value(p));
   };
 
   // Bootstrap: random readings inside the initial safe disc (the paper's initialisation).
   std::vector<Vec2> measured;
   {
-    std::mt19937_64 rng(s.seed ^ 0x9e3779b97f4a7c15ULL);
-    std::uniform_real_distribution<double> u01(0.0, 1.0);
-    std::vector<gp::Measurement> boot;
-    for (int i = 0; i < s.bootstrap_measurements; ++i) {
-      const double r = s.initial_safe_radius * std::sqrt(u01(rng)), a = 2 * M_PI * u01(rng);
-      Vec2 p = s.scout_start + Vec2{r * std::cos(a), r * std::sin(a)};
-      if (!grid.cell_of(p)) p = s.scout_start;
-      boot.push_back({p, sensor.measure(p)});
-      measured.push_back(p);
-    }
+    const std::vector<gp::Measurement> boot = record::bootstrap_readings(s, sensor);
+    for (const auto& m : boot) measured.push_back(m.position);
     mission.bootstrap(boot);
   }
 
@@ -221,62 +188,31 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   const auto wall1 = std::chrono::steady_clock::now();
 
   const auto& sm = mission.explorer().safety();
-  long false_safe = 0;
-  for (CellIndex k : sm.safe_cells()) false_safe += truth_safe[k] ? 0 : 1;
-  const double cell_area = grid.resolution() * grid.resolution();
-  const double certified_area = static_cast<double>(sm.safe_count()) * cell_area;
-  const double reachable = reachable_safe_area(grid, truth_safe, s.scout_start);
   const bool reached = mission.outcome() == mission::Outcome::kReachedGoal;
   const std::string outcome = world.state(0).trapped ? "trapped"
                               : mission.done()       ? mission::to_string(mission.outcome())
                                                      : "time_limit";
-  MissionResult r;
-  r.metrics = {
-      {"scenario", s.name},
-      {"outcome", outcome},
-      {"reached_goal", reached},
-      {"iterations", mission.iterations()},
-      {"time_steps", mission.explorer().t()},
-      {"measurements", mission.explorer().measurements()},
-      {"unsafe_steps", world.state(0).unsafe_steps},
-      {"uncertified_steps", uncertified_steps},
-      {"false_safe_cells", false_safe},
-      {"certified_area_m2", certified_area},
-      {"true_reachable_safe_area_m2", reachable},
-      {"certified_fraction", reachable > 0 ? certified_area / reachable : 0.0},
-      {"path_length_m", world.state(0).distance},
-      {"controller", s.scout.controller == mission::Controller::kGrid       ? "grid"
-                     : s.scout.controller == mission::Controller::kFallback ? "fallback"
-                                                                            : "diffeomorphic"},
-      {"shield_activations", mission.shield_activations()},
-      {"controller_fallbacks", mission.controller_fallbacks()},
-      {"controller_fallback_reasons", mission.fallback_reasons()},
-      {"h", h},
-      {"L", s.scout.explorer.safety.lipschitz},
-      {"terrain_lipschitz_bound", s.terrain->lipschitz_bound()},
-      {"beta", s.scout.explorer.safety.beta},
-      {"seed", s.seed},
-      {"sim_time_s", world.now_seconds()},
-      {"wall_time_s", std::chrono::duration<double>(wall1 - wall0).count()},
-      {"iteration_compute_ms",
-       {{"median", percentile(step_ms, 0.5)},
-        {"p95", percentile(step_ms, 0.95)},
-        {"max", percentile(step_ms, 1.0)}}}};
-  // Pass criteria.
-  auto fail = [&](const std::string& why) {
-    if (r.failed_because.empty()) r.failed_because = why;
-  };
-  if (s.pass.reached_goal && !reached) fail("the goal was not reached (" + outcome + ")");
-  if (world.state(0).unsafe_steps > s.pass.max_unsafe_steps) fail("unsafe steps");
-  if (false_safe > s.pass.max_false_safe_cells) fail("false-safe cells");
-  if (s.pass.max_iterations && mission.iterations() > *s.pass.max_iterations)
-    fail("too many iterations");
-  if (reachable > 0 && certified_area / reachable < s.pass.min_certified_fraction) {
-    fail("certified fraction below " + std::to_string(s.pass.min_certified_fraction));
-  }
-  r.passed = r.failed_because.empty();
-  r.metrics["passed"] = r.passed;
-  r.metrics["failed_because"] = r.failed_because;
+  record::ScoutSummary scout;
+  scout.outcome = outcome;
+  scout.reached_goal = reached;
+  scout.iterations = mission.iterations();
+  scout.time_steps = mission.explorer().t();
+  scout.measurements = static_cast<long>(mission.explorer().measurements());
+  scout.safe.assign(static_cast<std::size_t>(grid.size()), 0);
+  for (CellIndex k : sm.safe_cells()) scout.safe[k] = 1;
+  scout.shield_activations = mission.shield_activations();
+  scout.controller_fallbacks = mission.controller_fallbacks();
+  scout.fallback_reasons = mission.fallback_reasons();
+  scout.step_ms_median = record::percentile(step_ms, 0.5);
+  scout.step_ms_p95 = record::percentile(step_ms, 0.95);
+  scout.step_ms_max = record::percentile(step_ms, 1.0);
+  record::SimSummary simsum;
+  simsum.unsafe_steps = world.state(0).unsafe_steps;
+  simsum.uncertified_steps = uncertified_steps;
+  simsum.path_length_m = world.state(0).distance;
+  simsum.sim_time_s = world.now_seconds();
+  simsum.wall_time_s = std::chrono::duration<double>(wall1 - wall0).count();
+  MissionResult r = record::evaluate(s, scout, simsum);
 
   if (!opt.out_dir.empty()) {
     trace.close();

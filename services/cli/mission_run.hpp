@@ -7,6 +7,7 @@
 #include <ostream>
 #include <string>
 
+#include "record.hpp"
 #include "scenario.hpp"
 
 namespace saegt::cli {
@@ -22,12 +23,7 @@ struct MissionOptions {
   bool progress_in_place = false;    ///< rewrite one line (a terminal) instead of printing lines
 };
 
-/// What a run measured; `metrics` is the document written to DIR/metrics.json.
-struct MissionResult {
-  nlohmann::json metrics;
-  bool passed = false;
-  std::string failed_because;  ///< the first pass criterion that failed (empty when passed)
-};
+using record::MissionResult;
 
 /// Runs the scenario to its end (goal reached, no frontier, iteration or time limit, trapped).
 /// @throws std::runtime_error when an output file cannot be written.

@@ -292,27 +292,6 @@ std::string summarize_replay(const json& out, double resolution) {
   return s.str();
 }
 
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) {
-      throw ConfigError("-o", "\"" + path + "\"",
-                        "a writable file path (" + std::string(std::strerror(errno)) + ")");
-    }
-    f << text;
-    f.flush();
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw ConfigError("-o", "\"" + path + "\"", "a file path with space to write");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw ConfigError("-o", "\"" + path + "\"", "a path that can be replaced (" + why + ")");
-  }
-}
 
 std::string read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);

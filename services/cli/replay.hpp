@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "record.hpp"
 #include "saegt/core/grid.hpp"
 #include "saegt/explore/explorer.hpp"
 #include "saegt/gp/measurement.hpp"
@@ -35,9 +36,7 @@ nlohmann::json run_replay(const ReplayCase& replay_case);
 /// One human line about a replay output: steps, |S| and its area, |G|, the subgoal.
 std::string summarize_replay(const nlohmann::json& output, double resolution);
 
-/// Writes `text` to `path` through a temporary file in the same directory and a rename, so that
-/// `path` is either untouched or complete. @throws core::ConfigError when it cannot.
-void write_file_atomically(const std::string& path, const std::string& text);
+using record::write_file_atomically;
 
 /// Reads a whole file. @throws core::ConfigError naming the path when it cannot.
 std::string read_file(const std::string& path);

@@ -1,0 +1,163 @@
+#include "record.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+#include "saegt/core/error.hpp"
+#include "saegt/geometry/cell_region.hpp"
+
+namespace saegt::record {
+
+using core::CellIndex;
+using core::ConfigError;
+using nlohmann::json;
+
+std::vector<std::uint8_t> truth_safe_mask(const scenario::Scenario& s) {
+  const core::Grid grid(s.grid);
+  const double h = s.scout.explorer.safety.h;
+  std::vector<std::uint8_t> truth(static_cast<std::size_t>(grid.size()));
+  for (CellIndex k = 0; k < grid.size(); ++k) truth[k] = s.terrain->value(grid.centre(k)) >= h;
+  return truth;
+}
+
+double reachable_safe_area(const core::Grid& grid, const std::vector<std::uint8_t>& truth_safe,
+                           core::Vec2 start) {
+  const auto s = grid.cell_of(start);
+  if (!s || !truth_safe[*s]) return 0.0;
+  const std::vector<int> labels = geometry::label_components(grid, truth_safe);
+  const auto count = std::count(labels.begin(), labels.end(), labels[*s]);
+  return static_cast<double>(count) * grid.resolution() * grid.resolution();
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i =
+      std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
+  return v[i];
+}
+
+MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
+                       const SimSummary& sim) {
+  const core::Grid grid(s.grid);
+  const std::vector<std::uint8_t> truth_safe = truth_safe_mask(s);
+  long false_safe = 0, safe_count = 0;
+  for (std::size_t k = 0; k < scout.safe.size(); ++k) {
+    if (!scout.safe[k]) continue;
+    ++safe_count;
+    false_safe += truth_safe[k] ? 0 : 1;
+  }
+  const double cell_area = grid.resolution() * grid.resolution();
+  const double certified_area = static_cast<double>(safe_count) * cell_area;
+  const double reachable = reachable_safe_area(grid, truth_safe, s.scout_start);
+  const auto controller = s.scout.controller == mission::Controller::kGrid       ? "grid"
+                          : s.scout.controller == mission::Controller::kFallback ? "fallback"
+                                                                                 : "diffeomorphic";
+  MissionResult r;
+  r.metrics = {{"scenario", s.name},
+               {"outcome", scout.outcome},
+               {"reached_goal", scout.reached_goal},
+               {"iterations", scout.iterations},
+               {"time_steps", scout.time_steps},
+               {"measurements", scout.measurements},
+               {"unsafe_steps", sim.unsafe_steps},
+               {"uncertified_steps", sim.uncertified_steps},
+               {"false_safe_cells", false_safe},
+               {"certified_area_m2", certified_area},
+               {"true_reachable_safe_area_m2", reachable},
+               {"certified_fraction", reachable > 0 ? certified_area / reachable : 0.0},
+               {"path_length_m", sim.path_length_m},
+               {"controller", controller},
+               {"shield_activations", scout.shield_activations},
+               {"controller_fallbacks", scout.controller_fallbacks},
+               {"controller_fallback_reasons", scout.fallback_reasons},
+               {"h", s.scout.explorer.safety.h},
+               {"L", s.scout.explorer.safety.lipschitz},
+               {"terrain_lipschitz_bound", s.terrain->lipschitz_bound()},
+               {"beta", s.scout.explorer.safety.beta},
+               {"seed", s.seed},
+               {"sim_time_s", sim.sim_time_s},
+               {"wall_time_s", sim.wall_time_s},
+               {"iteration_compute_ms",
+                {{"median", scout.step_ms_median},
+                 {"p95", scout.step_ms_p95},
+                 {"max", scout.step_ms_max}}}};
+  auto fail = [&](const std::string& why) {
+    if (r.failed_because.empty()) r.failed_because = why;
+  };
+  if (s.pass.reached_goal && !scout.reached_goal) {
+    fail("the goal was not reached (" + scout.outcome + ")");
+  }
+  if (sim.unsafe_steps > s.pass.max_unsafe_steps) fail("unsafe steps");
+  if (false_safe > s.pass.max_false_safe_cells) fail("false-safe cells");
+  if (s.pass.max_iterations && scout.iterations > *s.pass.max_iterations) {
+    fail("too many iterations");
+  }
+  if (reachable > 0 && certified_area / reachable < s.pass.min_certified_fraction) {
+    fail("certified fraction below " + std::to_string(s.pass.min_certified_fraction));
+  }
+  r.passed = r.failed_because.empty();
+  r.metrics["passed"] = r.passed;
+  r.metrics["failed_because"] = r.failed_because;
+  return r;
+}
+
+std::vector<gp::Measurement> bootstrap_readings(const scenario::Scenario& s,
+                                                sim::ProprioceptiveSensor& sensor) {
+  const core::Grid grid(s.grid);
+  std::mt19937_64 rng(s.seed ^ 0x9e3779b97f4a7c15ULL);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::vector<gp::Measurement> boot;
+  for (int i = 0; i < s.bootstrap_measurements; ++i) {
+    const double r = s.initial_safe_radius * std::sqrt(u01(rng)), a = 2 * M_PI * u01(rng);
+    core::Vec2 p = s.scout_start + core::Vec2{r * std::cos(a), r * std::sin(a)};
+    if (!grid.cell_of(p)) p = s.scout_start;
+    boot.push_back({p, sensor.measure(p)});
+  }
+  return boot;
+}
+
+TraceWriter::TraceWriter(const std::string& path) {
+  if (path.empty()) return;
+  out_.open(path);
+  if (!out_) throw std::runtime_error(path + ": cannot write");
+  out_ << "t,agent,x,y,f_true\n";
+  out_.precision(10);
+}
+
+void TraceWriter::row(double t, const std::string& agent, core::Vec2 p, double f_true) {
+  if (!out_.is_open()) return;
+  out_ << t << ',' << agent << ',' << p.x << ',' << p.y << ',' << f_true << '\n';
+}
+
+void write_file_atomically(const std::string& path, const std::string& text,
+                           const std::string& key) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) {
+      throw ConfigError(key, "\"" + path + "\"",
+                        "a writable file path (" + std::string(std::strerror(errno)) + ")");
+    }
+    f << text;
+    f.flush();
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw ConfigError(key, "\"" + path + "\"", "a file path with space to write");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw ConfigError(key, "\"" + path + "\"", "a path that can be replaced (" + why + ")");
+  }
+}
+
+}  // namespace saegt::record

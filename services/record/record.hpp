@@ -1,0 +1,91 @@
+#pragma once
+/// @file
+/// What a mission run writes and how it is judged, shared by the in-process runner
+/// (`saegt mission`) and the DDS simulator host (`saegt-sim`, behind `saegt launch`), so both
+/// produce the same `metrics.json` and `trace.csv` from the same facts.
+
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "saegt/core/grid.hpp"
+#include "saegt/core/types.hpp"
+#include "saegt/gp/measurement.hpp"
+#include "saegt/sim/world.hpp"
+#include "scenario.hpp"
+
+namespace saegt::record {
+
+/// What a run measured; `metrics` is the document written to DIR/metrics.json.
+struct MissionResult {
+  nlohmann::json metrics;
+  bool passed = false;
+  std::string failed_because;  ///< the first pass criterion that failed (empty when passed)
+};
+
+/// 1 where the true f >= h at the cell centre (ground truth). O(|D|) terrain evaluations.
+std::vector<std::uint8_t> truth_safe_mask(const scenario::Scenario& scenario);
+
+/// Area of the cells with f >= h reachable from `start` through such cells (4-connected), m^2.
+double reachable_safe_area(const core::Grid& grid, const std::vector<std::uint8_t>& truth_safe,
+                           core::Vec2 start);
+
+/// The scout's side of a finished mission (from ScoutMission in process, from the scout's final
+/// MissionStatus and SafeRegion over DDS).
+struct ScoutSummary {
+  std::string outcome;  ///< mission::to_string(outcome), or "trapped" / "time_limit"
+  bool reached_goal = false;
+  int iterations = 0;
+  int time_steps = 0;
+  long measurements = 0;
+  std::vector<std::uint8_t> safe;  ///< S_t at the end
+  long shield_activations = 0;
+  long controller_fallbacks = 0;
+  std::map<std::string, long> fallback_reasons;
+  double step_ms_median = 0.0, step_ms_p95 = 0.0, step_ms_max = 0.0;
+};
+
+/// The simulator's side (ground truth).
+struct SimSummary {
+  long unsafe_steps = 0;       ///< periods ending where f < h
+  long uncertified_steps = 0;  ///< periods ending outside the certificate valid for the period
+  double path_length_m = 0.0;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+};
+
+/// Builds the metrics document and applies the scenario's pass criteria.
+MissionResult evaluate(const scenario::Scenario& scenario, const ScoutSummary& scout,
+                       const SimSummary& sim);
+
+/// Median, 95th percentile and maximum of `v` (nearest-rank; 0 for an empty vector).
+double percentile(std::vector<double> v, double q);
+
+/// The bootstrap readings: `bootstrap_measurements` random points of the initial safe disc (the
+/// paper's initialisation), drawn from a generator seeded by the scenario's seed, measured by
+/// `sensor` in order. Both runners call it first, so their sensors stay in step.
+std::vector<gp::Measurement> bootstrap_readings(const scenario::Scenario& scenario,
+                                                sim::ProprioceptiveSensor& sensor);
+
+/// DIR/trace.csv: `t,agent,x,y,f_true`, one row per simulated period and agent.
+class TraceWriter {
+ public:
+  /// Opens `path` (empty: writes nothing). @throws std::runtime_error when it cannot.
+  explicit TraceWriter(const std::string& path);
+  void row(double t, const std::string& agent, core::Vec2 p, double f_true);
+  void close() { out_.close(); }
+
+ private:
+  std::ofstream out_;
+};
+
+/// Writes `text` to `path` through a temporary file in the same directory and a rename, so that
+/// `path` is either untouched or complete.
+/// @throws core::ConfigError naming `key` (the option that chose the path) when it cannot.
+void write_file_atomically(const std::string& path, const std::string& text,
+                           const std::string& key = "-o");
+
+}  // namespace saegt::record

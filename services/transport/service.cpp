@@ -1,0 +1,60 @@
+#include "service.hpp"
+
+#include <csignal>
+
+#include "topics.hpp"
+
+namespace saegt::transport {
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_stop_signal(int) { g_stop = 1; }
+}  // namespace
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+}
+
+bool stop_requested() { return g_stop != 0; }
+
+msg::MsgHeader make_header(const std::string& mission_id, std::uint64_t seq,
+                           std::uint64_t sim_time_ns) {
+  msg::MsgHeader h;
+  h.mission_id(mission_id);
+  h.seq(seq);
+  h.sim_time_ns(sim_time_ns);
+  h.stamp_ns(monotonic_ns());
+  return h;
+}
+
+EventPublisher::EventPublisher(Participant& participant, std::string agent,
+                               std::string mission_id)
+    : writer_(participant, topics::events(agent), Role::kEvent),
+      agent_(std::move(agent)),
+      mission_id_(std::move(mission_id)) {}
+
+std::uint64_t EventPublisher::publish(const std::string& severity, const std::string& code,
+                                      const std::string& text, std::uint64_t sim_time_ns) {
+  const std::uint64_t n = ++counts_[code];
+  msg::MissionEvent e;
+  e.agent_id(agent_);
+  e.header(make_header(mission_id_, ++seq_, sim_time_ns));
+  e.severity(severity);
+  e.code(code);
+  e.text(text);
+  e.count(n);
+  writer_.write(e);
+  return n;
+}
+
+std::uint64_t EventPublisher::count(const std::string& code) const {
+  const auto it = counts_.find(code);
+  return it == counts_.end() ? 0 : it->second;
+}
+
+}  // namespace saegt::transport

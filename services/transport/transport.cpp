@@ -1,0 +1,341 @@
+// The only translation unit that includes Fast DDS headers (about 5 s to compile).
+#include "transport.hpp"
+
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastrtps/rtps/common/SerializedPayload.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <ctime>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+
+#include "saegt/core/error.hpp"
+#include "saegt_msgsPubSubTypes.h"
+
+#ifndef SAEGT_SOURCE_DIR
+#define SAEGT_SOURCE_DIR "."
+#endif
+
+namespace saegt::transport {
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+// ---------------------------------------------------------------------------------------------
+// Environment and clocks.
+
+int domain_from_env() {
+  const char* v = std::getenv("SAEGT_DDS_DOMAIN");
+  if (v == nullptr || *v == '\0') return 0;
+  char* end = nullptr;
+  errno = 0;
+  const long d = std::strtol(v, &end, 10);
+  SAEGT_THROW_UNLESS(errno == 0 && end != v && *end == '\0' && d >= 0 && d <= 232,
+                     "SAEGT_DDS_DOMAIN", std::string("'") + v + "'", "an integer in [0, 232]");
+  return static_cast<int>(d);
+}
+
+std::string default_profile_file() {
+  if (const char* v = std::getenv("SAEGT_DDS_PROFILE"); v != nullptr && *v != '\0') return v;
+  return std::string(SAEGT_SOURCE_DIR) + "/deploy/dds/loopback.xml";
+}
+
+namespace {
+std::uint64_t clock_ns(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ULL +
+         static_cast<std::uint64_t>(ts.tv_nsec);
+}
+}  // namespace
+
+std::uint64_t monotonic_ns() { return clock_ns(CLOCK_MONOTONIC); }
+std::uint64_t wall_ns() { return clock_ns(CLOCK_REALTIME); }
+
+// ---------------------------------------------------------------------------------------------
+// Type supports.
+
+template <typename T>
+struct PubSubOf;
+#define SAEGT_MSG_TYPES(X)                                                                       \
+  X(AgentState) X(Measurement) X(VelocityCommand) X(SafeRegion) X(TraversabilityMap) X(Frontier) \
+  X(Subgoal) X(MissionGoal) X(RoverPlan) X(MissionStatus) X(MissionEvent)
+#define SAEGT_PUBSUB(Name)                    \
+  template <>                                 \
+  struct PubSubOf<msg::Name> {                \
+    using type = msg::Name##PubSubType;       \
+  };
+SAEGT_MSG_TYPES(SAEGT_PUBSUB)
+#undef SAEGT_PUBSUB
+
+// ---------------------------------------------------------------------------------------------
+// Participant.
+
+namespace {
+
+// Records discoveries only (it runs on a middleware thread).
+class DiscoveryListener : public fdds::DomainParticipantListener {
+ public:
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
+    if (info.status != Status::DISCOVERED_WRITER) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    topics_.insert({info.info.topicName().to_string(), info.info.typeName().to_string()});
+  }
+  std::vector<TopicInfo> topics() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return {topics_.begin(), topics_.end()};
+  }
+  void add(const TopicInfo& t) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    topics_.insert(t);
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::set<TopicInfo> topics_;
+};
+
+const char* role_name(Role role) {
+  switch (role) {
+    case Role::kCertificate:
+      return "certificate";
+    case Role::kStream:
+      return "stream";
+    case Role::kEvent:
+      return "event";
+  }
+  return "stream";
+}
+
+}  // namespace
+
+struct Participant::Impl {
+  DiscoveryListener listener;
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  std::map<std::string, fdds::Topic*> topics;
+  std::set<std::string> registered;
+  std::mutex mutex;
+  int domain = 0;
+
+  template <typename T>
+  fdds::Topic* topic(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex);
+    fdds::TypeSupport type(new typename PubSubOf<T>::type());
+    const std::string type_name = type.get_type_name();
+    if (registered.insert(type_name).second) {
+      if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+        throw std::runtime_error("DDS: cannot register type " + type_name);
+      }
+    }
+    auto it = topics.find(name);
+    if (it != topics.end()) {
+      if (it->second->get_type_name() != type_name) {
+        throw std::runtime_error("DDS: topic " + name + " already has type " +
+                                 it->second->get_type_name() + ", not " + type_name);
+      }
+      return it->second;
+    }
+    fdds::Topic* t = participant->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw std::runtime_error("DDS: cannot create topic " + name);
+    topics.emplace(name, t);
+    return t;
+  }
+};
+
+Participant::Participant(const ParticipantOptions& options) : impl_(std::make_unique<Impl>()) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  const std::string file = options.profile_file.empty() ? default_profile_file()
+                                                        : options.profile_file;
+  // load_profiles() first (Fast DDS otherwise never reads the XML for the default QoS), then our
+  // file, which must parse.
+  factory->load_profiles();
+  if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS profile file " + file + ": cannot be loaded (missing or invalid)");
+  }
+  impl_->domain = options.domain >= 0 ? options.domain : domain_from_env();
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS profile file " + file + ": no participant profile '" +
+                             options.profile + "'");
+  }
+  qos.name(options.name);
+  impl_->participant = factory->create_participant(
+      static_cast<fdds::DomainId_t>(impl_->domain), qos, &impl_->listener,
+      fdds::StatusMask::none());
+  if (impl_->participant == nullptr) {
+    throw std::runtime_error("DDS: cannot create a participant on domain " +
+                             std::to_string(impl_->domain));
+  }
+  impl_->publisher = impl_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  impl_->subscriber = impl_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (impl_->publisher == nullptr || impl_->subscriber == nullptr) {
+    throw std::runtime_error("DDS: cannot create a publisher or subscriber");
+  }
+}
+
+Participant::~Participant() {
+  if (impl_->participant != nullptr) {
+    impl_->participant->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
+  }
+}
+
+int Participant::domain() const { return impl_->domain; }
+
+std::vector<TopicInfo> Participant::discovered_topics() const { return impl_->listener.topics(); }
+
+// ---------------------------------------------------------------------------------------------
+// Writer.
+
+template <typename T>
+struct Writer<T>::Impl {
+  Participant::Impl* p = nullptr;
+  fdds::DataWriter* writer = nullptr;
+};
+
+template <typename T>
+Writer<T>::Writer(Participant& participant, const std::string& topic, Role role)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->p = &participant.impl();
+  fdds::Topic* t = impl_->p->template topic<T>(topic);
+  const std::string profile = std::string(role_name(role)) + "_writer";
+  impl_->writer = impl_->p->publisher->create_datawriter_with_profile(t, profile);
+  if (impl_->writer == nullptr) {
+    throw std::runtime_error("DDS: cannot create writer on " + topic + " with profile " + profile);
+  }
+  impl_->p->listener.add({topic, t->get_type_name()});
+}
+
+template <typename T>
+Writer<T>::~Writer() {
+  if (impl_ && impl_->writer != nullptr) impl_->p->publisher->delete_datawriter(impl_->writer);
+}
+
+template <typename T>
+bool Writer<T>::write(const T& sample) {
+  return impl_->writer->write(const_cast<T*>(&sample));
+}
+
+template <typename T>
+int Writer<T>::matched() const {
+  fdds::PublicationMatchedStatus s;
+  impl_->writer->get_publication_matched_status(s);
+  return s.current_count;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reader.
+
+template <typename T>
+struct Reader<T>::Impl {
+  Participant::Impl* p = nullptr;
+  fdds::DataReader* reader = nullptr;
+  long not_alive_total = 0;
+};
+
+template <typename T>
+Reader<T>::Reader(Participant& participant, const std::string& topic, Role role)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->p = &participant.impl();
+  fdds::Topic* t = impl_->p->template topic<T>(topic);
+  const std::string profile = std::string(role_name(role)) + "_reader";
+  impl_->reader = impl_->p->subscriber->create_datareader_with_profile(t, profile);
+  if (impl_->reader == nullptr) {
+    throw std::runtime_error("DDS: cannot create reader on " + topic + " with profile " + profile);
+  }
+  impl_->reader->get_statuscondition().set_enabled_statuses(
+      fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed()
+                                         << fdds::StatusMask::subscription_matched());
+}
+
+template <typename T>
+Reader<T>::~Reader() {
+  if (impl_ && impl_->reader != nullptr) impl_->p->subscriber->delete_datareader(impl_->reader);
+}
+
+template <typename T>
+std::size_t Reader<T>::take(std::vector<Sample<T>>& out) {
+  std::size_t n = 0;
+  Sample<T> s;
+  fdds::SampleInfo info;
+  while (impl_->reader->take_next_sample(&s.data, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    s.receive_wall_ns = wall_ns();
+    s.receive_monotonic_ns = monotonic_ns();
+    out.push_back(s);
+    ++n;
+  }
+  return n;
+}
+
+template <typename T>
+WriterStatus Reader<T>::writers() const {
+  fdds::SubscriptionMatchedStatus m;
+  impl_->reader->get_subscription_matched_status(m);
+  fdds::LivelinessChangedStatus l;
+  impl_->reader->get_liveliness_changed_status(l);
+  impl_->not_alive_total += l.not_alive_count_change > 0 ? l.not_alive_count_change : 0;
+  return {m.current_count, l.alive_count, impl_->not_alive_total};
+}
+
+template <typename T>
+void* Reader<T>::native_condition() {
+  return &impl_->reader->get_statuscondition();
+}
+
+// ---------------------------------------------------------------------------------------------
+// WaitSet.
+
+struct WaitSet::Impl {
+  fdds::WaitSet waitset;
+};
+
+WaitSet::WaitSet() : impl_(std::make_unique<Impl>()) {}
+WaitSet::~WaitSet() = default;
+
+void WaitSet::attach(ReaderBase& reader) {
+  impl_->waitset.attach_condition(*static_cast<fdds::Condition*>(reader.native_condition()));
+}
+
+bool WaitSet::wait(std::chrono::nanoseconds timeout) {
+  fdds::ConditionSeq active;
+  const auto ns = timeout.count();
+  const eprosima::fastrtps::Duration_t d(static_cast<std::int32_t>(ns / 1000000000),
+                           static_cast<std::uint32_t>(ns % 1000000000));
+  return impl_->waitset.wait(active, d) == ReturnCode_t::RETCODE_OK && !active.empty();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sizes and instantiations.
+
+template <typename T>
+std::size_t serialized_size(const T& sample) {
+  return T::getCdrSerializedSize(sample) + 4;  // + encapsulation header
+}
+
+#define SAEGT_INSTANTIATE(Name)                                              \
+  template class Writer<msg::Name>;                                          \
+  template class Reader<msg::Name>;                                          \
+  template std::size_t serialized_size<msg::Name>(const msg::Name& sample);
+SAEGT_MSG_TYPES(SAEGT_INSTANTIATE)
+#undef SAEGT_INSTANTIATE
+
+}  // namespace saegt::transport
