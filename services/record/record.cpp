@@ -19,6 +19,10 @@ using core::CellIndex;
 using core::ConfigError;
 using nlohmann::json;
 
+std::string mission_id(const scenario::Scenario& s) {
+  return s.name + "/seed=" + std::to_string(s.seed);
+}
+
 std::vector<std::uint8_t> truth_safe_mask(const scenario::Scenario& s) {
   const core::Grid grid(s.grid);
   const double h = s.scout.explorer.safety.h;

@@ -26,6 +26,9 @@ struct MissionResult {
   std::string failed_because;  ///< the first pass criterion that failed (empty when passed)
 };
 
+/// The mission id every message of a run carries: "<scenario name>/seed=<seed>".
+std::string mission_id(const scenario::Scenario& scenario);
+
 /// 1 where the true f >= h at the cell centre (ground truth). O(|D|) terrain evaluations.
 std::vector<std::uint8_t> truth_safe_mask(const scenario::Scenario& scenario);
 

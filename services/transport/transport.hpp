@@ -36,6 +36,13 @@ struct ParticipantOptions {
   std::string profile_file;    ///< XML profiles; empty: default_profile_file()
   std::string profile = "saegt_participant";  ///< participant profile in that file
   int domain = -1;                            ///< -1: domain_from_env()
+
+  /// Options with a participant name and everything else default.
+  static ParticipantOptions named(std::string participant_name) {
+    ParticipantOptions o;
+    o.name = std::move(participant_name);
+    return o;
+  }
 };
 
 /// A topic seen in discovery.

@@ -1,0 +1,388 @@
+// saegt-scout: the scout behaviour (common/mission ScoutMission) over DDS. Lockstep with saegt-sim:
+// for every tick it takes the scout's AgentState (and the readings announced with it), runs one
+// control period and answers with a VelocityCommand carrying the same seq. After every SAEGT time
+// step it publishes the certificate, the frontier, the subgoal, the changed map tiles and its
+// status.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <set>
+
+#include "codec.hpp"
+#include "record.hpp"
+#include "saegt/core/error.hpp"
+#include "saegt/mission/scout_mission.hpp"
+#include "scenario.hpp"
+#include "service.hpp"
+#include "topics.hpp"
+#include "transport.hpp"
+
+namespace {
+
+using namespace saegt;
+using transport::Role;
+namespace topics = transport::topics;
+
+constexpr std::uint32_t kTile = 64;
+
+std::string reasons_string(const std::map<std::string, long>& reasons) {
+  std::string s;
+  for (const auto& [k, v] : reasons) s += (s.empty() ? "" : ";") + k + "=" + std::to_string(v);
+  return s;
+}
+
+// Quantises v into 0..65534 (65535: unbounded / not finite). `up` rounds up, else down.
+std::uint16_t quantise(double v, double offset, double scale, int rounding) {
+  if (!std::isfinite(v)) return 65535;
+  double q = (v - offset) / scale;
+  q = rounding > 0 ? std::ceil(q) : rounding < 0 ? std::floor(q) : std::round(q);
+  return static_cast<std::uint16_t>(std::clamp(q, 0.0, 65534.0));
+}
+
+class ScoutNode {
+ public:
+  ScoutNode(const scenario::Scenario& s, const std::string& agent, const std::string& mission_id)
+      : s_(s),
+        agent_(agent),
+        mission_id_(mission_id),
+        grid_(s.grid),
+        mission_(grid_, s.scout, s.initial_safe, s.scout_start),
+        participant_(transport::ParticipantOptions::named("saegt-scout")),
+        state_in_(participant_, topics::state(agent), Role::kStream),
+        meas_in_(participant_, topics::measurement(agent), Role::kStream),
+        sim_status_in_(participant_, topics::status("sim"), Role::kStream),
+        cmd_out_(participant_, topics::cmd_vel(agent), Role::kStream),
+        region_out_(participant_, topics::safe_region(agent), Role::kCertificate),
+        map_out_(participant_, topics::map(agent), Role::kStream),
+        frontier_out_(participant_, topics::frontier(agent), Role::kStream),
+        subgoal_out_(participant_, topics::subgoal(agent), Role::kStream),
+        status_out_(participant_, topics::status(agent), Role::kStream),
+        events_(participant_, agent, mission_id) {
+    waitset_.attach(state_in_);
+    waitset_.attach(meas_in_);
+    waitset_.attach(sim_status_in_);
+  }
+
+  int run() {
+    events_.publish("info", "started", "scout ready for mission " + mission_id_);
+    publish_status("EXPLORE");
+    bool finished = false;
+    auto finished_at = std::chrono::steady_clock::now();
+    while (!transport::stop_requested()) {
+      waitset_.wait(std::chrono::milliseconds(50));
+      drain();
+      if (sim_done_) break;
+      if (finished) {
+        // Stay until the sim has acknowledged the end (or a grace period), so reliable samples
+        // are delivered.
+        if (std::chrono::steady_clock::now() - finished_at > std::chrono::seconds(10)) break;
+        continue;
+      }
+      while (!finished && ready()) {
+        finished = step();
+        if (finished) finished_at = std::chrono::steady_clock::now();
+      }
+    }
+    if (!finished) publish_status(transport::stop_requested() ? "STOPPED" : "DONE");
+    return 0;
+  }
+
+ private:
+  void drain() {
+    states_.clear();
+    state_in_.take(states_);
+    for (const auto& st : states_) {
+      if (st.data.header().mission_id() != mission_id_ || st.data.agent_id() != agent_) {
+        reject("foreign state sample (mission " + st.data.header().mission_id() + ")");
+        continue;
+      }
+      if (st.data.header().seq() >= tick_) pending_states_[st.data.header().seq()] = st.data;
+    }
+    meas_.clear();
+    meas_in_.take(meas_);
+    for (const auto& m : meas_) {
+      if (m.data.header().mission_id() != mission_id_) continue;
+      bool ok = true;
+      for (const auto& r : m.data.readings()) {
+        ok = ok && std::isfinite(r.x()) && std::isfinite(r.y()) && std::isfinite(r.value()) &&
+             grid_.cell_of({r.x(), r.y()}).has_value();
+      }
+      if (!ok) {
+        reject("measurement with a non-finite or off-grid reading");
+        continue;
+      }
+      if (m.data.header().seq() >= tick_) pending_meas_[m.data.header().seq()] = m.data;
+    }
+    sim_status_.clear();
+    sim_status_in_.take(sim_status_);
+    for (const auto& st : sim_status_) {
+      if (st.data.header().mission_id() == mission_id_ && st.data.state() == "DONE") {
+        sim_done_ = true;
+      }
+    }
+  }
+
+  bool ready() const {
+    const auto it = pending_states_.find(tick_);
+    if (it == pending_states_.end()) return false;
+    return it->second.pending_measurements() == 0 || pending_meas_.count(tick_) > 0;
+  }
+
+  // One control period. Returns true when the mission is over.
+  bool step() {
+    const msg::AgentState st = pending_states_.at(tick_);
+    pending_states_.erase(pending_states_.begin(), pending_states_.upper_bound(tick_));
+    std::vector<gp::Measurement> readings;
+    bool bootstrap = false;
+    if (st.pending_measurements() > 0) {
+      const msg::Measurement m = pending_meas_.at(tick_);
+      bootstrap = m.bootstrap();
+      for (const auto& r : m.readings()) readings.push_back({{r.x(), r.y()}, r.value()});
+    }
+    pending_meas_.erase(pending_meas_.begin(), pending_meas_.upper_bound(tick_));
+    sim_time_ns_ = st.header().sim_time_ns();
+    position_ = {st.x(), st.y()};
+    if (bootstrap) {
+      mission_.bootstrap(readings);
+      readings.clear();
+    }
+    const int t_before = mission_.explorer().t();
+    const auto c0 = std::chrono::steady_clock::now();
+    const mission::ScoutCommand cmd = mission_.tick(position_, s_.control_dt, readings);
+    const auto c1 = std::chrono::steady_clock::now();
+    if (mission_.explorer().t() != t_before) {
+      step_ms_.push_back(std::chrono::duration<double, std::milli>(c1 - c0).count());
+      publish_time_step();
+    }
+    const bool done = mission_.done();
+    if (done) {
+      publish_status("DONE");
+      events_.publish("info", "mission_end",
+                      std::string("scout finished: ") + mission::to_string(mission_.outcome()) +
+                          " after " + std::to_string(mission_.iterations()) + " iterations",
+                      sim_time_ns_);
+    }
+    msg::VelocityCommand c;
+    c.agent_id(agent_);
+    c.header(transport::make_header(mission_id_, tick_, sim_time_ns_));
+    c.vx(done ? 0.0 : cmd.velocity.x);
+    c.vy(done ? 0.0 : cmd.velocity.y);
+    c.measure(cmd.measure && !done);
+    c.done(done);
+    c.certificate_seq(region_seq_);
+    cmd_out_.write(c);
+    ++tick_;
+    return done;
+  }
+
+  void publish_time_step() {
+    const auto& ex = mission_.explorer();
+    const auto& sm = ex.safety();
+    // Certificate.
+    transport::CertificateContent content;
+    content.grid = s_.grid;
+    content.safe.assign(static_cast<std::size_t>(grid_.size()), 0);
+    for (core::CellIndex k : sm.safe_cells()) content.safe[k] = 1;
+    content.certificate = &mission_.certificate();
+    if (mission_.region()) {
+      content.polygons.push_back(mission_.region()->exact);
+    } else if (auto r = geometry::build_certified_region(grid_, mission_.certificate(), position_);
+               r.region) {
+      content.polygons.push_back(r.region->exact);
+    }
+    content.beta = sm.params().beta;
+    content.lipschitz = sm.params().lipschitz;
+    content.h = sm.params().h;
+    content.epoch = static_cast<std::uint32_t>(ex.t());
+    content.iteration = static_cast<std::uint32_t>(mission_.iterations());
+    content.measurement_count = static_cast<std::uint32_t>(ex.measurements());
+    msg::SafeRegion region = transport::encode_safe_region(content);
+    region.agent_id(agent_);
+    region.header(transport::make_header(mission_id_, ++region_seq_, sim_time_ns_));
+    transport::seal(region);
+    region_out_.write(region);
+
+    // Frontier.
+    msg::Frontier f;
+    f.agent_id(agent_);
+    f.header(transport::make_header(mission_id_, region_seq_, sim_time_ns_));
+    f.epoch(content.epoch);
+    for (core::CellIndex k : sm.frontier_cells()) {
+      f.cells().push_back(static_cast<std::uint32_t>(k));
+      f.expansion().push_back(static_cast<std::uint32_t>(
+          std::clamp<std::int64_t>(sm.expansion_count(k), 0, 0xffffffffLL)));
+    }
+    frontier_out_.write(f);
+
+    // Subgoal and path.
+    msg::Subgoal g;
+    g.agent_id(agent_);
+    g.header(transport::make_header(mission_id_, region_seq_, sim_time_ns_));
+    g.iteration(static_cast<std::uint32_t>(mission_.iterations()));
+    g.valid(mission_.target().has_value());
+    g.is_goal(mission_.heading_for_goal());
+    if (mission_.target()) {
+      msg::Point2 p;
+      p.x(mission_.target()->x);
+      p.y(mission_.target()->y);
+      g.target(p);
+    }
+    for (const core::Vec2& v : mission_.path()) {
+      msg::Point2 p;
+      p.x(v.x);
+      p.y(v.y);
+      g.path().push_back(p);
+    }
+    subgoal_out_.write(g);
+
+    publish_map(first_map_);
+    first_map_ = false;
+    publish_status(mission_.done() ? "DONE" : "EXPLORE");
+  }
+
+  // Tiles whose intervals changed in the last update (all tiles the first time).
+  void publish_map(bool all) {
+    const auto& ex = mission_.explorer();
+    const auto& sm = ex.safety();
+    const std::uint32_t tiles_x = (static_cast<std::uint32_t>(grid_.nx()) + kTile - 1) / kTile;
+    const std::uint32_t tiles_y = (static_cast<std::uint32_t>(grid_.ny()) + kTile - 1) / kTile;
+    std::set<std::uint32_t> dirty;
+    if (all) {
+      for (std::uint32_t i = 0; i < tiles_x * tiles_y; ++i) dirty.insert(i);
+    } else {
+      for (core::CellIndex k : sm.interval_changed()) {
+        dirty.insert(static_cast<std::uint32_t>(grid_.iy(k)) / kTile * tiles_x +
+                     static_cast<std::uint32_t>(grid_.ix(k)) / kTile);
+      }
+    }
+    const auto& mean = ex.gp().mean();
+    for (std::uint32_t id : dirty) {
+      const std::uint32_t ix0 = id % tiles_x * kTile, iy0 = id / tiles_x * kTile;
+      const std::uint32_t nx = std::min(kTile, static_cast<std::uint32_t>(grid_.nx()) - ix0);
+      const std::uint32_t ny = std::min(kTile, static_cast<std::uint32_t>(grid_.ny()) - iy0);
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      auto widen = [&](double v) {
+        if (std::isfinite(v)) {
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+      };
+      for (std::uint32_t y = iy0; y < iy0 + ny; ++y) {
+        for (std::uint32_t x = ix0; x < ix0 + nx; ++x) {
+          const auto k = grid_.index(static_cast<int>(x), static_cast<int>(y));
+          widen(mean[k]);
+          widen(sm.lower()[k]);
+          widen(sm.upper()[k]);
+        }
+      }
+      if (!(lo <= hi)) lo = hi = 0.0;
+      const double scale = hi > lo ? (hi - lo) / 65534.0 : 1.0;
+      msg::TraversabilityMap m;
+      m.agent_id(agent_);
+      m.tile_id(id);
+      m.header(transport::make_header(mission_id_, region_seq_, sim_time_ns_));
+      m.grid(transport::to_msg(s_.grid));
+      m.tile_size(kTile);
+      m.tile_ix0(ix0);
+      m.tile_iy0(iy0);
+      m.tile_nx(nx);
+      m.tile_ny(ny);
+      m.value_offset(lo);
+      m.value_scale(scale);
+      for (std::uint32_t y = iy0; y < iy0 + ny; ++y) {
+        for (std::uint32_t x = ix0; x < ix0 + nx; ++x) {
+          const auto k = grid_.index(static_cast<int>(x), static_cast<int>(y));
+          m.mean().push_back(quantise(mean[k], lo, scale, 0));
+          m.lower().push_back(quantise(sm.lower()[k], lo, scale, -1));
+          m.upper().push_back(quantise(sm.upper()[k], lo, scale, +1));
+        }
+      }
+      map_out_.write(m);
+    }
+  }
+
+  void publish_status(const std::string& state) {
+    const auto& ex = mission_.explorer();
+    msg::MissionStatus st;
+    st.agent_id(agent_);
+    st.header(transport::make_header(mission_id_, ++status_seq_, sim_time_ns_));
+    st.state(state);
+    st.outcome(mission::to_string(mission_.outcome()));
+    st.iteration(static_cast<std::uint32_t>(mission_.iterations()));
+    st.time_steps(static_cast<std::uint32_t>(ex.t()));
+    st.measurements(static_cast<std::uint32_t>(ex.measurements()));
+    st.certified_area_m2(static_cast<double>(ex.safety().safe_count()) * grid_.resolution() *
+                         grid_.resolution());
+    const auto& goal = s_.scout.explorer.goal;
+    st.distance_to_goal_m(goal ? (position_ - *goal).norm() : -1.0);
+    st.x(position_.x);
+    st.y(position_.y);
+    st.shield_activations(mission_.shield_activations());
+    st.controller_fallbacks(mission_.controller_fallbacks());
+    st.fallback_reasons(reasons_string(mission_.fallback_reasons()));
+    st.rejected_messages(rejected_);
+    st.step_compute_ms_median(record::percentile(step_ms_, 0.5));
+    st.step_compute_ms_p95(record::percentile(step_ms_, 0.95));
+    st.step_compute_ms_max(record::percentile(step_ms_, 1.0));
+    status_out_.write(st);
+  }
+
+  void reject(const std::string& why) {
+    ++rejected_;
+    events_.publish("warn", "input_rejected", why, sim_time_ns_);
+  }
+
+  const scenario::Scenario& s_;
+  std::string agent_, mission_id_;
+  core::Grid grid_;
+  mission::ScoutMission mission_;
+  transport::Participant participant_;
+  transport::Reader<msg::AgentState> state_in_;
+  transport::Reader<msg::Measurement> meas_in_;
+  transport::Reader<msg::MissionStatus> sim_status_in_;
+  transport::Writer<msg::VelocityCommand> cmd_out_;
+  transport::Writer<msg::SafeRegion> region_out_;
+  transport::Writer<msg::TraversabilityMap> map_out_;
+  transport::Writer<msg::Frontier> frontier_out_;
+  transport::Writer<msg::Subgoal> subgoal_out_;
+  transport::Writer<msg::MissionStatus> status_out_;
+  transport::EventPublisher events_;
+  transport::WaitSet waitset_;
+  std::vector<transport::Sample<msg::AgentState>> states_;
+  std::vector<transport::Sample<msg::Measurement>> meas_;
+  std::vector<transport::Sample<msg::MissionStatus>> sim_status_;
+  std::map<std::uint64_t, msg::AgentState> pending_states_;
+  std::map<std::uint64_t, msg::Measurement> pending_meas_;
+  std::uint64_t tick_ = 0, region_seq_ = 0, status_seq_ = 0, sim_time_ns_ = 0;
+  std::uint64_t rejected_ = 0;
+  core::Vec2 position_;
+  std::vector<double> step_ms_;
+  bool first_map_ = true;
+  bool sim_done_ = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"saegt-scout: the SAEGT scout over DDS (lockstep with saegt-sim)"};
+  std::string scenario_file, agent = "scout";
+  std::optional<std::uint64_t> seed;
+  app.add_option("--scenario", scenario_file, "scenario YAML")->required();
+  app.add_option("--seed", seed, "override the scenario's seed");
+  app.add_option("--agent", agent, "agent id (topic prefix)");
+  CLI11_PARSE(app, argc, argv);
+  transport::install_stop_handlers();
+  try {
+    const scenario::Scenario s = scenario::load_scenario(scenario_file, seed);
+    ScoutNode node(s, agent, record::mission_id(s));
+    return node.run();
+  } catch (const core::ConfigError& e) {
+    std::cerr << "saegt-scout: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "saegt-scout: " << e.what() << "\n";
+    return 1;
+  }
+}

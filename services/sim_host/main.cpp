@@ -1,0 +1,443 @@
+// saegt-sim: hosts the World (terrain, agents, sensor) over DDS and records the mission.
+//
+// Lockstep (default): tick k publishes the scout's AgentState (seq k) and the readings taken at
+// that position, then waits for the scout's VelocityCommand with seq k (and for the certificate it
+// names), applies it for one control period and moves to tick k + 1. Sim time advances only when
+// the agent has answered, so a DDS mission makes the same decisions as `saegt mission` for a seed.
+// Real-time mode (--realtime) steps every control period of wall time with the latest command
+// (zero when none arrived), for interactive use.
+//
+// At the end it writes metrics.json, trace.csv and final.png like `saegt mission` (ground truth
+// from the World, the scout's counters from its final MissionStatus, S_t from its last
+// SafeRegion), publishes its DONE status and exits 0 (passed), 1 (failed) or 2 (bad input).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <thread>
+
+#include "codec.hpp"
+#include "record.hpp"
+#include "render.hpp"
+#include "saegt/core/error.hpp"
+#include "scenario.hpp"
+#include "service.hpp"
+#include "topics.hpp"
+#include "transport.hpp"
+
+namespace {
+
+using namespace saegt;
+using transport::Role;
+namespace topics = transport::topics;
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::map<std::string, long> parse_reasons(const std::string& s) {
+  std::map<std::string, long> m;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const std::size_t j = std::min(s.find(';', i), s.size());
+    const std::string item = s.substr(i, j - i);
+    const std::size_t eq = item.find('=');
+    if (eq != std::string::npos) m[item.substr(0, eq)] = std::stol(item.substr(eq + 1));
+    i = j + 1;
+  }
+  return m;
+}
+
+struct Options {
+  std::string scenario_file, out_dir, agent = "scout";
+  std::optional<std::uint64_t> seed;
+  double agent_timeout_s = 30.0;
+  bool realtime = false;
+};
+
+class SimHost {
+ public:
+  SimHost(const scenario::Scenario& s, const Options& o)
+      : s_(s),
+        o_(o),
+        mission_id_(record::mission_id(s)),
+        grid_(s.grid),
+        world_(s.terrain, s.scout.explorer.safety.h, {spec(s)}),
+        sensor_(s.terrain, s.sensor_noise, s.seed),
+        participant_(transport::ParticipantOptions::named("saegt-sim")),
+        state_out_(participant_, topics::state(o.agent), Role::kStream),
+        meas_out_(participant_, topics::measurement(o.agent), Role::kStream),
+        goal_out_(participant_, topics::kGoal, Role::kCertificate),
+        status_out_(participant_, topics::status("sim"), Role::kStream),
+        events_(participant_, "sim", mission_id_),
+        cmd_in_(participant_, topics::cmd_vel(o.agent), Role::kStream),
+        region_in_(participant_, topics::safe_region(o.agent), Role::kCertificate),
+        scout_status_in_(participant_, topics::status(o.agent), Role::kStream),
+        frontier_in_(participant_, topics::frontier(o.agent), Role::kStream),
+        subgoal_in_(participant_, topics::subgoal(o.agent), Role::kStream),
+        trace_(o.out_dir.empty() ? std::string() : (fs::path(o.out_dir) / "trace.csv").string()) {
+    waitset_.attach(cmd_in_);
+    waitset_.attach(region_in_);
+    waitset_.attach(scout_status_in_);
+  }
+
+  static sim::AgentSpec spec(const scenario::Scenario& s) {
+    sim::AgentSpec a;
+    a.name = "scout";
+    a.kind = sim::AgentKind::kPoint;
+    a.start = s.scout_start;
+    a.max_speed = s.scout.speed;
+    return a;
+  }
+
+  int run() {
+    const auto wall0 = Clock::now();
+    publish_goal();
+    publish_sim_status("RUNNING");
+    // Tick 0: the bootstrap readings and the start state.
+    const std::vector<gp::Measurement> boot = record::bootstrap_readings(s_, sensor_);
+    for (const auto& m : boot) measured_.push_back(m.position);
+    driven_.push_back(world_.state(0).position);
+    trace_row();
+    publish_tick(boot, true);
+    std::string end = "time_limit";
+    while (true) {
+      std::optional<msg::VelocityCommand> cmd = o_.realtime ? wait_realtime() : wait_command();
+      if (!cmd) {
+        end = transport::stop_requested() ? "stopped" : "agent_lost";
+        break;
+      }
+      if (cmd->done()) {
+        end = "scout_done";
+        break;
+      }
+      world_.command_velocity(0, {cmd->vx(), cmd->vy()});
+      world_.step(s_.control_dt);
+      const core::Vec2 p = world_.state(0).position;
+      if (!certificate_ || !certificate_->certificate->contains(p)) ++uncertified_;
+      if ((p - driven_.back()).norm() > 0.0) driven_.push_back(p);
+      trace_row();
+      if (world_.state(0).trapped) {
+        end = "trapped";
+        break;
+      }
+      std::vector<gp::Measurement> readings;
+      if (cmd->measure()) {
+        readings.push_back({p, sensor_.measure(p)});
+        measured_.push_back(p);
+      }
+      if (world_.now_seconds() > s_.max_sim_time) break;
+      ++tick_;
+      publish_tick(readings, false);
+    }
+    // The scout's final status (it is published before its last command).
+    wait_for([&] { return scout_status_ && scout_status_->state() == "DONE"; },
+             end == "scout_done" ? 5.0 : 0.5);
+    const auto wall1 = Clock::now();
+    record::MissionResult r = finish(end, std::chrono::duration<double>(wall1 - wall0).count());
+    publish_sim_status("DONE");
+    events_.publish("info", "mission_end",
+                    "mission ended (" + r.metrics.value("outcome", std::string()) + "), " +
+                        (r.passed ? "passed" : "failed: " + r.failed_because),
+                    world_.now());
+    std::cout << s_.name << ": " << r.metrics.value("outcome", std::string()) << " after "
+              << r.metrics.value("iterations", 0) << " iterations, "
+              << r.metrics.value("unsafe_steps", 0L) << " unsafe steps, "
+              << r.metrics.value("certified_area_m2", 0.0) << " m^2 certified\n"
+              << (r.passed ? "PASS" : "FAIL: " + r.failed_because) << "\n";
+    // Let late samples (DONE status) reach the others before the writers go away.
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    if (end == "agent_lost" || end == "stopped") return 1;
+    return r.passed ? 0 : 1;
+  }
+
+ private:
+  void publish_goal() {
+    msg::MissionGoal g;
+    g.agent_id(o_.agent);
+    g.header(transport::make_header(mission_id_, 1, 0));
+    g.has_goal(s_.scout.explorer.goal.has_value());
+    if (s_.scout.explorer.goal) {
+      msg::Point2 p;
+      p.x(s_.scout.explorer.goal->x);
+      p.y(s_.scout.explorer.goal->y);
+      g.goal(p);
+    }
+    g.tolerance_m(s_.scout.goal_tolerance);
+    goal_out_.write(g);
+  }
+
+  void publish_sim_status(const std::string& state) {
+    msg::MissionStatus st;
+    st.agent_id("sim");
+    st.header(transport::make_header(mission_id_, ++status_seq_, world_.now()));
+    st.state(state);
+    st.outcome(state == "DONE" ? outcome_ : "running");
+    st.x(world_.state(0).position.x);
+    st.y(world_.state(0).position.y);
+    st.iteration(scout_status_ ? scout_status_->iteration() : 0);
+    st.rejected_messages(rejected_);
+    status_out_.write(st);
+  }
+
+  void publish_tick(const std::vector<gp::Measurement>& readings, bool bootstrap) {
+    const auto& a = world_.state(0);
+    if (!readings.empty()) {
+      msg::Measurement m;
+      m.agent_id(o_.agent);
+      m.header(transport::make_header(mission_id_, tick_, world_.now()));
+      m.bootstrap(bootstrap);
+      for (const auto& r : readings) {
+        msg::Reading x;
+        x.x(r.position.x);
+        x.y(r.position.y);
+        x.value(r.value);
+        m.readings().push_back(x);
+      }
+      meas_out_.write(m);
+    }
+    msg::AgentState st;
+    st.agent_id(o_.agent);
+    st.header(transport::make_header(mission_id_, tick_, world_.now()));
+    st.x(a.position.x);
+    st.y(a.position.y);
+    st.heading(a.heading);
+    st.vx(last_velocity_.x);
+    st.vy(last_velocity_.y);
+    st.distance_m(a.distance);
+    st.unsafe_steps(static_cast<std::uint32_t>(a.unsafe_steps));
+    st.trapped(a.trapped);
+    st.pending_measurements(static_cast<std::uint32_t>(readings.size()));
+    state_out_.write(st);
+  }
+
+  void trace_row() {
+    const core::Vec2 p = world_.state(0).position;
+    trace_.row(world_.now_seconds(), "scout", p, s_.terrain->value(p));
+  }
+
+  // Takes everything available; keeps the newest valid certificate, status, frontier, subgoal.
+  void drain() {
+    cmds_.clear();
+    cmd_in_.take(cmds_);
+    for (const auto& c : cmds_) {
+      if (c.data.header().mission_id() != mission_id_) continue;
+      if (!std::isfinite(c.data.vx()) || !std::isfinite(c.data.vy())) {
+        ++rejected_;
+        events_.publish("warn", "command_rejected", "non-finite velocity", world_.now());
+        continue;
+      }
+      if (c.data.header().seq() >= tick_) commands_[c.data.header().seq()] = c.data;
+    }
+    regions_.clear();
+    region_in_.take(regions_);
+    for (const auto& r : regions_) {
+      if (r.data.header().mission_id() != mission_id_) continue;
+      std::string why;
+      auto d = transport::decode_safe_region(r.data, &s_.grid, why);
+      if (!d) {
+        ++rejected_;
+        events_.publish("warn", "certificate_rejected", why, world_.now());
+        continue;
+      }
+      if (!certificate_ || d->seq > certificate_->seq) {
+        certificate_ = std::make_shared<const transport::DecodedSafeRegion>(std::move(*d));
+      }
+    }
+    statuses_.clear();
+    scout_status_in_.take(statuses_);
+    for (const auto& st : statuses_) {
+      if (st.data.header().mission_id() == mission_id_) scout_status_ = st.data;
+    }
+    frontiers_.clear();
+    frontier_in_.take(frontiers_);
+    for (const auto& f : frontiers_) {
+      if (f.data.header().mission_id() == mission_id_) frontier_ = f.data;
+    }
+    subgoals_.clear();
+    subgoal_in_.take(subgoals_);
+    for (const auto& g : subgoals_) {
+      if (g.data.header().mission_id() == mission_id_) subgoal_ = g.data;
+    }
+  }
+
+  template <typename Pred>
+  bool wait_for(Pred&& pred, double timeout_s) {
+    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (true) {
+      drain();
+      if (pred()) return true;
+      if (transport::stop_requested() || Clock::now() > deadline) return false;
+      waitset_.wait(std::chrono::milliseconds(20));
+    }
+  }
+
+  // Lockstep: the command answering this tick, and the certificate it names.
+  std::optional<msg::VelocityCommand> wait_command() {
+    if (!wait_for([&] { return commands_.count(tick_) > 0; }, o_.agent_timeout_s)) {
+      if (!transport::stop_requested()) {
+        events_.publish("error", "agent_lost",
+                        "no command from " + o_.agent + " for tick " + std::to_string(tick_) +
+                            " within " + std::to_string(o_.agent_timeout_s) + " s",
+                        world_.now());
+      }
+      return std::nullopt;
+    }
+    msg::VelocityCommand c = commands_.at(tick_);
+    commands_.erase(commands_.begin(), commands_.upper_bound(tick_));
+    const std::uint64_t need = c.certificate_seq();
+    if (need > 0 &&
+        !wait_for([&] { return certificate_ && certificate_->seq >= need; }, o_.agent_timeout_s)) {
+      events_.publish("error", "agent_lost",
+                      "certificate " + std::to_string(need) + " never arrived", world_.now());
+      return std::nullopt;
+    }
+    last_velocity_ = {c.vx(), c.vy()};
+    return c;
+  }
+
+  // Real time: one control period of wall time, the latest command (zero without one).
+  std::optional<msg::VelocityCommand> wait_realtime() {
+    const auto until = next_tick_at_;
+    while (Clock::now() < until && !transport::stop_requested()) {
+      drain();
+      waitset_.wait(std::chrono::milliseconds(2));
+    }
+    if (transport::stop_requested()) return std::nullopt;
+    next_tick_at_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(s_.control_dt));
+    drain();
+    msg::VelocityCommand c;
+    if (!commands_.empty()) c = commands_.rbegin()->second;
+    commands_.clear();
+    last_velocity_ = {c.vx(), c.vy()};
+    return c;
+  }
+
+  record::MissionResult finish(const std::string& end, double wall_s) {
+    record::ScoutSummary sc;
+    const auto& st = scout_status_;
+    const std::string scout_outcome = st ? st->outcome() : "running";
+    outcome_ = world_.state(0).trapped ? "trapped"
+               : end == "scout_done"   ? scout_outcome
+               : end == "time_limit"   ? "time_limit"
+                                       : end;
+    sc.outcome = outcome_;
+    sc.reached_goal = end == "scout_done" && scout_outcome == "reached_goal";
+    if (st) {
+      sc.iterations = static_cast<int>(st->iteration());
+      sc.time_steps = static_cast<int>(st->time_steps());
+      sc.measurements = static_cast<long>(st->measurements());
+      sc.shield_activations = static_cast<long>(st->shield_activations());
+      sc.controller_fallbacks = static_cast<long>(st->controller_fallbacks());
+      sc.fallback_reasons = parse_reasons(st->fallback_reasons());
+      sc.step_ms_median = st->step_compute_ms_median();
+      sc.step_ms_p95 = st->step_compute_ms_p95();
+      sc.step_ms_max = st->step_compute_ms_max();
+    }
+    sc.safe = certificate_ ? certificate_->safe
+                           : std::vector<std::uint8_t>(static_cast<std::size_t>(grid_.size()), 0);
+    record::SimSummary sim;
+    sim.unsafe_steps = world_.state(0).unsafe_steps;
+    sim.uncertified_steps = uncertified_;
+    sim.path_length_m = world_.state(0).distance;
+    sim.sim_time_s = world_.now_seconds();
+    sim.wall_time_s = wall_s;
+    record::MissionResult r = record::evaluate(s_, sc, sim);
+    r.metrics["transport"] = "dds";
+    r.metrics["lockstep"] = !o_.realtime;
+    r.metrics["ticks"] = tick_;
+    r.metrics["rejected_messages"] = rejected_;
+    if (!o_.out_dir.empty()) {
+      trace_.close();
+      render::MapPicture pic;
+      pic.title = s_.name + "  final over DDS (" + outcome_ + ", " +
+                  std::to_string(sc.iterations) + " iterations)";
+      pic.truth_safe = record::truth_safe_mask(s_);
+      pic.safe = sc.safe;
+      pic.frontier.assign(sc.safe.size(), 0);
+      if (frontier_) {
+        for (std::uint32_t k : frontier_->cells()) {
+          if (k < pic.frontier.size()) pic.frontier[k] = 1;
+        }
+      }
+      if (subgoal_ && subgoal_->valid()) {
+        pic.subgoal = core::Vec2{subgoal_->target().x(), subgoal_->target().y()};
+        for (const auto& p : subgoal_->path()) pic.planned_path.push_back({p.x(), p.y()});
+      }
+      pic.goal = s_.scout.explorer.goal;
+      pic.driven_path = driven_;
+      pic.scout = world_.state(0).position;
+      pic.measurements = measured_;
+      render::write_png(grid_, pic, (fs::path(o_.out_dir) / "final.png").string());
+      record::write_file_atomically((fs::path(o_.out_dir) / "metrics.json").string(),
+                                    r.metrics.dump(2) + "\n", "--out");
+    }
+    return r;
+  }
+
+  const scenario::Scenario& s_;
+  Options o_;
+  std::string mission_id_;
+  core::Grid grid_;
+  sim::World world_;
+  sim::ProprioceptiveSensor sensor_;
+  transport::Participant participant_;
+  transport::Writer<msg::AgentState> state_out_;
+  transport::Writer<msg::Measurement> meas_out_;
+  transport::Writer<msg::MissionGoal> goal_out_;
+  transport::Writer<msg::MissionStatus> status_out_;
+  transport::EventPublisher events_;
+  transport::Reader<msg::VelocityCommand> cmd_in_;
+  transport::Reader<msg::SafeRegion> region_in_;
+  transport::Reader<msg::MissionStatus> scout_status_in_;
+  transport::Reader<msg::Frontier> frontier_in_;
+  transport::Reader<msg::Subgoal> subgoal_in_;
+  transport::WaitSet waitset_;
+  record::TraceWriter trace_;
+  std::vector<transport::Sample<msg::VelocityCommand>> cmds_;
+  std::vector<transport::Sample<msg::SafeRegion>> regions_;
+  std::vector<transport::Sample<msg::MissionStatus>> statuses_;
+  std::vector<transport::Sample<msg::Frontier>> frontiers_;
+  std::vector<transport::Sample<msg::Subgoal>> subgoals_;
+  std::map<std::uint64_t, msg::VelocityCommand> commands_;
+  std::shared_ptr<const transport::DecodedSafeRegion> certificate_;
+  std::optional<msg::MissionStatus> scout_status_;
+  std::optional<msg::Frontier> frontier_;
+  std::optional<msg::Subgoal> subgoal_;
+  std::vector<core::Vec2> driven_, measured_;
+  core::Vec2 last_velocity_;
+  std::uint64_t tick_ = 0, status_seq_ = 0;
+  long uncertified_ = 0;
+  std::uint64_t rejected_ = 0;
+  std::string outcome_ = "running";
+  Clock::time_point next_tick_at_ = Clock::now();
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"saegt-sim: the shared simulator over DDS (lockstep by default)"};
+  Options o;
+  app.add_option("--scenario", o.scenario_file, "scenario YAML")->required();
+  app.add_option("--seed", o.seed, "override the scenario's seed");
+  app.add_option("--out", o.out_dir, "write metrics.json, trace.csv, final.png here");
+  app.add_option("--agent-timeout", o.agent_timeout_s,
+                 "seconds to wait for an agent's answer before ending the mission")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--realtime", o.realtime,
+               "step every control period of wall time instead of in lockstep");
+  CLI11_PARSE(app, argc, argv);
+  transport::install_stop_handlers();
+  try {
+    const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);
+    if (!o.out_dir.empty()) fs::create_directories(o.out_dir);
+    SimHost host(s, o);
+    return host.run();
+  } catch (const core::ConfigError& e) {
+    std::cerr << "saegt-sim: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "saegt-sim: " << e.what() << "\n";
+    return 1;
+  }
+}
