@@ -9,6 +9,7 @@
 #include <iostream>
 #include <map>
 #include <set>
+#include <thread>
 
 #include "codec.hpp"
 #include "record.hpp"
@@ -43,8 +44,10 @@ std::uint16_t quantise(double v, double offset, double scale, int rounding) {
 
 class ScoutNode {
  public:
-  ScoutNode(const scenario::Scenario& s, const std::string& agent, const std::string& mission_id)
+  ScoutNode(const scenario::Scenario& s, const std::string& agent, const std::string& mission_id,
+            double linger_s)
       : s_(s),
+        linger_s_(linger_s),
         agent_(agent),
         mission_id_(mission_id),
         grid_(s.grid),
@@ -73,7 +76,16 @@ class ScoutNode {
     while (!transport::stop_requested()) {
       waitset_.wait(std::chrono::milliseconds(50));
       drain();
-      if (sim_done_) break;
+      if (sim_done_) {
+        // Keep the final certificate available to late joiners for --linger seconds.
+        const auto until = std::chrono::steady_clock::now() +
+                           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                               std::chrono::duration<double>(linger_s_));
+        while (!transport::stop_requested() && std::chrono::steady_clock::now() < until) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+        break;
+      }
       if (finished) {
         // Stay until the sim has acknowledged the end (or a grace period), so reliable samples
         // are delivered.
@@ -335,6 +347,7 @@ class ScoutNode {
   }
 
   const scenario::Scenario& s_;
+  double linger_s_;
   std::string agent_, mission_id_;
   core::Grid grid_;
   mission::ScoutMission mission_;
@@ -372,11 +385,15 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario_file, "scenario YAML")->required();
   app.add_option("--seed", seed, "override the scenario's seed");
   app.add_option("--agent", agent, "agent id (topic prefix)");
+  double linger_s = 0.0;
+  app.add_option("--linger", linger_s,
+                 "seconds to keep serving the final certificate after the mission ends")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   transport::install_stop_handlers();
   try {
     const scenario::Scenario s = scenario::load_scenario(scenario_file, seed);
-    ScoutNode node(s, agent, record::mission_id(s));
+    ScoutNode node(s, agent, record::mission_id(s), linger_s);
     return node.run();
   } catch (const core::ConfigError& e) {
     std::cerr << "saegt-scout: " << e.what() << "\n";

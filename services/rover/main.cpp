@@ -1,0 +1,255 @@
+// saegt-rover: for now (until #6 adds planning) the rover holds position. It subscribes to the
+// scout's certificates and the mission goal, validates every certificate (codec.hpp) and rejects
+// malformed, foreign or stale ones with an event and a counter, watches the scout's liveliness
+// (lease 1 s) and reports losing and regaining it. It never crashes on a bad message and always
+// answers with a zero velocity (HOLD).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "codec.hpp"
+#include "record.hpp"
+#include "saegt/core/error.hpp"
+#include "scenario.hpp"
+#include "service.hpp"
+#include "topics.hpp"
+#include "transport.hpp"
+
+namespace {
+
+using namespace saegt;
+using transport::Role;
+namespace topics = transport::topics;
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  std::string scenario_file, agent = "rover", scout = "scout";
+  std::optional<std::uint64_t> seed;
+  double stale_after_s = 5.0;
+  double status_period_s = 0.25;
+  bool exit_with_sim = true;
+};
+
+class RoverNode {
+ public:
+  RoverNode(const scenario::Scenario& s, const Options& o)
+      : o_(o),
+        mission_id_(record::mission_id(s)),
+        grid_params_(s.grid),
+        grid_(s.grid),
+        participant_(transport::ParticipantOptions::named("saegt-rover")),
+        region_in_(participant_, topics::safe_region(o.scout), Role::kCertificate),
+        goal_in_(participant_, topics::kGoal, Role::kCertificate),
+        sim_status_in_(participant_, topics::status("sim"), Role::kStream),
+        status_out_(participant_, topics::status(o.agent), Role::kStream),
+        plan_out_(participant_, topics::plan(o.agent), Role::kStream),
+        events_(participant_, o.agent, mission_id_) {
+    waitset_.attach(region_in_);
+    waitset_.attach(goal_in_);
+    waitset_.attach(sim_status_in_);
+  }
+
+  int run() {
+    events_.publish("info", "started", "rover holding; waiting for certificates");
+    auto next_status = Clock::now();
+    while (!transport::stop_requested()) {
+      waitset_.wait(std::chrono::milliseconds(20));
+      take_certificates();
+      take_goal();
+      if (take_sim_done() && o_.exit_with_sim) break;
+      watch_scout();
+      if (Clock::now() >= next_status) {
+        publish_status();
+        next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>(o_.status_period_s));
+      }
+    }
+    publish_status();
+    return 0;
+  }
+
+ private:
+  void reject(const std::string& why) {
+    ++rejected_;
+    events_.publish("warn", "certificate_rejected", why, sim_time_ns_);
+    std::cerr << "saegt-rover: certificate rejected: " << why << "\n";
+  }
+
+  void take_certificates() {
+    regions_.clear();
+    region_in_.take(regions_);
+    for (const auto& r : regions_) {
+      const auto& m = r.data;
+      if (m.header().mission_id() != mission_id_) {
+        reject("header.mission_id: got '" + m.header().mission_id() + "', expected '" +
+               mission_id_ + "'");
+        continue;
+      }
+      std::string why;
+      auto d = transport::decode_safe_region(m, &grid_params_, why);
+      if (!d) {
+        reject(why);
+        continue;
+      }
+      if (latest_ && d->seq <= latest_->seq) {
+        reject("header.seq: got " + std::to_string(d->seq) + ", expected > " +
+               std::to_string(latest_->seq) + " (stale or replayed certificate)");
+        continue;
+      }
+      if (latest_ && d->safe_count < latest_->safe_count) {
+        reject("safe_runs: got " + std::to_string(d->safe_count) +
+               " certified cells, expected >= " + std::to_string(latest_->safe_count) +
+               " (certificates only grow)");
+        continue;
+      }
+      // An immutable snapshot, swapped whole (planning in #6 reads it between plans).
+      latest_ = std::make_shared<const transport::DecodedSafeRegion>(std::move(*d));
+      last_certificate_at_ = Clock::now();
+      sim_time_ns_ = m.header().sim_time_ns();
+      ++accepted_;
+      if (stale_reported_) {
+        stale_reported_ = false;
+        events_.publish("info", "certificate_fresh",
+                        "certificates arrive again (seq " + std::to_string(latest_->seq) + ")",
+                        sim_time_ns_);
+      }
+    }
+  }
+
+  void take_goal() {
+    goals_.clear();
+    goal_in_.take(goals_);
+    for (const auto& g : goals_) {
+      const auto& m = g.data;
+      if (m.header().mission_id() != mission_id_) continue;
+      if (m.has_goal() && (!std::isfinite(m.goal().x()) || !std::isfinite(m.goal().y()) ||
+                           !grid_.cell_of({m.goal().x(), m.goal().y()}))) {
+        ++rejected_;
+        events_.publish("warn", "goal_rejected", "goal: not a finite point inside the grid");
+        continue;
+      }
+      goal_ = m;
+    }
+  }
+
+  bool take_sim_done() {
+    sim_.clear();
+    sim_status_in_.take(sim_);
+    for (const auto& s : sim_) {
+      if (s.data.header().mission_id() == mission_id_ && s.data.state() == "DONE") return true;
+    }
+    return false;
+  }
+
+  void watch_scout() {
+    const transport::WriterStatus w = region_in_.writers();
+    const bool alive = w.alive > 0;
+    if (alive && !scout_alive_) {
+      if (scout_seen_) {
+        events_.publish("info", "scout_back", "the scout's certificate writer is alive again",
+                        sim_time_ns_);
+      }
+      scout_seen_ = true;
+    } else if (!alive && scout_alive_) {
+      ++scout_lost_;
+      events_.publish("error", "scout_lost",
+                      "the scout's certificate writer lost liveliness (lease 1 s); holding",
+                      sim_time_ns_);
+      std::cerr << "saegt-rover: scout lost; holding\n";
+    }
+    scout_alive_ = alive;
+    if (scout_alive_ && latest_ && !stale_reported_ &&
+        Clock::now() - last_certificate_at_ > std::chrono::duration<double>(o_.stale_after_s)) {
+      stale_reported_ = true;
+      events_.publish("warn", "certificate_stale",
+                      "no new certificate for " + std::to_string(o_.stale_after_s) +
+                          " s (latest seq " + std::to_string(latest_->seq) + ")",
+                      sim_time_ns_);
+    }
+  }
+
+  std::string hold_reason() const {
+    if (!scout_seen_) return "waiting for the scout";
+    if (!scout_alive_) return "scout lost";
+    if (!latest_) return "no certificate yet";
+    if (stale_reported_) return "certificate stale";
+    return "planning not available yet";
+  }
+
+  void publish_status() {
+    msg::MissionStatus st;
+    st.agent_id(o_.agent);
+    st.header(transport::make_header(mission_id_, ++status_seq_, sim_time_ns_));
+    st.state(latest_ ? "HOLD" : "WAIT");
+    st.outcome(hold_reason());
+    st.iteration(latest_ ? latest_->iteration : 0);
+    st.certified_area_m2(latest_ ? static_cast<double>(latest_->safe_count) *
+                                       grid_.resolution() * grid_.resolution()
+                                 : 0.0);
+    st.distance_to_goal_m(-1.0);
+    st.error_code(scout_alive_ ? 0 : 1);
+    st.rejected_messages(rejected_);
+    status_out_.write(st);
+
+    msg::RoverPlan p;
+    p.agent_id(o_.agent);
+    p.header(transport::make_header(mission_id_, status_seq_, sim_time_ns_));
+    p.status("HOLD");
+    p.certificate_seq(latest_ ? latest_->seq : 0);
+    plan_out_.write(p);
+  }
+
+  Options o_;
+  std::string mission_id_;
+  core::GridParams grid_params_;
+  core::Grid grid_;
+  transport::Participant participant_;
+  transport::Reader<msg::SafeRegion> region_in_;
+  transport::Reader<msg::MissionGoal> goal_in_;
+  transport::Reader<msg::MissionStatus> sim_status_in_;
+  transport::Writer<msg::MissionStatus> status_out_;
+  transport::Writer<msg::RoverPlan> plan_out_;
+  transport::EventPublisher events_;
+  transport::WaitSet waitset_;
+  std::vector<transport::Sample<msg::SafeRegion>> regions_;
+  std::vector<transport::Sample<msg::MissionGoal>> goals_;
+  std::vector<transport::Sample<msg::MissionStatus>> sim_;
+  std::shared_ptr<const transport::DecodedSafeRegion> latest_;
+  std::optional<msg::MissionGoal> goal_;
+  Clock::time_point last_certificate_at_ = Clock::now();
+  bool scout_alive_ = false, scout_seen_ = false, stale_reported_ = false;
+  std::uint64_t rejected_ = 0, accepted_ = 0, scout_lost_ = 0, status_seq_ = 0,
+                sim_time_ns_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"saegt-rover: the rover over DDS (holds position until planning lands)"};
+  Options o;
+  app.add_option("--scenario", o.scenario_file, "scenario YAML")->required();
+  app.add_option("--seed", o.seed, "override the scenario's seed");
+  app.add_option("--agent", o.agent, "this rover's agent id");
+  app.add_option("--scout", o.scout, "the scout whose certificates it follows");
+  app.add_option("--stale-after", o.stale_after_s,
+                 "seconds without a new certificate before it counts as stale")
+      ->check(CLI::PositiveNumber);
+  bool stay = false;
+  app.add_flag("--stay", stay, "keep running after the simulator reports the mission's end");
+  CLI11_PARSE(app, argc, argv);
+  o.exit_with_sim = !stay;
+  transport::install_stop_handlers();
+  try {
+    const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);
+    RoverNode node(s, o);
+    return node.run();
+  } catch (const core::ConfigError& e) {
+    std::cerr << "saegt-rover: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "saegt-rover: " << e.what() << "\n";
+    return 1;
+  }
+}
