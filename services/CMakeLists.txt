@@ -1,6 +1,7 @@
 add_subdirectory(transport)
 add_subdirectory(scenario)
 add_subdirectory(record)
+add_subdirectory(service_cli)
 add_subdirectory(render)
 add_subdirectory(cli)
 add_subdirectory(sim_host)

@@ -9,6 +9,7 @@
 
 #include "bench_safety.hpp"
 #include "json_input.hpp"
+#include "launch.hpp"
 #include "mission_run.hpp"
 #include "replay.hpp"
 #include "saegt/core/error.hpp"
@@ -53,6 +54,12 @@ int run_mission_command(const std::string& scenario_path, const std::string& out
   std::cout << (r.passed ? "PASS" : "FAIL: " + r.failed_because) << " (metrics, trace.csv and "
             << "final.png in " << out_dir << ")\n";
   return r.passed ? 0 : 1;
+}
+
+int run_launch_command(const saegt::cli::LaunchOptions& options) {
+  const saegt::cli::LaunchResult r = saegt::cli::run_launch(options);
+  (r.exit_code == 0 ? std::cout : std::cerr) << r.summary << "\n";
+  return r.exit_code;
 }
 
 int run_bench_safety_command(int trials, std::uint64_t seed, double scale, bool as_json) {
@@ -119,6 +126,26 @@ int main(int argc, char** argv) {
                    "default: the scenario's mission.controller")
       ->check(CLI::IsMember({"grid", "fallback", "diffeomorphic"}));
 
+  saegt::cli::LaunchOptions launch_opt;
+  int launch_domain = -1;
+  CLI::App* launch = app.add_subcommand(
+      "launch",
+      "Run the mission as separate processes over DDS on loopback (saegt-sim in lockstep, "
+      "saegt-scout, saegt-rover)");
+  launch->add_option("--scenario", launch_opt.scenario_file, "scenario YAML")->required();
+  launch->add_option("--out", launch_opt.out_dir, "output directory (created)")->required();
+  launch->add_option("--seed", launch_opt.seed, "override the scenario's seed");
+  launch
+      ->add_option("--domain", launch_domain,
+                   "DDS domain id (default: SAEGT_DDS_DOMAIN, else 0)")
+      ->check(CLI::Range(0, 232));
+  launch->add_option("--profile", launch_opt.profile_file,
+                     "Fast DDS XML profile file (default: deploy/dds/loopback.xml)");
+  launch->add_option("--timeout", launch_opt.timeout_s, "wall-clock limit in seconds (0: none)")
+      ->check(CLI::NonNegativeNumber);
+  bool launch_quiet = false;
+  launch->add_flag("--quiet", launch_quiet, "no progress line");
+
   CLI::App* bench = app.add_subcommand("bench", "Statistical benchmarks");
   bench->require_subcommand(1);
   int trials = 100;
@@ -154,6 +181,11 @@ int main(int argc, char** argv) {
     if (*mission) {
       return run_mission_command(scenario_path, mission_out, mission_seed, frames,
                                  dump_certificates, quiet, controller);
+    }
+    if (*launch) {
+      if (launch_domain >= 0) launch_opt.domain = launch_domain;
+      if (!launch_quiet) launch_opt.progress = &std::cout;
+      return run_launch_command(launch_opt);
     }
     if (*bench_safety)
       return run_bench_safety_command(trials, bench_seed, lipschitz_scale, bench_json);

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "codec.hpp"
+#include "parse.hpp"
 #include "msg_json.hpp"
 #include "render.hpp"
 #include "saegt/core/error.hpp"
@@ -259,7 +260,7 @@ int main(int argc, char** argv) {
   ren->add_option("--scout", scout, "scout agent id");
   ren->add_option("--timeout", render_timeout, "seconds to wait for a certificate")
       ->check(CLI::PositiveNumber);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = service_cli::parse(app, argc, argv, "saegt-gs")) return *code;
 
   transport::install_stop_handlers();
   try {

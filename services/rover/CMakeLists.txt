@@ -1,3 +1,3 @@
 add_executable(saegt-rover main.cpp)
-target_link_libraries(saegt-rover PRIVATE saegt_transport saegt_record saegt_scenario CLI11::CLI11
+target_link_libraries(saegt-rover PRIVATE saegt_transport saegt_record saegt_scenario saegt_service_cli
                       saegt_warnings)

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "codec.hpp"
+#include "parse.hpp"
 #include "record.hpp"
 #include "saegt/core/error.hpp"
 #include "scenario.hpp"
@@ -238,7 +239,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   bool stay = false;
   app.add_flag("--stay", stay, "keep running after the simulator reports the mission's end");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = service_cli::parse(app, argc, argv, "saegt-rover")) return *code;
   o.exit_with_sim = !stay;
   transport::install_stop_handlers();
   try {

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "codec.hpp"
+#include "parse.hpp"
 #include "record.hpp"
 #include "saegt/core/error.hpp"
 #include "saegt/mission/scout_mission.hpp"
@@ -389,7 +390,7 @@ int main(int argc, char** argv) {
   app.add_option("--linger", linger_s,
                  "seconds to keep serving the final certificate after the mission ends")
       ->check(CLI::NonNegativeNumber);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = service_cli::parse(app, argc, argv, "saegt-scout")) return *code;
   transport::install_stop_handlers();
   try {
     const scenario::Scenario s = scenario::load_scenario(scenario_file, seed);

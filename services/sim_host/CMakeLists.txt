@@ -1,3 +1,3 @@
 add_executable(saegt-sim main.cpp)
 target_link_libraries(saegt-sim PRIVATE saegt_transport saegt_record saegt_render saegt_scenario
-                      CLI11::CLI11 saegt_warnings)
+                      saegt_service_cli saegt_warnings)

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "codec.hpp"
+#include "parse.hpp"
 #include "record.hpp"
 #include "render.hpp"
 #include "saegt/core/error.hpp"
@@ -426,7 +427,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_flag("--realtime", o.realtime,
                "step every control period of wall time instead of in lockstep");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = service_cli::parse(app, argc, argv, "saegt-sim")) return *code;
   transport::install_stop_handlers();
   try {
     const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);

@@ -248,7 +248,18 @@ template <typename T>
 struct Reader<T>::Impl {
   Participant::Impl* p = nullptr;
   fdds::DataReader* reader = nullptr;
-  long not_alive_total = 0;
+  WriterStatus status;
+  // Reading a status resets its trigger on the StatusCondition; without this a wait set with
+  // a pending matched or liveliness change would return at once, forever.
+  void refresh() {
+    fdds::SubscriptionMatchedStatus m;
+    reader->get_subscription_matched_status(m);
+    fdds::LivelinessChangedStatus l;
+    reader->get_liveliness_changed_status(l);
+    status.matched = m.current_count;
+    status.alive = l.alive_count;
+    status.not_alive_total += l.not_alive_count_change > 0 ? l.not_alive_count_change : 0;
+  }
 };
 
 template <typename T>
@@ -273,6 +284,7 @@ Reader<T>::~Reader() {
 
 template <typename T>
 std::size_t Reader<T>::take(std::vector<Sample<T>>& out) {
+  impl_->refresh();
   std::size_t n = 0;
   Sample<T> s;
   fdds::SampleInfo info;
@@ -288,12 +300,8 @@ std::size_t Reader<T>::take(std::vector<Sample<T>>& out) {
 
 template <typename T>
 WriterStatus Reader<T>::writers() const {
-  fdds::SubscriptionMatchedStatus m;
-  impl_->reader->get_subscription_matched_status(m);
-  fdds::LivelinessChangedStatus l;
-  impl_->reader->get_liveliness_changed_status(l);
-  impl_->not_alive_total += l.not_alive_count_change > 0 ? l.not_alive_count_change : 0;
-  return {m.current_count, l.alive_count, impl_->not_alive_total};
+  impl_->refresh();
+  return impl_->status;
 }
 
 template <typename T>

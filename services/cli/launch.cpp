@@ -1,0 +1,276 @@
+#include "launch.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "saegt/core/error.hpp"
+#include "scenario.hpp"
+
+#ifndef SAEGT_SOURCE_DIR
+#define SAEGT_SOURCE_DIR "."
+#endif
+
+namespace saegt::cli {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+volatile std::sig_atomic_t g_launch_stop = 0;
+extern "C" void on_launch_signal(int) { g_launch_stop = 1; }
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  bool running = false;
+  int status = 0;  // exit code, or 128 + signal
+};
+
+std::string self_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : exe.parent_path().string();
+}
+
+pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log,
+            const std::vector<std::pair<std::string, std::string>>& env) {
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(log + ": cannot write (" + std::strerror(errno) + ")");
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fd);
+    throw std::runtime_error("fork failed: " + std::string(std::strerror(errno)));
+  }
+  if (pid == 0) {
+    ::dup2(fd, STDOUT_FILENO);
+    ::dup2(fd, STDERR_FILENO);
+    for (const auto& [k, v] : env) {
+      if (v.empty()) {
+        ::unsetenv(k.c_str());
+      } else {
+        ::setenv(k.c_str(), v.c_str(), 1);
+      }
+    }
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(exe.c_str()));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(exe.c_str(), argv.data());
+    std::fprintf(stderr, "cannot execute %s: %s\n", exe.c_str(), std::strerror(errno));
+    ::_exit(127);
+  }
+  ::close(fd);
+  return pid;
+}
+
+void reap(std::vector<Child>& children) {
+  for (auto& c : children) {
+    if (!c.running) continue;
+    int st = 0;
+    const pid_t r = ::waitpid(c.pid, &st, WNOHANG);
+    if (r == c.pid) {
+      c.running = false;
+      c.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    }
+  }
+}
+
+bool any_running(const std::vector<Child>& children) {
+  for (const auto& c : children) {
+    if (c.running) return true;
+  }
+  return false;
+}
+
+// SIGTERM, wait up to `grace`, then SIGKILL by pid.
+void stop_all(std::vector<Child>& children, std::chrono::milliseconds grace) {
+  for (auto& c : children) {
+    if (c.running) ::kill(c.pid, SIGTERM);
+  }
+  const auto deadline = Clock::now() + grace;
+  while (any_running(children) && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    reap(children);
+  }
+  for (auto& c : children) {
+    if (c.running) ::kill(c.pid, SIGKILL);
+  }
+  while (any_running(children)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    reap(children);
+  }
+}
+
+}  // namespace
+
+LaunchResult run_launch(const LaunchOptions& o) {
+  const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);
+  SAEGT_THROW_UNLESS(!o.out_dir.empty(), "--out", "\"\"", "an output directory");
+  int domain = 0;
+  if (o.domain) {
+    domain = *o.domain;
+  } else if (const char* v = std::getenv("SAEGT_DDS_DOMAIN"); v != nullptr && *v != '\0') {
+    char* end = nullptr;
+    const long d = std::strtol(v, &end, 10);
+    SAEGT_THROW_UNLESS(end != v && *end == '\0' && d >= 0 && d <= 232, "SAEGT_DDS_DOMAIN",
+                       std::string("'") + v + "'", "an integer in [0, 232]");
+    domain = static_cast<int>(d);
+  }
+  SAEGT_THROW_UNLESS(domain >= 0 && domain <= 232, "--domain", std::to_string(domain),
+                     "an integer in [0, 232]");
+  std::string profile = o.profile_file;
+  if (profile.empty()) {
+    const char* v = std::getenv("SAEGT_DDS_PROFILE");
+    profile = v != nullptr && *v != '\0' ? v : SAEGT_SOURCE_DIR "/deploy/dds/loopback.xml";
+  }
+  SAEGT_THROW_UNLESS(fs::exists(profile), "--profile", "\"" + profile + "\"",
+                     "an existing Fast DDS XML profile file");
+  const std::string bin = o.bin_dir.empty() ? self_dir() : o.bin_dir;
+  for (const char* exe : {"saegt-sim", "saegt-scout", "saegt-rover"}) {
+    SAEGT_THROW_UNLESS(::access((fs::path(bin) / exe).c_str(), X_OK) == 0, "bin_dir",
+                       "\"" + bin + "\"", std::string("a directory holding ") + exe);
+  }
+  const fs::path out = fs::absolute(o.out_dir);
+  fs::create_directories(out / "logs");
+  // Stale outputs of an earlier run must not pass for this one's.
+  for (const char* f : {"metrics.json", "trace.csv", "final.png"}) fs::remove(out / f);
+
+  const std::vector<std::pair<std::string, std::string>> env = {
+      {"SAEGT_DDS_DOMAIN", std::to_string(domain)},
+      {"SAEGT_DDS_PROFILE", fs::absolute(profile).string()},
+      {"ROS_DISCOVERY_SERVER", ""},   // a stray value would make every participant a client
+      {"SKIP_DEFAULT_XML_FILE", "1"}  // no DEFAULT_FASTRTPS_PROFILES.xml from the working dir
+  };
+  std::vector<std::string> common = {"--scenario", fs::absolute(o.scenario_file).string(),
+                                     "--seed", std::to_string(s.seed)};
+  auto args = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = common;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+
+  struct sigaction sa {}, old_int {}, old_term {};
+  sa.sa_handler = on_launch_signal;
+  sigemptyset(&sa.sa_mask);
+  g_launch_stop = 0;
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
+
+  std::vector<Child> children;
+  auto start = [&](const std::string& name, const std::vector<std::string>& a) {
+    Child c;
+    c.name = name;
+    c.pid = spawn((fs::path(bin) / name).string(), a, (out / "logs" / (name + ".log")).string(),
+                  env);
+    c.running = true;
+    children.push_back(c);
+  };
+  LaunchResult result;
+  try {
+    start("saegt-scout", args({}));
+    start("saegt-rover", args({}));
+    start("saegt-sim", args({"--out", out.string()}));
+  } catch (...) {
+    stop_all(children, std::chrono::milliseconds(3000));
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    throw;
+  }
+  if (o.progress) {
+    *o.progress << "launched saegt-scout, saegt-rover, saegt-sim on DDS domain " << domain
+                << " (" << fs::path(profile).filename().string() << "); logs in "
+                << (out / "logs").string() << "\n"
+                << std::flush;
+  }
+
+  const auto t0 = Clock::now();
+  std::string failure;
+  while (true) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    reap(children);
+    if (g_launch_stop) {
+      failure = "stopped by a signal";
+      break;
+    }
+    if (o.timeout_s > 0 && Clock::now() - t0 > std::chrono::duration<double>(o.timeout_s)) {
+      failure = "wall-clock limit of " + std::to_string(o.timeout_s) + " s reached";
+      break;
+    }
+    const Child& sim = children[2];
+    if (!sim.running) break;
+    bool died = false;
+    for (const auto& c : children) {
+      if (!c.running && c.name != "saegt-sim" && c.status != 0) {
+        failure = c.name + " exited with status " + std::to_string(c.status) + " (see logs/" +
+                  c.name + ".log)";
+        died = true;
+      }
+    }
+    if (died) break;
+  }
+  if (failure.empty()) {
+    // The mission ended: the agents leave on the sim's DONE status; give them a moment.
+    const auto deadline = Clock::now() + std::chrono::seconds(5);
+    while (any_running(children) && Clock::now() < deadline && !g_launch_stop) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      reap(children);
+    }
+  }
+  stop_all(children, std::chrono::milliseconds(3000));
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+
+  const int sim_status = children[2].status;
+  std::ifstream mf(out / "metrics.json");
+  nlohmann::json m;
+  if (mf) m = nlohmann::json::parse(mf, nullptr, false);
+  if (!failure.empty()) {
+    result.exit_code = 1;
+    result.summary = "launch failed: " + failure;
+  } else if (sim_status == 2) {
+    result.exit_code = 2;
+    result.summary = "saegt-sim rejected its input (see logs/saegt-sim.log)";
+  } else if (!m.is_object() || m.is_discarded()) {
+    result.exit_code = 1;
+    result.summary = "saegt-sim exited with status " + std::to_string(sim_status) +
+                     " without metrics (see logs/saegt-sim.log)";
+  } else {
+    std::ostringstream line;
+    line << s.name << " over DDS: " << m.value("outcome", std::string("?")) << " after "
+         << m.value("iterations", 0) << " iterations, " << m.value("unsafe_steps", 0L)
+         << " unsafe steps, " << m.value("false_safe_cells", 0L) << " false-safe cells, "
+         << m.value("certified_area_m2", 0.0) << " m^2 certified, path "
+         << m.value("path_length_m", 0.0) << " m, " << m.value("wall_time_s", 0.0)
+         << " s wall";
+    const bool passed = m.value("passed", false);
+    line << "\n"
+         << (passed ? std::string("PASS") : "FAIL: " + m.value("failed_because", std::string()))
+         << " (metrics.json, trace.csv, final.png and logs/ in " << out.string() << ")";
+    result.summary = line.str();
+    result.exit_code = sim_status == 0 && passed ? 0 : 1;
+  }
+  for (const auto& c : children) {
+    if (c.status != 0 && c.name != "saegt-sim" && failure.empty()) {
+      result.summary += "\nnote: " + c.name + " exited with status " + std::to_string(c.status);
+    }
+  }
+  return result;
+}
+
+}  // namespace saegt::cli

@@ -1,0 +1,40 @@
+#pragma once
+/// @file
+/// `saegt launch`: the mission as separate processes over DDS on loopback. Starts saegt-scout,
+/// saegt-rover and saegt-sim (lockstep) with one domain id and the loopback profile, logs each to
+/// DIR/logs/<name>.log, supervises them, and stops them all cleanly when the mission ends or on
+/// SIGINT/SIGTERM (SIGTERM, then SIGKILL by pid after a grace period). saegt-sim writes
+/// DIR/metrics.json, trace.csv and final.png, as `saegt mission` does.
+
+#include <cstdint>
+#include <optional>
+#include <ostream>
+#include <string>
+
+namespace saegt::cli {
+
+/// Options of a launch.
+struct LaunchOptions {
+  std::string scenario_file;
+  std::string out_dir;
+  std::optional<std::uint64_t> seed;
+  std::optional<int> domain;   ///< default: SAEGT_DDS_DOMAIN, else 0
+  std::string profile_file;    ///< default: deploy/dds/loopback.xml (or SAEGT_DDS_PROFILE)
+  std::string bin_dir;         ///< where the service executables are; default: next to `saegt`
+  double timeout_s = 0.0;      ///< wall-clock limit of the whole mission (0: none)
+  std::ostream* progress = nullptr;
+};
+
+/// What happened.
+struct LaunchResult {
+  int exit_code = 1;        ///< 0 passed, 1 failed or a process died, 2 bad input
+  std::string summary;      ///< one line (from metrics.json) or why it failed
+};
+
+/// Runs the launch to its end. The scenario is loaded first: a bad one throws core::ConfigError
+/// and nothing is started.
+/// @throws core::ConfigError for bad options or scenario; std::runtime_error when a process cannot
+///         be started.
+LaunchResult run_launch(const LaunchOptions& options);
+
+}  // namespace saegt::cli

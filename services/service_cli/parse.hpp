@@ -1,0 +1,30 @@
+#pragma once
+/// @file
+/// Command-line parsing shared by the service executables: CLI11 with the project's exit codes
+/// (help and version exit 0; any parse error prints one line and exits 2).
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <optional>
+#include <string>
+
+namespace saegt::service_cli {
+
+/// Parses; returns the exit code to stop with, or nullopt to go on.
+inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const std::string& name) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << name << ": " << e.what() << " (see " << name << " --help)\n";
+    return 2;
+  }
+  return std::nullopt;
+}
+
+}  // namespace saegt::service_cli
