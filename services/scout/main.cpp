@@ -157,11 +157,11 @@ class ScoutNode {
     pending_meas_.erase(pending_meas_.begin(), pending_meas_.upper_bound(tick_));
     sim_time_ns_ = st.header().sim_time_ns();
     position_ = {st.x(), st.y()};
+    const int t_before = mission_.explorer().t();
     if (bootstrap) {
       mission_.bootstrap(readings);
       readings.clear();
     }
-    const int t_before = mission_.explorer().t();
     const auto c0 = std::chrono::steady_clock::now();
     const mission::ScoutCommand cmd = mission_.tick(position_, s_.control_dt, readings);
     const auto c1 = std::chrono::steady_clock::now();

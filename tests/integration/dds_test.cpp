@@ -1,0 +1,348 @@
+// Integration tests with real processes over Fast DDS on loopback. Each test runs on its own
+// domain id (SAEGT_DDS_DOMAIN, set per test by CTest) with the project's loopback profile, inside
+// a `fastdds shm clean` fixture.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "codec.hpp"
+#include "msg_json.hpp"
+#include "process.hpp"
+#include "record.hpp"
+#include "scenario.hpp"
+#include "service.hpp"
+#include "topics.hpp"
+#include "transport.hpp"
+
+namespace saegt::test {
+namespace {
+
+namespace fs = std::filesystem;
+using transport::Role;
+namespace topics = transport::topics;
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+const std::string kScenario = source("config/scenarios/default.yaml");
+
+std::string work_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() /
+                     ("saegt_it_" + std::to_string(transport::domain_from_env()) + "_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream f(path);
+  return nlohmann::json::parse(f);
+}
+
+template <typename T, typename Pred>
+std::optional<transport::Sample<T>> wait_sample(transport::Reader<T>& r, Pred&& pred,
+                                                milliseconds timeout) {
+  transport::WaitSet ws;
+  ws.attach(r);
+  const auto deadline = Clock::now() + timeout;
+  std::vector<transport::Sample<T>> got;
+  while (Clock::now() < deadline) {
+    ws.wait(milliseconds(20));
+    got.clear();
+    r.take(got);
+    for (const auto& s : got) {
+      if (pred(s.data)) return s;
+    }
+  }
+  return std::nullopt;
+}
+
+// The sim and a lingering scout finish the default mission; afterwards a late joiner must get the
+// final certificate at once, both in this process and through `saegt-gs echo`.
+TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
+  const std::string dir = work_dir("late");
+  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "60"}, dir + "/scout.log");
+  Process sim(bin("saegt-sim"), {"--scenario", kScenario, "--out", dir}, dir + "/sim.log");
+  const auto code = sim.wait(milliseconds(60000));
+  ASSERT_TRUE(code.has_value()) << sim.log();
+  ASSERT_EQ(*code, 0) << sim.log();
+  const auto metrics = read_json(dir + "/metrics.json");
+  const auto final_seq = metrics["time_steps"].get<std::uint64_t>();
+  ASSERT_TRUE(scout.running()) << scout.log();
+
+  const auto t0 = Clock::now();
+  transport::Participant p(transport::ParticipantOptions::named("late-joiner"));
+  transport::Reader<msg::SafeRegion> reader(p, topics::safe_region("scout"), Role::kCertificate);
+  const auto s = wait_sample(reader, [](const msg::SafeRegion&) { return true; }, milliseconds(3000));
+  ASSERT_TRUE(s.has_value()) << "no certificate for a late joiner within 3 s";
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  std::cout << "late joiner: certificate after " << ms << " ms (participant creation included)\n";
+  EXPECT_LT(ms, 1000.0);
+  EXPECT_EQ(s->data.epoch(), final_seq);  // the certificate of the last time step
+  const scenario::Scenario sc = scenario::load_scenario(kScenario);
+  std::string why;
+  const auto decoded = transport::decode_safe_region(s->data, &sc.grid, why);
+  ASSERT_TRUE(decoded.has_value()) << why;
+  EXPECT_DOUBLE_EQ(static_cast<double>(decoded->safe_count) * sc.grid.resolution *
+                       sc.grid.resolution,
+                   metrics["certified_area_m2"].get<double>());
+
+  // The same through the ground-station tool, as a user would.
+  Process echo(bin("saegt-gs"),
+               {"echo", topics::safe_region("scout"), "--count", "1", "--json", "--timeout", "5"},
+               dir + "/echo.log");
+  const auto echo_code = echo.wait(milliseconds(10000));
+  ASSERT_TRUE(echo_code.has_value());
+  ASSERT_EQ(*echo_code, 0) << echo.log();
+  const auto line = nlohmann::json::parse(echo.log().substr(0, echo.log().find('\n')));
+  EXPECT_EQ(line["agent_id"], "scout");
+  EXPECT_EQ(line["header"]["seq"].get<std::uint64_t>(), s->data.header().seq());
+  EXPECT_EQ(line["epoch"].get<std::uint64_t>(), final_seq);
+
+  // And `saegt-gs render` draws it.
+  Process render(bin("saegt-gs"), {"render", "--out", dir + "/gs", "--timeout", "5"},
+                 dir + "/render.log");
+  ASSERT_EQ(render.wait(milliseconds(10000)).value_or(-1), 0) << render.log();
+  EXPECT_GT(fs::file_size(dir + "/gs/certificate.png"), 1000u);
+}
+
+// A certificate a fake scout publishes: a few discs around the default start, a square polygon.
+msg::SafeRegion fake_certificate(const scenario::Scenario& s, std::uint64_t seq) {
+  const core::Grid grid(s.grid);
+  std::vector<std::uint8_t> safe(static_cast<std::size_t>(grid.size()), 0);
+  std::vector<safety::Disc> discs;
+  const auto c = *grid.cell_of(s.scout_start);
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const auto k = grid.index(grid.ix(c) + dx, grid.iy(c) + dy);
+      safe[k] = 1;
+      discs.push_back({grid.centre(k), 0.4 * grid.resolution()});
+    }
+  }
+  const safety::Certificate cert(grid, discs);
+  transport::CertificateContent content;
+  content.grid = s.grid;
+  content.safe = safe;
+  content.certificate = &cert;
+  const core::Vec2 o = grid.centre(c);
+  const double r = grid.resolution();
+  content.polygons.push_back({{{o.x - r, o.y - r}, {o.x + r, o.y - r}, {o.x + r, o.y + r},
+                               {o.x - r, o.y + r}},
+                              {}});
+  content.beta = 9.0;
+  content.lipschitz = 1.0;
+  content.h = 0.5;
+  content.epoch = static_cast<std::uint32_t>(seq);
+  msg::SafeRegion m = transport::encode_safe_region(content);
+  m.agent_id("scout");
+  m.header(transport::make_header(record::mission_id(s), seq, seq * 1000000));
+  transport::seal(m);
+  return m;
+}
+
+TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
+  const std::string dir = work_dir("malformed");
+  const scenario::Scenario s = scenario::load_scenario(kScenario);
+  Process rover(bin("saegt-rover"), {"--scenario", kScenario, "--stay"}, dir + "/rover.log");
+  transport::Participant p(transport::ParticipantOptions::named("fake-scout"));
+  transport::Writer<msg::SafeRegion> out(p, topics::safe_region("scout"), Role::kCertificate);
+  transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
+  transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
+  const auto until_matched = Clock::now() + milliseconds(5000);
+  while (out.matched() == 0 && Clock::now() < until_matched) {
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+  ASSERT_GT(out.matched(), 0) << "the rover's reader never matched";
+
+  auto accepted_area = [&](double min_area) {
+    return wait_sample(
+        status,
+        [&](const msg::MissionStatus& st) {
+          return st.state() == "HOLD" && st.certified_area_m2() >= min_area;
+        },
+        milliseconds(5000));
+  };
+  ASSERT_TRUE(out.write(fake_certificate(s, 10)));
+  ASSERT_TRUE(accepted_area(1e-9).has_value()) << rover.log();
+
+  struct Bad {
+    std::string name, field;
+    msg::SafeRegion m;
+  };
+  std::vector<Bad> bad;
+  {
+    msg::SafeRegion m = fake_certificate(s, 11);
+    m.polygons()[0].outer().points()[2].x(std::numeric_limits<double>::quiet_NaN());
+    transport::seal(m);  // a correct CRC over a NaN vertex
+    bad.push_back({"NaN vertex", "polygons[0].outer.points[2]", m});
+  }
+  {
+    msg::SafeRegion m = fake_certificate(s, 12);
+    m.grid().resolution(m.grid().resolution() * 2.0);
+    transport::seal(m);
+    bad.push_back({"wrong grid geometry", "grid", m});
+  }
+  bad.push_back({"seq going backwards", "header.seq", fake_certificate(s, 9)});
+  {
+    msg::SafeRegion m = fake_certificate(s, 13);
+    m.crc32(m.crc32() ^ 0x1u);
+    bad.push_back({"bad CRC", "crc32", m});
+  }
+  {
+    msg::SafeRegion m = fake_certificate(s, 14);
+    m.safe_runs().push_back(5);  // runs no longer sum to the grid
+    transport::seal(m);
+    bad.push_back({"truncated mask", "safe_runs", m});
+  }
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    SCOPED_TRACE(bad[i].name);
+    ASSERT_TRUE(out.write(bad[i].m));
+    const auto e = wait_sample(
+        events,
+        [&](const msg::MissionEvent& ev) {
+          return ev.code() == "certificate_rejected" && ev.count() == i + 1;
+        },
+        milliseconds(5000));
+    ASSERT_TRUE(e.has_value()) << rover.log();
+    EXPECT_EQ(e->data.severity(), "warn");
+    EXPECT_EQ(e->data.text().rfind(bad[i].field, 0), 0u) << e->data.text();
+    ASSERT_TRUE(rover.running()) << rover.log();
+  }
+  // A valid, newer certificate is still accepted, and the count is reported.
+  ASSERT_TRUE(out.write(fake_certificate(s, 20)));
+  const auto st = wait_sample(
+      status,
+      [&](const msg::MissionStatus& x) { return x.rejected_messages() == bad.size(); },
+      milliseconds(5000));
+  ASSERT_TRUE(st.has_value()) << rover.log();
+  EXPECT_EQ(st->data.state(), "HOLD");
+  EXPECT_TRUE(rover.running());
+  rover.stop();
+}
+
+TEST(Dds, RoverNoticesAKilledScoutWithinTheLivelinessLease) {
+  const std::string dir = work_dir("killed");
+  Process rover(bin("saegt-rover"), {"--scenario", kScenario, "--stay"}, dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "60"}, dir + "/scout.log");
+  Process sim(bin("saegt-sim"), {"--scenario", kScenario}, dir + "/sim.log");
+  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
+  transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
+  ASSERT_EQ(sim.wait(milliseconds(60000)).value_or(-1), 0) << sim.log();
+  // The rover holds a certificate from a live scout.
+  ASSERT_TRUE(wait_sample(
+                  status,
+                  [](const msg::MissionStatus& st) {
+                    return st.state() == "HOLD" && st.error_code() == 0 &&
+                           st.certified_area_m2() > 0.0;
+                  },
+                  milliseconds(5000))
+                  .has_value())
+      << rover.log();
+  const auto t_kill = transport::monotonic_ns();
+  scout.kill9();
+  const auto e = wait_sample(
+      events, [](const msg::MissionEvent& ev) { return ev.code() == "scout_lost"; },
+      milliseconds(5000));
+  ASSERT_TRUE(e.has_value()) << rover.log();
+  const double latency_s = static_cast<double>(e->receive_monotonic_ns - t_kill) * 1e-9;
+  std::cout << "scout SIGKILLed: rover reported scout_lost after " << latency_s << " s\n";
+  EXPECT_LE(latency_s, 1.5);
+  EXPECT_EQ(e->data.severity(), "error");
+  const auto st = wait_sample(
+      status, [](const msg::MissionStatus& x) { return x.error_code() == 1; }, milliseconds(2000));
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->data.state(), "HOLD");
+  EXPECT_EQ(st->data.outcome(), "scout lost");
+  EXPECT_TRUE(rover.running());
+}
+
+void expect_same_mission(const std::string& scenario_file, const std::string& seed,
+                         const std::string& name) {
+  const std::string dir = work_dir(name);
+  std::vector<std::string> seed_args;
+  if (!seed.empty()) seed_args = {"--seed", seed};
+  std::vector<std::string> args_a = {"mission", "--scenario", scenario_file, "--out", dir + "/inproc",
+                                "--quiet"};
+  args_a.insert(args_a.end(), seed_args.begin(), seed_args.end());
+  Process inproc(bin("saegt"), args_a, dir + "/inproc.log");
+  ASSERT_EQ(inproc.wait(milliseconds(120000)).value_or(-1), 0) << inproc.log();
+  std::vector<std::string> args_b = {"launch", "--scenario", scenario_file, "--out", dir + "/dds",
+                                "--quiet", "--timeout", "600"};
+  args_b.insert(args_b.end(), seed_args.begin(), seed_args.end());
+  Process launch(bin("saegt"), args_b, dir + "/launch.log");
+  ASSERT_EQ(launch.wait(milliseconds(620000)).value_or(-1), 0) << launch.log();
+  const auto a = read_json(dir + "/inproc/metrics.json");
+  const auto b = read_json(dir + "/dds/metrics.json");
+  EXPECT_EQ(b["transport"], "dds");
+  for (const char* key : {"iterations", "certified_area_m2", "time_steps", "measurements",
+                          "outcome", "path_length_m", "unsafe_steps", "false_safe_cells",
+                          "sim_time_s", "shield_activations", "controller_fallbacks"}) {
+    EXPECT_EQ(a[key], b[key]) << key;
+  }
+  EXPECT_EQ(b["uncertified_steps"], 0);
+  for (const char* f : {"trace.csv", "final.png"}) {
+    EXPECT_TRUE(fs::exists(dir + "/dds/" + f)) << f;
+  }
+  // The trace is the same file, row for row.
+  std::ifstream ta(dir + "/inproc/trace.csv"), tb(dir + "/dds/trace.csv");
+  std::stringstream sa, sb;
+  sa << ta.rdbuf();
+  sb << tb.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str());
+  for (const char* log : {"saegt-sim.log", "saegt-scout.log", "saegt-rover.log"}) {
+    EXPECT_TRUE(fs::exists(dir + "/dds/logs/" + log)) << log;
+  }
+}
+
+TEST(Dds, MissionOverDdsEqualsInProcess) {
+  expect_same_mission(kScenario, "5", "equal_default");
+}
+
+TEST(Dds, MissionOverDdsEqualsInProcessNavigationA) {
+  expect_same_mission(source("config/scenarios/paper_navigation_a.yaml"), "", "equal_nav_a");
+}
+
+// Every socket of every process is bound to 127.0.0.1: nothing can leave loopback.
+TEST(Dds, ProcessesBindOnlyLoopback) {
+  const std::string dir = work_dir("loopback");
+  Process rover(bin("saegt-rover"), {"--scenario", kScenario, "--stay"}, dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "30"}, dir + "/scout.log");
+  Process sim(bin("saegt-sim"), {"--scenario", kScenario}, dir + "/sim.log");
+  Process gs(bin("saegt-gs"), {"record", dir + "/rec.jsonl", "--duration", "30"}, dir + "/gs.log");
+  int sockets = 0;
+  std::this_thread::sleep_for(milliseconds(500));
+  if (sim.running()) {
+    for (const std::string& a : socket_addresses(sim.pid())) {
+      ++sockets;
+      EXPECT_EQ(a.rfind("0100007F:", 0), 0u) << "sim socket bound to " << a;
+    }
+  }
+  ASSERT_EQ(sim.wait(milliseconds(60000)).value_or(-1), 0) << sim.log();
+  for (Process* proc : {&rover, &scout, &gs}) {
+    ASSERT_TRUE(proc->running());
+    for (const std::string& a : socket_addresses(proc->pid())) {
+      ++sockets;
+      EXPECT_EQ(a.rfind("0100007F:", 0), 0u) << "socket bound to " << a;
+    }
+  }
+  EXPECT_GE(sockets, 6);
+  gs.stop();
+  // The recording holds the mission's topics, one JSON object per line.
+  std::ifstream rec(dir + "/rec.jsonl");
+  std::string line;
+  std::set<std::string> seen;
+  std::getline(rec, line);
+  EXPECT_EQ(nlohmann::json::parse(line)["format"], "saegt-record/1");
+  while (std::getline(rec, line)) seen.insert(nlohmann::json::parse(line)["topic"]);
+  for (const char* t : {"saegt/scout/safe_region", "saegt/scout/state", "saegt/rover/status"}) {
+    EXPECT_TRUE(seen.count(t)) << t;
+  }
+}
+
+}  // namespace
+}  // namespace saegt::test

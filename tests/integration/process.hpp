@@ -1,0 +1,125 @@
+#pragma once
+// Child processes for the integration tests: started with fork/exec, output to a log file,
+// stopped by pid (SIGTERM, then SIGKILL) when the handle goes away, so a failing test leaves no
+// process behind.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fcntl.h>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace saegt::test {
+
+inline std::string bin(const std::string& name) { return std::string(SAEGT_BIN_DIR) + "/" + name; }
+inline std::string source(const std::string& path) {
+  return std::string(SAEGT_SOURCE_DIR) + "/" + path;
+}
+
+class Process {
+ public:
+  Process(const std::string& exe, const std::vector<std::string>& args, const std::string& log)
+      : log_(log) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      std::vector<char*> argv{const_cast<char*>(exe.c_str())};
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      ::execv(exe.c_str(), argv.data());
+      ::_exit(127);
+    }
+    ::close(fd);
+  }
+  ~Process() { stop(); }
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+
+  pid_t pid() const { return pid_; }
+  bool running() {
+    poll();
+    return !exited_;
+  }
+  /// Waits for the exit; returns the exit code (128 + signal), nullopt on timeout.
+  std::optional<int> wait(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (running()) {
+      if (std::chrono::steady_clock::now() > deadline) return std::nullopt;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return code_;
+  }
+  void kill9() {
+    if (running()) ::kill(pid_, SIGKILL);
+    wait(std::chrono::milliseconds(5000));
+  }
+  void stop() {
+    if (!running()) return;
+    ::kill(pid_, SIGTERM);
+    if (!wait(std::chrono::milliseconds(3000))) kill9();
+  }
+  std::string log() const {
+    std::ifstream f(log_);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  }
+
+ private:
+  void poll() {
+    if (exited_ || pid_ <= 0) {
+      exited_ = true;
+      return;
+    }
+    int st = 0;
+    if (::waitpid(pid_, &st, WNOHANG) == pid_) {
+      exited_ = true;
+      code_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    }
+  }
+  std::string log_;
+  pid_t pid_ = -1;
+  bool exited_ = false;
+  int code_ = -1;
+};
+
+/// Local addresses (hex "AABBCCDD:PORT" as in /proc/net/udp) of the UDP and TCP sockets of `pid`.
+inline std::vector<std::string> socket_addresses(pid_t pid) {
+  std::vector<std::string> inodes;
+  const std::string fd_dir = "/proc/" + std::to_string(pid) + "/fd";
+  for (int fd = 0; fd < 4096; ++fd) {
+    char buf[256];
+    const std::string p = fd_dir + "/" + std::to_string(fd);
+    const ssize_t n = ::readlink(p.c_str(), buf, sizeof(buf) - 1);
+    if (n <= 0) continue;
+    const std::string target(buf, static_cast<std::size_t>(n));
+    if (target.rfind("socket:[", 0) == 0) inodes.push_back(target.substr(8, target.size() - 9));
+  }
+  std::vector<std::string> out;
+  for (const char* table : {"/proc/net/udp", "/proc/net/udp6", "/proc/net/tcp", "/proc/net/tcp6"}) {
+    std::ifstream f(table);
+    std::string line;
+    std::getline(f, line);  // header
+    while (std::getline(f, line)) {
+      std::istringstream ls(line);
+      std::vector<std::string> cols;
+      std::string c;
+      while (ls >> c) cols.push_back(c);
+      if (cols.size() < 10) continue;
+      for (const auto& ino : inodes) {
+        if (cols[9] == ino) out.push_back(cols[1]);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace saegt::test
