@@ -17,7 +17,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libnanoflann-dev
-  libpng-dev libcairo2-dev
+  libpng-dev libcairo2-dev zlib1g-dev
 )
 
 missing=()
