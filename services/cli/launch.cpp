@@ -6,8 +6,8 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <csignal>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -33,7 +33,9 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 volatile std::sig_atomic_t g_launch_stop = 0;
-extern "C" void on_launch_signal(int) { g_launch_stop = 1; }
+extern "C" void on_launch_signal(int) {
+  g_launch_stop = 1;
+}
 
 struct Child {
   std::string name;
@@ -157,15 +159,16 @@ LaunchResult run_launch(const LaunchOptions& o) {
       {"ROS_DISCOVERY_SERVER", ""},   // a stray value would make every participant a client
       {"SKIP_DEFAULT_XML_FILE", "1"}  // no DEFAULT_FASTRTPS_PROFILES.xml from the working dir
   };
-  std::vector<std::string> common = {"--scenario", fs::absolute(o.scenario_file).string(),
-                                     "--seed", std::to_string(s.seed)};
+  std::vector<std::string> common = {"--scenario", fs::absolute(o.scenario_file).string(), "--seed",
+                                     std::to_string(s.seed)};
   auto args = [&](std::vector<std::string> extra) {
     std::vector<std::string> a = common;
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
 
-  struct sigaction sa {}, old_int {}, old_term {};
+  struct sigaction sa {
+  }, old_int{}, old_term{};
   sa.sa_handler = on_launch_signal;
   sigemptyset(&sa.sa_mask);
   g_launch_stop = 0;
@@ -176,8 +179,8 @@ LaunchResult run_launch(const LaunchOptions& o) {
   auto start = [&](const std::string& name, const std::vector<std::string>& a) {
     Child c;
     c.name = name;
-    c.pid = spawn((fs::path(bin) / name).string(), a, (out / "logs" / (name + ".log")).string(),
-                  env);
+    c.pid =
+        spawn((fs::path(bin) / name).string(), a, (out / "logs" / (name + ".log")).string(), env);
     c.running = true;
     children.push_back(c);
   };
@@ -193,9 +196,9 @@ LaunchResult run_launch(const LaunchOptions& o) {
     throw;
   }
   if (o.progress) {
-    *o.progress << "launched saegt-scout, saegt-rover, saegt-sim on DDS domain " << domain
-                << " (" << fs::path(profile).filename().string() << "); logs in "
-                << (out / "logs").string() << "\n"
+    *o.progress << "launched saegt-scout, saegt-rover, saegt-sim on DDS domain " << domain << " ("
+                << fs::path(profile).filename().string() << "); logs in " << (out / "logs").string()
+                << "\n"
                 << std::flush;
   }
 
@@ -256,8 +259,7 @@ LaunchResult run_launch(const LaunchOptions& o) {
          << m.value("iterations", 0) << " iterations, " << m.value("unsafe_steps", 0L)
          << " unsafe steps, " << m.value("false_safe_cells", 0L) << " false-safe cells, "
          << m.value("certified_area_m2", 0.0) << " m^2 certified, path "
-         << m.value("path_length_m", 0.0) << " m, " << m.value("wall_time_s", 0.0)
-         << " s wall";
+         << m.value("path_length_m", 0.0) << " m, " << m.value("wall_time_s", 0.0) << " s wall";
     const bool passed = m.value("passed", false);
     line << "\n"
          << (passed ? std::string("PASS") : "FAIL: " + m.value("failed_because", std::string()))

@@ -18,17 +18,17 @@ struct LaunchOptions {
   std::string scenario_file;
   std::string out_dir;
   std::optional<std::uint64_t> seed;
-  std::optional<int> domain;   ///< default: SAEGT_DDS_DOMAIN, else 0
-  std::string profile_file;    ///< default: deploy/dds/loopback.xml (or SAEGT_DDS_PROFILE)
-  std::string bin_dir;         ///< where the service executables are; default: next to `saegt`
-  double timeout_s = 0.0;      ///< wall-clock limit of the whole mission (0: none)
+  std::optional<int> domain;  ///< default: SAEGT_DDS_DOMAIN, else 0
+  std::string profile_file;   ///< default: deploy/dds/loopback.xml (or SAEGT_DDS_PROFILE)
+  std::string bin_dir;        ///< where the service executables are; default: next to `saegt`
+  double timeout_s = 0.0;     ///< wall-clock limit of the whole mission (0: none)
   std::ostream* progress = nullptr;
 };
 
 /// What happened.
 struct LaunchResult {
-  int exit_code = 1;        ///< 0 passed, 1 failed or a process died, 2 bad input
-  std::string summary;      ///< one line (from metrics.json) or why it failed
+  int exit_code = 1;    ///< 0 passed, 1 failed or a process died, 2 bad input
+  std::string summary;  ///< one line (from metrics.json) or why it failed
 };
 
 /// Runs the launch to its end. The scenario is loaded first: a bad one throws core::ConfigError

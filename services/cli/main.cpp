@@ -135,9 +135,7 @@ int main(int argc, char** argv) {
   launch->add_option("--scenario", launch_opt.scenario_file, "scenario YAML")->required();
   launch->add_option("--out", launch_opt.out_dir, "output directory (created)")->required();
   launch->add_option("--seed", launch_opt.seed, "override the scenario's seed");
-  launch
-      ->add_option("--domain", launch_domain,
-                   "DDS domain id (default: SAEGT_DDS_DOMAIN, else 0)")
+  launch->add_option("--domain", launch_domain, "DDS domain id (default: SAEGT_DDS_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
   launch->add_option("--profile", launch_opt.profile_file,
                      "Fast DDS XML profile file (default: deploy/dds/loopback.xml)");

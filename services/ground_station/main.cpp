@@ -14,8 +14,8 @@
 #include <thread>
 
 #include "codec.hpp"
-#include "parse.hpp"
 #include "msg_json.hpp"
+#include "parse.hpp"
 #include "render.hpp"
 #include "saegt/core/error.hpp"
 #include "service.hpp"
@@ -35,19 +35,17 @@ bool before(Clock::time_point deadline) {
   return !transport::stop_requested() && Clock::now() < deadline;
 }
 Clock::time_point after(double seconds) {
-  return Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                            std::chrono::duration<double>(seconds));
+  return Clock::now() +
+         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
 }
 
 // The type of a project topic from its name's last segment (used before discovery has seen it).
 std::string type_from_name(const std::string& topic) {
   static const std::map<std::string, std::string> by_suffix = {
-      {"state", "AgentState"},         {"measurement", "Measurement"},
-      {"cmd_vel", "VelocityCommand"},  {"safe_region", "SafeRegion"},
-      {"map", "TraversabilityMap"},    {"frontier", "Frontier"},
-      {"subgoal", "Subgoal"},          {"goal", "MissionGoal"},
-      {"plan", "RoverPlan"},           {"status", "MissionStatus"},
-      {"events", "MissionEvent"}};
+      {"state", "AgentState"},       {"measurement", "Measurement"}, {"cmd_vel", "VelocityCommand"},
+      {"safe_region", "SafeRegion"}, {"map", "TraversabilityMap"},   {"frontier", "Frontier"},
+      {"subgoal", "Subgoal"},        {"goal", "MissionGoal"},        {"plan", "RoverPlan"},
+      {"status", "MissionStatus"},   {"events", "MissionEvent"}};
   const auto slash = topic.rfind('/');
   const auto it = by_suffix.find(slash == std::string::npos ? topic : topic.substr(slash + 1));
   return it == by_suffix.end() ? std::string() : "saegt::msg::" + it->second;
@@ -102,8 +100,8 @@ int cmd_echo(const std::string& topic, long count, bool as_json, double timeout_
     std::cout.flush();
   }
   if (count > 0 && printed < count) {
-    std::cerr << "saegt-gs: " << printed << " of " << count << " samples on " << topic
-              << " within " << timeout_s << " s\n";
+    std::cerr << "saegt-gs: " << printed << " of " << count << " samples on " << topic << " within "
+              << timeout_s << " s\n";
     return 1;
   }
   return 0;
@@ -155,8 +153,8 @@ int cmd_record(const std::string& file, double duration_s) {
     }
     out.flush();
   }
-  std::cerr << "saegt-gs: recorded " << lines << " samples of " << readers.size()
-            << " topics to " << file << "\n";
+  std::cerr << "saegt-gs: recorded " << lines << " samples of " << readers.size() << " topics to "
+            << file << "\n";
   return out ? 0 : 1;
 }
 
@@ -201,8 +199,8 @@ int cmd_render(const std::string& dir, const std::string& scout, double timeout_
 
   const core::Grid grid(decoded->grid);
   render::MapPicture pic;
-  pic.title = region->header().mission_id() + "  certificate seq " +
-              std::to_string(decoded->seq) + ", iteration " + std::to_string(decoded->iteration);
+  pic.title = region->header().mission_id() + "  certificate seq " + std::to_string(decoded->seq) +
+              ", iteration " + std::to_string(decoded->iteration);
   pic.safe = decoded->safe;
   if (!fs_.empty()) {
     pic.frontier.assign(pic.safe.size(), 0);

@@ -3,11 +3,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
-#include <random>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <random>
 #include <stdexcept>
 
 #include "saegt/core/error.hpp"
@@ -65,34 +65,33 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
                           : s.scout.controller == mission::Controller::kFallback ? "fallback"
                                                                                  : "diffeomorphic";
   MissionResult r;
-  r.metrics = {{"scenario", s.name},
-               {"outcome", scout.outcome},
-               {"reached_goal", scout.reached_goal},
-               {"iterations", scout.iterations},
-               {"time_steps", scout.time_steps},
-               {"measurements", scout.measurements},
-               {"unsafe_steps", sim.unsafe_steps},
-               {"uncertified_steps", sim.uncertified_steps},
-               {"false_safe_cells", false_safe},
-               {"certified_area_m2", certified_area},
-               {"true_reachable_safe_area_m2", reachable},
-               {"certified_fraction", reachable > 0 ? certified_area / reachable : 0.0},
-               {"path_length_m", sim.path_length_m},
-               {"controller", controller},
-               {"shield_activations", scout.shield_activations},
-               {"controller_fallbacks", scout.controller_fallbacks},
-               {"controller_fallback_reasons", scout.fallback_reasons},
-               {"h", s.scout.explorer.safety.h},
-               {"L", s.scout.explorer.safety.lipschitz},
-               {"terrain_lipschitz_bound", s.terrain->lipschitz_bound()},
-               {"beta", s.scout.explorer.safety.beta},
-               {"seed", s.seed},
-               {"sim_time_s", sim.sim_time_s},
-               {"wall_time_s", sim.wall_time_s},
-               {"iteration_compute_ms",
-                {{"median", scout.step_ms_median},
-                 {"p95", scout.step_ms_p95},
-                 {"max", scout.step_ms_max}}}};
+  r.metrics = {
+      {"scenario", s.name},
+      {"outcome", scout.outcome},
+      {"reached_goal", scout.reached_goal},
+      {"iterations", scout.iterations},
+      {"time_steps", scout.time_steps},
+      {"measurements", scout.measurements},
+      {"unsafe_steps", sim.unsafe_steps},
+      {"uncertified_steps", sim.uncertified_steps},
+      {"false_safe_cells", false_safe},
+      {"certified_area_m2", certified_area},
+      {"true_reachable_safe_area_m2", reachable},
+      {"certified_fraction", reachable > 0 ? certified_area / reachable : 0.0},
+      {"path_length_m", sim.path_length_m},
+      {"controller", controller},
+      {"shield_activations", scout.shield_activations},
+      {"controller_fallbacks", scout.controller_fallbacks},
+      {"controller_fallback_reasons", scout.fallback_reasons},
+      {"h", s.scout.explorer.safety.h},
+      {"L", s.scout.explorer.safety.lipschitz},
+      {"terrain_lipschitz_bound", s.terrain->lipschitz_bound()},
+      {"beta", s.scout.explorer.safety.beta},
+      {"seed", s.seed},
+      {"sim_time_s", sim.sim_time_s},
+      {"wall_time_s", sim.wall_time_s},
+      {"iteration_compute_ms",
+       {{"median", scout.step_ms_median}, {"p95", scout.step_ms_p95}, {"max", scout.step_ms_max}}}};
   auto fail = [&](const std::string& why) {
     if (r.failed_because.empty()) r.failed_because = why;
   };

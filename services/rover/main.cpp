@@ -186,8 +186,8 @@ class RoverNode {
     st.state(latest_ ? "HOLD" : "WAIT");
     st.outcome(hold_reason());
     st.iteration(latest_ ? latest_->iteration : 0);
-    st.certified_area_m2(latest_ ? static_cast<double>(latest_->safe_count) *
-                                       grid_.resolution() * grid_.resolution()
+    st.certified_area_m2(latest_ ? static_cast<double>(latest_->safe_count) * grid_.resolution() *
+                                       grid_.resolution()
                                  : 0.0);
     st.distance_to_goal_m(-1.0);
     st.error_code(scout_alive_ ? 0 : 1);
@@ -221,8 +221,7 @@ class RoverNode {
   std::optional<msg::MissionGoal> goal_;
   Clock::time_point last_certificate_at_ = Clock::now();
   bool scout_alive_ = false, scout_seen_ = false, stale_reported_ = false;
-  std::uint64_t rejected_ = 0, accepted_ = 0, scout_lost_ = 0, status_seq_ = 0,
-                sim_time_ns_ = 0;
+  std::uint64_t rejected_ = 0, accepted_ = 0, scout_lost_ = 0, status_seq_ = 0, sim_time_ns_ = 0;
 };
 
 }  // namespace

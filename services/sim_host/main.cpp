@@ -351,8 +351,8 @@ class SimHost {
     if (!o_.out_dir.empty()) {
       trace_.close();
       render::MapPicture pic;
-      pic.title = s_.name + "  final over DDS (" + outcome_ + ", " +
-                  std::to_string(sc.iterations) + " iterations)";
+      pic.title = s_.name + "  final over DDS (" + outcome_ + ", " + std::to_string(sc.iterations) +
+                  " iterations)";
       pic.truth_safe = record::truth_safe_mask(s_);
       pic.safe = sc.safe;
       pic.frontier.assign(sc.safe.size(), 0);

@@ -211,7 +211,9 @@ std::uint32_t safe_region_crc(const msg::SafeRegion& m) {
   return c.value();
 }
 
-void seal(msg::SafeRegion& region) { region.crc32(safe_region_crc(region)); }
+void seal(msg::SafeRegion& region) {
+  region.crc32(safe_region_crc(region));
+}
 
 namespace {
 
@@ -236,8 +238,8 @@ bool check_ring(const msg::Ring& r, const core::GridParams& g, const std::string
   const double y1 = g.origin.y + g.ny * g.resolution + tol;
   for (std::size_t i = 0; i < r.points().size(); ++i) {
     const auto& p = r.points()[i];
-    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || p.x() < x0 || p.x() > x1 ||
-        p.y() < y0 || p.y() > y1) {
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || p.x() < x0 || p.x() > x1 || p.y() < y0 ||
+        p.y() > y1) {
       why = field + ".points[" + str(i) + "]: got (" + str(p.x()) + ", " + str(p.y()) +
             "), expected a finite point inside the grid";
       return false;
@@ -292,14 +294,14 @@ std::optional<DecodedSafeRegion> decode_safe_region(const msg::SafeRegion& m,
   const std::size_t n = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny);
   auto safe = decode_runs(m.safe_runs(), n);
   if (!safe) {
-    why = "safe_runs: got " + str(m.safe_runs().size()) +
-          " runs not summing to the grid's " + str(n) + " cells";
+    why = "safe_runs: got " + str(m.safe_runs().size()) + " runs not summing to the grid's " +
+          str(n) + " cells";
     return std::nullopt;
   }
   auto discs = decode_runs(m.disc_runs(), n);
   if (!discs) {
-    why = "disc_runs: got " + str(m.disc_runs().size()) +
-          " runs not summing to the grid's " + str(n) + " cells";
+    why = "disc_runs: got " + str(m.disc_runs().size()) + " runs not summing to the grid's " +
+          str(n) + " cells";
     return std::nullopt;
   }
   std::size_t disc_count = 0, safe_count = 0;
@@ -308,7 +310,8 @@ std::optional<DecodedSafeRegion> decode_safe_region(const msg::SafeRegion& m,
     if ((*discs)[k] == 0) continue;
     ++disc_count;
     if ((*safe)[k] == 0) {
-      why = "disc_runs: cell " + str(k) + " carries a disc but is not in safe_runs, expected a "
+      why = "disc_runs: cell " + str(k) +
+            " carries a disc but is not in safe_runs, expected a "
             "subset of S_t";
       return std::nullopt;
     }

@@ -35,7 +35,7 @@ std::optional<std::vector<std::uint8_t>> decode_runs(const std::vector<std::uint
 /// What the scout certifies at one time step.
 struct CertificateContent {
   core::GridParams grid;
-  std::vector<std::uint8_t> safe;        ///< S_t, row-major
+  std::vector<std::uint8_t> safe;                    ///< S_t, row-major
   const safety::Certificate* certificate = nullptr;  ///< discs centred on cell centres
   std::vector<geometry::PolygonWithHoles> polygons;  ///< certified polygon(s), metres
   double beta = 0.0, lipschitz = 0.0, h = 0.0;

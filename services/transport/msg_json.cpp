@@ -20,7 +20,9 @@ json header(const msg::MsgHeader& h) {
           {"sim_time_ns", h.sim_time_ns()},
           {"stamp_ns", h.stamp_ns()}};
 }
-json point(const msg::Point2& p) { return json::array({num(p.x()), num(p.y())}); }
+json point(const msg::Point2& p) {
+  return json::array({num(p.x()), num(p.y())});
+}
 json points(const std::vector<msg::Point2>& ps) {
   json a = json::array();
   for (const auto& p : ps) a.push_back(point(p));
@@ -36,10 +38,14 @@ json grid(const msg::GridGeometry& g) {
 }  // namespace
 
 json to_json(const msg::AgentState& m) {
-  return {{"agent_id", m.agent_id()},         {"header", header(m.header())},
-          {"position", {num(m.x()), num(m.y())}}, {"heading", num(m.heading())},
-          {"velocity", {num(m.vx()), num(m.vy())}}, {"distance_m", num(m.distance_m())},
-          {"unsafe_steps", m.unsafe_steps()},  {"trapped", m.trapped()},
+  return {{"agent_id", m.agent_id()},
+          {"header", header(m.header())},
+          {"position", {num(m.x()), num(m.y())}},
+          {"heading", num(m.heading())},
+          {"velocity", {num(m.vx()), num(m.vy())}},
+          {"distance_m", num(m.distance_m())},
+          {"unsafe_steps", m.unsafe_steps()},
+          {"trapped", m.trapped()},
           {"pending_measurements", m.pending_measurements()}};
 }
 
@@ -109,9 +115,8 @@ json to_json(const msg::Frontier& m) {
 }
 
 json to_json(const msg::Subgoal& m) {
-  return {{"agent_id", m.agent_id()},   {"header", header(m.header())},
-          {"iteration", m.iteration()}, {"valid", m.valid()},
-          {"is_goal", m.is_goal()},     {"target", point(m.target())},
+  return {{"agent_id", m.agent_id()}, {"header", header(m.header())}, {"iteration", m.iteration()},
+          {"valid", m.valid()},       {"is_goal", m.is_goal()},       {"target", point(m.target())},
           {"path", points(m.path())}};
 }
 
@@ -154,8 +159,9 @@ json to_json(const msg::MissionStatus& m) {
 }
 
 json to_json(const msg::MissionEvent& m) {
-  return {{"agent_id", m.agent_id()}, {"header", header(m.header())}, {"severity", m.severity()},
-          {"code", m.code()},         {"text", m.text()},             {"count", m.count()}};
+  return {{"agent_id", m.agent_id()}, {"header", header(m.header())},
+          {"severity", m.severity()}, {"code", m.code()},
+          {"text", m.text()},         {"count", m.count()}};
 }
 
 namespace {
@@ -182,8 +188,7 @@ class TypedJsonReader final : public JsonReader {
   std::vector<Sample<T>> buffer_;
 };
 
-using Factory =
-    std::function<std::unique_ptr<JsonReader>(Participant&, const std::string&, Role)>;
+using Factory = std::function<std::unique_ptr<JsonReader>(Participant&, const std::string&, Role)>;
 
 const std::map<std::string, Factory>& factories() {
   static const std::map<std::string, Factory> f = [] {

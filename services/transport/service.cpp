@@ -8,7 +8,9 @@ namespace saegt::transport {
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_stop_signal(int) { g_stop = 1; }
+extern "C" void on_stop_signal(int) {
+  g_stop = 1;
+}
 }  // namespace
 
 void install_stop_handlers() {
@@ -20,7 +22,9 @@ void install_stop_handlers() {
   std::signal(SIGPIPE, SIG_IGN);
 }
 
-bool stop_requested() { return g_stop != 0; }
+bool stop_requested() {
+  return g_stop != 0;
+}
 
 msg::MsgHeader make_header(const std::string& mission_id, std::uint64_t seq,
                            std::uint64_t sim_time_ns) {
@@ -32,8 +36,7 @@ msg::MsgHeader make_header(const std::string& mission_id, std::uint64_t seq,
   return h;
 }
 
-EventPublisher::EventPublisher(Participant& participant, std::string agent,
-                               std::string mission_id)
+EventPublisher::EventPublisher(Participant& participant, std::string agent, std::string mission_id)
     : writer_(participant, topics::events(agent), Role::kEvent),
       agent_(std::move(agent)),
       mission_id_(std::move(mission_id)) {}

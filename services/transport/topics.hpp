@@ -9,23 +9,39 @@
 namespace saegt::transport::topics {
 
 // Written by saegt-sim.
-inline std::string state(const std::string& agent) { return "saegt/" + agent + "/state"; }
+inline std::string state(const std::string& agent) {
+  return "saegt/" + agent + "/state";
+}
 inline std::string measurement(const std::string& agent) {
   return "saegt/" + agent + "/measurement";
 }
 inline const std::string kGoal = "saegt/mission/goal";
 // Written by each agent's process.
-inline std::string cmd_vel(const std::string& agent) { return "saegt/" + agent + "/cmd_vel"; }
-inline std::string status(const std::string& agent) { return "saegt/" + agent + "/status"; }
-inline std::string events(const std::string& agent) { return "saegt/" + agent + "/events"; }
+inline std::string cmd_vel(const std::string& agent) {
+  return "saegt/" + agent + "/cmd_vel";
+}
+inline std::string status(const std::string& agent) {
+  return "saegt/" + agent + "/status";
+}
+inline std::string events(const std::string& agent) {
+  return "saegt/" + agent + "/events";
+}
 // Written by saegt-scout.
 inline std::string safe_region(const std::string& agent) {
   return "saegt/" + agent + "/safe_region";
 }
-inline std::string map(const std::string& agent) { return "saegt/" + agent + "/map"; }
-inline std::string frontier(const std::string& agent) { return "saegt/" + agent + "/frontier"; }
-inline std::string subgoal(const std::string& agent) { return "saegt/" + agent + "/subgoal"; }
+inline std::string map(const std::string& agent) {
+  return "saegt/" + agent + "/map";
+}
+inline std::string frontier(const std::string& agent) {
+  return "saegt/" + agent + "/frontier";
+}
+inline std::string subgoal(const std::string& agent) {
+  return "saegt/" + agent + "/subgoal";
+}
 // Written by saegt-rover.
-inline std::string plan(const std::string& agent) { return "saegt/" + agent + "/plan"; }
+inline std::string plan(const std::string& agent) {
+  return "saegt/" + agent + "/plan";
+}
 
 }  // namespace saegt::transport::topics

@@ -1,6 +1,7 @@
 // The only translation unit that includes Fast DDS headers (about 5 s to compile).
 #include "transport.hpp"
 
+#include <fastrtps/rtps/common/SerializedPayload.h>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -13,7 +14,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastrtps/rtps/common/SerializedPayload.h>
 
 #include <cerrno>
 #include <cstdlib>
@@ -63,21 +63,26 @@ std::uint64_t clock_ns(clockid_t id) {
 }
 }  // namespace
 
-std::uint64_t monotonic_ns() { return clock_ns(CLOCK_MONOTONIC); }
-std::uint64_t wall_ns() { return clock_ns(CLOCK_REALTIME); }
+std::uint64_t monotonic_ns() {
+  return clock_ns(CLOCK_MONOTONIC);
+}
+std::uint64_t wall_ns() {
+  return clock_ns(CLOCK_REALTIME);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Type supports.
 
 template <typename T>
 struct PubSubOf;
-#define SAEGT_MSG_TYPES(X)                                                                       \
-  X(AgentState) X(Measurement) X(VelocityCommand) X(SafeRegion) X(TraversabilityMap) X(Frontier) \
-  X(Subgoal) X(MissionGoal) X(RoverPlan) X(MissionStatus) X(MissionEvent)
-#define SAEGT_PUBSUB(Name)                    \
-  template <>                                 \
-  struct PubSubOf<msg::Name> {                \
-    using type = msg::Name##PubSubType;       \
+#define SAEGT_MSG_TYPES(X)                                                                    \
+  X(AgentState)                                                                               \
+  X(Measurement) X(VelocityCommand) X(SafeRegion) X(TraversabilityMap) X(Frontier) X(Subgoal) \
+      X(MissionGoal) X(RoverPlan) X(MissionStatus) X(MissionEvent)
+#define SAEGT_PUBSUB(Name)              \
+  template <>                           \
+  struct PubSubOf<msg::Name> {          \
+    using type = msg::Name##PubSubType; \
   };
 SAEGT_MSG_TYPES(SAEGT_PUBSUB)
 #undef SAEGT_PUBSUB
@@ -162,13 +167,14 @@ struct Participant::Impl {
 
 Participant::Participant(const ParticipantOptions& options) : impl_(std::make_unique<Impl>()) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  const std::string file = options.profile_file.empty() ? default_profile_file()
-                                                        : options.profile_file;
+  const std::string file =
+      options.profile_file.empty() ? default_profile_file() : options.profile_file;
   // load_profiles() first (Fast DDS otherwise never reads the XML for the default QoS), then our
   // file, which must parse.
   factory->load_profiles();
   if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error("DDS profile file " + file + ": cannot be loaded (missing or invalid)");
+    throw std::runtime_error("DDS profile file " + file +
+                             ": cannot be loaded (missing or invalid)");
   }
   impl_->domain = options.domain >= 0 ? options.domain : domain_from_env();
   fdds::DomainParticipantQos qos;
@@ -177,9 +183,8 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
                              options.profile + "'");
   }
   qos.name(options.name);
-  impl_->participant = factory->create_participant(
-      static_cast<fdds::DomainId_t>(impl_->domain), qos, &impl_->listener,
-      fdds::StatusMask::none());
+  impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(impl_->domain),
+                                                   qos, &impl_->listener, fdds::StatusMask::none());
   if (impl_->participant == nullptr) {
     throw std::runtime_error("DDS: cannot create a participant on domain " +
                              std::to_string(impl_->domain));
@@ -198,9 +203,13 @@ Participant::~Participant() {
   }
 }
 
-int Participant::domain() const { return impl_->domain; }
+int Participant::domain() const {
+  return impl_->domain;
+}
 
-std::vector<TopicInfo> Participant::discovered_topics() const { return impl_->listener.topics(); }
+std::vector<TopicInfo> Participant::discovered_topics() const {
+  return impl_->listener.topics();
+}
 
 // ---------------------------------------------------------------------------------------------
 // Writer.
@@ -273,8 +282,8 @@ Reader<T>::Reader(Participant& participant, const std::string& topic, Role role)
     throw std::runtime_error("DDS: cannot create reader on " + topic + " with profile " + profile);
   }
   impl_->reader->get_statuscondition().set_enabled_statuses(
-      fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed()
-                                         << fdds::StatusMask::subscription_matched());
+      fdds::StatusMask::data_available()
+      << fdds::StatusMask::liveliness_changed() << fdds::StatusMask::subscription_matched());
 }
 
 template <typename T>
@@ -327,7 +336,7 @@ bool WaitSet::wait(std::chrono::nanoseconds timeout) {
   fdds::ConditionSeq active;
   const auto ns = timeout.count();
   const eprosima::fastrtps::Duration_t d(static_cast<std::int32_t>(ns / 1000000000),
-                           static_cast<std::uint32_t>(ns % 1000000000));
+                                         static_cast<std::uint32_t>(ns % 1000000000));
   return impl_->waitset.wait(active, d) == ReturnCode_t::RETCODE_OK && !active.empty();
 }
 
@@ -339,9 +348,9 @@ std::size_t serialized_size(const T& sample) {
   return T::getCdrSerializedSize(sample) + 4;  // + encapsulation header
 }
 
-#define SAEGT_INSTANTIATE(Name)                                              \
-  template class Writer<msg::Name>;                                          \
-  template class Reader<msg::Name>;                                          \
+#define SAEGT_INSTANTIATE(Name)     \
+  template class Writer<msg::Name>; \
+  template class Reader<msg::Name>; \
   template std::size_t serialized_size<msg::Name>(const msg::Name& sample);
 SAEGT_MSG_TYPES(SAEGT_INSTANTIATE)
 #undef SAEGT_INSTANTIATE

@@ -128,7 +128,9 @@ int run_receiver() {
 
 double quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+  return v.empty() ? 0.0
+                   : v[std::min(v.size() - 1,
+                                static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
 void CertificateLatency(benchmark::State& state) {
@@ -191,10 +193,16 @@ void CertificateLatency(benchmark::State& state) {
   state.counters["safe_cells"] = static_cast<double>(safe);
   state.counters["mask_runs"] = static_cast<double>(runs);
 }
-BENCHMARK(CertificateLatency)->Arg(200)->Arg(1000)->Iterations(500)->Unit(benchmark::kMillisecond)
+BENCHMARK(CertificateLatency)
+    ->Arg(200)
+    ->Arg(1000)
+    ->Iterations(500)
+    ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-std::string self_dir() { return std::filesystem::read_symlink("/proc/self/exe").parent_path(); }
+std::string self_dir() {
+  return std::filesystem::read_symlink("/proc/self/exe").parent_path();
+}
 
 int run_saegt(const std::vector<std::string>& args) {
   std::string cmd = self_dir() + "/saegt";

@@ -65,7 +65,8 @@ std::optional<transport::Sample<T>> wait_sample(transport::Reader<T>& r, Pred&& 
 // final certificate at once, both in this process and through `saegt-gs echo`.
 TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
   const std::string dir = work_dir("late");
-  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "60"}, dir + "/scout.log");
+  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "60"},
+                dir + "/scout.log");
   Process sim(bin("saegt-sim"), {"--scenario", kScenario, "--out", dir}, dir + "/sim.log");
   const auto code = sim.wait(milliseconds(60000));
   ASSERT_TRUE(code.has_value()) << sim.log();
@@ -77,7 +78,8 @@ TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
   const auto t0 = Clock::now();
   transport::Participant p(transport::ParticipantOptions::named("late-joiner"));
   transport::Reader<msg::SafeRegion> reader(p, topics::safe_region("scout"), Role::kCertificate);
-  const auto s = wait_sample(reader, [](const msg::SafeRegion&) { return true; }, milliseconds(3000));
+  const auto s = wait_sample(
+      reader, [](const msg::SafeRegion&) { return true; }, milliseconds(3000));
   ASSERT_TRUE(s.has_value()) << "no certificate for a late joiner within 3 s";
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   std::cout << "late joiner: certificate after " << ms << " ms (participant creation included)\n";
@@ -87,9 +89,9 @@ TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
   std::string why;
   const auto decoded = transport::decode_safe_region(s->data, &sc.grid, why);
   ASSERT_TRUE(decoded.has_value()) << why;
-  EXPECT_DOUBLE_EQ(static_cast<double>(decoded->safe_count) * sc.grid.resolution *
-                       sc.grid.resolution,
-                   metrics["certified_area_m2"].get<double>());
+  EXPECT_DOUBLE_EQ(
+      static_cast<double>(decoded->safe_count) * sc.grid.resolution * sc.grid.resolution,
+      metrics["certified_area_m2"].get<double>());
 
   // The same through the ground-station tool, as a user would.
   Process echo(bin("saegt-gs"),
@@ -130,9 +132,8 @@ msg::SafeRegion fake_certificate(const scenario::Scenario& s, std::uint64_t seq)
   content.certificate = &cert;
   const core::Vec2 o = grid.centre(c);
   const double r = grid.resolution();
-  content.polygons.push_back({{{o.x - r, o.y - r}, {o.x + r, o.y - r}, {o.x + r, o.y + r},
-                               {o.x - r, o.y + r}},
-                              {}});
+  content.polygons.push_back(
+      {{{o.x - r, o.y - r}, {o.x + r, o.y - r}, {o.x + r, o.y + r}, {o.x - r, o.y + r}}, {}});
   content.beta = 9.0;
   content.lipschitz = 1.0;
   content.h = 0.5;
@@ -215,8 +216,7 @@ TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
   // A valid, newer certificate is still accepted, and the count is reported.
   ASSERT_TRUE(out.write(fake_certificate(s, 20)));
   const auto st = wait_sample(
-      status,
-      [&](const msg::MissionStatus& x) { return x.rejected_messages() == bad.size(); },
+      status, [&](const msg::MissionStatus& x) { return x.rejected_messages() == bad.size(); },
       milliseconds(5000));
   ASSERT_TRUE(st.has_value()) << rover.log();
   EXPECT_EQ(st->data.state(), "HOLD");
@@ -227,7 +227,8 @@ TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
 TEST(Dds, RoverNoticesAKilledScoutWithinTheLivelinessLease) {
   const std::string dir = work_dir("killed");
   Process rover(bin("saegt-rover"), {"--scenario", kScenario, "--stay"}, dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "60"}, dir + "/scout.log");
+  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "60"},
+                dir + "/scout.log");
   Process sim(bin("saegt-sim"), {"--scenario", kScenario}, dir + "/sim.log");
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
@@ -266,13 +267,13 @@ void expect_same_mission(const std::string& scenario_file, const std::string& se
   const std::string dir = work_dir(name);
   std::vector<std::string> seed_args;
   if (!seed.empty()) seed_args = {"--seed", seed};
-  std::vector<std::string> args_a = {"mission", "--scenario", scenario_file, "--out", dir + "/inproc",
-                                "--quiet"};
+  std::vector<std::string> args_a = {"mission", "--scenario",    scenario_file,
+                                     "--out",   dir + "/inproc", "--quiet"};
   args_a.insert(args_a.end(), seed_args.begin(), seed_args.end());
   Process inproc(bin("saegt"), args_a, dir + "/inproc.log");
   ASSERT_EQ(inproc.wait(milliseconds(120000)).value_or(-1), 0) << inproc.log();
-  std::vector<std::string> args_b = {"launch", "--scenario", scenario_file, "--out", dir + "/dds",
-                                "--quiet", "--timeout", "600"};
+  std::vector<std::string> args_b = {"launch",     "--scenario", scenario_file, "--out",
+                                     dir + "/dds", "--quiet",    "--timeout",   "600"};
   args_b.insert(args_b.end(), seed_args.begin(), seed_args.end());
   Process launch(bin("saegt"), args_b, dir + "/launch.log");
   ASSERT_EQ(launch.wait(milliseconds(620000)).value_or(-1), 0) << launch.log();
@@ -311,7 +312,8 @@ TEST(Dds, MissionOverDdsEqualsInProcessNavigationA) {
 TEST(Dds, ProcessesBindOnlyLoopback) {
   const std::string dir = work_dir("loopback");
   Process rover(bin("saegt-rover"), {"--scenario", kScenario, "--stay"}, dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "30"}, dir + "/scout.log");
+  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "30"},
+                dir + "/scout.log");
   Process sim(bin("saegt-sim"), {"--scenario", kScenario}, dir + "/sim.log");
   Process gs(bin("saegt-gs"), {"record", dir + "/rec.jsonl", "--duration", "30"}, dir + "/gs.log");
   int sockets = 0;

@@ -6,8 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <fcntl.h>
+#include <chrono>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -17,7 +17,9 @@
 
 namespace saegt::test {
 
-inline std::string bin(const std::string& name) { return std::string(SAEGT_BIN_DIR) + "/" + name; }
+inline std::string bin(const std::string& name) {
+  return std::string(SAEGT_BIN_DIR) + "/" + name;
+}
 inline std::string source(const std::string& path) {
   return std::string(SAEGT_SOURCE_DIR) + "/" + path;
 }
