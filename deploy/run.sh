@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job on the built-in default: installs what is missing, builds, and runs the default
-# mission (config/scenarios/default.yaml) in one process with `saegt mission`. Pictures, metrics
-# and the trace go to build/missions/default/ (final.png, frames/, metrics.json, trace.csv).
+# mission (config/scenarios/default.yaml) in one process with `saegt mission`, then the same
+# mission as separate processes over DDS on loopback with `saegt launch`. Pictures, metrics and
+# the trace go to build/missions/default/ (final.png, frames/, metrics.json, trace.csv) and
+# build/missions/default-dds/ (the same files plus logs/).
 # Another scenario: deploy/run.sh config/scenarios/paper_navigation_a.yaml
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -14,4 +16,5 @@ rm -rf "$out"
 status=0
 "$build_dir/bin/saegt" mission --scenario "$scenario" --out "$out" --frames --dump-certificates 10 || status=$?
 echo "pictures: $out/final.png and $out/frames/NNNN.png (one per iteration); metrics: $out/metrics.json"
+"$build_dir/bin/saegt" launch --scenario "$scenario" --out "$out-dds" || status=$?
 exit "$status"

@@ -93,9 +93,17 @@ class ScoutNode {
         if (std::chrono::steady_clock::now() - finished_at > std::chrono::seconds(10)) break;
         continue;
       }
-      while (!finished && ready()) {
-        finished = step();
-        if (finished) finished_at = std::chrono::steady_clock::now();
+      try {
+        while (!finished && ready()) {
+          finished = step();
+          if (finished) finished_at = std::chrono::steady_clock::now();
+        }
+      } catch (const std::exception& e) {
+        // Stop safely: an error status, an event, and a final zero-velocity command.
+        events_.publish("error", "internal_error", e.what(), sim_time_ns_);
+        publish_status("ERROR");
+        stop_command();
+        return 1;
       }
     }
     if (!finished) publish_status(transport::stop_requested() ? "STOPPED" : "DONE");
@@ -109,6 +117,12 @@ class ScoutNode {
     for (const auto& st : states_) {
       if (st.data.header().mission_id() != mission_id_ || st.data.agent_id() != agent_) {
         reject("foreign state sample (mission " + st.data.header().mission_id() + ")");
+        continue;
+      }
+      if (!std::isfinite(st.data.x()) || !std::isfinite(st.data.y()) ||
+          !grid_.cell_of({st.data.x(), st.data.y()})) {
+        reject("state: position (" + std::to_string(st.data.x()) + ", " +
+               std::to_string(st.data.y()) + ") is not a finite point inside the grid");
         continue;
       }
       if (st.data.header().seq() >= tick_) pending_states_[st.data.header().seq()] = st.data;
@@ -188,6 +202,15 @@ class ScoutNode {
     cmd_out_.write(c);
     ++tick_;
     return done;
+  }
+
+  void stop_command() {
+    msg::VelocityCommand c;
+    c.agent_id(agent_);
+    c.header(transport::make_header(mission_id_, tick_, sim_time_ns_));
+    c.done(true);
+    c.certificate_seq(region_seq_);
+    cmd_out_.write(c);
   }
 
   void publish_time_step() {
