@@ -22,6 +22,7 @@
 #include "record.hpp"
 #include "render.hpp"
 #include "saegt/core/error.hpp"
+#include "saegt/geometry/certified_region.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
 #include "topics.hpp"
@@ -366,6 +367,17 @@ class SimHost {
         for (const auto& p : subgoal_->path()) pic.planned_path.push_back({p.x(), p.y()});
       }
       pic.goal = s_.scout.explorer.goal;
+      if (certificate_) {
+        // The obstacles of the certified polygon around the scout, rebuilt from the certificate
+        // as received (workspace minus P), as the in-process picture shows them.
+        if (const auto reg = geometry::build_certified_region(grid_, *certificate_->certificate,
+                                                              world_.state(0).position);
+            reg.region) {
+          pic.obstacles = reg.region->pockets;
+          pic.obstacles.insert(pic.obstacles.end(), reg.region->interior.begin(),
+                               reg.region->interior.end());
+        }
+      }
       pic.driven_path = driven_;
       pic.scout = world_.state(0).position;
       pic.measurements = measured_;

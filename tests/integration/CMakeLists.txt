@@ -28,3 +28,5 @@ saegt_dds_test(RoverNoticesAKilledScoutWithinTheLivelinessLease 103 120 integrat
 saegt_dds_test(MissionOverDdsEqualsInProcess 104 300 integration)
 saegt_dds_test(MissionOverDdsEqualsInProcessNavigationA 105 900 integration slow)
 saegt_dds_test(ProcessesBindOnlyLoopback 106 120 integration)
+saegt_dds_test(LaunchStopsEverythingOnSigint 107 120 integration)
+saegt_dds_test(LaunchRejectsABadScenarioBeforeStartingAnything 108 60 integration)

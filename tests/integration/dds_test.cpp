@@ -308,6 +308,44 @@ TEST(Dds, MissionOverDdsEqualsInProcessNavigationA) {
   expect_same_mission(source("config/scenarios/paper_navigation_a.yaml"), "", "equal_nav_a");
 }
 
+// SIGINT to `saegt launch` stops every process cleanly; the sim records the stopped mission.
+TEST(Dds, LaunchStopsEverythingOnSigint) {
+  const std::string dir = work_dir("sigint");
+  // A private copy of a long scenario, so that its path identifies this test's processes.
+  const std::string scenario = dir + "/nav_b.yaml";
+  fs::copy_file(source("config/scenarios/paper_navigation_b.yaml"), scenario);
+  Process launch(bin("saegt"), {"launch", "--scenario", scenario, "--out", dir + "/out"},
+                 dir + "/launch.log");
+  std::this_thread::sleep_for(milliseconds(1500));
+  ASSERT_TRUE(launch.running()) << launch.log();
+  ::kill(launch.pid(), SIGINT);
+  const auto code = launch.wait(milliseconds(8000));
+  ASSERT_TRUE(code.has_value()) << "launch did not stop";
+  EXPECT_EQ(*code, 1);
+  EXPECT_NE(launch.log().find("stopped by a signal"), std::string::npos) << launch.log();
+  // No service of this launch is left.
+  const std::string pattern = "saegt-(sim|scout|rover) --scenario " + scenario;
+  EXPECT_NE(std::system(("pgrep -f '" + pattern + "' > /dev/null").c_str()), 0);
+  // The sim finished its files: metrics.json is complete and says why it ended.
+  const auto m = read_json(dir + "/out/metrics.json");
+  EXPECT_EQ(m["outcome"], "stopped");
+  EXPECT_EQ(m["passed"], false);
+  EXPECT_EQ(m["unsafe_steps"], 0);
+  for (const char* log : {"saegt-sim.log", "saegt-scout.log", "saegt-rover.log"}) {
+    EXPECT_TRUE(fs::exists(dir + "/out/logs/" + log)) << log;
+  }
+}
+
+TEST(Dds, LaunchRejectsABadScenarioBeforeStartingAnything) {
+  const std::string dir = work_dir("bad");
+  Process launch(bin("saegt"),
+                 {"launch", "--scenario", dir + "/missing.yaml", "--out", dir + "/out"},
+                 dir + "/launch.log");
+  EXPECT_EQ(launch.wait(milliseconds(5000)).value_or(-1), 2);
+  EXPECT_NE(launch.log().find("missing.yaml"), std::string::npos) << launch.log();
+  EXPECT_FALSE(fs::exists(dir + "/out/logs"));
+}
+
 // Every socket of every process is bound to 127.0.0.1: nothing can leave loopback.
 TEST(Dds, ProcessesBindOnlyLoopback) {
   const std::string dir = work_dir("loopback");
