@@ -20,3 +20,20 @@ add_library(saegt::common ALIAS saegt_common)
 target_include_directories(saegt_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(CGAL 5.5 REQUIRED)
 target_link_libraries(saegt_common PRIVATE Eigen3::Eigen CGAL::CGAL saegt_warnings)
+
+# common/planning: the rover's global planner. OMPL (in global_planner.cpp only) and CGAL's
+# predicates (footprint_region.cpp), both private. Debian's OMPL CMake file lists
+# libboost_filesystem.so, which only exists with libboost-filesystem-dev: wrap libompl.so (which
+# carries its own Boost and ODE dependencies) in an imported target instead.
+find_package(ompl REQUIRED)
+find_library(SAEGT_OMPL_LIBRARY NAMES ompl PATHS /usr/lib/x86_64-linux-gnu REQUIRED)
+find_path(SAEGT_OMPL_INCLUDE_DIR ompl/base/Planner.h PATHS ${OMPL_INCLUDE_DIRS}
+          /usr/include/ompl-1.5 REQUIRED)
+find_package(Boost REQUIRED)
+add_library(saegt_ompl INTERFACE)
+target_include_directories(saegt_ompl SYSTEM INTERFACE ${SAEGT_OMPL_INCLUDE_DIR})
+target_link_libraries(saegt_ompl INTERFACE ${SAEGT_OMPL_LIBRARY} Eigen3::Eigen Boost::headers)
+add_library(saegt_planning STATIC src/planning/footprint_region.cpp src/planning/global_planner.cpp)
+target_include_directories(saegt_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(saegt_planning PUBLIC saegt_common PRIVATE saegt_ompl CGAL::CGAL
+                      saegt_warnings)

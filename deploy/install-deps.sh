@@ -12,7 +12,7 @@ packages=(
   libeigen3-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libfoonathan-memory-dev libtinyxml2-dev libssl-dev
-  libompl-dev
+  libompl-dev libboost-dev
   libcgal-dev libgmp-dev libmpfr-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
