@@ -290,10 +290,7 @@ PlanResult GlobalPlanner::plan(const std::shared_ptr<const FootprintRegion>& reg
   og::PathGeometric path = ss.getSolutionPath();
   if (params_.simplify || params_.planner == PlannerKind::kRRTConnect) {
     og::PathSimplifier simplifier(si);
-    simplifier.reduceVertices(path);
-    simplifier.shortcutPath(path);
-    simplifier.collapseCloseVertices(path);
-    if (!se2) simplifier.reduceVertices(path);
+    simplifier.simplifyMax(path);  // shortcuts, vertex reduction and B-spline smoothing, validated
   }
   if (se2) {
     // Dense curve: each piece between consecutive states cut into arcs of at most curve_chord
