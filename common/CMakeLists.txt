@@ -11,6 +11,7 @@ add_library(saegt_common STATIC
   src/explore/explorer.cpp
   src/control/local_free_space.cpp
   src/control/diffeomorphism.cpp
+  src/control/path_tracker.cpp
   src/geometry/cell_region.cpp
   src/geometry/certified_region.cpp
   src/mission/certified_path.cpp
@@ -33,7 +34,8 @@ find_package(Boost REQUIRED)
 add_library(saegt_ompl INTERFACE)
 target_include_directories(saegt_ompl SYSTEM INTERFACE ${SAEGT_OMPL_INCLUDE_DIR})
 target_link_libraries(saegt_ompl INTERFACE ${SAEGT_OMPL_LIBRARY} Eigen3::Eigen Boost::headers)
-add_library(saegt_planning STATIC src/planning/footprint_region.cpp src/planning/global_planner.cpp)
+add_library(saegt_planning STATIC src/planning/footprint_region.cpp src/planning/global_planner.cpp
+            src/mission/rover_mission.cpp)
 target_include_directories(saegt_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(saegt_planning PUBLIC saegt_common PRIVATE saegt_ompl CGAL::CGAL
                       saegt_warnings)

@@ -1,1 +1,1 @@
-saegt_unit_test(control_test local_free_space_test.cpp diffeomorphism_test.cpp)
+saegt_unit_test(control_test local_free_space_test.cpp diffeomorphism_test.cpp path_tracker_test.cpp)

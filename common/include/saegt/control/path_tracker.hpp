@@ -1,0 +1,76 @@
+#pragma once
+/// @file
+/// Path following for a unicycle rover (v, omega) whose footprint is a disc: turn in place towards
+/// the next waypoint, then drive straight at it with a small heading correction. Every period is
+/// shielded: the motion it would produce (the exact unicycle arc over dt, checked as its chord
+/// widened by the arc's sagitta) must keep the footprint inside the certified region, else the
+/// speed is halved (up to 6 times) and finally set to zero. Turning in place never moves a disc
+/// footprint, so the rover can always stop safely. O(1) per period plus the shield's test.
+
+#include <functional>
+#include <vector>
+
+#include "saegt/core/types.hpp"
+
+namespace saegt::control {
+
+/// Parameters of the tracker.
+struct TrackerParams {
+  double speed = 0.5;                ///< m/s, > 0 (the rover's speed limit)
+  double turn_rate = 1.0;            ///< rad/s, > 0 (the rover's turn-rate limit)
+  double heading_tolerance = 0.05;   ///< rad; above it the rover turns in place, > 0
+  double heading_gain = 2.0;         ///< 1/s, heading correction while driving, > 0
+  double waypoint_tolerance = 0.02;  ///< m; a waypoint counts as reached within it, > 0
+  /// @throws core::ConfigError naming `rover.<field>`.
+  void validate() const;
+};
+
+/// A rover pose.
+struct UnicyclePose {
+  core::Vec2 p;
+  double theta = 0.0;  ///< rad
+};
+
+/// The pose after driving (v, omega) for dt (exact arc; the simulator's integration).
+UnicyclePose predict_unicycle(const UnicyclePose& pose, double v, double omega, double dt);
+
+/// One period's command.
+struct TrackerCommand {
+  double v = 0.0;         ///< m/s
+  double omega = 0.0;     ///< rad/s
+  bool done = false;      ///< the last waypoint is reached
+  bool shielded = false;  ///< the shield had to slow the rover down
+};
+
+/// Whether the motion from a to b (a straight chord, footprint radius widened by `extra`) keeps
+/// the footprint inside the certified region.
+using MotionCheck = std::function<bool(core::Vec2 a, core::Vec2 b, double extra)>;
+
+/// Follows a polyline.
+class PathTracker {
+ public:
+  /// @throws core::ConfigError for invalid parameters.
+  explicit PathTracker(const TrackerParams& params);
+  /// Starts following `path` (its first point is normally the rover's position).
+  void set_path(std::vector<core::Vec2> path);
+  void clear() {
+    path_.clear();
+    next_ = 0;
+  }
+  bool active() const { return next_ < path_.size(); }
+  const std::vector<core::Vec2>& path() const { return path_; }
+
+  /// One control period.
+  TrackerCommand step(const UnicyclePose& pose, double dt, const MotionCheck& check);
+  /// Distance from p to the rest of the path (the segment being driven and beyond), metres.
+  double deviation(core::Vec2 p) const;
+  /// Length of the rest of the path from p, metres.
+  double remaining(core::Vec2 p) const;
+
+ private:
+  TrackerParams params_;
+  std::vector<core::Vec2> path_;
+  std::size_t next_ = 0;  // the waypoint being approached
+};
+
+}  // namespace saegt::control

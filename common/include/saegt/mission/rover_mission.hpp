@@ -1,0 +1,118 @@
+#pragma once
+/// @file
+/// The rover's behaviour: drive from the start to the goal only inside the scout's certificate.
+///
+/// States: WAIT (no certificate yet, or the goal is not certified), DRIVE (following a plan), HOLD
+/// (stopped inside the certificate because the scout is lost or its certificate is stale), DONE.
+/// - A certificate is an immutable snapshot (planning::FootprintRegion of the certified polygons
+///   for the rover's footprint) swapped only between plans.
+/// - Plans come from planning::GlobalPlanner; the first one once the goal is certified (or, with
+///   `approach_nearest`, towards the certified point nearest to the goal).
+/// - Replanning: when a newer certificate arrives (at most every `replan_interval_s` of sim time)
+///   and its plan is shorter than the rest of the current one by `replan_gain`, or when the rover
+///   has deviated from its path by more than `max_deviation`.
+/// - Following: control::PathTracker, shielded against the current certificate.
+/// No I/O and no clock: the owner calls tick() every control period with the rover's pose, sim
+/// time and what it knows about the scout. The in-process runner and the DDS rover share it.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "saegt/control/path_tracker.hpp"
+#include "saegt/planning/global_planner.hpp"
+
+namespace saegt::mission {
+
+/// Parameters of the rover behaviour (scenario `rover:`).
+struct RoverParams {
+  core::Vec2 start;
+  double start_heading = 0.0;  ///< rad
+  core::Vec2 goal;
+  double radius = 0.3;             ///< footprint radius, m, > 0
+  double margin = 0.05;            ///< added to the radius for planning and the shield, m, >= 0
+  double goal_tolerance = 0.1;     ///< m, > 0
+  bool approach_nearest = false;   ///< drive towards the certified point nearest to the goal
+  double replan_interval_s = 2.0;  ///< sim seconds between certificate-driven replans, >= 0
+  double replan_gain = 0.05;       ///< relative shortening that justifies a new plan, in [0, 1)
+  double max_deviation = 0.15;     ///< m from the path before replanning, > 0
+  double stale_after_s = 10.0;     ///< sim seconds without a new certificate before HOLD, > 0
+  planning::PlannerParams planner;
+  control::TrackerParams tracker;
+  /// @throws core::ConfigError naming `rover.<field>`.
+  void validate() const;
+};
+
+enum class RoverState { kWait, kDrive, kHold, kDone };
+/// "WAIT", "DRIVE", "HOLD", "DONE".
+const char* to_string(RoverState state);
+
+/// A certificate as the rover holds it.
+struct RoverCertificate {
+  std::uint64_t seq = 0;
+  double received_s = 0.0;  ///< sim time of arrival
+  std::shared_ptr<const planning::FootprintRegion> region;
+};
+
+/// Builds the rover's view of certified polygons (footprint radius + margin).
+std::shared_ptr<const planning::FootprintRegion> rover_region(
+    const RoverParams& params, std::vector<geometry::PolygonWithHoles> polygons);
+
+/// What the rover knows this period.
+struct RoverInputs {
+  control::UnicyclePose pose;
+  double now_s = 0.0;
+  bool scout_alive = true;
+  /// The newest certificate (nullptr: none yet). A new seq is taken as a new snapshot.
+  std::shared_ptr<const RoverCertificate> certificate;
+};
+
+/// One period's output.
+struct RoverCommand {
+  double v = 0.0;      ///< m/s
+  double omega = 0.0;  ///< rad/s
+};
+
+class RoverMission {
+ public:
+  /// @throws core::ConfigError for invalid parameters.
+  explicit RoverMission(const RoverParams& params);
+
+  RoverCommand tick(const RoverInputs& inputs, double dt);
+
+  RoverState state() const { return state_; }
+  bool done() const { return state_ == RoverState::kDone; }
+  /// Why the rover waits or holds (empty while driving).
+  const std::string& reason() const { return reason_; }
+  /// The current plan (empty when none) and the seq of the certificate it was checked against.
+  const std::vector<core::Vec2>& plan() const { return tracker_.path(); }
+  std::uint64_t plan_certificate_seq() const { return plan_seq_; }
+  /// Status of the last planning attempt.
+  planning::PlanStatus last_status() const { return last_status_; }
+  int plans() const { return plans_; }
+  int replans() const { return replans_; }
+  int holds() const { return holds_; }
+  long shielded_periods() const { return shielded_; }
+  const RoverParams& params() const { return params_; }
+
+ private:
+  bool try_plan(const control::UnicyclePose& pose, bool replan);
+  std::optional<core::Vec2> target() const;
+
+  RoverParams params_;
+  planning::GlobalPlanner planner_;
+  control::PathTracker tracker_;
+  RoverState state_ = RoverState::kWait;
+  std::string reason_ = "no certificate yet";
+  std::shared_ptr<const RoverCertificate> cert_;
+  std::uint64_t plan_seq_ = 0;
+  double last_replan_s_ = -1e300;
+  std::uint64_t considered_seq_ = 0;
+  planning::PlanStatus last_status_ = planning::PlanStatus::kTimeout;
+  int plans_ = 0, replans_ = 0, holds_ = 0;
+  long shielded_ = 0;
+};
+
+}  // namespace saegt::mission

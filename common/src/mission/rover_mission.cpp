@@ -1,0 +1,180 @@
+#include "saegt/mission/rover_mission.hpp"
+
+#include <cmath>
+
+#include "saegt/core/error.hpp"
+#include "saegt/core/format.hpp"
+
+namespace saegt::mission {
+
+using core::Vec2;
+
+void RoverParams::validate() const {
+  auto finite_point = [](Vec2 p, const char* key) {
+    SAEGT_THROW_UNLESS(std::isfinite(p.x) && std::isfinite(p.y), key,
+                       "(" + core::format_number(p.x) + ", " + core::format_number(p.y) + ")",
+                       "a finite point in metres");
+  };
+  finite_point(start, "rover.start");
+  finite_point(goal, "rover.goal");
+  SAEGT_THROW_UNLESS(std::isfinite(start_heading), "rover.heading",
+                     core::format_number(start_heading), "finite radians");
+  SAEGT_THROW_UNLESS(std::isfinite(radius) && radius > 0.0, "rover.radius",
+                     core::format_number(radius), "finite metres > 0");
+  SAEGT_THROW_UNLESS(std::isfinite(margin) && margin >= 0.0, "rover.margin",
+                     core::format_number(margin), "finite metres >= 0");
+  SAEGT_THROW_UNLESS(std::isfinite(goal_tolerance) && goal_tolerance > 0.0, "rover.goal_tolerance",
+                     core::format_number(goal_tolerance), "finite metres > 0");
+  SAEGT_THROW_UNLESS(std::isfinite(replan_interval_s) && replan_interval_s >= 0.0,
+                     "rover.replan_interval", core::format_number(replan_interval_s),
+                     "finite seconds >= 0");
+  SAEGT_THROW_UNLESS(replan_gain >= 0.0 && replan_gain < 1.0, "rover.replan_gain",
+                     core::format_number(replan_gain), "a fraction in [0, 1)");
+  SAEGT_THROW_UNLESS(std::isfinite(max_deviation) && max_deviation > 0.0, "rover.max_deviation",
+                     core::format_number(max_deviation), "finite metres > 0");
+  SAEGT_THROW_UNLESS(std::isfinite(stale_after_s) && stale_after_s > 0.0, "rover.stale_after",
+                     core::format_number(stale_after_s), "finite seconds > 0");
+  planner.validate();
+  tracker.validate();
+  SAEGT_THROW_UNLESS(planner.turning_radius == 0.0, "rover.turning_radius",
+                     core::format_number(planner.turning_radius),
+                     "0 for the driving rover (it turns in place; Reeds-Shepp plans are "
+                     "available from planning::GlobalPlanner but not followed yet)");
+}
+
+const char* to_string(RoverState s) {
+  switch (s) {
+    case RoverState::kWait:
+      return "WAIT";
+    case RoverState::kDrive:
+      return "DRIVE";
+    case RoverState::kHold:
+      return "HOLD";
+    case RoverState::kDone:
+      return "DONE";
+  }
+  return "?";
+}
+
+std::shared_ptr<const planning::FootprintRegion> rover_region(
+    const RoverParams& params, std::vector<geometry::PolygonWithHoles> polygons) {
+  planning::FootprintParams fp;
+  fp.radius = params.radius + params.margin;
+  return std::make_shared<const planning::FootprintRegion>(std::move(polygons), fp);
+}
+
+RoverMission::RoverMission(const RoverParams& params)
+    : params_(params), planner_(params.planner), tracker_(params.tracker) {
+  params_.validate();
+}
+
+std::optional<Vec2> RoverMission::target() const {
+  if (!cert_ || !cert_->region) return std::nullopt;
+  const auto& region = *cert_->region;
+  if (region.contains_disc(params_.goal)) return params_.goal;
+  if (!params_.approach_nearest) return std::nullopt;
+  // The certified footprint centre nearest to the goal, on a 0.1 m lattice of the region's box.
+  std::optional<Vec2> best;
+  double best_d = 1e300;
+  const double s = 0.1;
+  for (double y = region.lower().y + s / 2; y < region.upper().y; y += s) {
+    for (double x = region.lower().x + s / 2; x < region.upper().x; x += s) {
+      const double d = (Vec2{x, y} - params_.goal).norm();
+      if (d < best_d && region.contains_disc({x, y})) {
+        best_d = d;
+        best = Vec2{x, y};
+      }
+    }
+  }
+  return best;
+}
+
+bool RoverMission::try_plan(const control::UnicyclePose& pose, bool replan) {
+  const auto goal = target();
+  if (!goal) {
+    reason_ = "goal not certified yet";
+    return false;
+  }
+  const planning::PlanResult r = planner_.plan(cert_->region, {{pose.p, pose.theta}, {*goal, 0.0}});
+  last_status_ = r.status;
+  ++plans_;
+  if (!r) {
+    reason_ = std::string("planning failed: ") + planning::to_string(r.status);
+    return false;
+  }
+  if (replan && tracker_.active() &&
+      r.length >= tracker_.remaining(pose.p) * (1.0 - params_.replan_gain)) {
+    return false;  // not worth switching
+  }
+  std::vector<Vec2> path;
+  for (const auto& q : r.path) path.push_back(q.p);
+  tracker_.set_path(std::move(path));
+  plan_seq_ = cert_->seq;
+  if (replan) ++replans_;
+  reason_.clear();
+  return true;
+}
+
+RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
+  if (state_ == RoverState::kDone) return {};
+  if (in.certificate && (!cert_ || in.certificate->seq > cert_->seq)) cert_ = in.certificate;
+  if ((in.pose.p - params_.goal).norm() <= params_.goal_tolerance) {
+    state_ = RoverState::kDone;
+    reason_.clear();
+    return {};
+  }
+  // HOLD: stop inside the certificate while the scout is lost or its certificate is stale.
+  if (cert_ && (!in.scout_alive || in.now_s - cert_->received_s > params_.stale_after_s)) {
+    if (state_ != RoverState::kHold) ++holds_;
+    state_ = RoverState::kHold;
+    reason_ = !in.scout_alive ? "scout lost" : "certificate stale";
+    return {};
+  }
+  if (!cert_) {
+    state_ = RoverState::kWait;
+    reason_ = "no certificate yet";
+    return {};
+  }
+  if (state_ == RoverState::kHold)
+    state_ = tracker_.active() ? RoverState::kDrive : RoverState::kWait;
+
+  if (!tracker_.active()) {
+    if (considered_seq_ == cert_->seq) return {};  // nothing new to plan on
+    considered_seq_ = cert_->seq;
+    last_replan_s_ = in.now_s;
+    if (!try_plan(in.pose, false)) {
+      state_ = RoverState::kWait;
+      return {};
+    }
+    state_ = RoverState::kDrive;
+  } else if (tracker_.deviation(in.pose.p) > params_.max_deviation) {
+    considered_seq_ = cert_->seq;
+    last_replan_s_ = in.now_s;
+    tracker_.clear();
+    if (!try_plan(in.pose, false)) {
+      state_ = RoverState::kWait;
+      return {};
+    }
+    ++replans_;
+  } else if (cert_->seq > plan_seq_ && cert_->seq != considered_seq_ &&
+             in.now_s - last_replan_s_ >= params_.replan_interval_s) {
+    considered_seq_ = cert_->seq;
+    last_replan_s_ = in.now_s;
+    try_plan(in.pose, true);
+  }
+  const auto region = cert_->region;
+  const control::TrackerCommand c = tracker_.step(
+      in.pose, dt,
+      [&region](Vec2 a, Vec2 b, double extra) { return region->contains_capsule(a, b, extra); });
+  if (c.shielded) ++shielded_;
+  if (c.done) {
+    tracker_.clear();
+    state_ = RoverState::kWait;
+    reason_ = "at the certified point nearest to the goal";
+    considered_seq_ = cert_->seq;  // plan again once the certificate changes
+    return {};
+  }
+  return {c.v, c.omega};
+}
+
+}  // namespace saegt::mission

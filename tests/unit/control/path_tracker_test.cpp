@@ -1,0 +1,63 @@
+// PathTracker: turn in place, drive, reach every waypoint; the shield stops the rover at a wall.
+#include "saegt/control/path_tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace saegt::control {
+namespace {
+
+using core::Vec2;
+
+TEST(PathTracker, FollowsAnLShapedPath) {
+  TrackerParams p;
+  PathTracker t(p);
+  t.set_path({{0, 0}, {3, 0}, {3, 2}});
+  UnicyclePose pose{{0, 0}, M_PI / 2};  // facing +y: must turn first
+  const auto always = [](Vec2, Vec2, double) { return true; };
+  double max_dev = 0.0;
+  int steps = 0;
+  for (; steps < 1000; ++steps) {
+    const TrackerCommand c = t.step(pose, 0.1, always);
+    if (c.done) break;
+    max_dev = std::max(max_dev, t.deviation(pose.p));
+    EXPECT_LE(std::abs(c.v), p.speed + 1e-12);
+    EXPECT_LE(std::abs(c.omega), p.turn_rate + 1e-12);
+    pose = predict_unicycle(pose, c.v, c.omega, 0.1);
+  }
+  EXPECT_LT(steps, 1000);
+  EXPECT_LT((pose.p - Vec2{3, 2}).norm(), p.waypoint_tolerance + 1e-9);
+  EXPECT_LT(max_dev, 0.01);
+}
+
+TEST(PathTracker, ShieldStopsBeforeAWall) {
+  PathTracker t(TrackerParams{});
+  t.set_path({{0, 0}, {5, 0}});
+  // The certified region ends at x = 2 (for the footprint centre).
+  const auto wall = [](Vec2 a, Vec2 b, double extra) { return std::max(a.x, b.x) + extra <= 2.0; };
+  UnicyclePose pose{{0, 0}, 0.0};
+  bool shielded = false;
+  for (int i = 0; i < 200; ++i) {
+    const TrackerCommand c = t.step(pose, 0.1, wall);
+    shielded = shielded || c.shielded;
+    const UnicyclePose next = predict_unicycle(pose, c.v, c.omega, 0.1);
+    ASSERT_LE(next.p.x, 2.0 + 1e-12);
+    pose = next;
+  }
+  EXPECT_TRUE(shielded);
+  EXPECT_GT(pose.p.x, 1.9);  // it got close, then stopped
+}
+
+TEST(PathTracker, PredictMatchesStraightAndArc) {
+  const UnicyclePose s = predict_unicycle({{1, 1}, 0.0}, 1.0, 0.0, 2.0);
+  EXPECT_NEAR(s.p.x, 3.0, 1e-12);
+  const UnicyclePose q =
+      predict_unicycle({{0, 0}, 0.0}, M_PI / 2, M_PI / 2, 1.0);  // quarter turn, r = 1
+  EXPECT_NEAR(q.p.x, 1.0, 1e-12);
+  EXPECT_NEAR(q.p.y, 1.0, 1e-12);
+  EXPECT_NEAR(q.theta, M_PI / 2, 1e-12);
+}
+
+}  // namespace
+}  // namespace saegt::control

@@ -1,0 +1,145 @@
+// RoverMission: WAIT until the goal is certified, plan, drive inside the certificate, HOLD when the
+// scout is lost or the certificate is stale, resume, DONE at the goal.
+#include "saegt/mission/rover_mission.hpp"
+
+#include <gtest/gtest.h>
+
+#include "saegt/core/error.hpp"
+
+namespace saegt::mission {
+namespace {
+
+using core::Vec2;
+
+geometry::PolygonWithHoles box(double x1, double y1, bool with_hole) {
+  geometry::PolygonWithHoles p;
+  p.outer = {{0, 0}, {x1, 0}, {x1, y1}, {0, y1}};
+  if (with_hole) p.holes.push_back({{8, 1}, {8, 3}, {10, 3}, {10, 1}});
+  return p;
+}
+
+struct Sim {
+  RoverParams params;
+  control::UnicyclePose pose;
+  double now = 0.0;
+  std::shared_ptr<const RoverCertificate> cert;
+  std::uint64_t seq = 0;
+  void certify(geometry::PolygonWithHoles p) {
+    auto c = std::make_shared<RoverCertificate>();
+    c->seq = ++seq;
+    c->received_s = now;
+    c->region = rover_region(params, {std::move(p)});
+    cert = c;
+  }
+};
+
+RoverParams params() {
+  RoverParams p;
+  p.start = {1.0, 2.0};
+  p.goal = {15.0, 2.0};
+  p.radius = 0.3;
+  p.planner.time_budget_s = 0.2;
+  return p;
+}
+
+TEST(RoverMission, WaitsPlansDrivesHoldsResumes) {
+  Sim s;
+  s.params = params();
+  s.pose = {s.params.start, 0.0};
+  RoverMission rover(s.params);
+  // No certificate: WAIT.
+  auto cmd = rover.tick({s.pose, s.now, true, nullptr}, 0.1);
+  EXPECT_EQ(rover.state(), RoverState::kWait);
+  EXPECT_EQ(cmd.v, 0.0);
+  // The goal is not certified yet: WAIT.
+  s.certify(box(10, 4, false));
+  cmd = rover.tick({s.pose, s.now, true, s.cert}, 0.1);
+  EXPECT_EQ(rover.state(), RoverState::kWait);
+  EXPECT_EQ(rover.reason(), "goal not certified yet");
+  // Certified: plan and drive around the hole.
+  s.certify(box(20, 4, true));
+  int held = 0;
+  for (int i = 0; i < 2000 && !rover.done(); ++i) {
+    const bool alive = !(i >= 50 && i < 80);  // the scout is lost for 3 s
+    cmd = rover.tick({s.pose, s.now, alive, s.cert}, 0.1);
+    if (!alive) {
+      EXPECT_EQ(rover.state(), RoverState::kHold);
+      EXPECT_EQ(rover.reason(), "scout lost");
+      EXPECT_EQ(cmd.v, 0.0);
+      ++held;
+    }
+    const auto next = control::predict_unicycle(s.pose, cmd.v, cmd.omega, 0.1);
+    ASSERT_TRUE(s.cert->region->contains_capsule(s.pose.p, next.p, 1e-9))
+        << "left the certificate at step " << i;
+    s.pose = next;
+    s.now += 0.1;
+    // Keep the certificate fresh (the scout publishes every few seconds).
+    if (i % 20 == 0 && alive) s.certify(box(20, 4, true));
+  }
+  EXPECT_TRUE(rover.done());
+  EXPECT_EQ(held, 30);
+  EXPECT_EQ(rover.holds(), 1);
+  EXPECT_LT((s.pose.p - s.params.goal).norm(), s.params.goal_tolerance + 1e-9);
+  EXPECT_GE(rover.plans(), 1);
+}
+
+TEST(RoverMission, HoldsOnAStaleCertificate) {
+  Sim s;
+  s.params = params();
+  s.params.stale_after_s = 2.0;
+  s.pose = {s.params.start, 0.0};
+  RoverMission rover(s.params);
+  s.certify(box(20, 4, false));
+  for (int i = 0; i < 25; ++i) {
+    rover.tick({s.pose, s.now, true, s.cert}, 0.1);
+    s.now += 0.1;
+  }
+  EXPECT_EQ(rover.state(), RoverState::kHold);
+  EXPECT_EQ(rover.reason(), "certificate stale");
+  s.certify(box(20, 4, false));
+  const auto cmd = rover.tick({s.pose, s.now, true, s.cert}, 0.1);
+  EXPECT_EQ(rover.state(), RoverState::kDrive);
+  EXPECT_NE(cmd.v + cmd.omega, 0.0);
+}
+
+TEST(RoverMission, ApproachesTheNearestCertifiedPoint) {
+  Sim s;
+  s.params = params();
+  s.params.approach_nearest = true;
+  s.pose = {s.params.start, 0.0};
+  RoverMission rover(s.params);
+  s.certify(box(10, 4, false));
+  for (int i = 0; i < 600; ++i) {
+    const auto cmd = rover.tick({s.pose, s.now, true, s.cert}, 0.1);
+    s.pose = control::predict_unicycle(s.pose, cmd.v, cmd.omega, 0.1);
+    s.now += 0.1;
+    if (i % 50 == 0) s.certify(box(10, 4, false));  // fresh, but no bigger
+  }
+  // At the box's end nearest to the goal (x = 10 - r - margin), waiting.
+  EXPECT_NEAR(s.pose.p.x, 10.0 - 0.35, 0.1);
+  EXPECT_EQ(rover.state(), RoverState::kWait);
+}
+
+TEST(RoverMission, StartOutsideIsReported) {
+  Sim s;
+  s.params = params();
+  s.params.start = {0.1, 2.0};  // the footprint sticks out of the box
+  s.pose = {s.params.start, 0.0};
+  RoverMission rover(s.params);
+  s.certify(box(20, 4, false));
+  rover.tick({s.pose, s.now, true, s.cert}, 0.1);
+  EXPECT_EQ(rover.state(), RoverState::kWait);
+  EXPECT_EQ(rover.last_status(), planning::PlanStatus::kStartOutsideCertified);
+}
+
+TEST(RoverMission, RejectsBadParameters) {
+  RoverParams p = params();
+  p.radius = 0.0;
+  EXPECT_THROW(RoverMission{p}, core::ConfigError);
+  p = params();
+  p.replan_gain = 1.0;
+  EXPECT_THROW(RoverMission{p}, core::ConfigError);
+}
+
+}  // namespace
+}  // namespace saegt::mission
