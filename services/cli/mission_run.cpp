@@ -11,6 +11,7 @@
 #include "render.hpp"
 #include "replay.hpp"
 #include "saegt/geometry/certified_region.hpp"
+#include "saegt/mission/rover_mission.hpp"
 #include "saegt/mission/scout_mission.hpp"
 #include "saegt/safety/certificate.hpp"
 #include "saegt/sim/world.hpp"
@@ -64,7 +65,24 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   spec.kind = sim::AgentKind::kPoint;
   spec.start = s.scout_start;
   spec.max_speed = s.scout.speed;
-  sim::World world(s.terrain, h, {spec});
+  std::vector<sim::AgentSpec> agents{spec};
+  if (s.rover) {
+    sim::AgentSpec r;
+    r.name = "rover";
+    r.kind = sim::AgentKind::kUnicycle;
+    r.start = s.rover->start;
+    r.heading = s.rover->start_heading;
+    r.max_speed = s.rover->tracker.speed;
+    r.max_turn_rate = s.rover->tracker.turn_rate;
+    agents.push_back(r);
+  }
+  sim::World world(s.terrain, h, agents);
+  std::optional<mission::RoverMission> rover;
+  if (s.rover) rover.emplace(*s.rover);
+  std::shared_ptr<const mission::RoverCertificate> rover_cert;
+  std::vector<Vec2> rover_driven;
+  long rover_uncertified = 0;
+  double rover_time = 0.0;
   sim::ProprioceptiveSensor sensor(s.terrain, s.sensor_noise, s.seed);
   mission::ScoutMission mission(grid, s.scout, s.initial_safe, s.scout_start);
 
@@ -79,8 +97,10 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
                                 ? (fs::path(opt.out_dir) / "trace.csv").string()
                                 : std::string());
   auto trace_row = [&]() {
-    const Vec2 p = world.state(0).position;
-    trace.row(world.now_seconds(), "scout", p, s.terrain->value(p));
+    for (std::size_t a = 0; a < world.agent_count(); ++a) {
+      const Vec2 p = world.state(a).position;
+      trace.row(world.now_seconds(), world.spec(a).name, p, s.terrain->value(p));
+    }
   };
 
   // Bootstrap: random readings inside the initial safe disc (the paper's initialisation).
@@ -122,6 +142,12 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
     // paper's figures do); the fallback's is the physical local free space.
     pic.local_free_space_label =
         mission.diffeomorphic_leg() ? "free space (model cell)" : "free space (physical)";
+    if (rover) {
+      pic.rover = world.state(1).position;
+      pic.rover_radius = s.rover->radius;
+      pic.rover_plan = rover->plan();
+      pic.rover_driven = rover_driven;
+    }
     return pic;
   };
   auto progress = [&](bool final_line) {
@@ -144,41 +170,84 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   };
 
   trace_row();
+  if (rover) rover_driven.push_back(world.state(1).position);
   const double dt = s.control_dt;
-  while (!mission.done()) {
-    const auto c0 = std::chrono::steady_clock::now();
-    const mission::ScoutCommand cmd = mission.tick(world.state(0).position, dt, readings);
-    const auto c1 = std::chrono::steady_clock::now();
-    readings.clear();
-    const int t_now = mission.explorer().t();
-    if (t_now != last_t) {  // a time step of Algorithm 1 ran in this tick
-      step_ms.push_back(std::chrono::duration<double, std::milli>(c1 - c0).count());
-      last_t = t_now;
-      const int it = mission.iterations();
-      if (it != last_frame_iter) {
-        last_frame_iter = it;
-        progress(false);
-        if (opt.frames && !opt.out_dir.empty()) {
-          render::write_png(grid, picture(s.name + "  iteration " + std::to_string(it)),
-                            numbered((fs::path(opt.out_dir) / "frames" / "").string(), it, ".png"));
+  bool scout_active = true;
+  while (scout_active || (rover && !rover->done())) {
+    mission::ScoutCommand cmd;
+    if (scout_active) {
+      const auto c0 = std::chrono::steady_clock::now();
+      cmd = mission.tick(world.state(0).position, dt, readings);
+      const auto c1 = std::chrono::steady_clock::now();
+      readings.clear();
+      const int t_now = mission.explorer().t();
+      if (t_now != last_t) {  // a time step of Algorithm 1 ran in this tick
+        step_ms.push_back(std::chrono::duration<double, std::milli>(c1 - c0).count());
+        last_t = t_now;
+        if (rover && !rover->done()) {
+          // The certificate as the scout publishes it, seen through the rover's footprint.
+          rover_cert = mission::rover_certificate(
+              *s.rover, record::certificate_polygons(mission, grid, world.state(0).position),
+              static_cast<std::uint64_t>(t_now), world.now_seconds());
         }
-        if (opt.dump_certificates > 0 && !opt.out_dir.empty() && it % opt.dump_certificates == 0) {
-          write_file_atomically(
-              numbered((fs::path(opt.out_dir) / "certificates" / "iter_").string(), it, ".json"),
-              certificate_json(it, mission.certificate(), grid, world.state(0).position).dump() +
-                  "\n");
+        const int it = mission.iterations();
+        if (it != last_frame_iter) {
+          last_frame_iter = it;
+          progress(false);
+          if (opt.frames && !opt.out_dir.empty()) {
+            render::write_png(
+                grid, picture(s.name + "  iteration " + std::to_string(it)),
+                numbered((fs::path(opt.out_dir) / "frames" / "").string(), it, ".png"));
+          }
+          if (opt.dump_certificates > 0 && !opt.out_dir.empty() &&
+              it % opt.dump_certificates == 0) {
+            write_file_atomically(
+                numbered((fs::path(opt.out_dir) / "certificates" / "iter_").string(), it, ".json"),
+                certificate_json(it, mission.certificate(), grid, world.state(0).position).dump() +
+                    "\n");
+          }
         }
       }
+      if (mission.done()) {
+        scout_active = false;
+        cmd = {};
+      }
     }
-    if (mission.done()) break;
+    if (!scout_active && !rover) break;
     world.command_velocity(0, cmd.velocity);
+    if (rover) {
+      mission::RoverInputs in;
+      in.pose = {world.state(1).position, world.state(1).heading};
+      in.now_s = world.now_seconds();
+      in.scout_alive = true;
+      in.certificate_final = !scout_active;
+      in.confirmed_s = world.now_seconds();  // the scout runs in this process: always current
+      in.certificate = rover_cert;
+      const mission::RoverCommand rc = rover->tick(in, dt);
+      world.command_unicycle(1, rc.v, rc.omega);
+      if (rover->done()) {
+        rover_time = world.now_seconds();
+        if (!scout_active) break;
+      }
+    }
     world.step(dt);
-    const Vec2 p = world.state(0).position;
-    if (!mission.certificate().contains(p)) ++uncertified_steps;
-    if ((p - driven.back()).norm() > 0.0) driven.push_back(p);
+    if (scout_active) {
+      const Vec2 p = world.state(0).position;
+      if (!mission.certificate().contains(p)) ++uncertified_steps;
+      if ((p - driven.back()).norm() > 0.0) driven.push_back(p);
+    }
     trace_row();
+    if (rover) {
+      const Vec2 q = world.state(1).position;
+      if (!record::footprint_certified(mission.certificate(), q, s.rover->radius)) {
+        ++rover_uncertified;
+      }
+      if ((q - rover_driven.back()).norm() > 0.0) rover_driven.push_back(q);
+      if (world.state(1).trapped) break;
+    }
     if (world.state(0).trapped) break;
-    if (cmd.measure) {
+    if (scout_active && cmd.measure) {
+      const Vec2 p = world.state(0).position;
       readings.push_back({p, sensor.measure(p)});
       measured.push_back(p);
     }
@@ -212,7 +281,22 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   simsum.path_length_m = world.state(0).distance;
   simsum.sim_time_s = world.now_seconds();
   simsum.wall_time_s = std::chrono::duration<double>(wall1 - wall0).count();
-  MissionResult r = record::evaluate(s, scout, simsum);
+  record::RoverSummary rs;
+  if (rover) {
+    rs.reached_goal = rover->done();
+    rs.state = mission::to_string(rover->state());
+    rs.reason = rover->reason();
+    rs.path_length_m = world.state(1).distance;
+    rs.unsafe_steps = world.state(1).unsafe_steps;
+    rs.uncertified_steps = rover_uncertified;
+    rs.time_s = rover->done() ? rover_time : world.now_seconds();
+    rs.plans = rover->plans();
+    rs.replans = rover->replans();
+    rs.holds = rover->holds();
+    rs.shielded_periods = rover->shielded_periods();
+    rs.last_plan_status = planning::to_string(rover->last_status());
+  }
+  MissionResult r = record::evaluate(s, scout, simsum, rover ? &rs : nullptr);
 
   if (!opt.out_dir.empty()) {
     trace.close();

@@ -12,6 +12,7 @@
 
 #include "saegt/core/error.hpp"
 #include "saegt/geometry/cell_region.hpp"
+#include "saegt/geometry/certified_region.hpp"
 
 namespace saegt::record {
 
@@ -48,8 +49,27 @@ double percentile(std::vector<double> v, double q) {
   return v[i];
 }
 
+std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::ScoutMission& scout,
+                                                             const core::Grid& grid,
+                                                             core::Vec2 position) {
+  if (scout.region()) return {scout.region()->exact};
+  if (auto r = geometry::build_certified_region(grid, scout.certificate(), position); r.region) {
+    return {r.region->exact};
+  }
+  return {};
+}
+
+bool footprint_certified(const safety::Certificate& c, core::Vec2 p, double r) {
+  if (!c.contains(p)) return false;
+  for (int j = 0; j < 16; ++j) {
+    const double t = 2 * M_PI * j / 16;
+    if (!c.contains(p + core::Vec2{r * std::cos(t), r * std::sin(t)})) return false;
+  }
+  return true;
+}
+
 MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
-                       const SimSummary& sim) {
+                       const SimSummary& sim, const RoverSummary* rover) {
   const core::Grid grid(s.grid);
   const std::vector<std::uint8_t> truth_safe = truth_safe_mask(s);
   long false_safe = 0, safe_count = 0;
@@ -105,6 +125,25 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
   }
   if (reachable > 0 && certified_area / reachable < s.pass.min_certified_fraction) {
     fail("certified fraction below " + std::to_string(s.pass.min_certified_fraction));
+  }
+  if (rover != nullptr) {
+    r.metrics["rover_reached_goal"] = rover->reached_goal;
+    r.metrics["rover_state"] = rover->state;
+    r.metrics["rover_reason"] = rover->reason;
+    r.metrics["rover_path_length_m"] = rover->path_length_m;
+    r.metrics["rover_unsafe_steps"] = rover->unsafe_steps;
+    r.metrics["rover_uncertified_steps"] = rover->uncertified_steps;
+    r.metrics["rover_time_s"] = rover->time_s;
+    r.metrics["plans"] = rover->plans;
+    r.metrics["replans"] = rover->replans;
+    r.metrics["holds"] = rover->holds;
+    r.metrics["rover_shielded_periods"] = rover->shielded_periods;
+    r.metrics["rover_last_plan_status"] = rover->last_plan_status;
+    if (s.pass.rover_reached_goal && !rover->reached_goal) {
+      fail("the rover did not reach its goal (" + rover->state +
+           (rover->reason.empty() ? "" : ": " + rover->reason) + ")");
+    }
+    if (rover->unsafe_steps > s.pass.max_rover_unsafe_steps) fail("rover unsafe steps");
   }
   r.passed = r.failed_because.empty();
   r.metrics["passed"] = r.passed;

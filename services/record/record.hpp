@@ -13,7 +13,9 @@
 
 #include "saegt/core/grid.hpp"
 #include "saegt/core/types.hpp"
+#include "saegt/geometry/cell_region.hpp"
 #include "saegt/gp/measurement.hpp"
+#include "saegt/mission/scout_mission.hpp"
 #include "saegt/sim/world.hpp"
 #include "scenario.hpp"
 
@@ -60,9 +62,34 @@ struct SimSummary {
   double wall_time_s = 0.0;
 };
 
-/// Builds the metrics document and applies the scenario's pass criteria.
+/// The rover's side (scenarios with a rover).
+struct RoverSummary {
+  bool reached_goal = false;
+  std::string state;   ///< mission::to_string(RoverState) at the end
+  std::string reason;  ///< why it waited or held at the end (empty when done)
+  double path_length_m = 0.0;
+  long unsafe_steps = 0;       ///< ground truth: periods ending where f < h
+  long uncertified_steps = 0;  ///< periods whose footprint left the scout's certificate
+  double time_s = 0.0;         ///< sim time when the goal was reached (or the end)
+  int plans = 0, replans = 0, holds = 0;
+  long shielded_periods = 0;
+  std::string last_plan_status;
+};
+
+/// Builds the metrics document and applies the scenario's pass criteria. With a rover, adds
+/// rover_reached_goal, rover_path_length_m, rover_unsafe_steps, rover_time_s, replans, holds, ...
 MissionResult evaluate(const scenario::Scenario& scenario, const ScoutSummary& scout,
-                       const SimSummary& sim);
+                       const SimSummary& sim, const RoverSummary* rover = nullptr);
+
+/// The polygons the scout publishes with a certificate: the certified polygon of its current leg
+/// when it has one, else the one built around its position (common/geometry).
+std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::ScoutMission& scout,
+                                                             const core::Grid& grid,
+                                                             core::Vec2 scout_position);
+
+/// Independent sampled check of a disc footprint against a certificate's discs: the centre and
+/// 16 points of the boundary circle are certified.
+bool footprint_certified(const safety::Certificate& certificate, core::Vec2 centre, double radius);
 
 /// Median, 95th percentile and maximum of `v` (nearest-rank; 0 for an empty vector).
 double percentile(std::vector<double> v, double q);

@@ -17,7 +17,8 @@ struct Rgb {
 };
 constexpr Rgb kWhite{1, 1, 1}, kGray{0.62, 0.62, 0.62}, kLightBlue{0.62, 0.81, 0.97},
     kRed{0.86, 0.16, 0.16}, kPurple{0.58, 0.2, 0.78}, kDarkBlue{0.05, 0.15, 0.55},
-    kPath{0.1, 0.1, 0.1}, kPlan{0.95, 0.55, 0.05}, kBlack{0.0, 0.0, 0.0}, kGreen{0.1, 0.75, 0.2};
+    kPath{0.1, 0.1, 0.1}, kPlan{0.95, 0.55, 0.05}, kBlack{0.0, 0.0, 0.0}, kGreen{0.1, 0.75, 0.2},
+    kRoverPlan{0.85, 0.1, 0.75}, kRover{0.55, 0.0, 0.45};
 
 void set(cairo_t* cr, Rgb c) {
   cairo_set_source_rgb(cr, c.r, c.g, c.b);
@@ -119,6 +120,16 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
     dot(*pic.scout, kPath, mark * 0.8);
     dot(*pic.scout, kPlan, mark * 0.45);
   }
+  polyline(pic.rover_plan, kRoverPlan, 1.5);
+  polyline(pic.rover_driven, kRover, 2.2);
+  if (pic.rover) {
+    // The footprint to scale (at least a visible mark).
+    const double r_px = std::max(mark * 0.6, pic.rover_radius / res * cell);
+    const auto [rx, ry] = px(*pic.rover);
+    cairo_set_source_rgba(cr, kRover.r, kRover.g, kRover.b, 0.55);
+    cairo_arc(cr, rx, ry, r_px, 0, 2 * M_PI);
+    cairo_fill(cr);
+  }
 
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   if (!pic.title.empty()) {
@@ -139,7 +150,8 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
       {kLightBlue, "safe set S_t", false}, {kRed, "frontier G_t", false},
       {kPurple, "subgoal", true},          {kDarkBlue, "goal", true},
       {kBlack, "obstacles", false},        {kGreen, pic.local_free_space_label.c_str(), false},
-      {kPath, "scout path", false},        {kPlan, "planned path", false}};
+      {kPath, "scout path", false},        {kPlan, "planned path", false},
+      {kRover, "rover path", false},       {kRoverPlan, "rover plan", false}};
   const double lh = 22, box_h = lh * static_cast<double>(std::size(entries)) + 14;
   set(cr, kWhite);
   cairo_rectangle(cr, lx, ly, panel - 25, box_h);

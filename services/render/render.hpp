@@ -30,6 +30,10 @@ struct MapPicture {
       obstacles;                             ///< workspace minus the certified polygon (black)
   std::vector<core::Vec2> local_free_space;  ///< the reactive controller's LF (green)
   std::string local_free_space_label = "local free space";  ///< legend text (physical or model)
+  std::optional<core::Vec2> rover;       ///< the rover's position (drawn as its footprint)
+  double rover_radius = 0.0;             ///< metres
+  std::vector<core::Vec2> rover_plan;    ///< the rover's current global plan
+  std::vector<core::Vec2> rover_driven;  ///< where the rover drove
 };
 
 /// Writes `picture` to `png_path`. Cell side in whole pixels: floor(900 / max(nx, ny)), clamped to

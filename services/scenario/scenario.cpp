@@ -205,7 +205,7 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   s.source = path;
   const Node root(doc, "", &s.source);
   root.expect_map({"name", "description", "seed", "grid", "terrain", "scout", "initial_safe",
-                   "goal", "saegt", "sensor", "mission", "pass"});
+                   "goal", "saegt", "sensor", "mission", "pass", "rover"});
   s.name = root.at("name").text();
   if (auto d = root.find("description")) s.description = d->text();
   s.seed = static_cast<std::uint64_t>(root.at("seed").integer(0, 1L << 62));
@@ -244,6 +244,54 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
     if (!grid.cell_of(*ep.goal)) goal->fail("a point inside the grid, or null");
   } else if (!goal) {
     root.at("goal");  // required (null for goal-free)
+  }
+
+  if (auto rv = root.find("rover")) {
+    rv->expect_map({"start", "heading", "goal", "radius", "margin", "speed", "turn_rate",
+                    "turning_radius", "planner", "plan_time", "approach_nearest", "stale_after",
+                    "goal_tolerance"});
+    mission::RoverParams r;
+    r.start = rv->at("start").point();
+    if (!grid.cell_of(r.start)) rv->at("start").fail("a point inside the grid");
+    if (auto v = rv->find("heading")) r.start_heading = v->number();
+    if (auto v = rv->find("goal"); v && v->present()) {
+      r.goal = v->point();
+      if (!grid.cell_of(r.goal)) v->fail("a point inside the grid");
+      if (!ep.goal) ep.goal = r.goal;  // by default the scout explores towards the rover's goal
+    } else if (ep.goal) {
+      r.goal = *ep.goal;
+    } else {
+      rv->at("goal").fail("a point inside the grid (there is no mission goal)");
+    }
+    if (auto v = rv->find("radius")) r.radius = v->number(1e-6, 1e3, "a radius > 0 (metres)");
+    if (auto v = rv->find("margin")) r.margin = v->number(0.0, 1e3, "a margin >= 0 (metres)");
+    if (auto v = rv->find("speed")) r.tracker.speed = v->number(1e-6, 1e3, "a speed > 0 (m/s)");
+    if (auto v = rv->find("turn_rate")) {
+      r.tracker.turn_rate = v->number(1e-6, 1e3, "a turn rate > 0 (rad/s)");
+    }
+    if (auto v = rv->find("turning_radius")) {
+      r.planner.turning_radius =
+          v->number(0.0, 1e3, "a radius >= 0 (metres; 0: turn in place, > 0: Reeds-Shepp)");
+    }
+    if (auto v = rv->find("planner")) {
+      r.planner.planner = planning::planner_from_string(
+          v->choice({"rrt_connect", "rrt_star", "informed_rrt_star", "prm_star", "bit_star"}));
+    }
+    if (auto v = rv->find("plan_time")) {
+      r.planner.time_budget_s = v->number(1e-3, 60.0, "seconds in [0.001, 60]");
+    }
+    if (auto v = rv->find("approach_nearest")) r.approach_nearest = v->boolean();
+    if (auto v = rv->find("stale_after")) r.stale_after_s = v->number(1e-3, 1e6, "seconds > 0");
+    if (auto v = rv->find("goal_tolerance")) {
+      r.goal_tolerance = v->number(1e-6, 1e3, "a distance > 0 (metres)");
+    }
+    r.planner.seed = s.seed;
+    try {
+      r.validate();
+    } catch (const ConfigError& e) {
+      throw ConfigError(path + ": " + e.what());
+    }
+    s.rover = r;
   }
 
   const Node sa = root.at("saegt");
@@ -325,7 +373,11 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
 
   if (auto p = root.find("pass")) {
     p->expect_map({"reached_goal", "max_unsafe_steps", "max_false_safe_cells", "max_iterations",
-                   "min_certified_fraction"});
+                   "min_certified_fraction", "rover_reached_goal", "max_rover_unsafe_steps"});
+    if (auto v = p->find("rover_reached_goal")) s.pass.rover_reached_goal = v->boolean();
+    if (auto v = p->find("max_rover_unsafe_steps")) {
+      s.pass.max_rover_unsafe_steps = v->integer(0, 1L << 40);
+    }
     if (auto v = p->find("reached_goal")) s.pass.reached_goal = v->boolean();
     if (auto v = p->find("max_unsafe_steps")) s.pass.max_unsafe_steps = v->integer(0, 1L << 40);
     if (auto v = p->find("max_false_safe_cells"))

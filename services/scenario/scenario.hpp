@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "saegt/core/grid.hpp"
+#include "saegt/mission/rover_mission.hpp"
 #include "saegt/mission/scout_mission.hpp"
 #include "saegt/sim/terrain.hpp"
 
@@ -22,6 +23,8 @@ struct PassCriteria {
   long max_false_safe_cells = 0;        ///< certified cells whose true value is below h
   std::optional<int> max_iterations;    ///< iterations used at most
   double min_certified_fraction = 0.0;  ///< certified / true reachable safe area, in [0, 1]
+  bool rover_reached_goal = true;       ///< the rover reaches its goal (scenarios with a rover)
+  long max_rover_unsafe_steps = 0;      ///< simulated rover steps with f < h
 };
 
 /// A loaded, validated scenario.
@@ -35,7 +38,10 @@ struct Scenario {
   core::Vec2 scout_start;            ///< snapped to the centre of its cell
   double initial_safe_radius = 0.0;  ///< S_0: cells whose centres lie within it
   std::vector<core::CellIndex> initial_safe;
-  mission::ScoutParams scout;      ///< behaviour and SAEGT parameters (incl. the goal)
+  mission::ScoutParams scout;  ///< behaviour and SAEGT parameters (incl. the goal)
+  /// The rover (`rover:`), when the scenario has one. Its goal defaults to the mission goal, and
+  /// the mission goal to the rover's.
+  std::optional<mission::RoverParams> rover;
   double sensor_noise = 0.0;       ///< standard deviation of readings (units of f)
   int bootstrap_measurements = 0;  ///< random readings inside S_0 before iteration 1
   double control_dt = 0.1;         ///< control period, s

@@ -222,12 +222,7 @@ class ScoutNode {
     content.safe.assign(static_cast<std::size_t>(grid_.size()), 0);
     for (core::CellIndex k : sm.safe_cells()) content.safe[k] = 1;
     content.certificate = &mission_.certificate();
-    if (mission_.region()) {
-      content.polygons.push_back(mission_.region()->exact);
-    } else if (auto r = geometry::build_certified_region(grid_, mission_.certificate(), position_);
-               r.region) {
-      content.polygons.push_back(r.region->exact);
-    }
+    content.polygons = record::certificate_polygons(mission_, grid_, position_);
     content.beta = sm.params().beta;
     content.lipschitz = sm.params().lipschitz;
     content.h = sm.params().h;

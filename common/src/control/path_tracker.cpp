@@ -91,6 +91,14 @@ TrackerCommand PathTracker::step(const UnicyclePose& pose, double dt, const Moti
                                : 0.0;
     if (check(pose.p, q.p, sagitta)) return c;
     c.shielded = true;
+    if (halving == 0 && std::abs(err) > 0.0) {
+      // The heading error is within tolerance but the corrected arc leaves the region (the rover
+      // stands close to the border): align exactly in place, then drive straight along the
+      // planned segment, which the planner checked.
+      c.v = 0.0;
+      c.omega = std::clamp(err / dt, -max_turn, max_turn);
+      return c;
+    }
     c.v *= 0.5;
   }
   c.v = 0.0;

@@ -36,10 +36,6 @@ void RoverParams::validate() const {
                      core::format_number(stale_after_s), "finite seconds > 0");
   planner.validate();
   tracker.validate();
-  SAEGT_THROW_UNLESS(planner.turning_radius == 0.0, "rover.turning_radius",
-                     core::format_number(planner.turning_radius),
-                     "0 for the driving rover (it turns in place; Reeds-Shepp plans are "
-                     "available from planning::GlobalPlanner but not followed yet)");
 }
 
 const char* to_string(RoverState s) {
@@ -56,11 +52,19 @@ const char* to_string(RoverState s) {
   return "?";
 }
 
-std::shared_ptr<const planning::FootprintRegion> rover_region(
-    const RoverParams& params, std::vector<geometry::PolygonWithHoles> polygons) {
+std::shared_ptr<const RoverCertificate> rover_certificate(
+    const RoverParams& params, std::vector<geometry::PolygonWithHoles> polygons, std::uint64_t seq,
+    double received_s) {
+  auto c = std::make_shared<RoverCertificate>();
+  c->seq = seq;
+  c->received_s = received_s;
   planning::FootprintParams fp;
+  fp.raster_cell = 0.1;
+  fp.radius = params.radius;
+  c->shield = std::make_shared<const planning::FootprintRegion>(polygons, fp);
   fp.radius = params.radius + params.margin;
-  return std::make_shared<const planning::FootprintRegion>(std::move(polygons), fp);
+  c->region = std::make_shared<const planning::FootprintRegion>(std::move(polygons), fp);
+  return c;
 }
 
 RoverMission::RoverMission(const RoverParams& params)
@@ -124,7 +128,12 @@ RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
     return {};
   }
   // HOLD: stop inside the certificate while the scout is lost or its certificate is stale.
-  if (cert_ && (!in.scout_alive || in.now_s - cert_->received_s > params_.stale_after_s)) {
+  const double confirmed =
+      cert_ ? (std::isnan(in.confirmed_s) ? cert_->received_s
+                                          : std::max(in.confirmed_s, cert_->received_s))
+            : 0.0;
+  const bool stale = !in.certificate_final && cert_ && in.now_s - confirmed > params_.stale_after_s;
+  if (cert_ && (!in.scout_alive || stale)) {
     if (state_ != RoverState::kHold) ++holds_;
     state_ = RoverState::kHold;
     reason_ = !in.scout_alive ? "scout lost" : "certificate stale";
@@ -162,7 +171,7 @@ RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
     last_replan_s_ = in.now_s;
     try_plan(in.pose, true);
   }
-  const auto region = cert_->region;
+  const auto region = cert_->shield;
   const control::TrackerCommand c = tracker_.step(
       in.pose, dt,
       [&region](Vec2 a, Vec2 b, double extra) { return region->contains_capsule(a, b, extra); });

@@ -25,11 +25,7 @@ struct Sim {
   std::shared_ptr<const RoverCertificate> cert;
   std::uint64_t seq = 0;
   void certify(geometry::PolygonWithHoles p) {
-    auto c = std::make_shared<RoverCertificate>();
-    c->seq = ++seq;
-    c->received_s = now;
-    c->region = rover_region(params, {std::move(p)});
-    cert = c;
+    cert = rover_certificate(params, {std::move(p)}, ++seq, now);
   }
 };
 
@@ -69,7 +65,7 @@ TEST(RoverMission, WaitsPlansDrivesHoldsResumes) {
       ++held;
     }
     const auto next = control::predict_unicycle(s.pose, cmd.v, cmd.omega, 0.1);
-    ASSERT_TRUE(s.cert->region->contains_capsule(s.pose.p, next.p, 1e-9))
+    ASSERT_TRUE(s.cert->shield->contains_capsule(s.pose.p, next.p))
         << "left the certificate at step " << i;
     s.pose = next;
     s.now += 0.1;

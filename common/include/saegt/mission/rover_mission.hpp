@@ -16,6 +16,7 @@
 /// time and what it knows about the scout. The in-process runner and the DDS rover share it.
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -49,16 +50,20 @@ enum class RoverState { kWait, kDrive, kHold, kDone };
 /// "WAIT", "DRIVE", "HOLD", "DONE".
 const char* to_string(RoverState state);
 
-/// A certificate as the rover holds it.
+/// A certificate as the rover holds it: the certified polygons seen by its footprint, twice.
 struct RoverCertificate {
   std::uint64_t seq = 0;
   double received_s = 0.0;  ///< sim time of arrival
+  /// Planning: footprint radius + margin (the margin absorbs tracking errors).
   std::shared_ptr<const planning::FootprintRegion> region;
+  /// The shield: the bare footprint radius (what safety requires).
+  std::shared_ptr<const planning::FootprintRegion> shield;
 };
 
-/// Builds the rover's view of certified polygons (footprint radius + margin).
-std::shared_ptr<const planning::FootprintRegion> rover_region(
-    const RoverParams& params, std::vector<geometry::PolygonWithHoles> polygons);
+/// Builds both views of certified polygons. Cost: two FootprintRegion constructions.
+std::shared_ptr<const RoverCertificate> rover_certificate(
+    const RoverParams& params, std::vector<geometry::PolygonWithHoles> polygons, std::uint64_t seq,
+    double received_s);
 
 /// What the rover knows this period.
 struct RoverInputs {
@@ -67,6 +72,11 @@ struct RoverInputs {
   bool scout_alive = true;
   /// The newest certificate (nullptr: none yet). A new seq is taken as a new snapshot.
   std::shared_ptr<const RoverCertificate> certificate;
+  /// The scout has finished: its last certificate is final and never goes stale.
+  bool certificate_final = false;
+  /// Sim time at which the scout last confirmed that its newest certificate is current (its
+  /// status says so); NaN: the certificate's arrival time. Stale after `stale_after_s` of it.
+  double confirmed_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// One period's output.
