@@ -17,10 +17,10 @@ terrain:
     - {centre: [11.5, 1.5], amplitude: -650, width: 1.2}
     - {centre: [11.0, 7.5], amplitude: 250, width: 1.8}
 scout: {start: [1.5, 5.0], speed: 0.5}
-initial_safe: {radius: 0.8}
+initial_safe: {radius: 0.4}
 goal: null               # the mission goal is the rover's goal
 rover:
-  start: [1.0, 5.0]
+  start: [1.5, 5.0]
   heading: 0.0
   goal: [13.5, 6.0]
   radius: 0.2

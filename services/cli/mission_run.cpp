@@ -239,7 +239,8 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
     trace_row();
     if (rover) {
       const Vec2 q = world.state(1).position;
-      if (!record::footprint_certified(mission.certificate(), q, s.rover->radius)) {
+      if (!record::footprint_certified(mission.certificate(), q,
+                                       opt.rover_true_radius.value_or(s.rover->radius))) {
         ++rover_uncertified;
       }
       if ((q - rover_driven.back()).norm() > 0.0) rover_driven.push_back(q);

@@ -4,6 +4,7 @@
 /// scenario's control period, with recording (metrics, trace, pictures, certificates).
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
 #include <string>
 
@@ -21,6 +22,9 @@ struct MissionOptions {
   bool write_picture = true;  ///< DIR/final.png
   std::ostream* progress = nullptr;  ///< progress lines (nullptr: silent)
   bool progress_in_place = false;    ///< rewrite one line (a terminal) instead of printing lines
+  /// The rover's real footprint radius for the independent footprint check (default: the
+  /// scenario's; a test sets a larger one to show that the check catches a wrong belief).
+  std::optional<double> rover_true_radius;
 };
 
 using record::MissionResult;

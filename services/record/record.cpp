@@ -52,8 +52,9 @@ double percentile(std::vector<double> v, double q) {
 std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::ScoutMission& scout,
                                                              const core::Grid& grid,
                                                              core::Vec2 position) {
-  if (scout.region()) return {scout.region()->exact};
-  if (auto r = geometry::build_certified_region(grid, scout.certificate(), position); r.region) {
+  if (auto r = geometry::build_certified_region(grid, scout.certificate(), position,
+                                                scout.params().region);
+      r.region) {
     return {r.region->exact};
   }
   return {};

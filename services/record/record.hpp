@@ -81,8 +81,8 @@ struct RoverSummary {
 MissionResult evaluate(const scenario::Scenario& scenario, const ScoutSummary& scout,
                        const SimSummary& sim, const RoverSummary* rover = nullptr);
 
-/// The polygons the scout publishes with a certificate: the certified polygon of its current leg
-/// when it has one, else the one built around its position (common/geometry).
+/// The polygons the scout publishes with a certificate: the certified polygon of the component
+/// around its position, built from its current certificate (common/geometry, O(|S_t|)).
 std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::ScoutMission& scout,
                                                              const core::Grid& grid,
                                                              core::Vec2 scout_position);

@@ -286,6 +286,8 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
       r.goal_tolerance = v->number(1e-6, 1e3, "a distance > 0 (metres)");
     }
     r.planner.seed = s.seed;
+    // The scout certifies room for the rover's footprint around the goal before it stops.
+    s.scout.goal_clearance = r.radius + r.margin;
     try {
       r.validate();
     } catch (const ConfigError& e) {

@@ -73,6 +73,45 @@ TEST(MissionScenarios, DefaultReachesItsGoalSafelyForSeveralSeeds) {
   for (std::uint64_t seed : {1, 2, 3, 4, 5, 7}) expect_safe_success("default", seed);
 }
 
+// The rover reaches its goal behind the ridge, only on certified ground, for several seeds; its
+// footprint never leaves the scout's certificate (sampled check against the discs).
+TEST(MissionScenarios, RoverEscortReachesTheGoalSafely) {
+  for (std::uint64_t seed : {7, 1, 2}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    expect_safe_success("rover_escort", seed);
+    const fs::path dir = fresh_dir("rover_escort_m" + std::to_string(seed));
+    const scenario::Scenario s = scenario::load_scenario(scenario_path("rover_escort"), seed);
+    cli::MissionOptions o;
+    o.out_dir = dir.string();
+    const json m = cli::run_mission(s, o).metrics;
+    EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+    EXPECT_EQ(m["rover_unsafe_steps"], 0);
+    EXPECT_EQ(m["rover_uncertified_steps"], 0);
+    EXPECT_GT(m["rover_path_length_m"].get<double>(), 12.0);  // around the ridge, not through
+    EXPECT_GE(m["plans"].get<int>(), 1);
+    // The trace has rows for both agents.
+    std::ifstream f(dir / "trace.csv");
+    std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find(",rover,"), std::string::npos);
+    EXPECT_NE(text.find(",scout,"), std::string::npos);
+  }
+}
+
+// Negative control: a rover that believes its footprint is 5x smaller than it is (planner and
+// shield use 0.04 m) is caught by the independent footprint check with the true 0.2 m body.
+TEST(MissionScenarios, RoverNegativeControlIsCaught) {
+  scenario::Scenario s = scenario::load_scenario(scenario_path("rover_escort"));
+  s.rover->radius = 0.04;
+  s.rover->margin = 0.0;
+  cli::MissionOptions o;
+  o.out_dir = fresh_dir("rover_negative").string();
+  o.rover_true_radius = 0.2;
+  const json m = cli::run_mission(s, o).metrics;
+  EXPECT_GT(m["rover_path_length_m"].get<double>(), 0.0);
+  EXPECT_GT(m["rover_uncertified_steps"].get<long>(), 0)
+      << "the footprint check did not notice a body larger than the rover believed";
+}
+
 TEST(MissionScenarios, PaperNavigationAAndB) {
   expect_safe_success("paper_navigation_a");
   expect_safe_success("paper_navigation_b");

@@ -21,6 +21,8 @@ void ScoutParams::validate() const {
                      "a length > 0 (metres)");
   SAEGT_THROW_UNLESS(std::isfinite(speed) && speed > 0.0, "scout.speed", format_number(speed),
                      "a speed > 0 (m/s)");
+  SAEGT_THROW_UNLESS(std::isfinite(goal_clearance) && goal_clearance >= 0.0,
+                     "mission.goal_clearance", format_number(goal_clearance), "metres >= 0");
   SAEGT_THROW_UNLESS(std::isfinite(goal_tolerance) && goal_tolerance >= 0.0,
                      "mission.goal_tolerance", format_number(goal_tolerance),
                      "a distance >= 0 (metres)");
@@ -73,6 +75,20 @@ void ScoutMission::run_time_step() {
   certificate_ = safety::Certificate::from_safety(explorer_.safety());
 }
 
+bool ScoutMission::goal_area_certified(Vec2 goal) const {
+  if (params_.goal_clearance <= 0.0) return true;
+  const auto r = geometry::build_certified_region(grid_, certificate_, goal, params_.region);
+  if (!r.region) return false;
+  const double c = params_.goal_clearance + 0.5 * grid_.resolution();
+  for (int j = 0; j < 32; ++j) {
+    const double t = 2 * M_PI * j / 32;
+    if (!r.region->exact.strictly_contains(goal + Vec2{c * std::cos(t), c * std::sin(t)})) {
+      return false;
+    }
+  }
+  return true;
+}
+
 void ScoutMission::choose_target(Vec2 position) {
   path_.clear();
   target_.reset();
@@ -81,8 +97,11 @@ void ScoutMission::choose_target(Vec2 position) {
   diffeo_leg_ = false;
   region_.reset();
   lf_.clear();
-  const auto& goal = params_.explorer.goal;
   const auto& sub = explorer_.subgoal();
+  // At the goal but its surroundings are not certified yet: explore around it instead.
+  const bool goal_pending =
+      params_.explorer.goal && (position - *params_.explorer.goal).norm() <= params_.goal_tolerance;
+  const std::optional<Vec2> goal = goal_pending ? std::nullopt : params_.explorer.goal;
   if (params_.controller != Controller::kGrid) {
     std::optional<Vec2> aim;
     if (goal && certificate_.contains(*goal)) {
@@ -346,7 +365,7 @@ ScoutCommand ScoutMission::tick(Vec2 position, double dt,
   if (phase_ == Phase::kPlan) {
     run_time_step();
     const auto& goal = params_.explorer.goal;
-    if (goal && (position - *goal).norm() <= params_.goal_tolerance) {
+    if (goal && (position - *goal).norm() <= params_.goal_tolerance && goal_area_certified(*goal)) {
       outcome_ = Outcome::kReachedGoal;
       return {};
     }

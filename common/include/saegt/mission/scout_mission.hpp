@@ -45,7 +45,11 @@ struct ScoutParams {
   double footstep_length = 0.3;  ///< metres between footstep readings, > 0
   double speed = 0.5;            ///< m/s, > 0 (the scout's speed limit)
   double goal_tolerance = 0.05;  ///< metres; the goal is reached within it, >= 0
-  int max_iterations = 1000;     ///< Algorithm 1 iterations (subgoal visits), >= 1
+  /// Metres; > 0: the goal counts as reached only once a disc of this radius around it lies in
+  /// the certified polygon (sampled at 32 points of the circle widened by half a cell), so that
+  /// a rover of that footprint can stand there; until then the scout keeps exploring around it.
+  double goal_clearance = 0.0;
+  int max_iterations = 1000;  ///< Algorithm 1 iterations (subgoal visits), >= 1
   Controller controller =
       Controller::kDiffeomorphic;    ///< how the scout moves between sampling points
   control::FallbackParams fallback;  ///< reactive gain and shield (the speed limit is `speed`)
@@ -131,6 +135,7 @@ class ScoutMission {
  private:
   void run_time_step();
   void choose_target(core::Vec2 position);
+  bool goal_area_certified(core::Vec2 goal) const;
   bool plan_reactive_leg(core::Vec2 position, core::Vec2 target);
   void fall_back_to_grid(core::Vec2 position);
   ScoutCommand reactive_tick(core::Vec2 position, double dt);
