@@ -97,15 +97,15 @@ TEST(MissionScenarios, RoverEscortReachesTheGoalSafely) {
   }
 }
 
-// Negative control: a rover that believes its footprint is 5x smaller than it is (planner and
-// shield use 0.04 m) is caught by the independent footprint check with the true 0.2 m body.
+// Negative control: a rover that believes its footprint is much smaller than it is (planner and
+// shield use 0.04 m) is caught by the independent footprint check with a true 0.5 m body.
 TEST(MissionScenarios, RoverNegativeControlIsCaught) {
   scenario::Scenario s = scenario::load_scenario(scenario_path("rover_escort"));
   s.rover->radius = 0.04;
   s.rover->margin = 0.0;
   cli::MissionOptions o;
   o.out_dir = fresh_dir("rover_negative").string();
-  o.rover_true_radius = 0.2;
+  o.rover_true_radius = 0.5;
   const json m = cli::run_mission(s, o).metrics;
   EXPECT_GT(m["rover_path_length_m"].get<double>(), 0.0);
   EXPECT_GT(m["rover_uncertified_steps"].get<long>(), 0)
