@@ -1,11 +1,15 @@
-// saegt-rover: for now (until #6 adds planning) the rover holds position. It subscribes to the
-// scout's certificates and the mission goal, validates every certificate (codec.hpp) and rejects
-// malformed, foreign or stale ones with an event and a counter, watches the scout's liveliness
-// (lease 1 s) and reports losing and regaining it. It never crashes on a bad message and always
-// answers with a zero velocity (HOLD).
+// saegt-rover: the rover over DDS. It subscribes to the scout's certificates and the mission
+// goal, validates every certificate (codec.hpp) and rejects malformed, foreign or stale ones with
+// an event and a counter, and watches the scout's liveliness (lease 1 s), reporting losing and
+// regaining it. It never crashes on a bad message.
+// With a `rover:` section in the scenario it drives: lockstep with saegt-sim, every tick it takes
+// its AgentState, runs common/mission's RoverMission (plan with OMPL inside the certificate,
+// follow, HOLD while the scout is lost or its certificate stale) and answers with a
+// VelocityCommand of the same seq; it publishes its plan and status. Without one it holds.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -13,6 +17,7 @@
 #include "parse.hpp"
 #include "record.hpp"
 #include "saegt/core/error.hpp"
+#include "saegt/mission/rover_mission.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
 #include "topics.hpp"
@@ -39,6 +44,7 @@ class RoverNode {
       : o_(o),
         mission_id_(record::mission_id(s)),
         grid_params_(s.grid),
+        dt_init_(s.control_dt),
         grid_(s.grid),
         participant_(transport::ParticipantOptions::named("saegt-rover")),
         region_in_(participant_, topics::safe_region(o.scout), Role::kCertificate),
@@ -50,6 +56,18 @@ class RoverNode {
     waitset_.attach(region_in_);
     waitset_.attach(goal_in_);
     waitset_.attach(sim_status_in_);
+    if (s.rover) {
+      rover_.emplace(*s.rover);
+      radius_ = s.rover->radius;
+      state_in_ = std::make_unique<transport::Reader<msg::AgentState>>(
+          participant_, topics::state(o.agent), Role::kStream);
+      scout_status_in_ = std::make_unique<transport::Reader<msg::MissionStatus>>(
+          participant_, topics::status(o.scout), Role::kStream);
+      cmd_out_ = std::make_unique<transport::Writer<msg::VelocityCommand>>(
+          participant_, topics::cmd_vel(o.agent), Role::kStream);
+      waitset_.attach(*state_in_);
+      waitset_.attach(*scout_status_in_);
+    }
   }
 
   int run() {
@@ -61,6 +79,7 @@ class RoverNode {
       take_goal();
       if (take_sim_done() && o_.exit_with_sim) break;
       watch_scout();
+      if (rover_) drive();
       if (Clock::now() >= next_status) {
         publish_status();
         next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -105,8 +124,13 @@ class RoverNode {
                " (certificates only grow)");
         continue;
       }
-      // An immutable snapshot, swapped whole (planning in #6 reads it between plans).
+      // An immutable snapshot, swapped whole; the planner reads it only between plans.
       latest_ = std::make_shared<const transport::DecodedSafeRegion>(std::move(*d));
+      if (rover_) {
+        rover_cert_ =
+            mission::rover_certificate(*rover_params(), latest_->polygons, latest_->seq,
+                                       static_cast<double>(m.header().sim_time_ns()) * 1e-9);
+      }
       last_certificate_at_ = Clock::now();
       sim_time_ns_ = m.header().sim_time_ns();
       ++accepted_;
@@ -171,6 +195,69 @@ class RoverNode {
     }
   }
 
+  const mission::RoverParams* rover_params() const { return rover_ ? &rover_->params() : nullptr; }
+
+  // Lockstep: one RoverMission period per AgentState tick, in order.
+  void drive() {
+    states_.clear();
+    state_in_->take(states_);
+    for (const auto& st : states_) {
+      const auto& m = st.data;
+      if (m.header().mission_id() != mission_id_ || m.agent_id() != o_.agent) continue;
+      if (!std::isfinite(m.x()) || !std::isfinite(m.y()) || !std::isfinite(m.heading())) {
+        ++rejected_;
+        events_.publish("warn", "input_rejected", "state: non-finite pose", sim_time_ns_);
+        continue;
+      }
+      if (m.header().seq() >= tick_) pending_[m.header().seq()] = m;
+    }
+    scout_statuses_.clear();
+    scout_status_in_->take(scout_statuses_);
+    for (const auto& st : scout_statuses_) {
+      if (st.data.header().mission_id() != mission_id_) continue;
+      confirmed_s_ =
+          std::max(confirmed_s_, static_cast<double>(st.data.header().sim_time_ns()) * 1e-9);
+      if (st.data.state() == "DONE") scout_done_ = true;
+    }
+    while (true) {
+      const auto it = pending_.find(tick_);
+      if (it == pending_.end()) break;
+      const msg::AgentState st = it->second;
+      pending_.erase(pending_.begin(), pending_.upper_bound(tick_));
+      sim_time_ns_ = st.header().sim_time_ns();
+      mission::RoverInputs in;
+      in.pose = {{st.x(), st.y()}, st.heading()};
+      in.now_s = static_cast<double>(sim_time_ns_) * 1e-9;
+      in.scout_alive = scout_alive_ || scout_done_;
+      in.certificate = rover_cert_;
+      in.certificate_final = scout_done_;
+      if (confirmed_s_ > -1.0) in.confirmed_s = confirmed_s_;
+      const auto before = rover_->state();
+      const mission::RoverCommand c = rover_->tick(in, dt_init_);
+      position_ = in.pose.p;
+      msg::VelocityCommand out;
+      out.agent_id(o_.agent);
+      out.header(transport::make_header(mission_id_, tick_, sim_time_ns_));
+      out.vx(c.v);
+      out.omega(c.omega);
+      out.done(rover_->done());
+      out.certificate_seq(rover_->plan_certificate_seq());
+      cmd_out_->write(out);
+      if (rover_->state() != before || rover_->plans() != plans_seen_ || tick_ % 10 == 0) {
+        if (rover_->state() != before) {
+          events_.publish("info", "rover_state",
+                          std::string(mission::to_string(before)) + " -> " +
+                              mission::to_string(rover_->state()) +
+                              (rover_->reason().empty() ? "" : " (" + rover_->reason() + ")"),
+                          sim_time_ns_);
+        }
+        plans_seen_ = rover_->plans();
+        publish_status();
+      }
+      ++tick_;
+    }
+  }
+
   std::string hold_reason() const {
     if (!scout_seen_) return "waiting for the scout";
     if (!scout_alive_) return "scout lost";
@@ -183,13 +270,24 @@ class RoverNode {
     msg::MissionStatus st;
     st.agent_id(o_.agent);
     st.header(transport::make_header(mission_id_, ++status_seq_, sim_time_ns_));
-    st.state(latest_ ? "HOLD" : "WAIT");
-    st.outcome(hold_reason());
+    if (rover_) {
+      st.state(mission::to_string(rover_->state()));
+      st.outcome(rover_->reason());
+      st.plans(static_cast<std::uint32_t>(rover_->plans()));
+      st.replans(static_cast<std::uint32_t>(rover_->replans()));
+      st.holds(static_cast<std::uint32_t>(rover_->holds()));
+      st.shield_activations(rover_->shielded_periods());
+      st.x(position_.x);
+      st.y(position_.y);
+    } else {
+      st.state(latest_ ? "HOLD" : "WAIT");
+      st.outcome(hold_reason());
+    }
     st.iteration(latest_ ? latest_->iteration : 0);
     st.certified_area_m2(latest_ ? static_cast<double>(latest_->safe_count) * grid_.resolution() *
                                        grid_.resolution()
                                  : 0.0);
-    st.distance_to_goal_m(-1.0);
+    st.distance_to_goal_m(rover_ ? (position_ - rover_->params().goal).norm() : -1.0);
     st.error_code(scout_alive_ ? 0 : 1);
     st.rejected_messages(rejected_);
     status_out_.write(st);
@@ -197,14 +295,26 @@ class RoverNode {
     msg::RoverPlan p;
     p.agent_id(o_.agent);
     p.header(transport::make_header(mission_id_, status_seq_, sim_time_ns_));
-    p.status("HOLD");
-    p.certificate_seq(latest_ ? latest_->seq : 0);
+    if (rover_) {
+      p.status(rover_->plans() == 0 ? "NONE" : planning::to_string(rover_->last_status()));
+      p.certificate_seq(rover_->plan_certificate_seq());
+      for (const core::Vec2& q : rover_->plan()) {
+        msg::Point2 pt;
+        pt.x(q.x);
+        pt.y(q.y);
+        p.path().push_back(pt);
+      }
+    } else {
+      p.status("HOLD");
+      p.certificate_seq(latest_ ? latest_->seq : 0);
+    }
     plan_out_.write(p);
   }
 
   Options o_;
   std::string mission_id_;
   core::GridParams grid_params_;
+  double dt_init_;
   core::Grid grid_;
   transport::Participant participant_;
   transport::Reader<msg::SafeRegion> region_in_;
@@ -218,6 +328,19 @@ class RoverNode {
   std::vector<transport::Sample<msg::MissionGoal>> goals_;
   std::vector<transport::Sample<msg::MissionStatus>> sim_;
   std::shared_ptr<const transport::DecodedSafeRegion> latest_;
+  std::optional<mission::RoverMission> rover_;
+  std::shared_ptr<const mission::RoverCertificate> rover_cert_;
+  std::unique_ptr<transport::Reader<msg::AgentState>> state_in_;
+  std::unique_ptr<transport::Reader<msg::MissionStatus>> scout_status_in_;
+  std::unique_ptr<transport::Writer<msg::VelocityCommand>> cmd_out_;
+  std::vector<transport::Sample<msg::AgentState>> states_;
+  std::vector<transport::Sample<msg::MissionStatus>> scout_statuses_;
+  std::map<std::uint64_t, msg::AgentState> pending_;
+  std::uint64_t tick_ = 0;
+  double dt_ = 0.1, radius_ = 0.0, confirmed_s_ = -2.0;
+  bool scout_done_ = false;
+  int plans_seen_ = 0;
+  core::Vec2 position_;
   std::optional<msg::MissionGoal> goal_;
   Clock::time_point last_certificate_at_ = Clock::now();
   bool scout_alive_ = false, scout_seen_ = false, stale_reported_ = false;

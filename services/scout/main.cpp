@@ -88,9 +88,14 @@ class ScoutNode {
         break;
       }
       if (finished) {
-        // Stay until the sim has acknowledged the end (or a grace period), so reliable samples
-        // are delivered.
-        if (std::chrono::steady_clock::now() - finished_at > std::chrono::seconds(10)) break;
+        // Stay (the rover may still be driving on the final certificate, and needs this
+        // process alive) until the sim reports the end or disappears.
+        const transport::WriterStatus sim = sim_status_in_.writers();
+        if (sim.alive > 0) sim_seen_ = true;
+        if ((sim_seen_ && sim.alive == 0) ||
+            std::chrono::steady_clock::now() - finished_at > std::chrono::hours(1)) {
+          break;
+        }
         continue;
       }
       try {
@@ -200,6 +205,9 @@ class ScoutNode {
     c.done(done);
     c.certificate_seq(region_seq_);
     cmd_out_.write(c);
+    // A status every 20 ticks at least: the rover takes it as the scout confirming that its
+    // newest certificate is current.
+    if (!done && tick_ % 20 == 0) publish_status("EXPLORE");
     ++tick_;
     return done;
   }
@@ -393,6 +401,7 @@ class ScoutNode {
   std::vector<double> step_ms_;
   bool first_map_ = true;
   bool sim_done_ = false;
+  bool sim_seen_ = false;
 };
 
 }  // namespace

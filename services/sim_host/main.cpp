@@ -63,7 +63,7 @@ class SimHost {
         o_(o),
         mission_id_(record::mission_id(s)),
         grid_(s.grid),
-        world_(s.terrain, s.scout.explorer.safety.h, {spec(s)}),
+        world_(s.terrain, s.scout.explorer.safety.h, specs(s)),
         sensor_(s.terrain, s.sensor_noise, s.seed),
         participant_(transport::ParticipantOptions::named("saegt-sim")),
         state_out_(participant_, topics::state(o.agent), Role::kStream),
@@ -80,15 +80,38 @@ class SimHost {
     waitset_.attach(cmd_in_);
     waitset_.attach(region_in_);
     waitset_.attach(scout_status_in_);
+    if (s.rover) {
+      rover_state_out_ = std::make_unique<transport::Writer<msg::AgentState>>(
+          participant_, topics::state("rover"), Role::kStream);
+      rover_cmd_in_ = std::make_unique<transport::Reader<msg::VelocityCommand>>(
+          participant_, topics::cmd_vel("rover"), Role::kStream);
+      rover_status_in_ = std::make_unique<transport::Reader<msg::MissionStatus>>(
+          participant_, topics::status("rover"), Role::kStream);
+      rover_plan_in_ = std::make_unique<transport::Reader<msg::RoverPlan>>(
+          participant_, topics::plan("rover"), Role::kStream);
+      waitset_.attach(*rover_cmd_in_);
+      rover_active_ = true;
+    }
   }
 
-  static sim::AgentSpec spec(const scenario::Scenario& s) {
+  static std::vector<sim::AgentSpec> specs(const scenario::Scenario& s) {
     sim::AgentSpec a;
     a.name = "scout";
     a.kind = sim::AgentKind::kPoint;
     a.start = s.scout_start;
     a.max_speed = s.scout.speed;
-    return a;
+    std::vector<sim::AgentSpec> v{a};
+    if (s.rover) {
+      sim::AgentSpec r;
+      r.name = "rover";
+      r.kind = sim::AgentKind::kUnicycle;
+      r.start = s.rover->start;
+      r.heading = s.rover->start_heading;
+      r.max_speed = s.rover->tracker.speed;
+      r.max_turn_rate = s.rover->tracker.turn_rate;
+      v.push_back(r);
+    }
+    return v;
   }
 
   int run() {
@@ -102,28 +125,70 @@ class SimHost {
     trace_row();
     publish_tick(boot, true);
     std::string end = "time_limit";
+    if (rover_active_) rover_driven_.push_back(world_.state(1).position);
     while (true) {
-      std::optional<msg::VelocityCommand> cmd = o_.realtime ? wait_realtime() : wait_command();
-      if (!cmd) {
-        end = transport::stop_requested() ? "stopped" : "agent_lost";
+      std::optional<msg::VelocityCommand> cmd;
+      if (scout_active_) {
+        cmd = o_.realtime ? wait_realtime() : wait_command();
+        if (!cmd) {
+          scout_active_ = false;
+          if (transport::stop_requested() || !scout_lost_ || !rover_active_) {
+            end = transport::stop_requested() ? "stopped" : "agent_lost";
+            break;
+          }
+          // The scout is gone: keep ticking the rover (it holds) for --agent-timeout seconds.
+        } else if (cmd->done()) {
+          scout_active_ = false;
+          scout_finished_ = true;
+          cmd.reset();
+        }
+      }
+      std::optional<msg::VelocityCommand> rc;
+      if (rover_active_) {
+        rc = wait_rover_command();
+        if (!rc) {
+          end = transport::stop_requested() ? "stopped" : "agent_lost";
+          break;
+        }
+        if (rc->done()) {
+          rover_active_ = false;
+          rover_time_ = world_.now_seconds();
+          rc.reset();
+        }
+      }
+      if (!scout_active_ && !rover_active_) {
+        end = scout_finished_ ? "scout_done" : "agent_lost";
         break;
       }
-      if (cmd->done()) {
-        end = "scout_done";
+      if (scout_lost_ &&
+          Clock::now() - scout_lost_at_ > std::chrono::duration<double>(o_.agent_timeout_s)) {
+        end = "agent_lost";
         break;
       }
-      world_.command_velocity(0, {cmd->vx(), cmd->vy()});
+      world_.command_velocity(0, cmd ? core::Vec2{cmd->vx(), cmd->vy()} : core::Vec2{});
+      if (s_.rover) world_.command_unicycle(1, rc ? rc->vx() : 0.0, rc ? rc->omega() : 0.0);
       world_.step(s_.control_dt);
-      const core::Vec2 p = world_.state(0).position;
-      if (!certificate_ || !certificate_->certificate->contains(p)) ++uncertified_;
-      if ((p - driven_.back()).norm() > 0.0) driven_.push_back(p);
+      if (scout_active_) {
+        const core::Vec2 p = world_.state(0).position;
+        if (!certificate_ || !certificate_->certificate->contains(p)) ++uncertified_;
+        if ((p - driven_.back()).norm() > 0.0) driven_.push_back(p);
+      }
+      if (s_.rover) {
+        const core::Vec2 q = world_.state(1).position;
+        if (!certificate_ ||
+            !record::footprint_certified(*certificate_->certificate, q, s_.rover->radius)) {
+          ++rover_uncertified_;
+        }
+        if ((q - rover_driven_.back()).norm() > 0.0) rover_driven_.push_back(q);
+      }
       trace_row();
-      if (world_.state(0).trapped) {
+      if (world_.state(0).trapped || (s_.rover && world_.state(1).trapped)) {
         end = "trapped";
         break;
       }
       std::vector<gp::Measurement> readings;
-      if (cmd->measure()) {
+      if (cmd && cmd->measure()) {
+        const core::Vec2 p = world_.state(0).position;
         readings.push_back({p, sensor_.measure(p)});
         measured_.push_back(p);
       }
@@ -133,7 +198,11 @@ class SimHost {
     }
     // The scout's final status (it is published before its last command).
     wait_for([&] { return scout_status_ && scout_status_->state() == "DONE"; },
-             end == "scout_done" ? 5.0 : 0.5);
+             end == "scout_done" || scout_finished_ ? 5.0 : 0.5);
+    if (s_.rover) {
+      wait_for([&] { return rover_status_ && (rover_active_ || rover_status_->state() == "DONE"); },
+               0.5);
+    }
     const auto wall1 = Clock::now();
     record::MissionResult r = finish(end, std::chrono::duration<double>(wall1 - wall0).count());
     publish_sim_status("DONE");
@@ -210,11 +279,26 @@ class SimHost {
     st.trapped(a.trapped);
     st.pending_measurements(static_cast<std::uint32_t>(readings.size()));
     state_out_.write(st);
+    if (rover_state_out_) {
+      const auto& r = world_.state(1);
+      msg::AgentState rs;
+      rs.agent_id("rover");
+      rs.header(transport::make_header(mission_id_, tick_, world_.now()));
+      rs.x(r.position.x);
+      rs.y(r.position.y);
+      rs.heading(r.heading);
+      rs.distance_m(r.distance);
+      rs.unsafe_steps(static_cast<std::uint32_t>(r.unsafe_steps));
+      rs.trapped(r.trapped);
+      rover_state_out_->write(rs);
+    }
   }
 
   void trace_row() {
-    const core::Vec2 p = world_.state(0).position;
-    trace_.row(world_.now_seconds(), "scout", p, s_.terrain->value(p));
+    for (std::size_t a = 0; a < world_.agent_count(); ++a) {
+      const core::Vec2 p = world_.state(a).position;
+      trace_.row(world_.now_seconds(), world_.spec(a).name, p, s_.terrain->value(p));
+    }
   }
 
   // Takes everything available; keeps the newest valid certificate, status, frontier, subgoal.
@@ -255,6 +339,29 @@ class SimHost {
     for (const auto& f : frontiers_) {
       if (f.data.header().mission_id() == mission_id_) frontier_ = f.data;
     }
+    if (rover_cmd_in_) {
+      rover_cmds_.clear();
+      rover_cmd_in_->take(rover_cmds_);
+      for (const auto& c : rover_cmds_) {
+        if (c.data.header().mission_id() != mission_id_) continue;
+        if (!std::isfinite(c.data.vx()) || !std::isfinite(c.data.omega())) {
+          ++rejected_;
+          events_.publish("warn", "command_rejected", "rover: non-finite velocity", world_.now());
+          continue;
+        }
+        if (c.data.header().seq() >= tick_) rover_commands_[c.data.header().seq()] = c.data;
+      }
+      rover_statuses_.clear();
+      rover_status_in_->take(rover_statuses_);
+      for (const auto& st : rover_statuses_) {
+        if (st.data.header().mission_id() == mission_id_) rover_status_ = st.data;
+      }
+      rover_plans_.clear();
+      rover_plan_in_->take(rover_plans_);
+      for (const auto& pl : rover_plans_) {
+        if (pl.data.header().mission_id() == mission_id_) rover_plan_ = pl.data;
+      }
+    }
     subgoals_.clear();
     subgoal_in_.take(subgoals_);
     for (const auto& g : subgoals_) {
@@ -275,8 +382,24 @@ class SimHost {
 
   // Lockstep: the command answering this tick, and the certificate it names.
   std::optional<msg::VelocityCommand> wait_command() {
-    if (!wait_for([&] { return commands_.count(tick_) > 0; }, o_.agent_timeout_s)) {
-      if (!transport::stop_requested()) {
+    if (!wait_for(
+            [&] {
+              const transport::WriterStatus w = cmd_in_.writers();
+              if (w.alive > 0) scout_seen_ = true;
+              if (scout_seen_ && w.alive == 0 && commands_.count(tick_) == 0) {
+                scout_lost_ = true;  // liveliness lost (lease 1 s): the process is gone
+                return true;
+              }
+              return commands_.count(tick_) > 0;
+            },
+            o_.agent_timeout_s) ||
+        scout_lost_) {
+      if (scout_lost_) {
+        scout_lost_at_ = Clock::now();
+        events_.publish("error", "agent_lost",
+                        o_.agent + " lost liveliness at tick " + std::to_string(tick_),
+                        world_.now());
+      } else if (!transport::stop_requested()) {
         events_.publish("error", "agent_lost",
                         "no command from " + o_.agent + " for tick " + std::to_string(tick_) +
                             " within " + std::to_string(o_.agent_timeout_s) + " s",
@@ -294,6 +417,19 @@ class SimHost {
       return std::nullopt;
     }
     last_velocity_ = {c.vx(), c.vy()};
+    return c;
+  }
+
+  std::optional<msg::VelocityCommand> wait_rover_command() {
+    if (!wait_for([&] { return rover_commands_.count(tick_) > 0; }, o_.agent_timeout_s)) {
+      if (!transport::stop_requested()) {
+        events_.publish("error", "agent_lost",
+                        "no command from rover for tick " + std::to_string(tick_), world_.now());
+      }
+      return std::nullopt;
+    }
+    msg::VelocityCommand c = rover_commands_.at(tick_);
+    rover_commands_.erase(rover_commands_.begin(), rover_commands_.upper_bound(tick_));
     return c;
   }
 
@@ -320,11 +456,11 @@ class SimHost {
     const auto& st = scout_status_;
     const std::string scout_outcome = st ? st->outcome() : "running";
     outcome_ = world_.state(0).trapped ? "trapped"
-               : end == "scout_done"   ? scout_outcome
+               : scout_finished_       ? scout_outcome
                : end == "time_limit"   ? "time_limit"
                                        : end;
     sc.outcome = outcome_;
-    sc.reached_goal = end == "scout_done" && scout_outcome == "reached_goal";
+    sc.reached_goal = scout_finished_ && scout_outcome == "reached_goal";
     if (st) {
       sc.iterations = static_cast<int>(st->iteration());
       sc.time_steps = static_cast<int>(st->time_steps());
@@ -344,7 +480,25 @@ class SimHost {
     sim.path_length_m = world_.state(0).distance;
     sim.sim_time_s = world_.now_seconds();
     sim.wall_time_s = wall_s;
-    record::MissionResult r = record::evaluate(s_, sc, sim);
+    record::RoverSummary rs;
+    if (s_.rover) {
+      rs.reached_goal = rover_status_ && rover_status_->state() == "DONE";
+      rs.state = rover_status_ ? rover_status_->state() : "WAIT";
+      rs.reason = rover_status_ ? rover_status_->outcome() : "no status from the rover";
+      if (rs.reached_goal) rs.reason.clear();
+      rs.path_length_m = world_.state(1).distance;
+      rs.unsafe_steps = world_.state(1).unsafe_steps;
+      rs.uncertified_steps = rover_uncertified_;
+      rs.time_s = rs.reached_goal && rover_time_ > 0 ? rover_time_ : world_.now_seconds();
+      if (rover_status_) {
+        rs.plans = static_cast<int>(rover_status_->plans());
+        rs.replans = static_cast<int>(rover_status_->replans());
+        rs.holds = static_cast<int>(rover_status_->holds());
+        rs.shielded_periods = static_cast<long>(rover_status_->shield_activations());
+      }
+      rs.last_plan_status = rover_plan_ ? rover_plan_->status() : "";
+    }
+    record::MissionResult r = record::evaluate(s_, sc, sim, s_.rover ? &rs : nullptr);
     r.metrics["transport"] = "dds";
     r.metrics["lockstep"] = !o_.realtime;
     r.metrics["ticks"] = tick_;
@@ -379,6 +533,14 @@ class SimHost {
         }
       }
       pic.driven_path = driven_;
+      if (s_.rover) {
+        pic.rover = world_.state(1).position;
+        pic.rover_radius = s_.rover->radius;
+        pic.rover_driven = rover_driven_;
+        if (rover_plan_) {
+          for (const auto& q : rover_plan_->path()) pic.rover_plan.push_back({q.x(), q.y()});
+        }
+      }
       pic.scout = world_.state(0).position;
       pic.measurements = measured_;
       render::write_png(grid_, pic, (fs::path(o_.out_dir) / "final.png").string());
@@ -413,6 +575,22 @@ class SimHost {
   std::vector<transport::Sample<msg::Frontier>> frontiers_;
   std::vector<transport::Sample<msg::Subgoal>> subgoals_;
   std::map<std::uint64_t, msg::VelocityCommand> commands_;
+  std::unique_ptr<transport::Writer<msg::AgentState>> rover_state_out_;
+  std::unique_ptr<transport::Reader<msg::VelocityCommand>> rover_cmd_in_;
+  std::unique_ptr<transport::Reader<msg::MissionStatus>> rover_status_in_;
+  std::unique_ptr<transport::Reader<msg::RoverPlan>> rover_plan_in_;
+  std::vector<transport::Sample<msg::VelocityCommand>> rover_cmds_;
+  std::vector<transport::Sample<msg::MissionStatus>> rover_statuses_;
+  std::vector<transport::Sample<msg::RoverPlan>> rover_plans_;
+  std::map<std::uint64_t, msg::VelocityCommand> rover_commands_;
+  std::optional<msg::MissionStatus> rover_status_;
+  std::optional<msg::RoverPlan> rover_plan_;
+  std::vector<core::Vec2> rover_driven_;
+  long rover_uncertified_ = 0;
+  double rover_time_ = 0.0;
+  bool scout_active_ = true, scout_finished_ = false, scout_seen_ = false, scout_lost_ = false;
+  bool rover_active_ = false;
+  Clock::time_point scout_lost_at_;
   std::shared_ptr<const transport::DecodedSafeRegion> certificate_;
   std::optional<msg::MissionStatus> scout_status_;
   std::optional<msg::Frontier> frontier_;

@@ -62,6 +62,7 @@ json to_json(const msg::VelocityCommand& m) {
   return {{"agent_id", m.agent_id()},
           {"header", header(m.header())},
           {"velocity", {num(m.vx()), num(m.vy())}},
+          {"omega", num(m.omega())},
           {"measure", m.measure()},
           {"done", m.done()},
           {"certificate_seq", m.certificate_seq()}};
@@ -152,6 +153,9 @@ json to_json(const msg::MissionStatus& m) {
           {"fallback_reasons", m.fallback_reasons()},
           {"error_code", m.error_code()},
           {"rejected_messages", m.rejected_messages()},
+          {"plans", m.plans()},
+          {"replans", m.replans()},
+          {"holds", m.holds()},
           {"step_compute_ms",
            {{"median", num(m.step_compute_ms_median())},
             {"p95", num(m.step_compute_ms_p95())},
