@@ -228,7 +228,7 @@ class RoverNode {
       mission::RoverInputs in;
       in.pose = {{st.x(), st.y()}, st.heading()};
       in.now_s = static_cast<double>(sim_time_ns_) * 1e-9;
-      in.scout_alive = scout_alive_ || scout_done_;
+      in.scout_alive = scout_alive_;  // a lost scout means HOLD, even after it finished
       in.certificate = rover_cert_;
       in.certificate_final = scout_done_;
       if (confirmed_s_ > -1.0) in.confirmed_s = confirmed_s_;

@@ -54,6 +54,7 @@ struct Options {
   std::optional<std::uint64_t> seed;
   double agent_timeout_s = 30.0;
   bool realtime = false;
+  double rate = 0.0;  // lockstep pacing, sim seconds per wall second (0: as fast as possible)
 };
 
 class SimHost {
@@ -160,6 +161,17 @@ class SimHost {
         end = scout_finished_ ? "scout_done" : "agent_lost";
         break;
       }
+      if (!scout_lost_ && !scout_active_ && scout_finished_) {
+        // A finished scout still serves the certificate the rover drives on: notice its loss.
+        const transport::WriterStatus w = cmd_in_.writers();
+        if (w.alive > 0) scout_seen_ = true;
+        if (scout_seen_ && w.alive == 0) {
+          scout_lost_ = true;
+          scout_lost_at_ = Clock::now();
+          events_.publish("error", "agent_lost", o_.agent + " lost liveliness after finishing",
+                          world_.now());
+        }
+      }
       if (scout_lost_ &&
           Clock::now() - scout_lost_at_ > std::chrono::duration<double>(o_.agent_timeout_s)) {
         end = "agent_lost";
@@ -193,6 +205,12 @@ class SimHost {
         measured_.push_back(p);
       }
       if (world_.now_seconds() > s_.max_sim_time) break;
+      if (o_.rate > 0.0) {
+        // Paced lockstep: at most `rate` sim seconds per wall second.
+        std::this_thread::sleep_until(
+            wall0 + std::chrono::duration_cast<Clock::duration>(
+                        std::chrono::duration<double>(world_.now_seconds() / o_.rate)));
+      }
       ++tick_;
       publish_tick(readings, false);
     }
@@ -615,6 +633,10 @@ int main(int argc, char** argv) {
   app.add_option("--agent-timeout", o.agent_timeout_s,
                  "seconds to wait for an agent's answer before ending the mission")
       ->check(CLI::PositiveNumber);
+  app.add_option("--rate", o.rate,
+                 "lockstep pacing: at most this many sim seconds per wall second (default 0: as "
+                 "fast as the agents answer)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--realtime", o.realtime,
                "step every control period of wall time instead of in lockstep");
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-sim")) return *code;

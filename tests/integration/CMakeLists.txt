@@ -3,6 +3,7 @@
 find_program(FASTDDS_TOOL fastdds REQUIRED)
 add_executable(dds_integration_test dds_test.cpp)
 target_link_libraries(dds_integration_test PRIVATE saegt_transport saegt_record saegt_scenario
+                      saegt_planning
                       GTest::gtest GTest::gtest_main saegt_warnings)
 target_compile_definitions(dds_integration_test PRIVATE
                            SAEGT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
@@ -30,3 +31,6 @@ saegt_dds_test(MissionOverDdsEqualsInProcessNavigationA 105 900 integration slow
 saegt_dds_test(ProcessesBindOnlyLoopback 106 120 integration)
 saegt_dds_test(LaunchStopsEverythingOnSigint 107 120 integration)
 saegt_dds_test(LaunchRejectsABadScenarioBeforeStartingAnything 108 60 integration)
+saegt_dds_test(RoverEscortOverDds 109 400 integration)
+saegt_dds_test(RoverHoldsWhenTheScoutIsKilled 110 180 integration)
+saegt_dds_test(RoverResumesWhenTheScoutReturns 111 120 integration)

@@ -14,6 +14,7 @@
 #include "msg_json.hpp"
 #include "process.hpp"
 #include "record.hpp"
+#include "saegt/control/path_tracker.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
 #include "topics.hpp"
@@ -344,6 +345,185 @@ TEST(Dds, LaunchRejectsABadScenarioBeforeStartingAnything) {
   EXPECT_EQ(launch.wait(milliseconds(5000)).value_or(-1), 2);
   EXPECT_NE(launch.log().find("missing.yaml"), std::string::npos) << launch.log();
   EXPECT_FALSE(fs::exists(dir + "/out/logs"));
+}
+
+// The rover reaches its goal over DDS, only on certified ground (both agents 0 unsafe steps).
+TEST(Dds, RoverEscortOverDds) {
+  const std::string dir = work_dir("escort");
+  Process launch(bin("saegt"),
+                 {"launch", "--scenario", source("config/scenarios/rover_escort.yaml"), "--out",
+                  dir + "/out", "--quiet", "--timeout", "300"},
+                 dir + "/launch.log");
+  ASSERT_EQ(launch.wait(milliseconds(320000)).value_or(-1), 0) << launch.log();
+  const auto m = read_json(dir + "/out/metrics.json");
+  EXPECT_TRUE(m["reached_goal"].get<bool>());
+  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_uncertified_steps"], 0);
+  EXPECT_GT(m["rover_path_length_m"].get<double>(), 12.0);
+  std::cout << "rover over DDS: " << m["rover_path_length_m"] << " m in " << m["rover_time_s"]
+            << " s sim, plans " << m["plans"] << ", replans " << m["replans"] << "\n";
+}
+
+// The rover holds when the scout process is SIGKILLed mid-mission (the sim keeps ticking it).
+TEST(Dds, RoverHoldsWhenTheScoutIsKilled) {
+  const std::string dir = work_dir("rover_hold");
+  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  Process rover(bin("saegt-rover"), {"--scenario", sc}, dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--scenario", sc}, dir + "/scout.log");
+  // Paced at 10x real time: the liveliness lease is wall time, and an unpaced lockstep runs a few
+  // hundred times faster than real time (it also starves Fast DDS's timers on 2 cores).
+  Process sim(bin("saegt-sim"), {"--scenario", sc, "--agent-timeout", "5", "--rate", "10"},
+              dir + "/sim.log");
+  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
+  transport::Reader<msg::AgentState> states(p, topics::state("rover"), Role::kStream);
+  // Wait until the rover drives.
+  ASSERT_TRUE(wait_sample(
+                  status, [](const msg::MissionStatus& st) { return st.state() == "DRIVE"; },
+                  milliseconds(120000))
+                  .has_value())
+      << rover.log();
+  transport::Reader<msg::MissionEvent> rover_events(p, topics::events("rover"), Role::kEvent);
+  const auto t_kill = transport::monotonic_ns();
+  scout.kill9();
+  const auto lost = wait_sample(
+      rover_events, [](const msg::MissionEvent& e) { return e.code() == "scout_lost"; },
+      milliseconds(5000));
+  ASSERT_TRUE(lost.has_value());
+  std::cout << "rover event scout_lost "
+            << static_cast<double>(lost->receive_monotonic_ns - t_kill) * 1e-9
+            << " s after the kill\n";
+  const auto hold = wait_sample(
+      status,
+      [](const msg::MissionStatus& st) {
+        return st.state() == "HOLD" && st.outcome() == "scout lost";
+      },
+      milliseconds(5000));
+  ASSERT_TRUE(hold.has_value()) << rover.log();
+  const double latency = static_cast<double>(hold->receive_monotonic_ns - t_kill) * 1e-9;
+  std::cout << "rover HOLD " << latency << " s after the scout was killed\n";
+  // Measured 2.8-3.0 s here (the 3 s participant lease, not the 1 s liveliness lease, removes
+  // the scout while the simulator runs; see the README's known limits).
+  EXPECT_LE(latency, 3.6);
+  // While holding, the rover does not move.
+  std::vector<transport::Sample<msg::AgentState>> got;
+  std::this_thread::sleep_for(milliseconds(200));
+  states.take(got);
+  ASSERT_FALSE(got.empty());
+  const auto a = got.back().data;
+  std::this_thread::sleep_for(milliseconds(500));
+  got.clear();
+  states.take(got);
+  ASSERT_FALSE(got.empty());
+  const auto b = got.back().data;
+  EXPECT_GT(b.header().seq(), a.header().seq());  // the sim still ticks
+  EXPECT_EQ(a.x(), b.x());
+  EXPECT_EQ(a.y(), b.y());
+  EXPECT_EQ(b.unsafe_steps(), 0u);
+  // The sim gives up after --agent-timeout and records it.
+  EXPECT_EQ(sim.wait(milliseconds(20000)).value_or(-1), 1) << sim.log();
+}
+
+// HOLD and resume over DDS with the real rover process: this test plays the simulator (rover
+// states, tick by tick) and the scout (certificates). The scout's writer disappears and comes
+// back with a newer certificate; the rover holds, then drives on.
+TEST(Dds, RoverResumesWhenTheScoutReturns) {
+  const std::string dir = work_dir("rover_resume");
+  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  const scenario::Scenario s = scenario::load_scenario(sc);
+  Process rover(bin("saegt-rover"), {"--scenario", sc, "--stay"}, dir + "/rover.log");
+  transport::Participant sim(transport::ParticipantOptions::named("fake-sim"));
+  transport::Writer<msg::AgentState> state_out(sim, topics::state("rover"), Role::kStream);
+  transport::Reader<msg::VelocityCommand> cmd_in(sim, topics::cmd_vel("rover"), Role::kStream);
+  transport::Reader<msg::MissionStatus> status(sim, topics::status("rover"), Role::kStream);
+  // A certificate: a corridor from the rover's start to its goal.
+  auto certificate = [&](std::uint64_t seq) {
+    const core::Grid grid(s.grid);
+    std::vector<std::uint8_t> safe(static_cast<std::size_t>(grid.size()), 0);
+    std::vector<safety::Disc> discs;
+    for (core::CellIndex k = 0; k < grid.size(); ++k) {
+      const core::Vec2 c = grid.centre(k);
+      if (c.y > 4.0 && c.y < 7.0 && c.x > 0.5 && c.x < 14.5) {
+        safe[k] = 1;
+        discs.push_back({c, 0.5});
+      }
+    }
+    const safety::Certificate cert(grid, discs);
+    transport::CertificateContent content;
+    content.grid = s.grid;
+    content.safe = safe;
+    content.certificate = &cert;
+    content.polygons.push_back({{{0.5, 4.0}, {14.5, 4.0}, {14.5, 7.0}, {0.5, 7.0}}, {}});
+    content.beta = 9;
+    content.lipschitz = 1;
+    content.h = 1000;
+    msg::SafeRegion m = transport::encode_safe_region(content);
+    m.agent_id("scout");
+    m.header(transport::make_header(record::mission_id(s), seq, 0));
+    transport::seal(m);
+    return m;
+  };
+  auto scout =
+      std::make_unique<transport::Participant>(transport::ParticipantOptions::named("fake-scout"));
+  auto region_out = std::make_unique<transport::Writer<msg::SafeRegion>>(
+      *scout, topics::safe_region("scout"), Role::kCertificate);
+  ASSERT_TRUE(region_out->write(certificate(1)));
+  // Play ticks: integrate the rover's commands like the World does.
+  control::UnicyclePose pose{s.rover->start, s.rover->start_heading};
+  std::uint64_t tick = 0;
+  auto play = [&](int ticks, double& moved) {
+    moved = 0.0;
+    for (int i = 0; i < ticks; ++i) {
+      msg::AgentState st;
+      st.agent_id("rover");
+      st.header(transport::make_header(record::mission_id(s), tick, tick * 100000000ULL));
+      st.x(pose.p.x);
+      st.y(pose.p.y);
+      st.heading(pose.theta);
+      state_out.write(st);
+      const auto c = wait_sample(
+          cmd_in, [&](const msg::VelocityCommand& v) { return v.header().seq() == tick; },
+          milliseconds(5000));
+      if (!c) return false;
+      const auto next = control::predict_unicycle(pose, c->data.vx(), c->data.omega(), 0.1);
+      moved += (next.p - pose.p).norm();
+      pose = next;
+      ++tick;
+    }
+    return true;
+  };
+  double moved = 0.0;
+  ASSERT_TRUE(play(40, moved)) << rover.log();
+  EXPECT_GT(moved, 0.3) << "the rover did not drive on a certified corridor";
+  // The scout goes away: the rover must hold within the liveliness lease.
+  region_out.reset();
+  scout.reset();
+  // Keep ticking (one tick every 50 ms) until the rover reports HOLD.
+  bool held = false;
+  std::vector<transport::Sample<msg::MissionStatus>> sts;
+  for (int i = 0; i < 100 && !held; ++i) {
+    ASSERT_TRUE(play(1, moved));
+    std::this_thread::sleep_for(milliseconds(50));
+    sts.clear();
+    status.take(sts);
+    for (const auto& st : sts) {
+      held = held || (st.data.state() == "HOLD" && st.data.outcome() == "scout lost");
+    }
+  }
+  ASSERT_TRUE(held) << rover.log();
+  ASSERT_TRUE(play(20, moved));
+  EXPECT_EQ(moved, 0.0) << "the rover moved while the scout was lost";
+  // The scout returns with a newer certificate: the rover drives on.
+  scout = std::make_unique<transport::Participant>(
+      transport::ParticipantOptions::named("fake-scout-2"));
+  region_out = std::make_unique<transport::Writer<msg::SafeRegion>>(
+      *scout, topics::safe_region("scout"), Role::kCertificate);
+  ASSERT_TRUE(region_out->write(certificate(2)));
+  std::this_thread::sleep_for(milliseconds(500));
+  ASSERT_TRUE(play(40, moved));
+  EXPECT_GT(moved, 0.3) << rover.log();
 }
 
 // Every socket of every process is bound to 127.0.0.1: nothing can leave loopback.
