@@ -298,6 +298,7 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
     rs.last_plan_status = planning::to_string(rover->last_status());
   }
   MissionResult r = record::evaluate(s, scout, simsum, rover ? &rs : nullptr);
+  r.final_polygons = record::certificate_polygons(mission, grid, world.state(0).position);
 
   if (!opt.out_dir.empty()) {
     trace.close();

@@ -26,6 +26,8 @@ struct MissionResult {
   nlohmann::json metrics;
   bool passed = false;
   std::string failed_because;  ///< the first pass criterion that failed (empty when passed)
+  /// The certified polygons published with the last certificate (in-process runs only).
+  std::vector<geometry::PolygonWithHoles> final_polygons;
 };
 
 /// The mission id every message of a run carries: "<scenario name>/seed=<seed>".

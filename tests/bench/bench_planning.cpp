@@ -3,6 +3,12 @@
 //
 //   Planning/<planner>/<vertices>   one plan per iteration within the planner's budget (0.5 s);
 //                                   `default` is the planner the rover uses by default.
+//   ReedsShepp/rover_escort/<radius_cm>  a Reeds-Shepp plan (BIT*, 0.9 s budget, turning radius
+//                                   in cm) for the rover of config/scenarios/rover_escort.yaml on
+//                                   the certified polygon of that mission's final certificate
+//                                   (run in process first); counters: success, solve_s, length_m
+//                                   and r2_ratio = length / the R² optimum estimate (InformedRRT*
+//                                   with 3 s on the same region and footprint).
 //
 // Counters: length_ratio (mean path length / exact shortest path), worst_ratio, success (share
 // of exact solutions), solve_s (mean wall time).
@@ -22,7 +28,9 @@
 #include <queue>
 #include <random>
 
+#include "mission_run.hpp"
 #include "saegt/planning/global_planner.hpp"
+#include "scenario.hpp"
 
 namespace {
 
@@ -142,6 +150,64 @@ void Planning(benchmark::State& state, planning::PlannerKind kind) {
   state.counters["optimum_m"] = pr.optimum;
   state.counters["edges"] = static_cast<double>(pr.region->edge_count());
 }
+
+struct Escort {
+  std::shared_ptr<const planning::FootprintRegion> region;
+  planning::Pose2 start, goal;
+  double r2_length = 0.0;
+};
+
+const Escort& escort() {
+  static const Escort e = [] {
+    Escort x;
+    const auto s = saegt::scenario::load_scenario(std::string(SAEGT_SOURCE_DIR) +
+                                                  "/config/scenarios/rover_escort.yaml");
+    saegt::cli::MissionOptions o;
+    const auto r = saegt::cli::run_mission(s, o);
+    planning::FootprintParams fp;
+    fp.radius = s.rover->radius + s.rover->margin;
+    x.region = std::make_shared<const planning::FootprintRegion>(r.final_polygons, fp);
+    x.start = {s.rover->start, s.rover->start_heading};
+    x.goal = {s.rover->goal, 0.0};
+    planning::PlannerParams pp;
+    pp.time_budget_s = 3.0;
+    const auto best = planning::GlobalPlanner(pp).plan(x.region, {x.start, x.goal});
+    x.r2_length = best ? best.length : 0.0;
+    return x;
+  }();
+  return e;
+}
+
+void ReedsShepp(benchmark::State& state) {
+  const Escort& e = escort();
+  planning::PlannerParams pp;
+  pp.planner = planning::PlannerKind::kBITstar;
+  pp.turning_radius = static_cast<double>(state.range(0)) / 100.0;
+  pp.time_budget_s = 0.9;  // so that the whole call, simplification included, stays under 1 s
+  planning::GlobalPlanner planner(pp);
+  int ok = 0, runs = 0;
+  double len = 0.0, solve = 0.0;
+  for (auto _ : state) {
+    const auto r = planner.plan(e.region, {e.start, e.goal});
+    ++runs;
+    solve += r.solve_time_s;
+    if (!r) continue;
+    ++ok;
+    len += r.length;
+  }
+  state.counters["success"] = runs > 0 ? static_cast<double>(ok) / runs : 0.0;
+  state.counters["solve_s"] = runs > 0 ? solve / runs : 0.0;
+  state.counters["length_m"] = ok > 0 ? len / ok : 0.0;
+  state.counters["r2_length_m"] = e.r2_length;
+  state.counters["r2_ratio"] = ok > 0 && e.r2_length > 0 ? len / ok / e.r2_length : 0.0;
+}
+BENCHMARK(ReedsShepp)
+    ->Name("ReedsShepp/rover_escort")
+    ->Arg(30)
+    ->Arg(60)
+    ->Iterations(5)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void register_all() {
   const planning::PlannerParams defaults;
