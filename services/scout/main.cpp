@@ -56,6 +56,7 @@ class ScoutNode {
         participant_(transport::ParticipantOptions::named("saegt-scout")),
         state_in_(participant_, topics::state(agent), Role::kStream),
         meas_in_(participant_, topics::measurement(agent), Role::kStream),
+        history_in_(participant_, topics::history(agent), Role::kCertificate),
         sim_status_in_(participant_, topics::status("sim"), Role::kStream),
         cmd_out_(participant_, topics::cmd_vel(agent), Role::kStream),
         region_out_(participant_, topics::safe_region(agent), Role::kCertificate),
@@ -99,6 +100,19 @@ class ScoutNode {
         continue;
       }
       try {
+        if (tick_ == 0 && !pending_states_.empty() && pending_states_.count(0) == 0) {
+          // The mission is under way: this is a restarted scout. Rejoin once the simulator's
+          // history of this agent has arrived.
+          histories_.clear();
+          history_in_.take(histories_);
+          for (const auto& h : histories_) {
+            if (h.data.header().mission_id() == mission_id_ &&
+                h.data.header().seq() >= pending_states_.begin()->first) {
+              replay(h.data);
+              break;
+            }
+          }
+        }
         while (!finished && ready()) {
           finished = step();
           if (finished) finished_at = std::chrono::steady_clock::now();
@@ -210,6 +224,53 @@ class ScoutNode {
     if (!done && tick_ % 20 == 0) publish_status("EXPLORE");
     ++tick_;
     return done;
+  }
+
+  // Replays ticks 0..n-1 of the history through a fresh ScoutMission (deterministic: the same
+  // inputs give the same state), publishing nothing, then goes on live at tick n.
+  void replay(const msg::ScoutHistory& h) {
+    const std::uint64_t n = h.header().seq();
+    std::map<std::uint64_t, std::vector<gp::Measurement>> readings;
+    for (const auto& t : h.readings()) {
+      for (const auto& r : t.readings()) readings[t.tick()].push_back({{r.x(), r.y()}, r.value()});
+    }
+    if (h.positions().size() < n + 1) {
+      reject("history: " + std::to_string(h.positions().size()) + " positions for tick " +
+             std::to_string(n) + ", expected " + std::to_string(n + 1));
+      return;
+    }
+    for (std::uint64_t k = 0; k < n && !mission_.done(); ++k) {
+      std::vector<gp::Measurement> rs =
+          readings.count(k) ? readings[k] : std::vector<gp::Measurement>{};
+      const int t_before = mission_.explorer().t();
+      if (k == 0 && h.bootstrap()) {
+        mission_.bootstrap(rs);
+        rs.clear();
+      }
+      position_ = {h.positions()[k].x(), h.positions()[k].y()};
+      mission_.tick(position_, s_.control_dt, rs);
+      if (mission_.explorer().t() != t_before) ++region_seq_;  // the numbering it had
+    }
+    tick_ = n;
+    pending_states_.erase(pending_states_.begin(), pending_states_.lower_bound(n));
+    if (readings.count(n)) {
+      msg::Measurement m;
+      m.agent_id(agent_);
+      m.header(transport::make_header(mission_id_, n, 0));
+      for (const auto& r : readings[n]) {
+        msg::Reading x;
+        x.x(r.position.x);
+        x.y(r.position.y);
+        x.value(r.value);
+        m.readings().push_back(x);
+      }
+      pending_meas_[n] = m;
+    }
+    events_.publish("info", "rejoined",
+                    "replayed " + std::to_string(n) + " ticks (" +
+                        std::to_string(mission_.iterations()) + " iterations); live from tick " +
+                        std::to_string(n),
+                    sim_time_ns_);
   }
 
   void stop_command() {
@@ -381,6 +442,8 @@ class ScoutNode {
   transport::Participant participant_;
   transport::Reader<msg::AgentState> state_in_;
   transport::Reader<msg::Measurement> meas_in_;
+  transport::Reader<msg::ScoutHistory> history_in_;
+  std::vector<transport::Sample<msg::ScoutHistory>> histories_;
   transport::Reader<msg::MissionStatus> sim_status_in_;
   transport::Writer<msg::VelocityCommand> cmd_out_;
   transport::Writer<msg::SafeRegion> region_out_;

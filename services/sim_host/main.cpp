@@ -70,6 +70,7 @@ class SimHost {
         state_out_(participant_, topics::state(o.agent), Role::kStream),
         meas_out_(participant_, topics::measurement(o.agent), Role::kStream),
         goal_out_(participant_, topics::kGoal, Role::kCertificate),
+        history_out_(participant_, topics::history(o.agent), Role::kCertificate),
         status_out_(participant_, topics::status("sim"), Role::kStream),
         events_(participant_, "sim", mission_id_),
         cmd_in_(participant_, topics::cmd_vel(o.agent), Role::kStream),
@@ -124,25 +125,44 @@ class SimHost {
     for (const auto& m : boot) measured_.push_back(m.position);
     driven_.push_back(world_.state(0).position);
     trace_row();
-    publish_tick(boot, true);
+    publish_tick(boot, true, true);
     std::string end = "time_limit";
     if (rover_active_) rover_driven_.push_back(world_.state(1).position);
     while (true) {
       std::optional<msg::VelocityCommand> cmd;
-      if (scout_active_) {
+      if (scout_active_ && scout_lost_) {
+        // A restarted scout rejoins by answering the tick it was lost at (after replaying the
+        // history published below).
+        drain();
+        if (commands_.count(scout_tick_) > 0) {
+          cmd = commands_.at(scout_tick_);
+          commands_.erase(commands_.begin(), commands_.upper_bound(scout_tick_));
+          scout_lost_ = false;
+          events_.publish("info", "agent_back",
+                          o_.agent + " rejoined at tick " + std::to_string(scout_tick_),
+                          world_.now());
+          if (!await_certificate(*cmd)) {
+            end = "agent_lost";
+            break;
+          }
+        }
+      } else if (scout_active_) {
         cmd = o_.realtime ? wait_realtime() : wait_command();
         if (!cmd) {
-          scout_active_ = false;
           if (transport::stop_requested() || !scout_lost_ || !rover_active_) {
             end = transport::stop_requested() ? "stopped" : "agent_lost";
             break;
           }
-          // The scout is gone: keep ticking the rover (it holds) for --agent-timeout seconds.
-        } else if (cmd->done()) {
-          scout_active_ = false;
-          scout_finished_ = true;
-          cmd.reset();
+          // The scout is gone: keep ticking the rover (it holds) for --agent-timeout seconds,
+          // and publish what a restarted scout needs to rejoin.
+          publish_history();
         }
+      }
+      const bool scout_ticked = cmd.has_value();
+      if (cmd && cmd->done()) {
+        scout_active_ = false;
+        scout_finished_ = true;
+        cmd.reset();
       }
       std::optional<msg::VelocityCommand> rc;
       if (rover_active_) {
@@ -170,6 +190,7 @@ class SimHost {
           scout_lost_at_ = Clock::now();
           events_.publish("error", "agent_lost", o_.agent + " lost liveliness after finishing",
                           world_.now());
+          publish_history();
         }
       }
       if (scout_lost_ &&
@@ -180,7 +201,7 @@ class SimHost {
       world_.command_velocity(0, cmd ? core::Vec2{cmd->vx(), cmd->vy()} : core::Vec2{});
       if (s_.rover) world_.command_unicycle(1, rc ? rc->vx() : 0.0, rc ? rc->omega() : 0.0);
       world_.step(s_.control_dt);
-      if (scout_active_) {
+      if (scout_active_ && scout_ticked) {
         const core::Vec2 p = world_.state(0).position;
         if (!certificate_ || !certificate_->certificate->contains(p)) ++uncertified_;
         if ((p - driven_.back()).norm() > 0.0) driven_.push_back(p);
@@ -212,7 +233,8 @@ class SimHost {
                         std::chrono::duration<double>(world_.now_seconds() / o_.rate)));
       }
       ++tick_;
-      publish_tick(readings, false);
+      if (scout_active_ && scout_ticked) ++scout_tick_;
+      publish_tick(readings, false, scout_active_ && scout_ticked);
     }
     // The scout's final status (it is published before its last command).
     wait_for([&] { return scout_status_ && scout_status_->state() == "DONE"; },
@@ -268,12 +290,20 @@ class SimHost {
     status_out_.write(st);
   }
 
-  void publish_tick(const std::vector<gp::Measurement>& readings, bool bootstrap) {
+  void publish_tick(const std::vector<gp::Measurement>& readings, bool bootstrap, bool scout) {
+    if (scout) publish_scout_tick(readings, bootstrap);
+    publish_rover_tick();
+  }
+
+  // Everything the scout saw (its history) is kept, for a restarted scout to replay.
+  void publish_scout_tick(const std::vector<gp::Measurement>& readings, bool bootstrap) {
     const auto& a = world_.state(0);
+    hist_positions_.push_back(a.position);
+    if (!readings.empty()) hist_readings_[scout_tick_] = readings;
     if (!readings.empty()) {
       msg::Measurement m;
       m.agent_id(o_.agent);
-      m.header(transport::make_header(mission_id_, tick_, world_.now()));
+      m.header(transport::make_header(mission_id_, scout_tick_, world_.now()));
       m.bootstrap(bootstrap);
       for (const auto& r : readings) {
         msg::Reading x;
@@ -286,7 +316,7 @@ class SimHost {
     }
     msg::AgentState st;
     st.agent_id(o_.agent);
-    st.header(transport::make_header(mission_id_, tick_, world_.now()));
+    st.header(transport::make_header(mission_id_, scout_tick_, world_.now()));
     st.x(a.position.x);
     st.y(a.position.y);
     st.heading(a.heading);
@@ -297,6 +327,35 @@ class SimHost {
     st.trapped(a.trapped);
     st.pending_measurements(static_cast<std::uint32_t>(readings.size()));
     state_out_.write(st);
+  }
+
+  void publish_history() {
+    msg::ScoutHistory h;
+    h.agent_id(o_.agent);
+    h.header(transport::make_header(mission_id_, scout_tick_, world_.now()));
+    h.bootstrap(s_.bootstrap_measurements > 0);
+    for (const core::Vec2& p : hist_positions_) {
+      msg::Point2 q;
+      q.x(p.x);
+      q.y(p.y);
+      h.positions().push_back(q);
+    }
+    for (const auto& [t, rs] : hist_readings_) {
+      msg::TickReadings tr;
+      tr.tick(t);
+      for (const auto& r : rs) {
+        msg::Reading x;
+        x.x(r.position.x);
+        x.y(r.position.y);
+        x.value(r.value);
+        tr.readings().push_back(x);
+      }
+      h.readings().push_back(tr);
+    }
+    history_out_.write(h);
+  }
+
+  void publish_rover_tick() {
     if (rover_state_out_) {
       const auto& r = world_.state(1);
       msg::AgentState rs;
@@ -330,7 +389,7 @@ class SimHost {
         events_.publish("warn", "command_rejected", "non-finite velocity", world_.now());
         continue;
       }
-      if (c.data.header().seq() >= tick_) commands_[c.data.header().seq()] = c.data;
+      if (c.data.header().seq() >= scout_tick_) commands_[c.data.header().seq()] = c.data;
     }
     regions_.clear();
     region_in_.take(regions_);
@@ -404,38 +463,44 @@ class SimHost {
             [&] {
               const transport::WriterStatus w = cmd_in_.writers();
               if (w.alive > 0) scout_seen_ = true;
-              if (scout_seen_ && w.alive == 0 && commands_.count(tick_) == 0) {
+              if (scout_seen_ && w.alive == 0 && commands_.count(scout_tick_) == 0) {
                 scout_lost_ = true;  // liveliness lost (lease 1 s): the process is gone
                 return true;
               }
-              return commands_.count(tick_) > 0;
+              return commands_.count(scout_tick_) > 0;
             },
             o_.agent_timeout_s) ||
         scout_lost_) {
       if (scout_lost_) {
         scout_lost_at_ = Clock::now();
         events_.publish("error", "agent_lost",
-                        o_.agent + " lost liveliness at tick " + std::to_string(tick_),
+                        o_.agent + " lost liveliness at tick " + std::to_string(scout_tick_),
                         world_.now());
       } else if (!transport::stop_requested()) {
         events_.publish("error", "agent_lost",
-                        "no command from " + o_.agent + " for tick " + std::to_string(tick_) +
+                        "no command from " + o_.agent + " for tick " + std::to_string(scout_tick_) +
                             " within " + std::to_string(o_.agent_timeout_s) + " s",
                         world_.now());
       }
       return std::nullopt;
     }
-    msg::VelocityCommand c = commands_.at(tick_);
-    commands_.erase(commands_.begin(), commands_.upper_bound(tick_));
+    msg::VelocityCommand c = commands_.at(scout_tick_);
+    commands_.erase(commands_.begin(), commands_.upper_bound(scout_tick_));
+    if (!await_certificate(c)) return std::nullopt;
+    return c;
+  }
+
+  // The certificate a command names must be here before the period it covers is judged.
+  bool await_certificate(const msg::VelocityCommand& c) {
     const std::uint64_t need = c.certificate_seq();
     if (need > 0 &&
         !wait_for([&] { return certificate_ && certificate_->seq >= need; }, o_.agent_timeout_s)) {
       events_.publish("error", "agent_lost",
                       "certificate " + std::to_string(need) + " never arrived", world_.now());
-      return std::nullopt;
+      return false;
     }
     last_velocity_ = {c.vx(), c.vy()};
-    return c;
+    return true;
   }
 
   std::optional<msg::VelocityCommand> wait_rover_command() {
@@ -578,6 +643,7 @@ class SimHost {
   transport::Writer<msg::AgentState> state_out_;
   transport::Writer<msg::Measurement> meas_out_;
   transport::Writer<msg::MissionGoal> goal_out_;
+  transport::Writer<msg::ScoutHistory> history_out_;
   transport::Writer<msg::MissionStatus> status_out_;
   transport::EventPublisher events_;
   transport::Reader<msg::VelocityCommand> cmd_in_;
@@ -616,6 +682,9 @@ class SimHost {
   std::vector<core::Vec2> driven_, measured_;
   core::Vec2 last_velocity_;
   std::uint64_t tick_ = 0, status_seq_ = 0;
+  std::uint64_t scout_tick_ = 0;  // the scout's own lockstep tick (frozen while it is lost)
+  std::vector<core::Vec2> hist_positions_;
+  std::map<std::uint64_t, std::vector<gp::Measurement>> hist_readings_;
   long uncertified_ = 0;
   std::uint64_t rejected_ = 0;
   std::string outcome_ = "running";

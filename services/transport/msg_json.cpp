@@ -168,6 +168,20 @@ json to_json(const msg::MissionEvent& m) {
           {"text", m.text()},         {"count", m.count()}};
 }
 
+json to_json(const msg::ScoutHistory& m) {
+  json r = json::array();
+  for (const auto& t : m.readings()) {
+    json rs = json::array();
+    for (const auto& x : t.readings()) rs.push_back({num(x.x()), num(x.y()), num(x.value())});
+    r.push_back({{"tick", t.tick()}, {"readings", std::move(rs)}});
+  }
+  return {{"agent_id", m.agent_id()},
+          {"header", header(m.header())},
+          {"bootstrap", m.bootstrap()},
+          {"positions", points(m.positions())},
+          {"readings", std::move(r)}};
+}
+
 namespace {
 
 template <typename T>
@@ -214,6 +228,7 @@ const std::map<std::string, Factory>& factories() {
     add("saegt::msg::RoverPlan", msg::RoverPlan{});
     add("saegt::msg::MissionStatus", msg::MissionStatus{});
     add("saegt::msg::MissionEvent", msg::MissionEvent{});
+    add("saegt::msg::ScoutHistory", msg::ScoutHistory{});
     return m;
   }();
   return f;
@@ -228,7 +243,8 @@ std::vector<std::string> known_type_names() {
 }
 
 Role role_for_type(const std::string& type_name) {
-  if (type_name == "saegt::msg::SafeRegion" || type_name == "saegt::msg::MissionGoal") {
+  if (type_name == "saegt::msg::SafeRegion" || type_name == "saegt::msg::MissionGoal" ||
+      type_name == "saegt::msg::ScoutHistory") {
     return Role::kCertificate;
   }
   if (type_name == "saegt::msg::MissionEvent") return Role::kEvent;

@@ -23,6 +23,7 @@ nlohmann::json to_json(const msg::MissionGoal& m);
 nlohmann::json to_json(const msg::RoverPlan& m);
 nlohmann::json to_json(const msg::MissionStatus& m);
 nlohmann::json to_json(const msg::MissionEvent& m);
+nlohmann::json to_json(const msg::ScoutHistory& m);
 
 /// One received sample as JSON with its receive times.
 struct JsonSample {

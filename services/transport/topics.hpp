@@ -16,6 +16,9 @@ inline std::string measurement(const std::string& agent) {
   return "saegt/" + agent + "/measurement";
 }
 inline const std::string kGoal = "saegt/mission/goal";
+inline std::string history(const std::string& agent) {
+  return "saegt/" + agent + "/history";
+}
 // Written by each agent's process.
 inline std::string cmd_vel(const std::string& agent) {
   return "saegt/" + agent + "/cmd_vel";

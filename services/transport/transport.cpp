@@ -77,8 +77,9 @@ template <typename T>
 struct PubSubOf;
 #define SAEGT_MSG_TYPES(X)                                                                    \
   X(AgentState)                                                                               \
-  X(Measurement) X(VelocityCommand) X(SafeRegion) X(TraversabilityMap) X(Frontier) X(Subgoal) \
-      X(MissionGoal) X(RoverPlan) X(MissionStatus) X(MissionEvent)
+  X(Measurement)                                                                              \
+  X(VelocityCommand) X(SafeRegion) X(TraversabilityMap) X(Frontier) X(Subgoal) X(MissionGoal) \
+      X(RoverPlan) X(MissionStatus) X(MissionEvent) X(ScoutHistory)
 #define SAEGT_PUBSUB(Name)              \
   template <>                           \
   struct PubSubOf<msg::Name> {          \

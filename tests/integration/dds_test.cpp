@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -366,64 +367,107 @@ TEST(Dds, RoverEscortOverDds) {
             << " s sim, plans " << m["plans"] << ", replans " << m["replans"] << "\n";
 }
 
-// The rover holds when the scout process is SIGKILLed mid-mission (the sim keeps ticking it).
-TEST(Dds, RoverHoldsWhenTheScoutIsKilled) {
-  const std::string dir = work_dir("rover_hold");
+// Kills the scout process with SIGKILL once `ready` holds for a rover status, checks that the
+// rover holds (and, when it was driving, stands still), restarts the scout, and returns the
+// finished mission's metrics.
+nlohmann::json kill_and_restart_scout(const std::string& name,
+                                      const std::function<bool(const msg::MissionStatus&)>& ready,
+                                      bool check_still) {
+  const std::string dir = work_dir(name);
   const std::string sc = source("config/scenarios/rover_escort.yaml");
   Process rover(bin("saegt-rover"), {"--scenario", sc}, dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--scenario", sc}, dir + "/scout.log");
-  // Paced at 10x real time: the liveliness lease is wall time, and an unpaced lockstep runs a few
-  // hundred times faster than real time (it also starves Fast DDS's timers on 2 cores).
-  Process sim(bin("saegt-sim"), {"--scenario", sc, "--agent-timeout", "5", "--rate", "10"},
+  auto scout = std::make_unique<Process>(
+      bin("saegt-scout"), std::vector<std::string>{"--scenario", sc}, dir + "/scout.log");
+  // Paced at 10x real time: the liveliness lease is wall time, and an unpaced lockstep runs a
+  // few hundred times faster than real time.
+  Process sim(bin("saegt-sim"),
+              {"--scenario", sc, "--agent-timeout", "30", "--rate", "10", "--out", dir + "/out"},
               dir + "/sim.log");
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
   transport::Reader<msg::AgentState> states(p, topics::state("rover"), Role::kStream);
-  // Wait until the rover drives.
-  ASSERT_TRUE(wait_sample(
-                  status, [](const msg::MissionStatus& st) { return st.state() == "DRIVE"; },
-                  milliseconds(120000))
-                  .has_value())
-      << rover.log();
-  transport::Reader<msg::MissionEvent> rover_events(p, topics::events("rover"), Role::kEvent);
+  transport::Reader<msg::MissionEvent> scout_events(p, topics::events("scout"), Role::kEvent);
+  EXPECT_TRUE(wait_sample(status, ready, milliseconds(120000)).has_value()) << rover.log();
   const auto t_kill = transport::monotonic_ns();
-  scout.kill9();
-  const auto lost = wait_sample(
-      rover_events, [](const msg::MissionEvent& e) { return e.code() == "scout_lost"; },
-      milliseconds(5000));
-  ASSERT_TRUE(lost.has_value());
-  std::cout << "rover event scout_lost "
-            << static_cast<double>(lost->receive_monotonic_ns - t_kill) * 1e-9
-            << " s after the kill\n";
+  scout->kill9();
   const auto hold = wait_sample(
       status,
       [](const msg::MissionStatus& st) {
         return st.state() == "HOLD" && st.outcome() == "scout lost";
       },
       milliseconds(5000));
-  ASSERT_TRUE(hold.has_value()) << rover.log();
-  const double latency = static_cast<double>(hold->receive_monotonic_ns - t_kill) * 1e-9;
-  std::cout << "rover HOLD " << latency << " s after the scout was killed\n";
-  // Measured 2.8-3.0 s here (the 3 s participant lease, not the 1 s liveliness lease, removes
-  // the scout while the simulator runs; see the README's known limits).
-  EXPECT_LE(latency, 3.6);
-  // While holding, the rover does not move.
-  std::vector<transport::Sample<msg::AgentState>> got;
-  std::this_thread::sleep_for(milliseconds(200));
-  states.take(got);
-  ASSERT_FALSE(got.empty());
-  const auto a = got.back().data;
-  std::this_thread::sleep_for(milliseconds(500));
-  got.clear();
-  states.take(got);
-  ASSERT_FALSE(got.empty());
-  const auto b = got.back().data;
-  EXPECT_GT(b.header().seq(), a.header().seq());  // the sim still ticks
-  EXPECT_EQ(a.x(), b.x());
-  EXPECT_EQ(a.y(), b.y());
-  EXPECT_EQ(b.unsafe_steps(), 0u);
-  // The sim gives up after --agent-timeout and records it.
-  EXPECT_EQ(sim.wait(milliseconds(20000)).value_or(-1), 1) << sim.log();
+  EXPECT_TRUE(hold.has_value()) << rover.log();
+  if (hold) {
+    const double latency = static_cast<double>(hold->receive_monotonic_ns - t_kill) * 1e-9;
+    std::cout << name << ": rover HOLD " << latency << " s after the scout was killed\n";
+    // Measured 2.8-3.0 s while the simulator runs: the 3 s participant lease, not the 1 s
+    // liveliness lease, removes the killed scout (README, known limits).
+    EXPECT_LE(latency, 3.6);
+  }
+  if (check_still) {  // while holding, the rover stands still although the sim ticks on
+    std::vector<transport::Sample<msg::AgentState>> got;
+    std::this_thread::sleep_for(milliseconds(300));
+    states.take(got);
+    EXPECT_FALSE(got.empty());
+    if (!got.empty()) {
+      const auto a = got.back().data;
+      std::this_thread::sleep_for(milliseconds(500));
+      got.clear();
+      states.take(got);
+      EXPECT_FALSE(got.empty());
+      if (!got.empty()) {
+        EXPECT_GT(got.back().data.header().seq(), a.header().seq());
+        EXPECT_EQ(a.x(), got.back().data.x());
+        EXPECT_EQ(a.y(), got.back().data.y());
+      }
+    }
+  }
+  // Restart: the new scout replays the simulator's history and rejoins; the rover resumes.
+  scout = std::make_unique<Process>(bin("saegt-scout"), std::vector<std::string>{"--scenario", sc},
+                                    dir + "/scout2.log");
+  EXPECT_TRUE(wait_sample(
+                  scout_events, [](const msg::MissionEvent& e) { return e.code() == "rejoined"; },
+                  milliseconds(10000))
+                  .has_value())
+      << scout->log();
+  EXPECT_TRUE(wait_sample(
+                  status, [](const msg::MissionStatus& st) { return st.state() != "HOLD"; },
+                  milliseconds(10000))
+                  .has_value())
+      << rover.log();
+  EXPECT_EQ(sim.wait(milliseconds(120000)).value_or(-1), 0) << sim.log();
+  return read_json(dir + "/out/metrics.json");
+}
+
+// The rover holds when the scout is SIGKILLed while it drives, and drives on when a restarted
+// scout rejoins.
+TEST(Dds, RoverHoldsWhenTheScoutIsKilledAndResumesWhenItRestarts) {
+  const auto m = kill_and_restart_scout(
+      "rover_hold", [](const msg::MissionStatus& st) { return st.state() == "DRIVE"; }, true);
+  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["rover_unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_uncertified_steps"], 0);
+  EXPECT_GE(m["holds"].get<int>(), 1);
+}
+
+// A scout killed in the middle of its exploration rejoins by replay and makes the same decisions
+// as an uninterrupted one: the same iterations and certified area as in process.
+TEST(Dds, ScoutKilledMidExplorationRejoinsWithTheSameDecisions) {
+  const auto m = kill_and_restart_scout(
+      "scout_rejoin",
+      [](const msg::MissionStatus& st) { return st.outcome() == "goal not certified yet"; }, false);
+  const std::string dir = work_dir("scout_rejoin_inproc");
+  Process inproc(bin("saegt"),
+                 {"mission", "--scenario", source("config/scenarios/rover_escort.yaml"), "--out",
+                  dir, "--quiet"},
+                 dir + ".log");
+  ASSERT_EQ(inproc.wait(milliseconds(120000)).value_or(-1), 0);
+  const auto a = read_json(dir + "/metrics.json");
+  EXPECT_EQ(m["iterations"], a["iterations"]);
+  EXPECT_EQ(m["certified_area_m2"], a["certified_area_m2"]);
+  EXPECT_EQ(m["measurements"], a["measurements"]);
+  EXPECT_EQ(m["unsafe_steps"], 0);
+  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
 }
 
 // HOLD and resume over DDS with the real rover process: this test plays the simulator (rover
