@@ -3,7 +3,8 @@
   SAEGT Fast DDS 2.9 profiles: loopback only (the default, and what every test uses).
   - UDPv4 pinned to 127.0.0.1 by the interface whitelist, plus shared memory; builtin transports
     off, so Fast DDS opens no socket on any other interface and sends no multicast.
-  - Unicast discovery through 127.0.0.1 (participant announcement every 250 ms, lease 3 s).
+  - Unicast discovery through 127.0.0.1 (participant announcement every 250 ms, lease 1 s: a
+    SIGKILLed process is noticed within about 1 s, also while a mission runs).
   - Endpoint profiles by role; code only names them (services/transport/topics.hpp).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
@@ -32,7 +33,7 @@
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
-            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseDuration><sec>1</sec></leaseDuration>
             <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
             <initialAnnouncements>
               <count>5</count>

@@ -400,9 +400,7 @@ nlohmann::json kill_and_restart_scout(const std::string& name,
   if (hold) {
     const double latency = static_cast<double>(hold->receive_monotonic_ns - t_kill) * 1e-9;
     std::cout << name << ": rover HOLD " << latency << " s after the scout was killed\n";
-    // Measured 2.8-3.0 s while the simulator runs: the 3 s participant lease, not the 1 s
-    // liveliness lease, removes the killed scout (README, known limits).
-    EXPECT_LE(latency, 3.6);
+    EXPECT_LE(latency, 1.5);
   }
   if (check_still) {  // while holding, the rover stands still although the sim ticks on
     std::vector<transport::Sample<msg::AgentState>> got;
@@ -539,6 +537,22 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
     return true;
   };
   double moved = 0.0;
+  // Tick (every 20 ms) until the rover reports DRIVE: discovery and the first certificate can
+  // take a moment on a loaded machine.
+  auto tick_until_drive = [&]() {
+    std::vector<transport::Sample<msg::MissionStatus>> sts;
+    for (int i = 0; i < 250; ++i) {
+      if (!play(1, moved)) return false;
+      std::this_thread::sleep_for(milliseconds(20));
+      sts.clear();
+      status.take(sts);
+      for (const auto& st : sts) {
+        if (st.data.state() == "DRIVE") return true;
+      }
+    }
+    return false;
+  };
+  ASSERT_TRUE(tick_until_drive()) << rover.log();
   ASSERT_TRUE(play(40, moved)) << rover.log();
   EXPECT_GT(moved, 0.3) << "the rover did not drive on a certified corridor";
   // The scout goes away: the rover must hold within the liveliness lease.
@@ -565,7 +579,7 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
   region_out = std::make_unique<transport::Writer<msg::SafeRegion>>(
       *scout, topics::safe_region("scout"), Role::kCertificate);
   ASSERT_TRUE(region_out->write(certificate(2)));
-  std::this_thread::sleep_for(milliseconds(500));
+  ASSERT_TRUE(tick_until_drive()) << rover.log();
   ASSERT_TRUE(play(40, moved));
   EXPECT_GT(moved, 0.3) << rover.log();
 }
