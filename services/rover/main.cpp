@@ -350,7 +350,9 @@ class RoverNode {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"saegt-rover: the rover over DDS (holds position until planning lands)"};
+  CLI::App app{
+      "saegt-rover: the rover over DDS (validates certificates; with a rover: section it plans "
+      "with OMPL and drives)"};
   Options o;
   app.add_option("--scenario", o.scenario_file, "scenario YAML")->required();
   app.add_option("--seed", o.seed, "override the scenario's seed");
