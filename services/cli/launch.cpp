@@ -260,6 +260,13 @@ LaunchResult run_launch(const LaunchOptions& o) {
          << " unsafe steps, " << m.value("false_safe_cells", 0L) << " false-safe cells, "
          << m.value("certified_area_m2", 0.0) << " m^2 certified, path "
          << m.value("path_length_m", 0.0) << " m, " << m.value("wall_time_s", 0.0) << " s wall";
+    if (m.contains("rover_reached_goal")) {
+      line << "\nrover: "
+           << (m.value("rover_reached_goal", false) ? "reached its goal" : "did not reach its goal")
+           << ", " << m.value("rover_unsafe_steps", 0L) << " unsafe steps, path "
+           << m.value("rover_path_length_m", 0.0) << " m, " << m.value("plans", 0) << " plans, "
+           << m.value("holds", 0) << " holds";
+    }
     const bool passed = m.value("passed", false);
     line << "\n"
          << (passed ? std::string("PASS") : "FAIL: " + m.value("failed_because", std::string()))

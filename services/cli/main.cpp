@@ -51,6 +51,14 @@ int run_mission_command(const std::string& scenario_path, const std::string& out
             << m["true_reachable_safe_area_m2"].get<double>() << " m^2 reachable, path "
             << m["path_length_m"].get<double>() << " m, " << m["wall_time_s"].get<double>()
             << " s wall\n";
+  if (m.contains("rover_reached_goal")) {
+    std::cout << "rover: "
+              << (m["rover_reached_goal"].get<bool>() ? "reached its goal"
+                                                      : "did not reach its goal")
+              << ", " << m["rover_unsafe_steps"].get<long>() << " unsafe steps, path "
+              << m["rover_path_length_m"].get<double>() << " m, " << m["plans"].get<int>()
+              << " plans, " << m["holds"].get<int>() << " holds\n";
+  }
   std::cout << (r.passed ? "PASS" : "FAIL: " + r.failed_because) << " (metrics, trace.csv and "
             << "final.png in " << out_dir << ")\n";
   return r.passed ? 0 : 1;
