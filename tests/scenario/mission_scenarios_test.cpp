@@ -343,6 +343,36 @@ TEST(MissionCli, ExitCodesAndBadScenarios) {
   const std::string failing = write_variant("max_iterations: 400", "max_iterations: 3");
   EXPECT_EQ(run("mission --quiet --scenario " + failing + " --out " + out.string(), err), 1) << err;
   EXPECT_EQ(run("bench safety --trials 0", err), 2);
+
+  // The rover section: each bad key is named, for `saegt mission` and `saegt launch` alike.
+  std::ifstream rin(scenario_path("rover_escort"));
+  const std::string rtext((std::istreambuf_iterator<char>(rin)), std::istreambuf_iterator<char>());
+  const Case rover_cases[] = {
+      {"planner: informed_rrt_star", "planner: dubins", "rover.planner"},
+      {"radius: 0.2", "radius: -0.2", "rover.radius"},
+      {"speed: 0.4", "speed: fast", "rover.speed"},
+      {"goal: [13.5, 6.0]\n  radius", "goal: [99.0, 6.0]\n  radius", "rover.goal"},
+      {"stale_after: 10", "stale_afterwards: 10", "rover.stale_afterwards"},
+  };
+  const fs::path rover_out = dir / "rover_out";
+  for (const Case& c : rover_cases) {
+    std::string t = rtext;
+    const auto pos = t.find(c.from);
+    ASSERT_NE(pos, std::string::npos) << c.from;
+    t.replace(pos, c.from.size(), c.to);
+    const fs::path p = dir / "rover_variant.yaml";
+    std::ofstream(p) << t;
+    for (const char* cmd : {"mission", "launch"}) {
+      EXPECT_EQ(run(std::string(cmd) + " --quiet --scenario " + p.string() + " --out " +
+                        rover_out.string(),
+                    err),
+                2)
+          << c.key << " " << cmd;
+      EXPECT_NE(err.find(c.key + ": got "), std::string::npos) << err;
+      EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+      EXPECT_FALSE(fs::exists(rover_out)) << "nothing is written or started for bad input";
+    }
+  }
 }
 
 }  // namespace
