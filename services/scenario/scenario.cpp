@@ -248,8 +248,8 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
 
   if (auto rv = root.find("rover")) {
     rv->expect_map({"start", "heading", "goal", "radius", "margin", "speed", "turn_rate",
-                    "turning_radius", "planner", "plan_time", "approach_nearest", "stale_after",
-                    "goal_tolerance"});
+                    "turning_radius", "planner", "plan_time", "plan_iterations", "approach_nearest",
+                    "stale_after", "goal_tolerance"});
     mission::RoverParams r;
     r.start = rv->at("start").point();
     if (!grid.cell_of(r.start)) rv->at("start").fail("a point inside the grid");
@@ -279,6 +279,9 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
     }
     if (auto v = rv->find("plan_time")) {
       r.planner.time_budget_s = v->number(1e-3, 60.0, "seconds in [0.001, 60]");
+    }
+    if (auto v = rv->find("plan_iterations")) {
+      r.planner.max_iterations = v->integer(0, 100000000);
     }
     if (auto v = rv->find("approach_nearest")) r.approach_nearest = v->boolean();
     if (auto v = rv->find("stale_after")) r.stale_after_s = v->number(1e-3, 1e6, "seconds > 0");

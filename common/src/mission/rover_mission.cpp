@@ -148,7 +148,11 @@ RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
     state_ = tracker_.active() ? RoverState::kDrive : RoverState::kWait;
 
   if (!tracker_.active()) {
-    if (considered_seq_ == cert_->seq) return {};  // nothing new to plan on
+    // Plan again on a new certificate, or (after a planner timeout: a randomised planner may
+    // succeed on another try) every replan_interval_s.
+    const bool retry = plans_ > 0 && last_status_ == planning::PlanStatus::kTimeout &&
+                       in.now_s - last_replan_s_ >= params_.replan_interval_s;
+    if (considered_seq_ == cert_->seq && !retry) return {};
     considered_seq_ = cert_->seq;
     last_replan_s_ = in.now_s;
     if (!try_plan(in.pose, false)) {

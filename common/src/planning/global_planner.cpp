@@ -16,6 +16,7 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -76,6 +77,8 @@ void PlannerParams::validate() const {
                      core::format_number(time_budget_s), "finite seconds > 0");
   SAEGT_THROW_UNLESS(std::isfinite(turning_radius) && turning_radius >= 0.0, "rover.turning_radius",
                      core::format_number(turning_radius), "finite metres >= 0 (0: turn in place)");
+  SAEGT_THROW_UNLESS(max_iterations >= 0, "rover.plan_iterations", std::to_string(max_iterations),
+                     "an integer >= 0 (0: the time budget only)");
   SAEGT_THROW_UNLESS(std::isfinite(range) && range >= 0.0, "rover.range",
                      core::format_number(range), "finite metres >= 0 (0: OMPL's default)");
   SAEGT_THROW_UNLESS(std::isfinite(curve_chord) && curve_chord > 0.0 && curve_chord <= 0.2,
@@ -282,8 +285,14 @@ PlanResult GlobalPlanner::plan(const std::shared_ptr<const FootprintRegion>& reg
   }
   ss.setPlanner(planner);
   ss.setup();
-  const ob::PlannerStatus st =
-      ss.solve(ob::timedPlannerTerminationCondition(params_.time_budget_s));
+  ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(params_.time_budget_s);
+  if (params_.max_iterations > 0) {
+    auto checks = std::make_shared<std::atomic<long>>(0);
+    const long limit = params_.max_iterations;
+    ptc = ob::plannerOrTerminationCondition(
+        ptc, ob::PlannerTerminationCondition([checks, limit] { return ++*checks > limit; }));
+  }
+  const ob::PlannerStatus st = ss.solve(ptc);
   if (st != ob::PlannerStatus::EXACT_SOLUTION || !ss.haveExactSolutionPath()) {
     return done(PlanStatus::kTimeout);  // approximate solutions are failures
   }

@@ -40,7 +40,13 @@ struct RoverParams {
   double replan_gain = 0.05;       ///< relative shortening that justifies a new plan, in [0, 1)
   double max_deviation = 0.15;     ///< m from the path before replanning, > 0
   double stale_after_s = 10.0;     ///< sim seconds without a new certificate before HOLD, > 0
-  planning::PlannerParams planner;
+  /// The planner: InformedRRT*, 0.5 s, at most 3000 iterations (reproducible when the iteration
+  /// bound comes first).
+  planning::PlannerParams planner = [] {
+    planning::PlannerParams p;
+    p.max_iterations = 3000;
+    return p;
+  }();
   control::TrackerParams tracker;
   /// @throws core::ConfigError naming `rover.<field>`.
   void validate() const;

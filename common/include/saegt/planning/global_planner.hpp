@@ -52,7 +52,11 @@ const char* to_string(PlanStatus status);
 /// Parameters of the planner.
 struct PlannerParams {
   PlannerKind planner = PlannerKind::kInformedRRTstar;
-  double time_budget_s = 0.5;   ///< wall-clock budget of one solve, s, > 0
+  double time_budget_s = 0.5;  ///< wall-clock budget of one solve, s, > 0
+  /// > 0: also stop after this many checks of the termination condition (about one per planner
+  /// iteration). When this bound comes before the time budget, a single-threaded planner's result
+  /// depends only on the seed and the inputs (reproducible runs). 0: the time budget only.
+  long max_iterations = 0;
   double turning_radius = 0.0;  ///< m; 0: R² (straight segments), > 0: Reeds-Shepp in SE(2)
   double range = 0.0;           ///< tree extension range, m (0: OMPL's default)
   bool simplify = true;         ///< shortcut + smooth the solution (always for RRTConnect)
