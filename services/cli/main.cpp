@@ -11,6 +11,7 @@
 #include "json_input.hpp"
 #include "launch.hpp"
 #include "mission_run.hpp"
+#include "parse.hpp"
 #include "replay.hpp"
 #include "saegt/core/error.hpp"
 #include "scenario.hpp"
@@ -169,18 +170,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   bench_safety->add_flag("--json", bench_json, "print the JSON summary (with every run)");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "saegt: " << e.what() << " (see saegt --help)\n";
-    return 2;
-  }
+  if (const auto code = saegt::service_cli::parse(app, argc, argv, "saegt")) return *code;
 
   try {
     if (*replay) return run_replay_command(case_path, out_path, summary);

@@ -60,23 +60,7 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   const auto wall0 = std::chrono::steady_clock::now();
   const core::Grid grid(s.grid);
   const double h = s.scout.explorer.safety.h;
-  sim::AgentSpec spec;
-  spec.name = "scout";
-  spec.kind = sim::AgentKind::kPoint;
-  spec.start = s.scout_start;
-  spec.max_speed = s.scout.speed;
-  std::vector<sim::AgentSpec> agents{spec};
-  if (s.rover) {
-    sim::AgentSpec r;
-    r.name = "rover";
-    r.kind = sim::AgentKind::kUnicycle;
-    r.start = s.rover->start;
-    r.heading = s.rover->start_heading;
-    r.max_speed = s.rover->tracker.speed;
-    r.max_turn_rate = s.rover->tracker.turn_rate;
-    agents.push_back(r);
-  }
-  sim::World world(s.terrain, h, agents);
+  sim::World world(s.terrain, h, record::agent_specs(s));
   std::optional<mission::RoverMission> rover;
   if (s.rover) rover.emplace(*s.rover);
   std::shared_ptr<const mission::RoverCertificate> rover_cert;

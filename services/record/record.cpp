@@ -60,6 +60,26 @@ std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::Scou
   return {};
 }
 
+std::vector<sim::AgentSpec> agent_specs(const scenario::Scenario& s) {
+  sim::AgentSpec scout;
+  scout.name = "scout";
+  scout.kind = sim::AgentKind::kPoint;
+  scout.start = s.scout_start;
+  scout.max_speed = s.scout.speed;
+  std::vector<sim::AgentSpec> agents{scout};
+  if (s.rover) {
+    sim::AgentSpec r;
+    r.name = "rover";
+    r.kind = sim::AgentKind::kUnicycle;
+    r.start = s.rover->start;
+    r.heading = s.rover->start_heading;
+    r.max_speed = s.rover->tracker.speed;
+    r.max_turn_rate = s.rover->tracker.turn_rate;
+    agents.push_back(r);
+  }
+  return agents;
+}
+
 bool footprint_certified(const safety::Certificate& c, core::Vec2 p, double r) {
   if (!c.contains(p)) return false;
   for (int j = 0; j < 16; ++j) {

@@ -89,6 +89,10 @@ std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::Scou
                                                              const core::Grid& grid,
                                                              core::Vec2 scout_position);
 
+/// The simulator's agents for a scenario: the scout (a point, index 0) and, with a `rover:`
+/// section, the rover (a unicycle, index 1). Both runners build their World from it.
+std::vector<sim::AgentSpec> agent_specs(const scenario::Scenario& scenario);
+
 /// Independent sampled check of a disc footprint against a certificate's discs: the centre and
 /// 16 points of the boundary circle are certified.
 bool footprint_certified(const safety::Certificate& certificate, core::Vec2 centre, double radius);

@@ -58,7 +58,6 @@ class RoverNode {
     waitset_.attach(sim_status_in_);
     if (s.rover) {
       rover_.emplace(*s.rover);
-      radius_ = s.rover->radius;
       state_in_ = std::make_unique<transport::Reader<msg::AgentState>>(
           participant_, topics::state(o.agent), Role::kStream);
       scout_status_in_ = std::make_unique<transport::Reader<msg::MissionStatus>>(
@@ -337,7 +336,7 @@ class RoverNode {
   std::vector<transport::Sample<msg::MissionStatus>> scout_statuses_;
   std::map<std::uint64_t, msg::AgentState> pending_;
   std::uint64_t tick_ = 0;
-  double dt_ = 0.1, radius_ = 0.0, confirmed_s_ = -2.0;
+  double confirmed_s_ = -2.0;
   bool scout_done_ = false;
   int plans_seen_ = 0;
   core::Vec2 position_;

@@ -234,6 +234,21 @@ class ScoutNode {
     for (const auto& t : h.readings()) {
       for (const auto& r : t.readings()) readings[t.tick()].push_back({{r.x(), r.y()}, r.value()});
     }
+    for (const auto& p : h.positions()) {
+      if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !grid_.cell_of({p.x(), p.y()})) {
+        reject("history: a position is not a finite point inside the grid");
+        return;
+      }
+    }
+    for (const auto& [t, rs] : readings) {
+      for (const auto& r : rs) {
+        if (!std::isfinite(r.value) || !grid_.cell_of(r.position)) {
+          reject("history: a reading at tick " + std::to_string(t) +
+                 " is not finite or not inside the grid");
+          return;
+        }
+      }
+    }
     if (h.positions().size() < n + 1) {
       reject("history: " + std::to_string(h.positions().size()) + " positions for tick " +
              std::to_string(n) + ", expected " + std::to_string(n + 1));

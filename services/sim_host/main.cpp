@@ -43,7 +43,13 @@ std::map<std::string, long> parse_reasons(const std::string& s) {
     const std::size_t j = std::min(s.find(';', i), s.size());
     const std::string item = s.substr(i, j - i);
     const std::size_t eq = item.find('=');
-    if (eq != std::string::npos) m[item.substr(0, eq)] = std::stol(item.substr(eq + 1));
+    if (eq != std::string::npos) {
+      // From another process: malformed counts are skipped, never thrown.
+      char* end = nullptr;
+      const std::string num = item.substr(eq + 1);
+      const long v = std::strtol(num.c_str(), &end, 10);
+      if (!num.empty() && end != nullptr && *end == '\0') m[item.substr(0, eq)] = v;
+    }
     i = j + 1;
   }
   return m;
@@ -64,7 +70,7 @@ class SimHost {
         o_(o),
         mission_id_(record::mission_id(s)),
         grid_(s.grid),
-        world_(s.terrain, s.scout.explorer.safety.h, specs(s)),
+        world_(s.terrain, s.scout.explorer.safety.h, record::agent_specs(s)),
         sensor_(s.terrain, s.sensor_noise, s.seed),
         participant_(transport::ParticipantOptions::named("saegt-sim")),
         state_out_(participant_, topics::state(o.agent), Role::kStream),
@@ -94,26 +100,6 @@ class SimHost {
       waitset_.attach(*rover_cmd_in_);
       rover_active_ = true;
     }
-  }
-
-  static std::vector<sim::AgentSpec> specs(const scenario::Scenario& s) {
-    sim::AgentSpec a;
-    a.name = "scout";
-    a.kind = sim::AgentKind::kPoint;
-    a.start = s.scout_start;
-    a.max_speed = s.scout.speed;
-    std::vector<sim::AgentSpec> v{a};
-    if (s.rover) {
-      sim::AgentSpec r;
-      r.name = "rover";
-      r.kind = sim::AgentKind::kUnicycle;
-      r.start = s.rover->start;
-      r.heading = s.rover->start_heading;
-      r.max_speed = s.rover->tracker.speed;
-      r.max_turn_rate = s.rover->tracker.turn_rate;
-      v.push_back(r);
-    }
-    return v;
   }
 
   int run() {

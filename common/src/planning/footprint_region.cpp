@@ -59,9 +59,11 @@ struct FootprintRegion::Impl {
     }
   }
 
-  bool inside_any(Vec2 p) const {
+  // Index of the polygon containing p (strictly inside its outer ring, outside its holes), -1.
+  int polygon_of(Vec2 p) const {
     const Point q(p.x, p.y);
-    for (const auto& poly : rings) {
+    for (std::size_t i = 0; i < rings.size(); ++i) {
+      const auto& poly = rings[i];
       if (CGAL::bounded_side_2(poly[0].begin(), poly[0].end(), q, K()) != CGAL::ON_BOUNDED_SIDE) {
         continue;
       }
@@ -70,10 +72,11 @@ struct FootprintRegion::Impl {
         in_hole =
             CGAL::bounded_side_2(poly[h].begin(), poly[h].end(), q, K()) != CGAL::ON_UNBOUNDED_SIDE;
       }
-      if (!in_hole) return true;
+      if (!in_hole) return static_cast<int>(i);
     }
-    return false;
+    return -1;
   }
+  bool inside_any(Vec2 p) const { return polygon_of(p) >= 0; }
 
   // True when no edge comes closer than r to p (for r = 0: no edge passes through p).
   bool clear_of_edges(Vec2 p, double r) const {
@@ -200,20 +203,7 @@ std::size_t FootprintRegion::edge_count() const {
 }
 
 int FootprintRegion::polygon_of(Vec2 p) const {
-  const Point q(p.x, p.y);
-  for (std::size_t i = 0; i < impl_->rings.size(); ++i) {
-    const auto& poly = impl_->rings[i];
-    if (CGAL::bounded_side_2(poly[0].begin(), poly[0].end(), q, K()) != CGAL::ON_BOUNDED_SIDE) {
-      continue;
-    }
-    bool in_hole = false;
-    for (std::size_t h = 1; h < poly.size() && !in_hole; ++h) {
-      in_hole =
-          CGAL::bounded_side_2(poly[h].begin(), poly[h].end(), q, K()) != CGAL::ON_UNBOUNDED_SIDE;
-    }
-    if (!in_hole) return static_cast<int>(i);
-  }
-  return -1;
+  return impl_->polygon_of(p);
 }
 
 bool FootprintRegion::contains_disc(Vec2 c) const {

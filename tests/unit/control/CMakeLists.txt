@@ -1,1 +1,2 @@
 saegt_unit_test(control_test local_free_space_test.cpp diffeomorphism_test.cpp path_tracker_test.cpp)
+target_link_libraries(control_test PRIVATE saegt_sim)

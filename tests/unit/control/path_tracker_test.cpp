@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+
+#include "saegt/sim/terrain.hpp"
+#include "saegt/sim/world.hpp"
 
 namespace saegt::control {
 namespace {
@@ -57,6 +61,32 @@ TEST(PathTracker, PredictMatchesStraightAndArc) {
   EXPECT_NEAR(q.p.x, 1.0, 1e-12);
   EXPECT_NEAR(q.p.y, 1.0, 1e-12);
   EXPECT_NEAR(q.theta, M_PI / 2, 1e-12);
+}
+
+// The tracker's prediction is the simulator's integration (sim/ may not depend on control/, so
+// the formula lives in both; this keeps them equal).
+TEST(PathTracker, PredictionMatchesTheSimulator) {
+  auto field = std::make_shared<sim::FeatureField>(1.0, std::vector<sim::FeatureField::Bump>{},
+                                                   std::vector<sim::FeatureField::Ridge>{},
+                                                   sim::Rect{{-50, -50}, {50, 50}});
+  sim::AgentSpec a;
+  a.kind = sim::AgentKind::kUnicycle;
+  a.start = {0.3, -0.2};
+  a.heading = 0.4;
+  a.max_speed = 2.0;
+  a.max_turn_rate = 2.0;
+  sim::World world(field, 0.0, {a});
+  UnicyclePose pose{a.start, a.heading};
+  const double cmds[][2] = {{0.5, 0.0}, {0.5, 0.7}, {1.2, -1.5}, {0.0, 1.0}, {0.3, 1e-13}};
+  for (int i = 0; i < 50; ++i) {
+    const auto& c = cmds[i % 5];
+    world.command_unicycle(0, c[0], c[1]);
+    world.step(0.1);
+    pose = predict_unicycle(pose, c[0], c[1], 0.1);
+    ASSERT_DOUBLE_EQ(pose.p.x, world.state(0).position.x) << i;
+    ASSERT_DOUBLE_EQ(pose.p.y, world.state(0).position.y) << i;
+    ASSERT_DOUBLE_EQ(std::remainder(pose.theta - world.state(0).heading, 2 * M_PI) + 1.0, 1.0);
+  }
 }
 
 }  // namespace
