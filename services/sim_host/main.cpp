@@ -167,11 +167,18 @@ class SimHost {
         end = scout_finished_ ? "scout_done" : "agent_lost";
         break;
       }
-      if (!scout_lost_ && !scout_active_ && scout_finished_) {
-        // A finished scout still serves the certificate the rover drives on: notice its loss.
+      if (!scout_active_ && scout_finished_) {
+        // A finished scout still serves the certificate the rover drives on: notice its loss,
+        // and its return (a restarted scout replays to the end and stays).
         const transport::WriterStatus w = cmd_in_.writers();
         if (w.alive > 0) scout_seen_ = true;
-        if (scout_seen_ && w.alive == 0) {
+        if (scout_lost_ && w.alive > 0 && w.not_alive_total == scout_losses_seen_ &&
+            commands_.count(scout_tick_) > 0) {
+          scout_lost_ = false;
+          events_.publish("info", "agent_back", o_.agent + " is back (finished)", world_.now());
+        } else if (!scout_lost_ && scout_seen_ &&
+                   (w.alive == 0 || w.not_alive_total > scout_losses_seen_)) {
+          scout_losses_seen_ = w.not_alive_total;
           scout_lost_ = true;
           scout_lost_at_ = Clock::now();
           events_.publish("error", "agent_lost", o_.agent + " lost liveliness after finishing",
@@ -449,7 +456,11 @@ class SimHost {
             [&] {
               const transport::WriterStatus w = cmd_in_.writers();
               if (w.alive > 0) scout_seen_ = true;
-              if (scout_seen_ && w.alive == 0 && commands_.count(scout_tick_) == 0) {
+              // Lost: no live writer, or one lost its liveliness (a restarted scout may already
+              // be there, waiting for the history before it answers).
+              const bool lost = w.alive == 0 || w.not_alive_total > scout_losses_seen_;
+              if (scout_seen_ && lost && commands_.count(scout_tick_) == 0) {
+                scout_losses_seen_ = w.not_alive_total;
                 scout_lost_ = true;  // liveliness lost (lease 1 s): the process is gone
                 return true;
               }
@@ -661,6 +672,7 @@ class SimHost {
   bool scout_active_ = true, scout_finished_ = false, scout_seen_ = false, scout_lost_ = false;
   bool rover_active_ = false;
   Clock::time_point scout_lost_at_;
+  long scout_losses_seen_ = 0;  // liveliness losses of the scout's command writers handled
   std::shared_ptr<const transport::DecodedSafeRegion> certificate_;
   std::optional<msg::MissionStatus> scout_status_;
   std::optional<msg::Frontier> frontier_;
