@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "record.hpp"
 #include "saegt/core/error.hpp"
 #include "scenario.hpp"
 
@@ -149,7 +150,7 @@ LaunchResult run_launch(const LaunchOptions& o) {
                        "\"" + bin + "\"", std::string("a directory holding ") + exe);
   }
   const fs::path out = fs::absolute(o.out_dir);
-  fs::create_directories(out / "logs");
+  record::make_directory((out / "logs").string(), "--out");
   // Stale outputs of an earlier run must not pass for this one's.
   for (const char* f : {"metrics.json", "trace.csv", "final.png"}) fs::remove(out / f);
 

@@ -73,9 +73,11 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   const std::vector<std::uint8_t> truth_safe = record::truth_safe_mask(s);
 
   if (!opt.out_dir.empty()) {
-    fs::create_directories(opt.out_dir);
-    if (opt.frames) fs::create_directories(fs::path(opt.out_dir) / "frames");
-    if (opt.dump_certificates > 0) fs::create_directories(fs::path(opt.out_dir) / "certificates");
+    record::make_directory(opt.out_dir, "--out");
+    if (opt.frames) record::make_directory((fs::path(opt.out_dir) / "frames").string(), "--out");
+    if (opt.dump_certificates > 0) {
+      record::make_directory((fs::path(opt.out_dir) / "certificates").string(), "--out");
+    }
   }
   record::TraceWriter trace(!opt.out_dir.empty() && opt.write_trace
                                 ? (fs::path(opt.out_dir) / "trace.csv").string()

@@ -159,6 +159,13 @@ int cmd_record(const std::string& file, double duration_s) {
 }
 
 int cmd_render(const std::string& dir, const std::string& scout, double timeout_s) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::cerr << "saegt-gs: --out: got \"" << dir
+              << "\", expected a directory that can be created (" << ec.message() << ")\n";
+    return 2;
+  }
   transport::Participant p(transport::ParticipantOptions::named("saegt-gs"));
   transport::Reader<msg::SafeRegion> regions(p, topics::safe_region(scout), Role::kCertificate);
   transport::Reader<msg::MissionGoal> goals(p, topics::kGoal, Role::kCertificate);
@@ -216,7 +223,6 @@ int cmd_render(const std::string& dir, const std::string& scout, double timeout_
     pic.subgoal = core::Vec2{sg.back().data.target().x(), sg.back().data.target().y()};
     for (const auto& q : sg.back().data.path()) pic.planned_path.push_back({q.x(), q.y()});
   }
-  fs::create_directories(dir);
   const std::string png = (fs::path(dir) / "certificate.png").string();
   render::write_png(grid, pic, png);
   std::cout << png << "  (certificate seq " << decoded->seq << ", " << decoded->safe_count

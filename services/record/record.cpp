@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <random>
 #include <stdexcept>
 
@@ -58,6 +59,16 @@ std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::Scou
     return {r.region->exact};
   }
   return {};
+}
+
+void make_directory(const std::string& dir, const std::string& key) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    throw ConfigError(
+        key, "\"" + dir + "\"",
+        "a directory that can be created (" + (ec ? ec.message() : "not a directory") + ")");
+  }
 }
 
 std::vector<sim::AgentSpec> agent_specs(const scenario::Scenario& s) {

@@ -118,6 +118,10 @@ class TraceWriter {
   std::ofstream out_;
 };
 
+/// Creates directory `dir` (and its parents).
+/// @throws core::ConfigError naming `key` when it cannot ("a directory that can be created").
+void make_directory(const std::string& dir, const std::string& key);
+
 /// Writes `text` to `path` through a temporary file in the same directory and a rename, so that
 /// `path` is either untouched or complete.
 /// @throws core::ConfigError naming `key` (the option that chose the path) when it cannot.

@@ -710,7 +710,7 @@ int main(int argc, char** argv) {
   transport::install_stop_handlers();
   try {
     const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);
-    if (!o.out_dir.empty()) fs::create_directories(o.out_dir);
+    if (!o.out_dir.empty()) record::make_directory(o.out_dir, "--out");
     SimHost host(s, o);
     return host.run();
   } catch (const core::ConfigError& e) {
