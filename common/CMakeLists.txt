@@ -14,6 +14,8 @@ add_library(saegt_common STATIC
   src/control/path_tracker.cpp
   src/geometry/cell_region.cpp
   src/geometry/certified_region.cpp
+  src/geometry/polygon_check.cpp
+  src/mission/certificate_acceptance.cpp
   src/mission/certified_path.cpp
   src/mission/scout_mission.cpp
 )

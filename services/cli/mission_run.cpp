@@ -60,7 +60,10 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   const auto wall0 = std::chrono::steady_clock::now();
   const core::Grid grid(s.grid);
   const double h = s.scout.explorer.safety.h;
-  sim::World world(s.terrain, h, record::agent_specs(s));
+  std::vector<sim::AgentSpec> specs = record::agent_specs(s);
+  if (opt.rover_true_radius && specs.size() > 1) specs[1].radius = *opt.rover_true_radius;
+  sim::World world(s.terrain, h, specs);
+  record::CertificateJudge judge(grid);
   std::optional<mission::RoverMission> rover;
   if (s.rover) rover.emplace(*s.rover);
   std::shared_ptr<const mission::RoverCertificate> rover_cert;
@@ -101,7 +104,7 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   std::vector<double> step_ms;
   std::vector<gp::Measurement> readings;
   long uncertified_steps = 0;
-  int last_t = 0, last_frame_iter = -1;
+  int last_t = 0, last_frame_iter = -1, judge_t = -1;
   auto picture = [&](const std::string& title) {
     render::MapPicture pic;
     pic.title = title;
@@ -216,17 +219,23 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
         if (!scout_active) break;
       }
     }
+    if (mission.explorer().t() != judge_t) {
+      // The certificate valid for this period (the one the scout's command was computed with).
+      judge.set(std::make_shared<const safety::Certificate>(mission.certificate()));
+      judge_t = mission.explorer().t();
+    }
     world.step(dt);
     if (scout_active) {
       const Vec2 p = world.state(0).position;
-      if (!mission.certificate().contains(p)) ++uncertified_steps;
+      if (!judge.segment_certified(world.state(0).motion.a, world.state(0).motion.b)) {
+        ++uncertified_steps;
+      }
       if ((p - driven.back()).norm() > 0.0) driven.push_back(p);
     }
     trace_row();
     if (rover) {
       const Vec2 q = world.state(1).position;
-      if (!record::footprint_certified(mission.certificate(), q,
-                                       opt.rover_true_radius.value_or(s.rover->radius))) {
+      if (!judge.footprint_certified(world.state(1).motion, world.spec(1).radius)) {
         ++rover_uncertified;
       }
       if ((q - rover_driven.back()).norm() > 0.0) rover_driven.push_back(q);

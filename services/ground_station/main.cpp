@@ -18,6 +18,7 @@
 #include "parse.hpp"
 #include "render.hpp"
 #include "saegt/core/error.hpp"
+#include "saegt/mission/certificate_acceptance.hpp"
 #include "service.hpp"
 #include "topics.hpp"
 #include "transport.hpp"
@@ -158,7 +159,8 @@ int cmd_record(const std::string& file, double duration_s) {
   return out ? 0 : 1;
 }
 
-int cmd_render(const std::string& dir, const std::string& scout, double timeout_s) {
+int cmd_render(const std::string& dir, const std::string& scout, double timeout_s,
+               long long max_cells) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) {
@@ -189,11 +191,23 @@ int cmd_render(const std::string& dir, const std::string& scout, double timeout_
     return 1;
   }
   std::string why;
-  const auto decoded = transport::decode_safe_region(*region, nullptr, why);
-  if (!decoded) {
+  // No mission grid is known here: the decoder refuses grids above --max-cells before it
+  // allocates, and the certificate is verified against itself (rings, discs, polygons inside
+  // the discs) so that a forged one is never drawn as if it were certified.
+  auto claim = transport::decode_safe_region(*region, nullptr, why, max_cells);
+  if (!claim) {
     std::cerr << "saegt-gs: certificate rejected: " << why << "\n";
     return 1;
   }
+  mission::AcceptedCertificate verified;
+  mission::AcceptanceParams self;
+  self.mission_id = claim->mission_id;
+  self.grid = claim->grid;
+  if (const auto bad = mission::verify_certificate(*claim, self, nullptr, &verified)) {
+    std::cerr << "saegt-gs: certificate rejected: " << bad->text() << "\n";
+    return 1;
+  }
+  const mission::CertificateClaim* decoded = &*claim;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the other transient topics
   std::vector<transport::Sample<msg::MissionGoal>> gs;
   goals.take(gs);
@@ -225,8 +239,8 @@ int cmd_render(const std::string& dir, const std::string& scout, double timeout_
   }
   const std::string png = (fs::path(dir) / "certificate.png").string();
   render::write_png(grid, pic, png);
-  std::cout << png << "  (certificate seq " << decoded->seq << ", " << decoded->safe_count
-            << " certified cells, " << decoded->certificate->discs().size() << " discs)\n";
+  std::cout << png << "  (certificate seq " << decoded->seq << ", " << verified.safe_count
+            << " certified cells, " << decoded->discs.size() << " discs, verified)\n";
   return 0;
 }
 
@@ -264,6 +278,10 @@ int main(int argc, char** argv) {
   ren->add_option("--scout", scout, "scout agent id");
   ren->add_option("--timeout", render_timeout, "seconds to wait for a certificate")
       ->check(CLI::PositiveNumber);
+  long long max_cells = 4'000'000;
+  ren->add_option("--max-cells", max_cells,
+                  "largest grid (cells) a received certificate may have (default 4000000)")
+      ->check(CLI::Range(1LL, core::GridParams::kMaxCells));
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-gs")) return *code;
 
   transport::install_stop_handlers();
@@ -271,7 +289,7 @@ int main(int argc, char** argv) {
     if (*list) return cmd_list(wait_s);
     if (*echo) return cmd_echo(topic, count, as_json, timeout_s);
     if (*rec) return cmd_record(file, duration_s);
-    if (*ren) return cmd_render(dir, scout, render_timeout);
+    if (*ren) return cmd_render(dir, scout, render_timeout, max_cells);
   } catch (const core::ConfigError& e) {
     std::cerr << "saegt-gs: " << e.what() << "\n";
     return 2;

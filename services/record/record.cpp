@@ -53,8 +53,10 @@ double percentile(std::vector<double> v, double q) {
 std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::ScoutMission& scout,
                                                              const core::Grid& grid,
                                                              core::Vec2 position) {
-  if (auto r = geometry::build_certified_region(grid, scout.certificate(), position,
-                                                scout.params().region);
+  // Built from the certificate as receivers decode it (radii rounded down to the wire's quantum),
+  // so that every receiver's exact check of the polygons against the discs passes.
+  if (auto r = geometry::build_certified_region(grid, safety::quantise_down(scout.certificate()),
+                                                position, scout.params().region);
       r.region) {
     return {r.region->exact};
   }
@@ -86,16 +88,46 @@ std::vector<sim::AgentSpec> agent_specs(const scenario::Scenario& s) {
     r.heading = s.rover->start_heading;
     r.max_speed = s.rover->tracker.speed;
     r.max_turn_rate = s.rover->tracker.turn_rate;
+    r.radius = s.rover->radius;  // the whole footprint is judged, not its centre
     agents.push_back(r);
   }
   return agents;
 }
 
-bool footprint_certified(const safety::Certificate& c, core::Vec2 p, double r) {
-  if (!c.contains(p)) return false;
-  for (int j = 0; j < 16; ++j) {
-    const double t = 2 * M_PI * j / 16;
-    if (!c.contains(p + core::Vec2{r * std::cos(t), r * std::sin(t)})) return false;
+void CertificateJudge::set(std::shared_ptr<const safety::Certificate> discs,
+                           std::shared_ptr<const geometry::CellMask> strict) {
+  if (discs == discs_) return;
+  discs_ = std::move(discs);
+  strict_ = std::move(strict);
+  region_.reset();
+}
+
+bool CertificateJudge::segment_certified(core::Vec2 a, core::Vec2 b) const {
+  return discs_ != nullptr && discs_->covers_segment(a, b);
+}
+
+bool CertificateJudge::footprint_certified(const sim::Sweep& motion, double radius) {
+  if (discs_ == nullptr) return false;
+  if (!region_ || region_radius_ != radius) {
+    if (!strict_) {
+      strict_ = std::make_shared<const geometry::CellMask>(
+          geometry::strictly_certified_cells(grid_, *discs_));
+    }
+    planning::FootprintParams fp;
+    fp.radius = radius;
+    region_ = std::make_shared<const planning::FootprintRegion>(
+        geometry::trace_outline(grid_, *strict_), fp);
+    region_radius_ = radius;
+  }
+  if (!motion.arc) return region_->contains_capsule(motion.a, motion.b);
+  const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(motion.dtheta) / (M_PI / 8))));
+  const double step = std::abs(motion.dtheta) / pieces;
+  const double sagitta = motion.r * (1.0 - std::cos(0.5 * step));
+  for (int i = 0; i < pieces; ++i) {
+    if (!region_->contains_capsule(motion.at(static_cast<double>(i) / pieces),
+                                   motion.at(static_cast<double>(i + 1) / pieces), sagitta)) {
+      return false;
+    }
   }
   return true;
 }

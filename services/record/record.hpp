@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -16,6 +17,8 @@
 #include "saegt/geometry/cell_region.hpp"
 #include "saegt/gp/measurement.hpp"
 #include "saegt/mission/scout_mission.hpp"
+#include "saegt/planning/footprint_region.hpp"
+#include "saegt/safety/certificate.hpp"
 #include "saegt/sim/world.hpp"
 #include "scenario.hpp"
 
@@ -83,8 +86,10 @@ struct RoverSummary {
 MissionResult evaluate(const scenario::Scenario& scenario, const ScoutSummary& scout,
                        const SimSummary& sim, const RoverSummary* rover = nullptr);
 
-/// The polygons the scout publishes with a certificate: the certified polygon of the component
-/// around its position, built from its current certificate (common/geometry, O(|S_t|)).
+/// The polygons the scout publishes with a certificate: the exact certified polygon (union of
+/// strictly certified squares) of the component around its position, built from its current
+/// certificate with radii quantised as on the wire (safety::quantise_down), so that it passes
+/// every receiver's verification (mission::verify_certificate). O(|D| + discs).
 std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::ScoutMission& scout,
                                                              const core::Grid& grid,
                                                              core::Vec2 scout_position);
@@ -93,9 +98,37 @@ std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::Scou
 /// section, the rover (a unicycle, index 1). Both runners build their World from it.
 std::vector<sim::AgentSpec> agent_specs(const scenario::Scenario& scenario);
 
-/// Independent sampled check of a disc footprint against a certificate's discs: the centre and
-/// 16 points of the boundary circle are certified.
-bool footprint_certified(const safety::Certificate& certificate, core::Vec2 centre, double radius);
+/// Judges every simulated period against the certificate valid for it (both runners use it, so
+/// `uncertified_steps` means the same in process and over DDS). Whole steps and whole bodies:
+/// - a point agent's step is certified when the whole segment lies in the union of discs
+///   (safety::Certificate::covers_segment, exact up to rounding);
+/// - a disc body's step is certified when the disc swept along the whole motion lies inside U,
+///   the union of the strictly certified squares (U ⊆ the discs; the rover only ever drives in
+///   polygons inside U). Decided with planning::FootprintRegion on U's exact outline (exact
+///   predicates): a straight motion as its capsule, an arc as chords of at most pi/8 whose
+///   capsules are widened by their sagitta (a superset of the arc's sweep, so a step judged
+///   certified is certified).
+/// Building U's region costs O(|D| + outline) once per certificate, lazily.
+class CertificateJudge {
+ public:
+  explicit CertificateJudge(const core::Grid& grid) : grid_(grid) {}
+  /// The certificate valid from now on; `strict` (its strictly certified cells) is computed when
+  /// null.
+  void set(std::shared_ptr<const safety::Certificate> discs,
+           std::shared_ptr<const geometry::CellMask> strict = nullptr);
+  bool has_certificate() const { return discs_ != nullptr; }
+  /// Whether the whole segment [a, b] is certified (false without a certificate).
+  bool segment_certified(core::Vec2 a, core::Vec2 b) const;
+  /// Whether the body disc of `radius` swept along `motion` lies inside U (false without one).
+  bool footprint_certified(const sim::Sweep& motion, double radius);
+
+ private:
+  core::Grid grid_;
+  std::shared_ptr<const safety::Certificate> discs_;
+  std::shared_ptr<const geometry::CellMask> strict_;
+  double region_radius_ = -1.0;
+  std::shared_ptr<const planning::FootprintRegion> region_;  // U for region_radius_
+};
 
 /// Median, 95th percentile and maximum of `v` (nearest-rank; 0 for an empty vector).
 double percentile(std::vector<double> v, double q);

@@ -17,6 +17,7 @@
 #include "parse.hpp"
 #include "record.hpp"
 #include "saegt/core/error.hpp"
+#include "saegt/mission/certificate_acceptance.hpp"
 #include "saegt/mission/rover_mission.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
@@ -46,6 +47,9 @@ class RoverNode {
         grid_params_(s.grid),
         dt_init_(s.control_dt),
         grid_(s.grid),
+        acceptor_(mission::AcceptanceParams{
+            record::mission_id(s), s.grid, s.scout.explorer.safety.h,
+            s.scout.explorer.safety.lipschitz, s.scout.explorer.safety.beta}),
         participant_(transport::ParticipantOptions::named("saegt-rover")),
         region_in_(participant_, topics::safe_region(o.scout), Role::kCertificate),
         goal_in_(participant_, topics::kGoal, Role::kCertificate),
@@ -73,16 +77,32 @@ class RoverNode {
     events_.publish("info", "started", "rover holding; waiting for certificates");
     auto next_status = Clock::now();
     while (!transport::stop_requested()) {
-      waitset_.wait(std::chrono::milliseconds(20));
-      take_certificates();
-      take_goal();
-      if (take_sim_done() && o_.exit_with_sim) break;
-      watch_scout();
-      if (rover_) drive();
-      if (Clock::now() >= next_status) {
+      try {
+        waitset_.wait(std::chrono::milliseconds(20));
+        take_certificates();
+        take_goal();
+        if (take_sim_done() && o_.exit_with_sim) break;
+        watch_scout();
+        if (rover_) drive();
+        if (Clock::now() >= next_status) {
+          publish_status();
+          next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(o_.status_period_s));
+        }
+      } catch (const std::exception& e) {
+        // Stop safely, as the scout does: an event, an error status and a final zero command.
+        events_.publish("error", "internal_error", e.what(), sim_time_ns_);
+        std::cerr << "saegt-rover: internal error: " << e.what() << "\n";
+        error_ = true;
         publish_status();
-        next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                         std::chrono::duration<double>(o_.status_period_s));
+        if (cmd_out_) {
+          msg::VelocityCommand out;
+          out.agent_id(o_.agent);
+          out.header(transport::make_header(mission_id_, tick_, sim_time_ns_));
+          out.done(true);
+          cmd_out_->write(out);
+        }
+        return 1;
       }
     }
     publish_status();
@@ -96,51 +116,43 @@ class RoverNode {
     std::cerr << "saegt-rover: certificate rejected: " << why << "\n";
   }
 
+  // Every certificate passes mission::CertificateAcceptor (mission id, grid, parameters, order,
+  // growth, rings, polygons inside the discs) before anything uses it; a refused one changes
+  // nothing.
   void take_certificates() {
     regions_.clear();
     region_in_.take(regions_);
     for (const auto& r : regions_) {
-      const auto& m = r.data;
-      if (m.header().mission_id() != mission_id_) {
-        reject("header.mission_id: got '" + m.header().mission_id() + "', expected '" +
-               mission_id_ + "'");
-        continue;
-      }
       std::string why;
-      auto d = transport::decode_safe_region(m, &grid_params_, why);
-      if (!d) {
+      auto claim = transport::decode_safe_region(r.data, &grid_params_, why);
+      if (!claim) {
         reject(why);
         continue;
       }
-      if (latest_ && d->seq <= latest_->seq) {
-        reject("header.seq: got " + std::to_string(d->seq) + ", expected > " +
-               std::to_string(latest_->seq) + " (stale or replayed certificate)");
-        continue;
-      }
-      if (latest_ && d->safe_count < latest_->safe_count) {
-        reject("safe_runs: got " + std::to_string(d->safe_count) +
-               " certified cells, expected >= " + std::to_string(latest_->safe_count) +
-               " (certificates only grow)");
+      const mission::Verdict v = acceptor_.offer(std::move(*claim), wall_s());
+      if (!v) {
+        reject(v.rejection->text());
         continue;
       }
       // An immutable snapshot, swapped whole; the planner reads it only between plans.
-      latest_ = std::make_shared<const transport::DecodedSafeRegion>(std::move(*d));
+      latest_ = v.accepted;
       if (rover_) {
         rover_cert_ =
-            mission::rover_certificate(*rover_params(), latest_->polygons, latest_->seq,
-                                       static_cast<double>(m.header().sim_time_ns()) * 1e-9);
+            mission::rover_certificate(*rover_params(), latest_->claim.polygons, latest_->claim.seq,
+                                       static_cast<double>(latest_->claim.sim_time_ns) * 1e-9);
       }
-      last_certificate_at_ = Clock::now();
-      sim_time_ns_ = m.header().sim_time_ns();
-      ++accepted_;
+      sim_time_ns_ = latest_->claim.sim_time_ns;
       if (stale_reported_) {
         stale_reported_ = false;
-        events_.publish("info", "certificate_fresh",
-                        "certificates arrive again (seq " + std::to_string(latest_->seq) + ")",
-                        sim_time_ns_);
+        events_.publish(
+            "info", "certificate_fresh",
+            "certificates arrive again (seq " + std::to_string(latest_->claim.seq) + ")",
+            sim_time_ns_);
       }
     }
   }
+
+  double wall_s() const { return std::chrono::duration<double>(Clock::now() - started_).count(); }
 
   void take_goal() {
     goals_.clear();
@@ -185,11 +197,11 @@ class RoverNode {
     }
     scout_alive_ = alive;
     if (scout_alive_ && latest_ && !stale_reported_ &&
-        Clock::now() - last_certificate_at_ > std::chrono::duration<double>(o_.stale_after_s)) {
+        *acceptor_.age(wall_s()) > o_.stale_after_s) {
       stale_reported_ = true;
       events_.publish("warn", "certificate_stale",
                       "no new certificate for " + std::to_string(o_.stale_after_s) +
-                          " s (latest seq " + std::to_string(latest_->seq) + ")",
+                          " s (latest seq " + std::to_string(latest_->claim.seq) + ")",
                       sim_time_ns_);
     }
   }
@@ -208,7 +220,18 @@ class RoverNode {
         events_.publish("warn", "input_rejected", "state: non-finite pose", sim_time_ns_);
         continue;
       }
-      if (m.header().seq() >= tick_) pending_[m.header().seq()] = m;
+      if (!transport::in_lockstep_window(m.header().seq(), tick_)) {
+        if (m.header().seq() >= tick_) {
+          ++rejected_;
+          events_.publish("warn", "input_rejected",
+                          "state: header.seq " + std::to_string(m.header().seq()) +
+                              " is more than " + std::to_string(transport::kLockstepWindow) +
+                              " ticks ahead of tick " + std::to_string(tick_),
+                          sim_time_ns_);
+        }
+        continue;
+      }
+      pending_[m.header().seq()] = m;
     }
     scout_statuses_.clear();
     scout_status_in_->take(scout_statuses_);
@@ -269,7 +292,10 @@ class RoverNode {
     msg::MissionStatus st;
     st.agent_id(o_.agent);
     st.header(transport::make_header(mission_id_, ++status_seq_, sim_time_ns_));
-    if (rover_) {
+    if (error_) {
+      st.state("ERROR");
+      st.outcome("internal error; stopped with a zero command");
+    } else if (rover_) {
       st.state(mission::to_string(rover_->state()));
       st.outcome(rover_->reason());
       st.plans(static_cast<std::uint32_t>(rover_->plans()));
@@ -282,7 +308,7 @@ class RoverNode {
       st.state(latest_ ? "HOLD" : "WAIT");
       st.outcome(hold_reason());
     }
-    st.iteration(latest_ ? latest_->iteration : 0);
+    st.iteration(latest_ ? latest_->claim.iteration : 0);
     st.certified_area_m2(latest_ ? static_cast<double>(latest_->safe_count) * grid_.resolution() *
                                        grid_.resolution()
                                  : 0.0);
@@ -305,7 +331,7 @@ class RoverNode {
       }
     } else {
       p.status("HOLD");
-      p.certificate_seq(latest_ ? latest_->seq : 0);
+      p.certificate_seq(latest_ ? latest_->claim.seq : 0);
     }
     plan_out_.write(p);
   }
@@ -315,6 +341,7 @@ class RoverNode {
   core::GridParams grid_params_;
   double dt_init_;
   core::Grid grid_;
+  mission::CertificateAcceptor acceptor_;
   transport::Participant participant_;
   transport::Reader<msg::SafeRegion> region_in_;
   transport::Reader<msg::MissionGoal> goal_in_;
@@ -326,7 +353,7 @@ class RoverNode {
   std::vector<transport::Sample<msg::SafeRegion>> regions_;
   std::vector<transport::Sample<msg::MissionGoal>> goals_;
   std::vector<transport::Sample<msg::MissionStatus>> sim_;
-  std::shared_ptr<const transport::DecodedSafeRegion> latest_;
+  std::shared_ptr<const mission::AcceptedCertificate> latest_;
   std::optional<mission::RoverMission> rover_;
   std::shared_ptr<const mission::RoverCertificate> rover_cert_;
   std::unique_ptr<transport::Reader<msg::AgentState>> state_in_;
@@ -341,9 +368,9 @@ class RoverNode {
   int plans_seen_ = 0;
   core::Vec2 position_;
   std::optional<msg::MissionGoal> goal_;
-  Clock::time_point last_certificate_at_ = Clock::now();
-  bool scout_alive_ = false, scout_seen_ = false, stale_reported_ = false;
-  std::uint64_t rejected_ = 0, accepted_ = 0, scout_lost_ = 0, status_seq_ = 0, sim_time_ns_ = 0;
+  Clock::time_point started_ = Clock::now();
+  bool scout_alive_ = false, scout_seen_ = false, stale_reported_ = false, error_ = false;
+  std::uint64_t rejected_ = 0, scout_lost_ = 0, status_seq_ = 0, sim_time_ns_ = 0;
 };
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <thread>
@@ -144,7 +145,7 @@ class ScoutNode {
                std::to_string(st.data.y()) + ") is not a finite point inside the grid");
         continue;
       }
-      if (st.data.header().seq() >= tick_) pending_states_[st.data.header().seq()] = st.data;
+      buffer(pending_states_, st.data.header().seq(), st.data, "state");
     }
     meas_.clear();
     meas_in_.take(meas_);
@@ -159,7 +160,7 @@ class ScoutNode {
         reject("measurement with a non-finite or off-grid reading");
         continue;
       }
-      if (m.data.header().seq() >= tick_) pending_meas_[m.data.header().seq()] = m.data;
+      buffer(pending_meas_, m.data.header().seq(), m.data, "measurement");
     }
     sim_status_.clear();
     sim_status_in_.take(sim_status_);
@@ -167,6 +168,23 @@ class ScoutNode {
       if (st.data.header().mission_id() == mission_id_ && st.data.state() == "DONE") {
         sim_done_ = true;
       }
+    }
+  }
+
+  // Buffers a lockstep sample. A restarted scout does not know the simulator's tick before it
+  // has replayed the history, so the buffer is bounded by size: beyond kLockstepWindow samples
+  // the one farthest ahead is dropped (and counted); the tick to serve next is always the
+  // lowest, so no participant can grow the buffer or push the genuine samples out.
+  template <typename M>
+  void buffer(std::map<std::uint64_t, M>& pending, std::uint64_t seq, const M& sample,
+              const std::string& what) {
+    if (seq < tick_) return;
+    pending[seq] = sample;
+    if (pending.size() > transport::kLockstepWindow) {
+      const auto last = std::prev(pending.end());
+      reject(what + ": header.seq " + std::to_string(last->first) + " dropped, more than " +
+             std::to_string(transport::kLockstepWindow) + " samples ahead");
+      pending.erase(last);
     }
   }
 
@@ -249,7 +267,8 @@ class ScoutNode {
         }
       }
     }
-    if (h.positions().size() < n + 1) {
+    // n + 1 positions (written so that n = UINT64_MAX cannot wrap around).
+    if (h.positions().empty() || n > h.positions().size() - 1) {
       reject("history: " + std::to_string(h.positions().size()) + " positions for tick " +
              std::to_string(n) + ", expected " + std::to_string(n + 1));
       return;

@@ -23,6 +23,7 @@
 #include "render.hpp"
 #include "saegt/core/error.hpp"
 #include "saegt/geometry/certified_region.hpp"
+#include "saegt/mission/certificate_acceptance.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
 #include "topics.hpp"
@@ -84,7 +85,11 @@ class SimHost {
         scout_status_in_(participant_, topics::status(o.agent), Role::kStream),
         frontier_in_(participant_, topics::frontier(o.agent), Role::kStream),
         subgoal_in_(participant_, topics::subgoal(o.agent), Role::kStream),
-        trace_(o.out_dir.empty() ? std::string() : (fs::path(o.out_dir) / "trace.csv").string()) {
+        trace_(o.out_dir.empty() ? std::string() : (fs::path(o.out_dir) / "trace.csv").string()),
+        acceptor_(mission::AcceptanceParams{mission_id_, s.grid, s.scout.explorer.safety.h,
+                                            s.scout.explorer.safety.lipschitz,
+                                            s.scout.explorer.safety.beta}),
+        judge_(grid_) {
     waitset_.attach(cmd_in_);
     waitset_.attach(region_in_);
     waitset_.attach(scout_status_in_);
@@ -196,13 +201,14 @@ class SimHost {
       world_.step(s_.control_dt);
       if (scout_active_ && scout_ticked) {
         const core::Vec2 p = world_.state(0).position;
-        if (!certificate_ || !certificate_->certificate->contains(p)) ++uncertified_;
+        if (!judge_.segment_certified(world_.state(0).motion.a, world_.state(0).motion.b)) {
+          ++uncertified_;
+        }
         if ((p - driven_.back()).norm() > 0.0) driven_.push_back(p);
       }
       if (s_.rover) {
         const core::Vec2 q = world_.state(1).position;
-        if (!certificate_ ||
-            !record::footprint_certified(*certificate_->certificate, q, s_.rover->radius)) {
+        if (!judge_.footprint_certified(world_.state(1).motion, world_.spec(1).radius)) {
           ++rover_uncertified_;
         }
         if ((q - rover_driven_.back()).norm() > 0.0) rover_driven_.push_back(q);
@@ -382,22 +388,28 @@ class SimHost {
         events_.publish("warn", "command_rejected", "non-finite velocity", world_.now());
         continue;
       }
-      if (c.data.header().seq() >= scout_tick_) commands_[c.data.header().seq()] = c.data;
+      if (!lockstep_sample(c.data.header().seq(), scout_tick_, "scout command")) continue;
+      commands_[c.data.header().seq()] = c.data;
     }
     regions_.clear();
     region_in_.take(regions_);
     for (const auto& r : regions_) {
-      if (r.data.header().mission_id() != mission_id_) continue;
+      // The simulator judges the agents against certificates it has verified itself
+      // (mission::CertificateAcceptor): a refused one changes nothing.
       std::string why;
-      auto d = transport::decode_safe_region(r.data, &s_.grid, why);
-      if (!d) {
+      auto claim = transport::decode_safe_region(r.data, &s_.grid, why);
+      std::optional<mission::Verdict> v;
+      if (claim) v = acceptor_.offer(std::move(*claim), world_.now_seconds());
+      if (!claim || !*v) {
         ++rejected_;
-        events_.publish("warn", "certificate_rejected", why, world_.now());
+        const std::string text = claim ? v->rejection->text() : why;
+        events_.publish("warn", "certificate_rejected", text, world_.now());
+        std::cerr << "saegt-sim: certificate rejected: " << text << "\n";
         continue;
       }
-      if (!certificate_ || d->seq > certificate_->seq) {
-        certificate_ = std::make_shared<const transport::DecodedSafeRegion>(std::move(*d));
-      }
+      certificate_ = v->accepted;
+      judge_.set(certificate_->certificate,
+                 std::make_shared<const geometry::CellMask>(certificate_->strictly_certified));
     }
     statuses_.clear();
     scout_status_in_.take(statuses_);
@@ -419,7 +431,8 @@ class SimHost {
           events_.publish("warn", "command_rejected", "rover: non-finite velocity", world_.now());
           continue;
         }
-        if (c.data.header().seq() >= tick_) rover_commands_[c.data.header().seq()] = c.data;
+        if (!lockstep_sample(c.data.header().seq(), tick_, "rover command")) continue;
+        rover_commands_[c.data.header().seq()] = c.data;
       }
       rover_statuses_.clear();
       rover_status_in_->take(rover_statuses_);
@@ -437,6 +450,20 @@ class SimHost {
     for (const auto& g : subgoals_) {
       if (g.data.header().mission_id() == mission_id_) subgoal_ = g.data;
     }
+  }
+
+  // Whether a lockstep sample may be buffered; one too far ahead is rejected and reported.
+  bool lockstep_sample(std::uint64_t seq, std::uint64_t tick, const std::string& what) {
+    if (transport::in_lockstep_window(seq, tick)) return true;
+    if (seq >= tick) {
+      ++rejected_;
+      events_.publish("warn", "command_rejected",
+                      what + ": header.seq " + std::to_string(seq) + " is more than " +
+                          std::to_string(transport::kLockstepWindow) + " ticks ahead of tick " +
+                          std::to_string(tick),
+                      world_.now());
+    }
+    return false;
   }
 
   template <typename Pred>
@@ -490,8 +517,8 @@ class SimHost {
   // The certificate a command names must be here before the period it covers is judged.
   bool await_certificate(const msg::VelocityCommand& c) {
     const std::uint64_t need = c.certificate_seq();
-    if (need > 0 &&
-        !wait_for([&] { return certificate_ && certificate_->seq >= need; }, o_.agent_timeout_s)) {
+    if (need > 0 && !wait_for([&] { return certificate_ && certificate_->claim.seq >= need; },
+                              o_.agent_timeout_s)) {
       events_.publish("error", "agent_lost",
                       "certificate " + std::to_string(need) + " never arrived", world_.now());
       return false;
@@ -552,7 +579,7 @@ class SimHost {
       sc.step_ms_p95 = st->step_compute_ms_p95();
       sc.step_ms_max = st->step_compute_ms_max();
     }
-    sc.safe = certificate_ ? certificate_->safe
+    sc.safe = certificate_ ? certificate_->claim.safe
                            : std::vector<std::uint8_t>(static_cast<std::size_t>(grid_.size()), 0);
     record::SimSummary sim;
     sim.unsafe_steps = world_.state(0).unsafe_steps;
@@ -673,7 +700,9 @@ class SimHost {
   bool rover_active_ = false;
   Clock::time_point scout_lost_at_;
   long scout_losses_seen_ = 0;  // liveliness losses of the scout's command writers handled
-  std::shared_ptr<const transport::DecodedSafeRegion> certificate_;
+  mission::CertificateAcceptor acceptor_;
+  record::CertificateJudge judge_;
+  std::shared_ptr<const mission::AcceptedCertificate> certificate_;
   std::optional<msg::MissionStatus> scout_status_;
   std::optional<msg::Frontier> frontier_;
   std::optional<msg::Subgoal> subgoal_;

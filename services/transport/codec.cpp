@@ -112,34 +112,23 @@ msg::SafeRegion encode_safe_region(const CertificateContent& c) {
   m.measurement_count(c.measurement_count);
   m.safe_runs(encode_runs(c.safe));
 
-  // Discs in row-major order of their cells; radii quantised down.
+  // Discs in row-major order of their cells; radii quantised down (safety::radius_units).
   std::vector<std::pair<core::CellIndex, double>> cells;
   cells.reserve(c.certificate->discs().size());
-  double max_finite = 0.0;
   for (const auto& d : c.certificate->discs()) {
     const auto k = grid.cell_of(d.centre);
     SAEGT_DEMAND(k.has_value());
     cells.push_back({*k, d.radius});
-    if (std::isfinite(d.radius)) max_finite = std::max(max_finite, d.radius);
   }
   std::sort(cells.begin(), cells.end());
   std::vector<std::uint8_t> disc_mask(c.safe.size(), 0);
   for (const auto& [k, r] : cells) disc_mask[k] = 1;
   m.disc_runs(encode_runs(disc_mask));
-  const double q = (max_finite > 0.0 ? max_finite : c.grid.resolution) / 65534.0;
+  const double q = safety::radius_quantum(c.certificate->discs(), c.grid.resolution);
   m.radius_quantum_m(q);
   std::vector<std::uint16_t> radii;
   radii.reserve(cells.size());
-  for (const auto& [k, r] : cells) {
-    if (!std::isfinite(r)) {
-      radii.push_back(kInfiniteRadius);
-      continue;
-    }
-    double units = std::floor(r / q);
-    units = std::clamp(units, 0.0, 65534.0);
-    while (units > 0.0 && units * q > r) units -= 1.0;  // never round outwards
-    radii.push_back(static_cast<std::uint16_t>(units));
-  }
+  for (const auto& [k, r] : cells) radii.push_back(safety::radius_units(r, q));
   m.radii(std::move(radii));
   for (const auto& p : c.polygons) m.polygons().push_back(to_msg(p));
   return m;
@@ -147,66 +136,84 @@ msg::SafeRegion encode_safe_region(const CertificateContent& c) {
 
 namespace {
 
+// The canonical little-endian byte string of safe_region_crc (codec.hpp), then one zlib call.
 class Crc {
  public:
-  template <typename T>
-  void add(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    crc_ = crc32(crc_, reinterpret_cast<const Bytef*>(&v), sizeof(T));
+  void u8(std::uint8_t v) { bytes_.push_back(v); }
+  void u16(std::uint16_t v) { le(v, 2); }
+  void u32(std::uint32_t v) { le(v, 4); }
+  void u64(std::uint64_t v) { le(v, 8); }
+  void f64(double v) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    le(bits, 8);
   }
-  template <typename T>
-  void add_vector(const std::vector<T>& v) {
-    add(static_cast<std::uint64_t>(v.size()));
-    if (!v.empty()) {
-      crc_ = crc32(crc_, reinterpret_cast<const Bytef*>(v.data()),
-                   static_cast<uInt>(v.size() * sizeof(T)));
-    }
+  void str(const std::string& s) {
+    u64(s.size());
+    bytes_.insert(bytes_.end(), s.begin(), s.end());
   }
-  void add_string(const std::string& s) {
-    add(static_cast<std::uint64_t>(s.size()));
-    crc_ = crc32(crc_, reinterpret_cast<const Bytef*>(s.data()), static_cast<uInt>(s.size()));
+  void u32s(const std::vector<std::uint32_t>& v) {
+    u64(v.size());
+    for (std::uint32_t x : v) u32(x);
   }
-  void add_ring(const msg::Ring& r) {
-    add(static_cast<std::uint64_t>(r.points().size()));
+  void u16s(const std::vector<std::uint16_t>& v) {
+    u64(v.size());
+    for (std::uint16_t x : v) u16(x);
+  }
+  void ring(const msg::Ring& r) {
+    u64(r.points().size());
     for (const auto& p : r.points()) {
-      add(p.x());
-      add(p.y());
+      f64(p.x());
+      f64(p.y());
     }
   }
-  std::uint32_t value() const { return static_cast<std::uint32_t>(crc_); }
+  std::uint32_t value() const {
+    uLong crc = crc32(0L, Z_NULL, 0);
+    // zlib takes uInt lengths: feed large strings in pieces.
+    std::size_t at = 0;
+    while (at < bytes_.size()) {
+      const std::size_t n = std::min<std::size_t>(bytes_.size() - at, 1u << 30);
+      crc = crc32(crc, bytes_.data() + at, static_cast<uInt>(n));
+      at += n;
+    }
+    return static_cast<std::uint32_t>(crc);
+  }
 
  private:
-  uLong crc_ = crc32(0L, Z_NULL, 0);
+  void le(std::uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) bytes_.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  std::vector<std::uint8_t> bytes_;
 };
 
 }  // namespace
 
 std::uint32_t safe_region_crc(const msg::SafeRegion& m) {
   Crc c;
-  c.add_string(m.agent_id());
-  c.add_string(m.header().mission_id());
-  c.add(m.header().seq());
-  c.add(m.header().sim_time_ns());
-  c.add(m.epoch());
-  c.add(m.iteration());
-  c.add(m.grid().origin_x());
-  c.add(m.grid().origin_y());
-  c.add(m.grid().resolution());
-  c.add(m.grid().nx());
-  c.add(m.grid().ny());
-  c.add(m.beta());
-  c.add(m.lipschitz());
-  c.add(m.h());
-  c.add(m.measurement_count());
-  c.add_vector(m.safe_runs());
-  c.add_vector(m.disc_runs());
-  c.add(m.radius_quantum_m());
-  c.add_vector(m.radii());
-  c.add(static_cast<std::uint64_t>(m.polygons().size()));
+  c.str(m.agent_id());
+  c.str(m.header().mission_id());
+  c.u64(m.header().seq());
+  c.u64(m.header().sim_time_ns());
+  c.u32(m.epoch());
+  c.u32(m.iteration());
+  c.f64(m.grid().origin_x());
+  c.f64(m.grid().origin_y());
+  c.f64(m.grid().resolution());
+  c.u32(m.grid().nx());
+  c.u32(m.grid().ny());
+  c.f64(m.beta());
+  c.f64(m.lipschitz());
+  c.f64(m.h());
+  c.u32(m.measurement_count());
+  c.u32s(m.safe_runs());
+  c.u32s(m.disc_runs());
+  c.f64(m.radius_quantum_m());
+  c.u16s(m.radii());
+  c.u64(m.polygons().size());
   for (const auto& p : m.polygons()) {
-    c.add_ring(p.outer());
-    c.add(static_cast<std::uint64_t>(p.holes().size()));
-    for (const auto& h : p.holes()) c.add_ring(h);
+    c.ring(p.outer());
+    c.u64(p.holes().size());
+    for (const auto& h : p.holes()) c.ring(h);
   }
   return c.value();
 }
@@ -250,9 +257,9 @@ bool check_ring(const msg::Ring& r, const core::GridParams& g, const std::string
 
 }  // namespace
 
-std::optional<DecodedSafeRegion> decode_safe_region(const msg::SafeRegion& m,
-                                                    const core::GridParams* expected,
-                                                    std::string& why) {
+std::optional<mission::CertificateClaim> decode_safe_region(const msg::SafeRegion& m,
+                                                            const core::GridParams* expected,
+                                                            std::string& why, long long max_cells) {
   const auto& gm = m.grid();
   if (!std::isfinite(gm.origin_x()) || !std::isfinite(gm.origin_y())) {
     why = "grid.origin: got (" + str(gm.origin_x()) + ", " + str(gm.origin_y()) +
@@ -263,10 +270,10 @@ std::optional<DecodedSafeRegion> decode_safe_region(const msg::SafeRegion& m,
     why = "grid.resolution: got " + str(gm.resolution()) + ", expected finite metres > 0";
     return std::nullopt;
   }
-  if (gm.nx() < 1 || gm.ny() < 1 ||
-      static_cast<long long>(gm.nx()) * gm.ny() > core::GridParams::kMaxCells) {
+  const long long cap = std::min<long long>(max_cells, core::GridParams::kMaxCells);
+  if (gm.nx() < 1 || gm.ny() < 1 || static_cast<long long>(gm.nx()) * gm.ny() > cap) {
     why = "grid.nx, grid.ny: got " + str(gm.nx()) + " x " + str(gm.ny()) +
-          ", expected >= 1 each and at most " + str(core::GridParams::kMaxCells) + " cells";
+          ", expected >= 1 each and at most " + str(cap) + " cells";
     return std::nullopt;
   }
   const core::GridParams g = from_msg(gm);
@@ -304,18 +311,8 @@ std::optional<DecodedSafeRegion> decode_safe_region(const msg::SafeRegion& m,
           str(n) + " cells";
     return std::nullopt;
   }
-  std::size_t disc_count = 0, safe_count = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    safe_count += (*safe)[k];
-    if ((*discs)[k] == 0) continue;
-    ++disc_count;
-    if ((*safe)[k] == 0) {
-      why = "disc_runs: cell " + str(k) +
-            " carries a disc but is not in safe_runs, expected a "
-            "subset of S_t";
-      return std::nullopt;
-    }
-  }
+  std::size_t disc_count = 0;
+  for (std::size_t k = 0; k < n; ++k) disc_count += (*discs)[k];
   if (m.radii().size() != disc_count) {
     why = "radii: got " + str(m.radii().size()) + " values, expected one per disc cell (" +
           str(disc_count) + ")";
@@ -339,30 +336,29 @@ std::optional<DecodedSafeRegion> decode_safe_region(const msg::SafeRegion& m,
     return std::nullopt;
   }
 
-  DecodedSafeRegion d;
-  d.grid = g;
-  const core::Grid grid(g);
-  std::vector<safety::Disc> disc_list;
-  disc_list.reserve(disc_count);
-  std::size_t i = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    if ((*discs)[k] == 0) continue;
-    const std::uint16_t u = m.radii()[i++];
-    const double r = u == kInfiniteRadius ? std::numeric_limits<double>::infinity()
-                                          : static_cast<double>(u) * m.radius_quantum_m();
-    disc_list.push_back({grid.centre(static_cast<core::CellIndex>(k)), r});
-  }
-  d.certificate = std::make_shared<const safety::Certificate>(grid, std::move(disc_list));
-  d.safe = std::move(*safe);
-  for (const auto& p : m.polygons()) d.polygons.push_back(from_msg(p));
+  mission::CertificateClaim d;
+  d.mission_id = m.header().mission_id();
   d.seq = m.header().seq();
+  d.sim_time_ns = m.header().sim_time_ns();
   d.epoch = m.epoch();
   d.iteration = m.iteration();
   d.measurement_count = m.measurement_count();
+  d.grid = g;
   d.beta = m.beta();
   d.lipschitz = m.lipschitz();
   d.h = m.h();
-  d.safe_count = safe_count;
+  const core::Grid grid(g);
+  d.discs.reserve(disc_count);
+  std::size_t i = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if ((*discs)[k] == 0) continue;
+    d.discs.push_back({grid.centre(static_cast<core::CellIndex>(k)),
+                       safety::radius_of_units(m.radii()[i++], m.radius_quantum_m())});
+  }
+  d.safe = std::move(*safe);
+  d.disc_cells = std::move(*discs);
+  d.polygons.reserve(m.polygons().size());
+  for (const auto& p : m.polygons()) d.polygons.push_back(from_msg(p));
   return d;
 }
 

@@ -7,7 +7,9 @@
 /// SafeRegion wire format: S_t and the disc cells as run-length masks (runs alternate off/on,
 /// starting with off), one 16-bit radius per disc cell in units of `radius_quantum_m`, rounded
 /// down so that the decoded union of discs lies inside the scout's (conservative), polygons in
-/// metres, and a zlib CRC-32 over every field except `crc32` and `header.stamp_ns`.
+/// metres, and a zlib CRC-32 of a canonical little-endian serialisation of every field except
+/// `crc32` and `header.stamp_ns` (safe_region_crc). The CRC only detects corruption; whether a
+/// certificate may be trusted is mission::CertificateAcceptor's decision.
 
 #include <cstdint>
 #include <memory>
@@ -17,13 +19,14 @@
 
 #include "saegt/core/grid.hpp"
 #include "saegt/geometry/cell_region.hpp"
+#include "saegt/mission/certificate_acceptance.hpp"
 #include "saegt/safety/certificate.hpp"
 #include "saegt_msgs.h"
 
 namespace saegt::transport {
 
 /// Radius unit value meaning +inf (L = 0).
-inline constexpr std::uint16_t kInfiniteRadius = 65535;
+inline constexpr std::uint16_t kInfiniteRadius = safety::kInfiniteRadiusUnits;
 
 /// Run-length encoding of a 0/1 mask (alternating runs, first run "off", possibly 0). O(n).
 std::vector<std::uint32_t> encode_runs(const std::vector<std::uint8_t>& mask);
@@ -46,31 +49,29 @@ struct CertificateContent {
 /// seal()). O(|D| + discs + polygon vertices).
 msg::SafeRegion encode_safe_region(const CertificateContent& content);
 
-/// CRC-32 (zlib) of a SafeRegion's content, the value `crc32` must hold.
+/// CRC-32 (zlib) of a SafeRegion's content, the value `crc32` must hold. It is computed over a
+/// canonical byte string that any language can rebuild from the IDL alone: the fields in IDL
+/// order (agent_id, header.mission_id, header.seq, header.sim_time_ns, epoch, iteration,
+/// grid.origin_x, grid.origin_y, grid.resolution, grid.nx, grid.ny, beta, lipschitz, h,
+/// measurement_count, safe_runs, disc_runs, radius_quantum_m, radii, polygons), skipping
+/// header.stamp_ns and crc32; integers little-endian at their IDL width, doubles as their
+/// IEEE-754 binary64 bit pattern little-endian, strings and sequences as a uint64 LE count
+/// followed by their elements (strings: bytes), polygons as a count, then per polygon its outer
+/// ring, a count of holes and the holes, a ring being a count of points then x, y per point.
 std::uint32_t safe_region_crc(const msg::SafeRegion& region);
 /// Sets `region.crc32`.
 void seal(msg::SafeRegion& region);
 
-/// A received certificate that passed validation: immutable, shared between readers.
-struct DecodedSafeRegion {
-  core::GridParams grid;
-  std::vector<std::uint8_t> safe;
-  std::shared_ptr<const safety::Certificate> certificate;
-  std::vector<geometry::PolygonWithHoles> polygons;
-  std::uint64_t seq = 0;
-  std::uint32_t epoch = 0, iteration = 0, measurement_count = 0;
-  double beta = 0.0, lipschitz = 0.0, h = 0.0;
-  std::size_t safe_count = 0;
-};
-
-/// Validates and decodes. On failure returns nullopt and sets `why` to one line naming the field,
-/// the value and what was expected. `expected_grid`, when given, must match exactly.
-/// Checks: finite geometry, mask runs summing to nx * ny, disc cells inside S_t, one radius per
-/// disc cell, finite beta/L/h in range, finite polygon vertices inside the grid, rings of at
-/// least 3 points, and the CRC. (Sequence order is the receiver's business.)
-std::optional<DecodedSafeRegion> decode_safe_region(const msg::SafeRegion& region,
-                                                    const core::GridParams* expected_grid,
-                                                    std::string& why);
+/// Decodes the encoding of a SafeRegion into a claim for mission::CertificateAcceptor, which
+/// decides whether it may be trusted. On failure returns nullopt and sets `why` to one line
+/// naming the field, the value and what was expected. Checks only the encoding: finite grid
+/// geometry of at most `max_cells` cells (equal to `expected_grid` when given, so a receiver
+/// never allocates for a foreign grid), finite beta/L/h, mask runs summing to nx * ny, one
+/// radius per disc cell, a finite positive radius quantum, finite polygon vertices inside the
+/// grid, rings of at least 3 points, and the CRC. O(|D| + discs + vertices).
+std::optional<mission::CertificateClaim> decode_safe_region(
+    const msg::SafeRegion& region, const core::GridParams* expected_grid, std::string& why,
+    long long max_cells = core::GridParams::kMaxCells);
 
 /// Grid geometry conversions.
 msg::GridGeometry to_msg(const core::GridParams& grid);

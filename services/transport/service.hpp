@@ -21,6 +21,16 @@ bool stop_requested();
 msg::MsgHeader make_header(const std::string& mission_id, std::uint64_t seq,
                            std::uint64_t sim_time_ns);
 
+/// Lockstep samples (states, measurements, commands) are buffered at most this many ticks ahead
+/// of the tick being served; a sample further ahead is rejected and counted, so no participant
+/// can grow a receiver's buffer without bound.
+inline constexpr std::uint64_t kLockstepWindow = 1024;
+/// Whether a sample numbered `seq` may be buffered while tick `tick` is served:
+/// tick <= seq < tick + kLockstepWindow (written so that it cannot overflow).
+inline bool in_lockstep_window(std::uint64_t seq, std::uint64_t tick) {
+  return seq >= tick && seq - tick < kLockstepWindow;
+}
+
 /// Publishes MissionEvents on saegt/<agent>/events and counts them per code.
 class EventPublisher {
  public:

@@ -3,6 +3,7 @@
 // a `fastdds shm clean` fixture.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include "process.hpp"
 #include "record.hpp"
 #include "saegt/control/path_tracker.hpp"
+#include "saegt/geometry/cell_region.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
 #include "topics.hpp"
@@ -91,9 +93,9 @@ TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
   std::string why;
   const auto decoded = transport::decode_safe_region(s->data, &sc.grid, why);
   ASSERT_TRUE(decoded.has_value()) << why;
-  EXPECT_DOUBLE_EQ(
-      static_cast<double>(decoded->safe_count) * sc.grid.resolution * sc.grid.resolution,
-      metrics["certified_area_m2"].get<double>());
+  EXPECT_DOUBLE_EQ(static_cast<double>(std::count(decoded->safe.begin(), decoded->safe.end(), 1)) *
+                       sc.grid.resolution * sc.grid.resolution,
+                   metrics["certified_area_m2"].get<double>());
 
   // The same through the ground-station tool, as a user would.
   Process echo(bin("saegt-gs"),
@@ -114,7 +116,9 @@ TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
   EXPECT_GT(fs::file_size(dir + "/gs/certificate.png"), 1000u);
 }
 
-// A certificate a fake scout publishes: a few discs around the default start, a square polygon.
+// A certificate a fake scout publishes: discs of 1.5 cells on the 3x3 block around the default
+// start, the mission's h, L and beta, and as polygon the exact outline of the squares those discs
+// cover (so it is valid and passes the rover's verification).
 msg::SafeRegion fake_certificate(const scenario::Scenario& s, std::uint64_t seq) {
   const core::Grid grid(s.grid);
   std::vector<std::uint8_t> safe(static_cast<std::size_t>(grid.size()), 0);
@@ -124,7 +128,7 @@ msg::SafeRegion fake_certificate(const scenario::Scenario& s, std::uint64_t seq)
     for (int dx = -1; dx <= 1; ++dx) {
       const auto k = grid.index(grid.ix(c) + dx, grid.iy(c) + dy);
       safe[k] = 1;
-      discs.push_back({grid.centre(k), 0.4 * grid.resolution()});
+      discs.push_back({grid.centre(k), 1.5 * grid.resolution()});
     }
   }
   const safety::Certificate cert(grid, discs);
@@ -132,13 +136,10 @@ msg::SafeRegion fake_certificate(const scenario::Scenario& s, std::uint64_t seq)
   content.grid = s.grid;
   content.safe = safe;
   content.certificate = &cert;
-  const core::Vec2 o = grid.centre(c);
-  const double r = grid.resolution();
-  content.polygons.push_back(
-      {{{o.x - r, o.y - r}, {o.x + r, o.y - r}, {o.x + r, o.y + r}, {o.x - r, o.y + r}}, {}});
-  content.beta = 9.0;
-  content.lipschitz = 1.0;
-  content.h = 0.5;
+  content.polygons = geometry::trace_outline(grid, geometry::strictly_certified_cells(grid, cert));
+  content.beta = s.scout.explorer.safety.beta;
+  content.lipschitz = s.scout.explorer.safety.lipschitz;
+  content.h = s.scout.explorer.safety.h;
   content.epoch = static_cast<std::uint32_t>(seq);
   msg::SafeRegion m = transport::encode_safe_region(content);
   m.agent_id("scout");
@@ -201,6 +202,49 @@ TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
     transport::seal(m);
     bad.push_back({"truncated mask", "safe_runs", m});
   }
+  {
+    // The attack: a polygon larger than its discs claim (here the whole grid), sealed with a
+    // correct CRC and a newer seq.
+    msg::SafeRegion m = fake_certificate(s, 15);
+    const core::Grid grid(s.grid);
+    m.polygons().clear();
+    m.polygons().push_back(transport::to_msg(
+        geometry::PolygonWithHoles{{{grid.line_x(0), grid.line_y(0)},
+                                    {grid.line_x(grid.nx()), grid.line_y(0)},
+                                    {grid.line_x(grid.nx()), grid.line_y(grid.ny())},
+                                    {grid.line_x(0), grid.line_y(grid.ny())}},
+                                   {}}));
+    transport::seal(m);
+    bad.push_back({"polygon beyond its discs", "polygons[0]", m});
+  }
+  {
+    // A polygon only one cell too large: the 3x3 block grown by one column.
+    msg::SafeRegion m = fake_certificate(s, 16);
+    for (auto& q : m.polygons()[0].outer().points()) {
+      if (q.x() > s.scout_start.x) q.x(q.x() + s.grid.resolution);
+    }
+    transport::seal(m);
+    bad.push_back({"polygon one cell beyond its discs", "polygons[0]", m});
+  }
+  {
+    msg::SafeRegion m = fake_certificate(s, 17);
+    auto& pts = m.polygons()[0].outer().points();
+    std::reverse(pts.begin(), pts.end());  // clockwise outer ring
+    transport::seal(m);
+    bad.push_back({"clockwise outer ring", "polygons[0]", m});
+  }
+  {
+    msg::SafeRegion m = fake_certificate(s, 18);
+    m.h(m.h() - 1.0);
+    transport::seal(m);
+    bad.push_back({"another threshold h", "h", m});
+  }
+  {
+    msg::SafeRegion m = fake_certificate(s, 19);
+    m.header().mission_id("another/seed=1");
+    transport::seal(m);
+    bad.push_back({"another mission", "header.mission_id", m});
+  }
   for (std::size_t i = 0; i < bad.size(); ++i) {
     SCOPED_TRACE(bad[i].name);
     ASSERT_TRUE(out.write(bad[i].m));
@@ -216,7 +260,7 @@ TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
     ASSERT_TRUE(rover.running()) << rover.log();
   }
   // A valid, newer certificate is still accepted, and the count is reported.
-  ASSERT_TRUE(out.write(fake_certificate(s, 20)));
+  ASSERT_TRUE(out.write(fake_certificate(s, 30)));
   const auto st = wait_sample(
       status, [&](const msg::MissionStatus& x) { return x.rejected_messages() == bad.size(); },
       milliseconds(5000));
@@ -499,10 +543,11 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
     content.grid = s.grid;
     content.safe = safe;
     content.certificate = &cert;
-    content.polygons.push_back({{{0.5, 4.0}, {14.5, 4.0}, {14.5, 7.0}, {0.5, 7.0}}, {}});
-    content.beta = 9;
-    content.lipschitz = 1;
-    content.h = 1000;
+    content.polygons =
+        geometry::trace_outline(grid, geometry::strictly_certified_cells(grid, cert));
+    content.beta = s.scout.explorer.safety.beta;
+    content.lipschitz = s.scout.explorer.safety.lipschitz;
+    content.h = s.scout.explorer.safety.h;
     msg::SafeRegion m = transport::encode_safe_region(content);
     m.agent_id("scout");
     m.header(transport::make_header(record::mission_id(s), seq, 0));

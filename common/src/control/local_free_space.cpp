@@ -1,5 +1,7 @@
 #include "saegt/control/local_free_space.hpp"
 
+#include "saegt/geometry/polygon_check.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -101,7 +103,7 @@ int shield(Vec2 x, double dt, const geometry::PolygonWithHoles& safe, int max_ha
            Vec2& velocity) {
   for (int halvings = 0; halvings <= max_halvings; ++halvings) {
     const Vec2 v = velocity * std::ldexp(1.0, -halvings);
-    if (safe.strictly_contains(x + v * dt)) {
+    if (geometry::segment_strictly_inside(safe, x, x + v * dt)) {  // the whole step
       velocity = v;
       return halvings;
     }

@@ -63,6 +63,18 @@ bool PolygonWithHoles::strictly_contains(Vec2 p) const {
   return true;
 }
 
+bool square_in_disc(const core::Grid& grid, int ix, int iy, const safety::Disc& d) {
+  if (std::isinf(d.radius)) return true;
+  if (!(d.radius >= 0.0)) return false;
+  const double x0 = grid.line_x(ix) - d.centre.x, x1 = grid.line_x(ix + 1) - d.centre.x;
+  const double y0 = grid.line_y(iy) - d.centre.y, y1 = grid.line_y(iy + 1) - d.centre.y;
+  const double far2 = std::max(x0 * x0, x1 * x1) + std::max(y0 * y0, y1 * y1);
+  // Conservative in exact arithmetic: the computed far2 is within a relative 4u (u = 2^-53) of
+  // the true squared distance of the corner, r * r within u of r^2, so far2 <= r^2 (1 - 2e-15)
+  // implies the true distance is <= r.
+  return far2 <= d.radius * d.radius * (1.0 - 2e-15);
+}
+
 CellMask strictly_certified_cells(const core::Grid& grid, const safety::Certificate& cert) {
   CellMask mask(static_cast<std::size_t>(grid.size()), 0);
   const double res = grid.resolution();
@@ -73,21 +85,31 @@ CellMask strictly_certified_cells(const core::Grid& grid, const safety::Certific
       std::fill(mask.begin(), mask.end(), 1);
       return mask;
     }
+    // The smallest square needs r >= res / sqrt(2).
+    if (!(d.radius >= 0.7 * res)) continue;
     const int cx = grid.ix(*c), cy = grid.iy(*c);
-    const double half = 0.5 * res;
-    const int R = static_cast<int>(std::floor(d.radius / res)) + 1;
-    const double r2 = d.radius * d.radius;
-    for (int dy = -R; dy <= R; ++dy) {
-      const int iy = cy + dy;
-      if (iy < 0 || iy >= grid.ny()) continue;
-      const double y0 = grid.centre_y(iy) - half - d.centre.y, y1 = y0 + res;
-      const double fy = std::max(y0 * y0, y1 * y1);  // farthest corner, y part
-      for (int dx = -R; dx <= R; ++dx) {
-        const int ix = cx + dx;
-        if (ix < 0 || ix >= grid.nx()) continue;
-        const double x0 = grid.centre_x(ix) - half - d.centre.x, x1 = x0 + res;
-        if (std::max(x0 * x0, x1 * x1) + fy <= r2) mask[grid.index(ix, iy)] = 1;
-      }
+    // Index reach, clamped in double before the conversion (a huge finite radius must not
+    // overflow an int).
+    const double reach = std::floor(d.radius / res) + 1.0;
+    const int R =
+        static_cast<int>(std::min(reach, static_cast<double>(std::max(grid.nx(), grid.ny()))));
+    const int iy0 = std::max(0, cy - R), iy1 = std::min(grid.ny() - 1, cy + R);
+    for (int iy = iy0; iy <= iy1; ++iy) {
+      // In a row, square_in_disc holds on one run of columns around cx (the farthest corner's
+      // distance grows monotonically with |ix - cx|, also in rounded arithmetic): find its
+      // ends from an estimate, corrected with the predicate itself, and mark the run.
+      if (!square_in_disc(grid, cx, iy, d)) continue;
+      const double fy = std::max(std::abs(grid.line_y(iy) - d.centre.y),
+                                 std::abs(grid.line_y(iy + 1) - d.centre.y));
+      const double half_span = std::sqrt(std::max(0.0, d.radius * d.radius - fy * fy));
+      const int est =
+          static_cast<int>(std::min(std::floor(half_span / res), static_cast<double>(R)));
+      int lo = std::max(0, cx - est), hi = std::min(grid.nx() - 1, cx + est);
+      while (lo < cx && !square_in_disc(grid, lo, iy, d)) ++lo;
+      while (lo > 0 && square_in_disc(grid, lo - 1, iy, d)) --lo;
+      while (hi > cx && !square_in_disc(grid, hi, iy, d)) --hi;
+      while (hi < grid.nx() - 1 && square_in_disc(grid, hi + 1, iy, d)) ++hi;
+      std::fill(mask.begin() + grid.index(lo, iy), mask.begin() + grid.index(hi, iy) + 1, 1);
     }
   }
   return mask;
@@ -187,7 +209,7 @@ std::vector<PolygonWithHoles> trace_outline(const core::Grid& grid, const CellMa
   }
   auto point = [&](long long v) {
     const int ix = static_cast<int>(v % (nx + 1)), iy = static_cast<int>(v / (nx + 1));
-    return Vec2{grid.origin().x + ix * grid.resolution(), grid.origin().y + iy * grid.resolution()};
+    return Vec2{grid.line_x(ix), grid.line_y(iy)};
   };
   auto dir = [&](long long a, long long b) {
     const long long d = b - a;

@@ -1,5 +1,7 @@
 #include "saegt/mission/scout_mission.hpp"
 
+#include "saegt/geometry/polygon_check.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -79,14 +81,9 @@ bool ScoutMission::goal_area_certified(Vec2 goal) const {
   if (params_.goal_clearance <= 0.0) return true;
   const auto r = geometry::build_certified_region(grid_, certificate_, goal, params_.region);
   if (!r.region) return false;
-  const double c = params_.goal_clearance + 0.5 * grid_.resolution();
-  for (int j = 0; j < 32; ++j) {
-    const double t = 2 * M_PI * j / 32;
-    if (!r.region->exact.strictly_contains(goal + Vec2{c * std::cos(t), c * std::sin(t)})) {
-      return false;
-    }
-  }
-  return true;
+  // The whole disc (not sampled points of its circle), with half a cell of slack as before.
+  return geometry::disc_strictly_inside(r.region->exact, goal,
+                                        params_.goal_clearance + 0.5 * grid_.resolution());
 }
 
 void ScoutMission::choose_target(Vec2 position) {

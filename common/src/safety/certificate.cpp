@@ -4,11 +4,24 @@
 #include <cmath>
 #include <limits>
 
+#include "saegt/core/error.hpp"
+
 namespace saegt::safety {
 
 using core::Vec2;
 
 Certificate::Certificate(const core::Grid& grid) : Certificate(grid, {}) {}
+
+namespace {
+// Bucket index of coordinate v (clamped in double first: huge radii or far points must not
+// overflow the conversion to int).
+int bucket_of(double v, double origin, double bucket, int n) {
+  const double b = std::floor((v - origin) / bucket);
+  if (!(b >= 0.0)) return 0;  // also NaN
+  if (b >= static_cast<double>(n - 1)) return n - 1;
+  return static_cast<int>(b);
+}
+}  // namespace
 
 Certificate::Certificate(const core::Grid& grid, std::vector<Disc> discs)
     : grid_(grid), discs_(std::move(discs)) {
@@ -16,22 +29,18 @@ Certificate::Certificate(const core::Grid& grid, std::vector<Disc> discs)
   nbx_ = std::max(1, static_cast<int>(std::ceil(grid_.nx() / 4.0)));
   nby_ = std::max(1, static_cast<int>(std::ceil(grid_.ny() / 4.0)));
   buckets_.resize(static_cast<std::size_t>(nbx_) * nby_);
-  seen_.assign(discs_.size(), 0);
   const Vec2 o = grid_.origin();
   for (std::uint32_t i = 0; i < discs_.size(); ++i) {
     const Disc& d = discs_[i];
+    SAEGT_DEMAND(d.radius >= 0.0);
     if (std::isinf(d.radius)) {
       everywhere_.push_back(i);
       continue;
     }
-    const int bx0 = std::clamp(
-        static_cast<int>(std::floor((d.centre.x - d.radius - o.x) / bucket_)), 0, nbx_ - 1);
-    const int bx1 = std::clamp(
-        static_cast<int>(std::floor((d.centre.x + d.radius - o.x) / bucket_)), 0, nbx_ - 1);
-    const int by0 = std::clamp(
-        static_cast<int>(std::floor((d.centre.y - d.radius - o.y) / bucket_)), 0, nby_ - 1);
-    const int by1 = std::clamp(
-        static_cast<int>(std::floor((d.centre.y + d.radius - o.y) / bucket_)), 0, nby_ - 1);
+    const int bx0 = bucket_of(d.centre.x - d.radius, o.x, bucket_, nbx_);
+    const int bx1 = bucket_of(d.centre.x + d.radius, o.x, bucket_, nbx_);
+    const int by0 = bucket_of(d.centre.y - d.radius, o.y, bucket_, nby_);
+    const int by1 = bucket_of(d.centre.y + d.radius, o.y, bucket_, nby_);
     for (int by = by0; by <= by1; ++by) {
       for (int bx = bx0; bx <= bx1; ++bx)
         buckets_[static_cast<std::size_t>(by) * nbx_ + bx].push_back(i);
@@ -54,26 +63,18 @@ Certificate Certificate::from_safety(const SafetyMap& safety) {
   return Certificate(grid, std::move(discs));
 }
 
+// Visits every disc whose bucket range meets the box, possibly more than once (a disc spans
+// several buckets): the callers' results do not depend on repetitions, and no mutable state is
+// needed, so a shared certificate can be queried from several threads.
 template <typename F>
 void Certificate::for_each_near(double x0, double y0, double x1, double y1, F&& f) const {
-  ++stamp_;
-  if (stamp_ == 0) {
-    std::fill(seen_.begin(), seen_.end(), 0);
-    stamp_ = 1;
-  }
   for (std::uint32_t i : everywhere_) f(discs_[i]);
   const Vec2 o = grid_.origin();
-  const int bx0 = std::clamp(static_cast<int>(std::floor((x0 - o.x) / bucket_)), 0, nbx_ - 1);
-  const int bx1 = std::clamp(static_cast<int>(std::floor((x1 - o.x) / bucket_)), 0, nbx_ - 1);
-  const int by0 = std::clamp(static_cast<int>(std::floor((y0 - o.y) / bucket_)), 0, nby_ - 1);
-  const int by1 = std::clamp(static_cast<int>(std::floor((y1 - o.y) / bucket_)), 0, nby_ - 1);
+  const int bx0 = bucket_of(x0, o.x, bucket_, nbx_), bx1 = bucket_of(x1, o.x, bucket_, nbx_);
+  const int by0 = bucket_of(y0, o.y, bucket_, nby_), by1 = bucket_of(y1, o.y, bucket_, nby_);
   for (int by = by0; by <= by1; ++by) {
     for (int bx = bx0; bx <= bx1; ++bx) {
-      for (std::uint32_t i : buckets_[static_cast<std::size_t>(by) * nbx_ + bx]) {
-        if (seen_[i] == stamp_) continue;
-        seen_[i] = stamp_;
-        f(discs_[i]);
-      }
+      for (std::uint32_t i : buckets_[static_cast<std::size_t>(by) * nbx_ + bx]) f(discs_[i]);
     }
   }
 }
@@ -116,6 +117,33 @@ bool Certificate::covers_segment(Vec2 a, Vec2 b) const {
     if (reach >= 1.0) return true;
   }
   return reach >= 1.0;
+}
+
+double radius_quantum(const std::vector<Disc>& discs, double resolution) {
+  double max_finite = 0.0;
+  for (const Disc& d : discs) {
+    if (std::isfinite(d.radius)) max_finite = std::max(max_finite, d.radius);
+  }
+  return (max_finite > 0.0 ? max_finite : resolution) / 65534.0;
+}
+
+std::uint16_t radius_units(double r, double q) {
+  if (std::isinf(r)) return kInfiniteRadiusUnits;
+  double units = std::clamp(std::floor(r / q), 0.0, 65534.0);
+  while (units > 0.0 && units * q > r) units -= 1.0;  // never round outwards
+  return static_cast<std::uint16_t>(units);
+}
+
+double radius_of_units(std::uint16_t u, double q) {
+  return u == kInfiniteRadiusUnits ? std::numeric_limits<double>::infinity()
+                                   : static_cast<double>(u) * q;
+}
+
+Certificate quantise_down(const Certificate& c) {
+  const double q = radius_quantum(c.discs(), c.grid().resolution());
+  std::vector<Disc> discs = c.discs();
+  for (Disc& d : discs) d.radius = radius_of_units(radius_units(d.radius, q), q);
+  return Certificate(c.grid(), std::move(discs));
 }
 
 }  // namespace saegt::safety

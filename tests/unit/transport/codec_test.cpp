@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <map>
@@ -89,7 +90,7 @@ TEST(SafeRegion, RoundTripIsConservative) {
   EXPECT_EQ(d->seq, 5u);
   EXPECT_EQ(d->epoch, 17u);
   EXPECT_EQ(d->iteration, 12u);
-  ASSERT_EQ(d->certificate->discs().size(), f.discs.size());
+  ASSERT_EQ(d->discs.size(), f.discs.size());
   ASSERT_EQ(d->polygons.size(), 1u);
   EXPECT_EQ(d->polygons[0].holes.size(), 1u);
   // Every decoded disc is the original one, at most one quantum smaller.
@@ -97,7 +98,7 @@ TEST(SafeRegion, RoundTripIsConservative) {
   for (const auto& disc : f.discs) max_r = std::max(max_r, disc.radius);
   std::map<std::pair<double, double>, double> original;
   for (const auto& disc : f.discs) original[{disc.centre.x, disc.centre.y}] = disc.radius;
-  for (const auto& disc : d->certificate->discs()) {
+  for (const auto& disc : d->discs) {
     const double r0 = original.at({disc.centre.x, disc.centre.y});
     EXPECT_LE(disc.radius, r0);
     EXPECT_GE(disc.radius, r0 - max_r / 65534.0 - 1e-15);
@@ -107,9 +108,10 @@ TEST(SafeRegion, RoundTripIsConservative) {
   std::uniform_real_distribution<double> ux(f.gp.origin.x, grid.x_max()),
       uy(f.gp.origin.y, grid.y_max());
   int inside = 0;
+  const safety::Certificate received(grid, d->discs);
   for (int i = 0; i < 20000; ++i) {
     const Vec2 p{ux(rng), uy(rng)};
-    if (d->certificate->contains(p)) {
+    if (received.contains(p)) {
       ++inside;
       ASSERT_TRUE(cert.contains(p)) << p.x << " " << p.y;
     }
@@ -125,7 +127,7 @@ TEST(SafeRegion, InfiniteRadiiSurvive) {
   std::string why;
   const auto d = decode_safe_region(f.encode(cert), &f.gp, why);
   ASSERT_TRUE(d.has_value()) << why;
-  for (const auto& disc : d->certificate->discs()) EXPECT_TRUE(std::isinf(disc.radius));
+  for (const auto& disc : d->discs) EXPECT_TRUE(std::isinf(disc.radius));
 }
 
 // Each broken message is rejected with a line naming its field.
@@ -150,7 +152,6 @@ TEST(SafeRegion, ValidationNamesTheField) {
       {"h", [&](msg::SafeRegion& m) { m.h(std::numeric_limits<double>::infinity()); }, true},
       {"safe_runs", [](msg::SafeRegion& m) { m.safe_runs().back() += 1; }, true},
       {"disc_runs", [](msg::SafeRegion& m) { m.disc_runs().pop_back(); }, true},
-      {"disc_runs", [](msg::SafeRegion& m) { m.safe_runs() = {40 * 30}; }, true},  // not a subset
       {"radii", [](msg::SafeRegion& m) { m.radii().pop_back(); }, true},
       {"radius_quantum_m", [](msg::SafeRegion& m) { m.radius_quantum_m(-1.0); }, true},
       {"polygons[0].outer.points[1]",
@@ -178,6 +179,88 @@ TEST(SafeRegion, ValidationNamesTheField) {
   m.header().stamp_ns(123);
   std::string why;
   EXPECT_TRUE(decode_safe_region(m, &f.gp, why).has_value()) << why;
+}
+
+// The decoded discs are exactly safety::quantise_down of the scout's: what the scout builds its
+// polygons from is what every receiver verifies.
+TEST(SafeRegion, DecodedDiscsAreTheQuantisedCertificate) {
+  const Fixture f;
+  const core::Grid grid(f.gp);
+  const safety::Certificate cert(grid, f.discs);
+  std::string why;
+  const auto d = decode_safe_region(f.encode(cert), &f.gp, why);
+  ASSERT_TRUE(d.has_value()) << why;
+  const safety::Certificate q = safety::quantise_down(cert);
+  std::map<std::pair<double, double>, double> quantised;
+  for (const auto& disc : q.discs()) quantised[{disc.centre.x, disc.centre.y}] = disc.radius;
+  ASSERT_EQ(quantised.size(), d->discs.size());
+  for (const auto& disc : d->discs) {
+    EXPECT_EQ(disc.radius, quantised.at({disc.centre.x, disc.centre.y}));
+  }
+}
+
+// The CRC is defined on a canonical little-endian byte string (codec.hpp), rebuilt here
+// independently, so that another language or architecture can check it from the IDL alone.
+TEST(SafeRegion, CrcIsOverTheCanonicalLittleEndianBytes) {
+  const Fixture f;
+  const core::Grid grid(f.gp);
+  const safety::Certificate cert(grid, f.discs);
+  const msg::SafeRegion m = f.encode(cert);
+  std::vector<unsigned char> b;
+  auto le = [&](std::uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) b.push_back(static_cast<unsigned char>((v >> (8 * i)) & 0xff));
+  };
+  auto f64 = [&](double v) {
+    std::uint64_t u = 0;
+    std::memcpy(&u, &v, 8);
+    le(u, 8);
+  };
+  auto text = [&](const std::string& s) {
+    le(s.size(), 8);
+    for (char c : s) b.push_back(static_cast<unsigned char>(c));
+  };
+  auto ring = [&](const msg::Ring& r) {
+    le(r.points().size(), 8);
+    for (const auto& p : r.points()) {
+      f64(p.x());
+      f64(p.y());
+    }
+  };
+  text(m.agent_id());
+  text(m.header().mission_id());
+  le(m.header().seq(), 8);
+  le(m.header().sim_time_ns(), 8);
+  le(m.epoch(), 4);
+  le(m.iteration(), 4);
+  f64(m.grid().origin_x());
+  f64(m.grid().origin_y());
+  f64(m.grid().resolution());
+  le(m.grid().nx(), 4);
+  le(m.grid().ny(), 4);
+  f64(m.beta());
+  f64(m.lipschitz());
+  f64(m.h());
+  le(m.measurement_count(), 4);
+  le(m.safe_runs().size(), 8);
+  for (auto v : m.safe_runs()) le(v, 4);
+  le(m.disc_runs().size(), 8);
+  for (auto v : m.disc_runs()) le(v, 4);
+  f64(m.radius_quantum_m());
+  le(m.radii().size(), 8);
+  for (auto v : m.radii()) le(v, 2);
+  le(m.polygons().size(), 8);
+  for (const auto& p : m.polygons()) {
+    ring(p.outer());
+    le(p.holes().size(), 8);
+    for (const auto& h : p.holes()) ring(h);
+  }
+  // Plain bitwise CRC-32 (polynomial 0xEDB88320), independent of zlib.
+  std::uint32_t crc = 0xffffffffu;
+  for (unsigned char c : b) {
+    crc ^= c;
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+  }
+  EXPECT_EQ(m.crc32(), crc ^ 0xffffffffu);
 }
 
 }  // namespace

@@ -4,8 +4,8 @@
 /// the local free space LF(x) = W ∩ ⋂_i {q : (q - m_i)·(π_i - x) <= 0}, with π_i the point of
 /// convex obstacle piece K_i closest to x and m_i = (x + π_i)/2, is convex, contains x and misses
 /// every piece; moving towards the projection of the goal onto LF with gain k and k·dt <= 1 stays
-/// inside LF. A shield accepts a step only when it ends strictly inside the certified polygon P,
-/// halving it otherwise.
+/// inside LF. A shield accepts a step only when the whole segment x -> x + v dt lies strictly
+/// inside the certified polygon P (exact predicates), halving it otherwise.
 
 #include <vector>
 
@@ -39,8 +39,10 @@ ConvexPolygon local_free_space(core::Vec2 x, const geometry::Box& workspace,
                                const std::vector<ConvexPolygon>& pieces);
 
 /// The safety shield: the largest of v, v/2, v/4, ... (at most `max_halvings` halvings) whose
-/// step x + v dt ends strictly inside `safe`. Returns the halvings used, or -1 when every try
-/// was refused (then `velocity` is zero). O(tries * |safe|).
+/// whole step, the segment [x, x + v dt], lies strictly inside `safe`
+/// (geometry::segment_strictly_inside: an end point inside is not enough, a step may cut an
+/// inward corner). Returns the halvings used, or -1 when every try was refused (then `velocity`
+/// is zero). O(tries * |safe|).
 int shield(core::Vec2 x, double dt, const geometry::PolygonWithHoles& safe, int max_halvings,
            core::Vec2& velocity);
 
@@ -60,7 +62,7 @@ struct StepResult {
 };
 
 /// u = -k (x - Π_LF(goal)), saturated to max_speed keeping its direction, then shielded against
-/// `safe` (the step must end strictly inside it). O(pieces * LF vertices + P vertices per try).
+/// `safe` (the whole step must lie strictly inside it). O(pieces * LF vertices + P vertices per try).
 StepResult fallback_step(core::Vec2 x, core::Vec2 goal, double dt, const geometry::Box& workspace,
                          const std::vector<ConvexPolygon>& pieces,
                          const geometry::PolygonWithHoles& safe, const FallbackParams& params);

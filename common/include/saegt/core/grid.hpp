@@ -47,6 +47,12 @@ class Grid {
   /// y coordinate of the centre of row iy, metres.
   double centre_y(int iy) const { return origin_.y + (iy + 0.5) * res_; }
   Vec2 centre(CellIndex k) const { return {centre_x(ix(k)), centre_y(iy(k))}; }
+  /// x coordinate of the lattice line between columns i - 1 and i (`origin.x + i * res`), metres.
+  /// Every cell square, traced outline and certificate check uses exactly this value, so that
+  /// the squares a scout certifies and the squares a receiver verifies are the same doubles.
+  double line_x(int i) const { return origin_.x + i * res_; }
+  /// y coordinate of the lattice line between rows j - 1 and j (`origin.y + j * res`), metres.
+  double line_y(int j) const { return origin_.y + j * res_; }
 
   /// The cell containing `p` (floor convention), or nullopt when p is outside the grid or not
   /// finite.

@@ -35,8 +35,15 @@ struct PolygonWithHoles {
 /// Signed area of a ring (positive when counter-clockwise), m^2.
 double signed_area(const Ring& ring);
 
-/// Cells whose whole square lies inside one disc of `certificate` (the farthest corner within
-/// the radius). A subset of S_t. Cost O(sum over discs of (radius / res)^2).
+/// Whether the square of cell (ix, iy), with corners on the lattice lines `grid.line_x/line_y`,
+/// lies inside disc `d`: its farthest corner within the radius. Decided conservatively with a
+/// rigorous floating-point error bound (a relative 2e-15 margin on r^2), so `true` implies
+/// containment in exact arithmetic; NaN or negative radii give false, +inf gives true. O(1).
+bool square_in_disc(const core::Grid& grid, int ix, int iy, const safety::Disc& d);
+
+/// Cells whose whole square lies inside one disc of `certificate` (square_in_disc). A subset of
+/// S_t. Deterministic: a scout and a receiver computing it from the same discs get the same mask.
+/// Cost O(sum over discs of (min(radius / res, max(nx, ny)))^2).
 CellMask strictly_certified_cells(const core::Grid& grid, const safety::Certificate& certificate);
 
 /// 4-connected component labels (-1 outside the mask), components numbered from 0 in order of

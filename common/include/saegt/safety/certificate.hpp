@@ -20,12 +20,14 @@ struct Disc {
   double radius;      ///< metres (+inf when L = 0)
 };
 
-/// An immutable union of discs with a bucket index for point and segment queries.
+/// An immutable union of discs with a bucket index for point and segment queries. Queries keep no
+/// state, so one certificate may be shared (`std::shared_ptr<const Certificate>`) between threads.
 class Certificate {
  public:
   /// An empty certificate over `grid` (contains nothing).
   explicit Certificate(const core::Grid& grid);
-  /// @pre every radius is >= 0 (or +inf).
+  /// @pre every radius is >= 0 (or +inf); checked (SAEGT_DEMAND). Radii of any finite size are
+  /// indexed safely (bucket ranges are clamped before integer conversion).
   Certificate(const core::Grid& grid, std::vector<Disc> discs);
 
   /// The certificate of the current step of `safety`: discs of S_{t-1} (the cells that were safe
@@ -52,8 +54,24 @@ class Certificate {
   double bucket_;
   int nbx_ = 0, nby_ = 0;
   std::vector<std::vector<std::uint32_t>> buckets_;
-  mutable std::vector<std::uint32_t> seen_;
-  mutable std::uint32_t stamp_ = 0;
 };
+
+/// Radii as the wire carries them (SafeRegion.radii): 16-bit multiples of a quantum, rounded
+/// down so that a receiver's union of discs lies inside the scout's; kInfiniteRadiusUnits stands
+/// for +inf (L = 0). What a scout publishes (polygons included) is built from the quantised
+/// certificate, so that receivers verify exactly what the scout used.
+inline constexpr std::uint16_t kInfiniteRadiusUnits = 65535;
+
+/// The quantum for a set of discs: the largest finite radius / 65534 (resolution / 65534 when
+/// there is none), metres, > 0. O(discs).
+double radius_quantum(const std::vector<Disc>& discs, double resolution);
+/// r in units of `quantum`, rounded down (never outwards), at most 65534; +inf gives
+/// kInfiniteRadiusUnits. @pre r >= 0, quantum > 0.
+std::uint16_t radius_units(double r, double quantum);
+/// The radius a receiver decodes from `units` (metres).
+double radius_of_units(std::uint16_t units, double quantum);
+/// The certificate as a receiver decodes it: every radius replaced by
+/// radius_of_units(radius_units(r, q), q). O(discs).
+Certificate quantise_down(const Certificate& certificate);
 
 }  // namespace saegt::safety

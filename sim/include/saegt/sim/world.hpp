@@ -44,16 +44,46 @@ struct AgentSpec {
   double heading = 0.0;        ///< radians (unicycle)
   double max_speed = 0.5;      ///< m/s, > 0
   double max_turn_rate = 1.0;  ///< rad/s, > 0 (unicycle)
+  double radius = 0.0;         ///< body radius, metres, >= 0 (0: a point)
+};
+
+/// The motion of a point over one period: the segment a -> b, or (when `arc`) the circular arc
+/// from a around `centre` of radius `r`, starting at angle `theta0` and turning by `dtheta`.
+struct Sweep {
+  core::Vec2 a, b;
+  bool arc = false;
+  core::Vec2 centre;
+  double r = 0.0, theta0 = 0.0, dtheta = 0.0;
+  /// Distance from p to the path, metres. O(1).
+  double distance(core::Vec2 p) const;
+  /// The path's point at parameter s in [0, 1].
+  core::Vec2 at(double s) const;
+  /// Path length, metres.
+  double length() const;
 };
 
 /// Dynamic state of an agent.
 struct AgentState {
   core::Vec2 position;
   double heading = 0.0;
-  double distance = 0.0;          ///< path length travelled, metres
-  std::int64_t unsafe_steps = 0;  ///< steps that ended where f < h
-  bool trapped = false;           ///< f < h was reached: the agent cannot move any more
+  double distance = 0.0;  ///< path length travelled, metres
+  /// Periods in which some point of the body swept over the period had f < h (or could not be
+  /// shown to have f >= h within the evaluation budget: counted, conservatively, as unsafe).
+  std::int64_t unsafe_steps = 0;
+  std::int64_t undecided_steps = 0;  ///< of those, the ones counted only for want of budget
+  bool trapped = false;              ///< f < h was reached: the agent cannot move any more
+  Sweep motion;                      ///< the path of the last step (a point when it stood)
 };
+
+/// Whether some point within `radius` of the path of `sweep` has f < h, decided by branch and
+/// bound with the field's proven Lipschitz bound L: a disc D(c, R) meeting the swept body has
+/// f >= h everywhere when f(c) - L R >= h; a centre c on the body with f(c) < h is a witness;
+/// otherwise the disc is covered by 7 discs of radius R / 2 (the optimal covering) and each is
+/// examined. Exact for any field whose bound holds (FeatureField, RasterField). When
+/// `max_evaluations` terrain evaluations do not settle it, returns true and sets `*undecided`.
+/// Cost: O(length / radius) evaluations where f - h >> L radius, more near the f = h contour.
+bool swept_below(const TerrainField& field, const Sweep& sweep, double radius, double h,
+                 bool* undecided = nullptr, int max_evaluations = 100000);
 
 /// One terrain, several agents, a threshold h. Time advances only through step(dt).
 class World {
@@ -66,8 +96,10 @@ class World {
   /// (v, omega) for a kUnicycle agent, clamped to its limits.
   void command_unicycle(std::size_t agent, double v, double omega);
 
-  /// Integrates every agent over dt seconds (exact for constant commands), then counts an
-  /// unsafe step for each agent standing where f < h and traps it. Commands persist.
+  /// Integrates every agent over dt seconds (exact for constant commands: a segment for point
+  /// agents, a circular arc for unicycles), then counts an unsafe step for each agent whose body
+  /// disc, swept along that whole motion, touches f < h (swept_below), and traps it. Commands
+  /// persist.
   void step(double dt);
 
   core::SimTime now() const { return now_; }

@@ -1,0 +1,168 @@
+#include "saegt/mission/certificate_acceptance.hpp"
+
+#include <cmath>
+
+#include "saegt/core/format.hpp"
+#include "saegt/geometry/polygon_check.hpp"
+
+namespace saegt::mission {
+
+namespace {
+
+std::string num(double v) {
+  return core::format_number(v);
+}
+
+std::string grid_text(const core::GridParams& g) {
+  return std::to_string(g.nx) + "x" + std::to_string(g.ny) + " cells of " + num(g.resolution) +
+         " m at (" + num(g.origin.x) + ", " + num(g.origin.y) + ")";
+}
+
+bool same_grid(const core::GridParams& a, const core::GridParams& b) {
+  return a.nx == b.nx && a.ny == b.ny && a.resolution == b.resolution && a.origin.x == b.origin.x &&
+         a.origin.y == b.origin.y;
+}
+
+}  // namespace
+
+std::optional<Rejection> verify_certificate(const CertificateClaim& c, const AcceptanceParams& p,
+                                            const AcceptedCertificate* prev,
+                                            AcceptedCertificate* out) {
+  // 1. Mission, grid, parameters.
+  if (c.mission_id != p.mission_id) {
+    return Rejection{"header.mission_id",
+                     "got '" + c.mission_id + "', expected '" + p.mission_id + "'"};
+  }
+  if (!same_grid(c.grid, p.grid)) {
+    return Rejection{"grid", "got " + grid_text(c.grid) + ", expected " + grid_text(p.grid)};
+  }
+  auto param = [&](const char* field, double got,
+                   const std::optional<double>& want) -> std::optional<Rejection> {
+    if (want && !(got == *want)) {
+      return Rejection{field, "got " + num(got) + ", expected the mission's " + num(*want)};
+    }
+    return std::nullopt;
+  };
+  if (auto r = param("h", c.h, p.h)) return r;
+  if (auto r = param("lipschitz", c.lipschitz, p.lipschitz)) return r;
+  if (auto r = param("beta", c.beta, p.beta)) return r;
+  if (!(std::isfinite(c.lipschitz) && c.lipschitz >= 0.0)) {
+    return Rejection{"lipschitz", "got " + num(c.lipschitz) + ", expected finite >= 0"};
+  }
+  // 2. Order.
+  if (prev != nullptr) {
+    if (c.seq <= prev->claim.seq) {
+      return Rejection{"header.seq", "got " + std::to_string(c.seq) + ", expected > " +
+                                         std::to_string(prev->claim.seq) +
+                                         " (stale or replayed certificate)"};
+    }
+    if (c.sim_time_ns < prev->claim.sim_time_ns) {
+      return Rejection{"header.sim_time_ns",
+                       "got " + std::to_string(c.sim_time_ns) + ", expected >= " +
+                           std::to_string(prev->claim.sim_time_ns) + " (time went backwards)"};
+    }
+  }
+  // 3. Sizes and discs.
+  const core::Grid grid(p.grid);
+  const std::size_t n = static_cast<std::size_t>(grid.size());
+  if (c.safe.size() != n) {
+    return Rejection{"safe_runs", "got " + std::to_string(c.safe.size()) + " cells, expected " +
+                                      std::to_string(n)};
+  }
+  if (c.disc_cells.size() != n) {
+    return Rejection{"disc_runs", "got " + std::to_string(c.disc_cells.size()) +
+                                      " cells, expected " + std::to_string(n)};
+  }
+  std::size_t i = 0, safe_count = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    safe_count += c.safe[k] != 0 ? 1 : 0;
+    if (c.disc_cells[k] == 0) continue;
+    // 4. Discs belong to S_t.
+    if (c.safe[k] == 0) {
+      return Rejection{"disc_runs", "cell " + std::to_string(k) +
+                                        " carries a disc but is not in safe_runs, expected a "
+                                        "subset of S_t"};
+    }
+    if (i >= c.discs.size()) {
+      return Rejection{
+          "radii", "got " + std::to_string(c.discs.size()) + " discs, expected one per disc cell"};
+    }
+    const safety::Disc& d = c.discs[i++];
+    const core::Vec2 centre = grid.centre(static_cast<core::CellIndex>(k));
+    if (!(d.centre == centre)) {
+      return Rejection{"radii", "disc " + std::to_string(i - 1) + " is not centred on cell " +
+                                    std::to_string(k) + "'s centre"};
+    }
+    const bool ok_radius = std::isinf(d.radius) ? (d.radius > 0.0 && c.lipschitz == 0.0)
+                                                : d.radius >= 0.0;  // false for NaN
+    if (!ok_radius) {
+      return Rejection{"radii", "disc " + std::to_string(i - 1) + ": got radius " + num(d.radius) +
+                                    ", expected finite metres >= 0 (+inf only when lipschitz "
+                                    "is 0)"};
+    }
+  }
+  if (i != c.discs.size()) {
+    return Rejection{"radii", "got " + std::to_string(c.discs.size()) +
+                                  " discs, expected one per disc cell (" + std::to_string(i) + ")"};
+  }
+  // 5. Monotone growth.
+  if (prev != nullptr) {
+    for (std::size_t k = 0; k < n; ++k) {
+      if (prev->claim.safe[k] != 0 && c.safe[k] == 0) {
+        return Rejection{"safe_runs", "cell " + std::to_string(k) +
+                                          " was certified and is not any more, expected S_t "
+                                          "to contain the previous S_t (it only grows)"};
+      }
+      if (prev->claim.disc_cells[k] != 0 && c.disc_cells[k] == 0) {
+        return Rejection{"disc_runs", "cell " + std::to_string(k) +
+                                          " lost its disc, expected the disc cells to contain "
+                                          "the previous ones (l never decreases)"};
+      }
+    }
+  }
+  // 6. Rings.
+  for (std::size_t j = 0; j < c.polygons.size(); ++j) {
+    std::string why;
+    if (!geometry::rings_valid(c.polygons[j], &why)) {
+      return Rejection{"polygons[" + std::to_string(j) + "]", why};
+    }
+  }
+  // 7. Polygons inside the discs.
+  auto discs = std::make_shared<const safety::Certificate>(grid, c.discs);
+  geometry::CellMask m = geometry::strictly_certified_cells(grid, *discs);
+  for (std::size_t j = 0; j < c.polygons.size(); ++j) {
+    if (auto why = geometry::find_uncovered_cell(grid, m, c.polygons[j])) {
+      return Rejection{"polygons[" + std::to_string(j) + "]",
+                       "reaches outside the union of the certified discs: " + *why};
+    }
+  }
+  if (out != nullptr) {
+    out->certificate = std::move(discs);
+    out->strictly_certified = std::move(m);
+    out->safe_count = safe_count;
+  }
+  return std::nullopt;
+}
+
+Verdict CertificateAcceptor::offer(CertificateClaim claim, double now_s) {
+  Verdict v;
+  auto a = std::make_shared<AcceptedCertificate>();
+  v.rejection = verify_certificate(claim, params_, current_.get(), a.get());
+  if (v.rejection) {
+    ++rejected_;
+    return v;
+  }
+  a->claim = std::move(claim);
+  a->accepted_at_s = now_s;
+  current_ = a;
+  v.accepted = std::move(a);
+  ++accepted_;
+  return v;
+}
+
+std::optional<double> CertificateAcceptor::age(double now_s) const {
+  if (!current_) return std::nullopt;
+  return now_s - current_->accepted_at_s;
+}
+
+}  // namespace saegt::mission
