@@ -183,6 +183,10 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
     fail("the goal was not reached (" + scout.outcome + ")");
   }
   if (sim.unsafe_steps > s.pass.max_unsafe_steps) fail("unsafe steps");
+  if (sim.uncertified_steps > s.pass.max_uncertified_steps) {
+    fail("the scout left its certificate (" + std::to_string(sim.uncertified_steps) +
+         " uncertified steps)");
+  }
   if (false_safe > s.pass.max_false_safe_cells) fail("false-safe cells");
   if (s.pass.max_iterations && scout.iterations > *s.pass.max_iterations) {
     fail("too many iterations");
@@ -208,6 +212,10 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
            (rover->reason.empty() ? "" : ": " + rover->reason) + ")");
     }
     if (rover->unsafe_steps > s.pass.max_rover_unsafe_steps) fail("rover unsafe steps");
+    if (rover->uncertified_steps > s.pass.max_uncertified_steps) {
+      fail("the rover left the certificate (" + std::to_string(rover->uncertified_steps) +
+           " uncertified steps)");
+    }
   }
   r.passed = r.failed_because.empty();
   r.metrics["passed"] = r.passed;

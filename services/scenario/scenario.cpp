@@ -378,7 +378,11 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
 
   if (auto p = root.find("pass")) {
     p->expect_map({"reached_goal", "max_unsafe_steps", "max_false_safe_cells", "max_iterations",
-                   "min_certified_fraction", "rover_reached_goal", "max_rover_unsafe_steps"});
+                   "min_certified_fraction", "rover_reached_goal", "max_rover_unsafe_steps",
+                   "max_uncertified_steps"});
+    if (auto v = p->find("max_uncertified_steps")) {
+      s.pass.max_uncertified_steps = v->integer(0, 1L << 40);
+    }
     if (auto v = p->find("rover_reached_goal")) s.pass.rover_reached_goal = v->boolean();
     if (auto v = p->find("max_rover_unsafe_steps")) {
       s.pass.max_rover_unsafe_steps = v->integer(0, 1L << 40);

@@ -18,13 +18,16 @@ namespace saegt::scenario {
 
 /// What a run must achieve to pass (exit status 0 of `saegt mission`).
 struct PassCriteria {
-  bool reached_goal = true;             ///< the scout reaches the goal (goal scenarios)
-  long max_unsafe_steps = 0;            ///< simulated steps with f < h
+  bool reached_goal = true;   ///< the scout reaches the goal (goal scenarios)
+  long max_unsafe_steps = 0;  ///< simulated steps whose swept body touched f < h
+  /// For every agent: periods whose whole step (scout: the segment; rover: its footprint swept
+  /// along the motion) left the certificate valid for the period.
+  long max_uncertified_steps = 0;
   long max_false_safe_cells = 0;        ///< certified cells whose true value is below h
   std::optional<int> max_iterations;    ///< iterations used at most
   double min_certified_fraction = 0.0;  ///< certified / true reachable safe area, in [0, 1]
   bool rover_reached_goal = true;       ///< the rover reaches its goal (scenarios with a rover)
-  long max_rover_unsafe_steps = 0;      ///< simulated rover steps with f < h
+  long max_rover_unsafe_steps = 0;      ///< simulated rover steps whose footprint touched f < h
 };
 
 /// A loaded, validated scenario.

@@ -21,6 +21,20 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const std:
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    // An unknown command word is named, with the commands there are (CLI11 would only say that
+    // a subcommand is required).
+    const auto subs = app.get_subcommands([](CLI::App*) { return true; });
+    std::string known;
+    bool is_known = false;
+    for (const CLI::App* sub : subs) {
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+      is_known = is_known || (argc > 1 && sub->check_name(argv[1]));
+    }
+    if (!subs.empty() && argc > 1 && argv[1][0] != '-' && !is_known) {
+      std::cerr << name << ": command: got '" << argv[1] << "', expected one of " << known
+                << " (see " << name << " --help)\n";
+      return 2;
+    }
     std::cerr << name << ": " << e.what() << " (see " << name << " --help)\n";
     return 2;
   }

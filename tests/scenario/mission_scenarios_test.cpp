@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "bench_safety.hpp"
@@ -51,7 +52,10 @@ long rows_below_threshold(const fs::path& trace, double h, long& rows) {
   return below;
 }
 
-void expect_safe_success(const std::string& name, std::optional<std::uint64_t> seed = {}) {
+// Runs a scenario once and checks it passed with no unsafe or uncertified step; returns its
+// metrics (and leaves trace.csv in `dir`).
+json expect_safe_success(const std::string& name, std::optional<std::uint64_t> seed = {},
+                         fs::path* out_dir = nullptr) {
   SCOPED_TRACE(name + (seed ? " seed " + std::to_string(*seed) : ""));
   const scenario::Scenario s = scenario::load_scenario(scenario_path(name), seed);
   cli::MissionOptions o;
@@ -67,6 +71,8 @@ void expect_safe_success(const std::string& name, std::optional<std::uint64_t> s
   EXPECT_EQ(rows_below_threshold(dir / "trace.csv", s.scout.explorer.safety.h, rows), 0);
   EXPECT_GT(rows, 10);
   EXPECT_TRUE(!s.scout.explorer.goal || m["reached_goal"].get<bool>());
+  if (out_dir != nullptr) *out_dir = dir;
+  return m;
 }
 
 TEST(MissionScenarios, DefaultReachesItsGoalSafelyForSeveralSeeds) {
@@ -74,16 +80,12 @@ TEST(MissionScenarios, DefaultReachesItsGoalSafelyForSeveralSeeds) {
 }
 
 // The rover reaches its goal behind the ridge, only on certified ground, for several seeds; its
-// footprint never leaves the scout's certificate (sampled check against the discs).
+// footprint, swept along every motion, never leaves the scout's certificate. One run per seed.
 TEST(MissionScenarios, RoverEscortReachesTheGoalSafely) {
   for (std::uint64_t seed : {7, 1, 2}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
-    expect_safe_success("rover_escort", seed);
-    const fs::path dir = fresh_dir("rover_escort_m" + std::to_string(seed));
-    const scenario::Scenario s = scenario::load_scenario(scenario_path("rover_escort"), seed);
-    cli::MissionOptions o;
-    o.out_dir = dir.string();
-    const json m = cli::run_mission(s, o).metrics;
+    fs::path dir;
+    const json m = expect_safe_success("rover_escort", seed, &dir);
     EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
     EXPECT_EQ(m["rover_unsafe_steps"], 0);
     EXPECT_EQ(m["rover_uncertified_steps"], 0);
@@ -106,10 +108,17 @@ TEST(MissionScenarios, RoverNegativeControlIsCaught) {
   cli::MissionOptions o;
   o.out_dir = fresh_dir("rover_negative").string();
   o.rover_true_radius = 0.5;
-  const json m = cli::run_mission(s, o).metrics;
+  const cli::MissionResult r = cli::run_mission(s, o);
+  const json& m = r.metrics;
   EXPECT_GT(m["rover_path_length_m"].get<double>(), 0.0);
   EXPECT_GT(m["rover_uncertified_steps"].get<long>(), 0)
       << "the footprint check did not notice a body larger than the rover believed";
+  // The swept 0.5 m body touches the soft ridge (ground truth of the whole footprint), and the
+  // mission fails.
+  EXPECT_GT(m["rover_unsafe_steps"].get<long>(), 0);
+  EXPECT_FALSE(r.passed);
+  std::cout << "negative control: " << m["rover_uncertified_steps"] << " uncertified and "
+            << m["rover_unsafe_steps"] << " unsafe rover steps\n";
 }
 
 TEST(MissionScenarios, PaperNavigationAAndB) {

@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include "saegt/geometry/polygon_check.hpp"
+
 namespace saegt::control {
 namespace {
 
@@ -71,8 +73,12 @@ TEST(Control, C2ProjectionIsOptimalAndIdempotent) {
   for (int i = 0; i < 200; ++i) {
     const Vec2 x{u(rng), u(rng)};
     const Vec2 p = closest_point(k, x);
-    EXPECT_TRUE(contains(k, p) || (p - x).norm() > 0);
-    EXPECT_LE((closest_point(k, p) - p).norm(), 1e-12);  // idempotent (to rounding)
+    // The projection lands in the polygon (to rounding: distance to it at most 1e-12).
+    EXPECT_LE((closest_point(k, p) - p).norm(), 1e-12);
+    if (contains(k, x)) {
+      EXPECT_EQ(p, x);
+    }
+    EXPECT_EQ(closest_point(k, closest_point(k, p)), closest_point(k, p));  // idempotent
     for (int s = 0; s < 100; ++s) {
       const double a = u01(rng), b = u01(rng) * (1 - a), c = u01(rng) * (1 - a - b);
       const Vec2 q = k[0] * a + k[1] * b + k[2] * c + k[3] * (1 - a - b - c);
@@ -143,10 +149,13 @@ TEST(Control, C8FallbackNeverLeavesTheCertifiedPolygon) {
         const StepResult r = fallback_step(x, goal, 0.05, reg.workspace, pieces, reg.polygon, p);
         shield_total += r.shield_halvings;
         if (r.refused || r.velocity.norm() < 1e-9) break;
-        x = x + r.velocity * 0.05;
+        const Vec2 next = x + r.velocity * 0.05;
         ++steps_total;
-        ASSERT_TRUE(reg.polygon.strictly_contains(x)) << "left P at step " << step;
-        ASSERT_TRUE(cert.contains(x)) << "left the certificate";
+        // Whole steps: the segment, not only its end.
+        ASSERT_TRUE(geometry::segment_strictly_inside(reg.polygon, x, next))
+            << "left P at step " << step;
+        ASSERT_TRUE(cert.covers_segment(x, next)) << "left the certificate";
+        x = next;
       }
       converged += (x - goal).norm() < 1e-3;
     }
@@ -154,7 +163,30 @@ TEST(Control, C8FallbackNeverLeavesTheCertifiedPolygon) {
   RecordProperty("runs", runs);
   RecordProperty("converged", converged);
   RecordProperty("shield_halvings", static_cast<int>(shield_total));
-  EXPECT_GT(steps_total, 0);
+  EXPECT_GT(steps_total, 1000);
+  // The fallback is only locally optimal (it may stop at a reflex corner of a non-convex P), but
+  // in these blobs most runs reach their goal.
+  EXPECT_GE(converged, runs * 2 / 3) << converged << " of " << runs << " runs converged";
+}
+
+// The shield judges the whole step: a step whose end point is inside P but which cuts the
+// reflex corner of an L-shaped P is refused, and a shorter one along the same direction that
+// stays inside is taken.
+TEST(Control, ShieldRefusesAStepThatCutsACorner) {
+  geometry::PolygonWithHoles l_shape;
+  l_shape.outer = {{0, 0}, {4, 0}, {4, 1}, {1, 1}, {1, 4}, {0, 4}};
+  const Vec2 x{2.0, 0.5};
+  const Vec2 v{-1.5, 1.5};  // ends at (0.5, 2.0), inside; passes (1.25, 1.25), outside
+  ASSERT_TRUE(l_shape.strictly_contains(x + v));
+  ASSERT_FALSE(l_shape.strictly_contains(x + v * 0.5));
+  Vec2 refused = v;
+  EXPECT_EQ(shield(x, 1.0, l_shape, 0, refused), -1);
+  EXPECT_EQ(refused, (Vec2{0, 0}));
+  Vec2 halved = v;
+  // v/2 ends outside, v/4 = (-0.375, 0.375) ends at (1.625, 0.875): the segment stays inside.
+  EXPECT_EQ(shield(x, 1.0, l_shape, 6, halved), 2);
+  EXPECT_EQ(halved, v * 0.25);
+  EXPECT_TRUE(geometry::segment_strictly_inside(l_shape, x, x + halved));
 }
 
 }  // namespace

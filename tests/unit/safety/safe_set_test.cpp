@@ -119,19 +119,26 @@ TEST(SafeSet, SourceBelowThresholdCertifiesNothing) {
   EXPECT_EQ(m.safe_count(), 1u);
 }
 
+// The incremental safe set and frontier against a brute force written from the definitions
+// (Eq. 6-8), independent of the object's own queries: S_t from S_{t-1} and l_t, g_t counted
+// over D \ S_t from u_t, G_t = {x in S_t : g_t(x) > 0}.
 TEST(Frontier, IncrementalUpdatesMatchRecomputationOnRandomSequences) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
+  long frontier_cells = 0, new_safe = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const int nx = 5 + static_cast<int>(rng() % 25), ny = 5 + static_cast<int>(rng() % 25);
     const core::Grid g = grid_of(nx, ny, 0.5);
     const double L = trial % 7 == 0 ? 0.0 : 0.2 + u01(rng);
+    const double h = 1.0;
     const SafeUpdate mode = trial % 2 ? SafeUpdate::kClosure : SafeUpdate::kOneHop;
     const CellIndex start = static_cast<CellIndex>(rng() % g.size());
-    SafetyMap inc(g, params(L, 1.0, mode), {start});
+    SafetyMap inc(g, params(L, h, mode), {start});
     // Intervals tighten over time around increasing "true" values.
     std::vector<double> truth(g.size());
     for (auto& v : truth) v = 0.5 + 1.5 * u01(rng);
+    std::vector<bool> prev(static_cast<std::size_t>(g.size()), false);
+    prev[start] = true;
     for (int step = 0; step < 25; ++step) {
       inc.begin_step();
       const int changes = step == 1 ? g.size() : static_cast<int>(rng() % 40);
@@ -142,15 +149,48 @@ TEST(Frontier, IncrementalUpdatesMatchRecomputationOnRandomSequences) {
       }
       inc.update_safe_set();
       inc.update_frontier();
+      const auto& l = inc.lower();
+      const auto& u = inc.upper();
+      // S_t: one hop from S_{t-1} (closure: repeated until nothing changes).
+      std::vector<bool> expect = prev;
+      for (bool grew = true; grew;) {
+        grew = false;
+        const std::vector<bool> sources = expect;
+        for (CellIndex y = 0; y < g.size(); ++y) {
+          if (expect[y]) continue;
+          for (CellIndex x = 0; x < g.size(); ++x) {
+            if (sources[x] && l[x] - L * g.distance(x, y) >= h) {
+              expect[y] = true;
+              grew = true;
+              break;
+            }
+          }
+        }
+        if (mode == SafeUpdate::kOneHop) break;
+      }
       for (CellIndex k = 0; k < g.size(); ++k) {
-        const bool expected = inc.is_safe(k) && inc.can_expand(k);
-        ASSERT_EQ(inc.is_frontier(k), expected) << "trial " << trial << " step " << step;
-        if (inc.is_safe(k)) {
-          ASSERT_GE(inc.safe_margin(k), 0.0) << "every safe cell is certified";
+        ASSERT_EQ(inc.is_safe(k), expect[k]) << "S_t, trial " << trial << " step " << step;
+        new_safe += expect[k] && !prev[k];
+      }
+      // g_t and G_t.
+      for (CellIndex x = 0; x < g.size(); ++x) {
+        std::int64_t count = 0;
+        for (CellIndex y = 0; y < g.size(); ++y) {
+          if (!expect[y] && u[x] - L * g.distance(x, y) >= h) ++count;
+        }
+        if (expect[x]) {
+          ASSERT_EQ(inc.is_frontier(x), count > 0) << "G_t, trial " << trial << " step " << step;
+          frontier_cells += count > 0;
+        } else {
+          ASSERT_FALSE(inc.is_frontier(x));
         }
       }
+      prev = expect;
     }
   }
+  // The cases exercise both growth and non-empty frontiers.
+  EXPECT_GT(new_safe, 1000);
+  EXPECT_GT(frontier_cells, 1000);
 }
 
 TEST(ExpansionCount, CountsOnlyCellsOutsideS) {
