@@ -1,1 +1,1 @@
-saegt_unit_test(geometry_test region_test.cpp)
+saegt_unit_test(geometry_test region_test.cpp polygon_check_test.cpp)

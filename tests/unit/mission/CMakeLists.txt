@@ -1,3 +1,3 @@
-saegt_unit_test(mission_test scout_mission_test.cpp)
+saegt_unit_test(mission_test scout_mission_test.cpp certificate_acceptance_test.cpp)
 saegt_unit_test(rover_mission_test rover_mission_test.cpp)
 target_link_libraries(rover_mission_test PRIVATE saegt_planning)
