@@ -274,6 +274,9 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   record::SimSummary simsum;
   simsum.unsafe_steps = world.state(0).unsafe_steps;
   simsum.uncertified_steps = uncertified_steps;
+  for (std::size_t a = 0; a < world.agent_count(); ++a) {
+    simsum.undecided_steps += world.state(a).undecided_steps;
+  }
   simsum.path_length_m = world.state(0).distance;
   simsum.sim_time_s = world.now_seconds();
   simsum.wall_time_s = std::chrono::duration<double>(wall1 - wall0).count();

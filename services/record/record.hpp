@@ -60,8 +60,11 @@ struct ScoutSummary {
 
 /// The simulator's side (ground truth).
 struct SimSummary {
-  long unsafe_steps = 0;       ///< periods ending where f < h
-  long uncertified_steps = 0;  ///< periods ending outside the certificate valid for the period
+  long unsafe_steps = 0;       ///< periods whose swept body touched f < h
+  long uncertified_steps = 0;  ///< periods whose whole step left the certificate valid for it
+  /// Ground-truth periods (any agent) counted unsafe only because the branch and bound could not
+  /// settle them within its budget (sim::swept_below).
+  long undecided_steps = 0;
   double path_length_m = 0.0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
@@ -73,7 +76,7 @@ struct RoverSummary {
   std::string state;   ///< mission::to_string(RoverState) at the end
   std::string reason;  ///< why it waited or held at the end (empty when done)
   double path_length_m = 0.0;
-  long unsafe_steps = 0;       ///< ground truth: periods ending where f < h
+  long unsafe_steps = 0;       ///< ground truth: periods whose swept footprint touched f < h
   long uncertified_steps = 0;  ///< periods whose footprint left the scout's certificate
   double time_s = 0.0;         ///< sim time when the goal was reached (or the end)
   int plans = 0, replans = 0, holds = 0;

@@ -584,6 +584,9 @@ class SimHost {
     record::SimSummary sim;
     sim.unsafe_steps = world_.state(0).unsafe_steps;
     sim.uncertified_steps = uncertified_;
+    for (std::size_t a = 0; a < world_.agent_count(); ++a) {
+      sim.undecided_steps += world_.state(a).undecided_steps;
+    }
     sim.path_length_m = world_.state(0).distance;
     sim.sim_time_s = world_.now_seconds();
     sim.wall_time_s = wall_s;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <queue>
 #include <utility>
 #include <vector>
 
@@ -34,68 +35,96 @@ Vec2 Sweep::at(double s) const {
   return centre + Vec2{r * std::cos(t), r * std::sin(t)};
 }
 
-double Sweep::distance(Vec2 p) const {
+Vec2 Sweep::closest(Vec2 p) const {
   if (!arc) {
     const Vec2 ab = b - a;
     const double len2 = ab.squared_norm();
     double t = len2 > 0.0 ? ((p.x - a.x) * ab.x + (p.y - a.y) * ab.y) / len2 : 0.0;
     t = std::clamp(t, 0.0, 1.0);
-    return (p - (a + ab * t)).norm();
+    return a + ab * t;
   }
-  // The angle of p around the centre, measured from theta0 in the direction of the turn.
+  const Vec2 end0 = at(0.0), end1 = at(1.0);
+  const Vec2 nearer_end = (p - end0).squared_norm() <= (p - end1).squared_norm() ? end0 : end1;
   const Vec2 d = p - centre;
-  const double dist_end = std::min((p - a).norm(), (p - b).norm());
-  if (d.squared_norm() == 0.0) return std::min(r, dist_end);
-  const double sweep = std::abs(dtheta);
+  if (d.squared_norm() == 0.0) return end0;  // every arc point is at distance r
+  // The angle of p around the centre, measured from theta0 in the direction of the turn.
   double phi = std::atan2(d.y, d.x) - theta0;
   if (dtheta < 0) phi = -phi;
   phi = std::fmod(phi, 2 * M_PI);
   if (phi < 0) phi += 2 * M_PI;
-  if (phi <= sweep) return std::abs(d.norm() - r);
-  return dist_end;
+  if (phi <= std::abs(dtheta)) return centre + d * (r / d.norm());
+  return nearer_end;
 }
 
 bool swept_below(const TerrainField& field, const Sweep& sweep, double radius, double h,
                  bool* undecided, int max_evaluations) {
   const double L = field.lipschitz_bound();
   int evaluations = 0;
-  bool out_of_budget = false;
-  // Stack of discs (centre, R) that together cover the swept body.
-  std::vector<std::pair<Vec2, double>> stack;
-  const double len = sweep.length();
-  const int pieces = std::max(1, static_cast<int>(std::ceil(len / std::max(2.0 * radius, 0.05))));
-  const double half = len / (2.0 * pieces);
-  for (int i = 0; i < pieces; ++i) {
-    stack.push_back({sweep.at((i + 0.5) / pieces), radius + half * (1.0 + 1e-9) + 1e-12});
-  }
-  while (!stack.empty()) {
-    const auto [c, R] = stack.back();
-    stack.pop_back();
-    const double dist = sweep.distance(c);
-    if (dist > radius + R) continue;  // the disc misses the body
-    if (evaluations >= max_evaluations) {
-      out_of_budget = true;
-      break;
+  // Squares (centre, half side) covering the swept body: a quadtree over its bounding box, so
+  // that refinement never overlaps (4 children of half the side).
+  double x0 = std::min(sweep.a.x, sweep.b.x), x1 = std::max(sweep.a.x, sweep.b.x);
+  double y0 = std::min(sweep.a.y, sweep.b.y), y1 = std::max(sweep.a.y, sweep.b.y);
+  if (sweep.arc) {
+    for (int i = 1; i < 16; ++i) {
+      const Vec2 q = sweep.at(i / 16.0);
+      x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y),
+      y1 = std::max(y1, q.y);
     }
-    const double fc = field.value(c);
+    // Chords of 1/16 of the arc stay within its sagitta of it.
+    const double sag = sweep.r * (1.0 - std::cos(std::abs(sweep.dtheta) / 32.0));
+    x0 -= sag, x1 += sag, y0 -= sag, y1 += sag;
+  }
+  x0 -= radius, x1 += radius, y0 -= radius, y1 += radius;
+  const double side = std::max(std::max(x1 - x0, y1 - y0) / 64.0, std::max(2.0 * radius, 0.05));
+  const int nx = std::max(1, static_cast<int>(std::ceil((x1 - x0) / side)));
+  const int ny = std::max(1, static_cast<int>(std::ceil((y1 - y0) / side)));
+  // Best first: the square with the lowest lower bound of f is refined first, so a witness is
+  // found at the coarsest level that shows one, and the budget goes where f comes near h.
+  struct Square {
+    double bound;  // lower bound of f on the square's part of the body
+    Vec2 c;
+    double half;
+    bool operator<(const Square& o) const { return bound > o.bound; }  // min-heap
+  };
+  std::priority_queue<Square> open;
+  bool witness = false;
+  // Evaluates one square: a witness ends the search, a proven square is dropped, the rest wait.
+  auto examine = [&](Vec2 c, double half) {
+    const double reach = half * std::sqrt(2.0) * (1.0 + 1e-12) + 1e-15;  // centre to corner
+    const Vec2 on_path = sweep.closest(c);
+    const double dist = (c - on_path).norm();
+    if (dist > radius + reach) return;  // the square misses the body
+    // w: the body's point nearest to c (within the square's reach of c).
+    const Vec2 w = dist <= radius ? c : on_path + (c - on_path) * (radius / dist);
+    const double fw = field.value(w);
     ++evaluations;
-    if (fc < h && dist <= radius) return true;  // a witness on the body
-    if (fc - L * R >= h) continue;              // f >= h on the whole disc
-    if (R < 1e-9) {
-      out_of_budget = true;
-      break;
+    if (fw < h) {
+      witness = true;  // a point of the body with f < h
+      return;
     }
-    // Seven discs of radius R / 2 cover D(c, R): the centre one and six at distance
-    // R sqrt(3) / 2 (a hair larger for rounding).
-    const double r2 = 0.5 * R * (1.0 + 1e-9), d6 = R * std::sqrt(3.0) / 2.0;
-    stack.push_back({c, r2});
-    for (int k = 0; k < 6; ++k) {
-      const double t = k * M_PI / 3.0;
-      stack.push_back({c + Vec2{d6 * std::cos(t), d6 * std::sin(t)}, r2});
+    const double bound = fw - L * (reach + (c - w).norm());
+    if (bound >= h) return;  // f >= h on the whole square
+    open.push({bound, c, half});
+  };
+  for (int j = 0; j < ny && !witness; ++j) {
+    for (int i = 0; i < nx && !witness; ++i) {
+      examine({x0 + (i + 0.5) * side, y0 + (j + 0.5) * side}, 0.5 * side);
     }
   }
-  if (out_of_budget && undecided != nullptr) *undecided = true;
-  return out_of_budget;
+  while (!witness && !open.empty()) {
+    const Square sq = open.top();
+    open.pop();
+    if (evaluations + 4 > max_evaluations || sq.half < 1e-9) {
+      if (undecided != nullptr) *undecided = true;
+      return true;  // not settled: counted as unsafe
+    }
+    const double q = 0.5 * sq.half;
+    for (const Vec2 d : {Vec2{-q, -q}, Vec2{q, -q}, Vec2{-q, q}, Vec2{q, q}}) {
+      examine(sq.c + d, q);
+      if (witness) break;
+    }
+  }
+  return witness;
 }
 
 World::World(std::shared_ptr<const TerrainField> field, double h, std::vector<AgentSpec> agents)

@@ -49,8 +49,7 @@ CellMask blob(const core::Grid& g, std::mt19937_64& rng) {
   for (int l : labels) {
     if (l >= 0) ++size[static_cast<std::size_t>(l)];
   }
-  const int best =
-      static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+  const int best = static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
   CellMask one = component_mask(labels, best);
   remove_diagonal_pinches(g, one);
   return one;
@@ -85,8 +84,9 @@ TEST(PolygonCheck, AgreesWithExactBooleanDifferenceOnRandomPolygons) {
   int inside = 0, outside = 0;
   for (int trial = 0; trial < 60; ++trial) {
     // Origins and resolutions whose lattice lines are not exact decimals.
-    const core::Grid g = grid_of(20 + static_cast<int>(rng() % 30), 20 + static_cast<int>(rng() % 30),
-                                 trial % 2 ? 0.1 : 0.3, {-3.3 + u01(rng), 1.7 - u01(rng)});
+    const core::Grid g =
+        grid_of(20 + static_cast<int>(rng() % 30), 20 + static_cast<int>(rng() % 30),
+                trial % 2 ? 0.1 : 0.3, {-3.3 + u01(rng), 1.7 - u01(rng)});
     const CellMask m = blob(g, rng);
     std::vector<core::CellIndex> cells;
     for (core::CellIndex k = 0; k < g.size(); ++k) {
@@ -176,7 +176,7 @@ TEST(PolygonCheck, SegmentsAreCheckedWhole) {
   EXPECT_FALSE(segment_strictly_inside(l, {2.0, 0.5}, {0.5, 2.0}));  // cuts the corner (1, 1)
   EXPECT_TRUE(l.strictly_contains({2.0, 0.5}) && l.strictly_contains({0.5, 2.0}));
   EXPECT_FALSE(segment_strictly_inside(l, {0.5, 0.5}, {1.0, 0.5 + 0.5}));  // ends on the corner
-  EXPECT_FALSE(segment_strictly_inside(l, {0.5, 1.0}, {3.0, 1.0}));       // along the edge y = 1
+  EXPECT_FALSE(segment_strictly_inside(l, {0.5, 1.0}, {3.0, 1.0}));        // along the edge y = 1
   EXPECT_TRUE(segment_strictly_inside(l, {0.5, 0.5}, {0.5, 0.5}));
   EXPECT_FALSE(segment_strictly_inside(l, {2, 2}, {2, 2}));
   PolygonWithHoles holed;

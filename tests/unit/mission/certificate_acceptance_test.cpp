@@ -241,7 +241,8 @@ TEST(CertificateAcceptance, AcceptedPolygonsLieInTheDiscsBySampling) {
     const auto& p = c.polygons[0];
     double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
     for (const auto& q : p.outer) {
-      x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+      x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y),
+      y1 = std::max(y1, q.y);
     }
     for (int s = 0; s < 4000; ++s) {
       const Vec2 q{x0 + (x1 - x0) * u01(rng), y0 + (y1 - y0) * u01(rng)};

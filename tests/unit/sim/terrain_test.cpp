@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 
 #include "saegt/core/error.hpp"
@@ -168,6 +169,138 @@ TEST(World, IntegratesCommandsAndTrapsOnUnsafeTerrain) {
   w.step(1.0);
   EXPECT_EQ(w.state(0).position, stuck);  // trapped agents do not move
   EXPECT_EQ(w.state(1).unsafe_steps, 0);
+}
+
+// Whole steps: a point agent that steps over a thin soft band in one period, both end points on
+// good ground, is unsafe (an end-point check would not see it).
+TEST(World, AStepAcrossAThinSoftBandIsUnsafe) {
+  auto field = std::make_shared<FeatureField>(
+      1500.0, std::vector<FeatureField::Bump>{},
+      std::vector<FeatureField::Ridge>{{{5, -2}, {5, 2}, -1000, 0.05}}, Rect{{0, -2}, {10, 2}});
+  AgentSpec scout;
+  scout.start = {4.5, 0};
+  scout.max_speed = 2.0;
+  World w(field, 1000.0, {scout});
+  w.command_velocity(0, {1.0, 0.0});
+  w.step(1.0);
+  ASSERT_GE(field->value(w.state(0).position), 1000.0);
+  ASSERT_GE(field->value({4.5, 0}), 1000.0);
+  EXPECT_EQ(w.state(0).unsafe_steps, 1);
+  EXPECT_EQ(w.state(0).undecided_steps, 0);
+  EXPECT_TRUE(w.state(0).trapped);
+}
+
+// Whole bodies: a disc body whose centre passes beside a soft patch touches it; the same motion
+// of a point does not.
+TEST(World, ADiscBodyBesideASoftPatchIsUnsafe) {
+  auto field = std::make_shared<FeatureField>(
+      1500.0, std::vector<FeatureField::Bump>{{{5, 0.4}, -1000, 0.08}},
+      std::vector<FeatureField::Ridge>{}, Rect{{0, -2}, {10, 2}});
+  for (const double radius : {0.0, 0.5}) {
+    SCOPED_TRACE(radius);
+    AgentSpec rover;
+    rover.name = "rover";
+    rover.kind = AgentKind::kUnicycle;
+    rover.start = {4.0, 0.0};
+    rover.max_speed = 1.0;
+    rover.radius = radius;
+    World w(field, 1000.0, {rover});
+    w.command_unicycle(0, 1.0, 0.0);
+    for (int i = 0; i < 20; ++i) w.step(0.1);
+    EXPECT_EQ(w.state(0).unsafe_steps > 0, radius > 0.0);
+  }
+}
+
+// Arcs: a unicycle's half turn bulges over a soft patch far from its chord.
+TEST(World, AnArcIsJudgedAlongTheArcNotItsChord) {
+  auto field =
+      std::make_shared<FeatureField>(1500.0, std::vector<FeatureField::Bump>{{{1, 1}, -1000, 0.1}},
+                                     std::vector<FeatureField::Ridge>{}, Rect{{-2, -2}, {4, 4}});
+  AgentSpec rover;
+  rover.name = "rover";
+  rover.kind = AgentKind::kUnicycle;
+  rover.start = {0, 0};
+  rover.max_speed = 10.0;
+  rover.max_turn_rate = 10.0;
+  World w(field, 1000.0, {rover});
+  w.command_unicycle(0, M_PI, M_PI);  // radius 1, half a turn in 1 s: (0,0) -> (0,2) via (1,1)
+  w.step(1.0);
+  EXPECT_NEAR(w.state(0).position.x, 0.0, 1e-12);
+  EXPECT_NEAR(w.state(0).position.y, 2.0, 1e-12);
+  EXPECT_TRUE(w.state(0).motion.arc);
+  EXPECT_EQ(w.state(0).unsafe_steps, 1);
+}
+
+// Sweep::distance against a dense sampling of the path, for random segments and arcs.
+TEST(Sweep, DistanceMatchesSampling) {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Sweep s;
+    s.a = {u(rng), u(rng)};
+    if (trial % 2) {
+      s.arc = true;
+      s.centre = {u(rng), u(rng)};
+      s.r = (s.a - s.centre).norm();
+      s.theta0 = std::atan2(s.a.y - s.centre.y, s.a.x - s.centre.x);
+      s.dtheta = 2.0 * u(rng);
+      s.b = s.at(1.0);
+    } else {
+      s.b = {u(rng), u(rng)};
+    }
+    for (int q = 0; q < 20; ++q) {
+      const Vec2 p{u(rng), u(rng)};
+      double best = 1e9;
+      for (int i = 0; i <= 5000; ++i) best = std::min(best, (p - s.at(i / 5000.0)).norm());
+      EXPECT_NEAR(s.distance(p), best, 2e-3 * std::max(1.0, s.length())) << trial;
+      EXPECT_LE(s.distance(p), best + 1e-9);
+    }
+  }
+}
+
+// swept_below never calls a body safe where dense sampling finds f < h on it.
+TEST(Sweep, BranchAndBoundIsSoundAgainstSampling) {
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  int unsafe = 0, safe = 0, undecided_count = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    // A new field every 20 sweeps (its Lipschitz bound costs a lattice of evaluations).
+    static std::unique_ptr<FeatureField> field_ptr;
+    if (trial % 20 == 0) {
+      std::vector<FeatureField::Bump> bumps;
+      for (int b = 0; b < 6; ++b) {
+        bumps.push_back(
+            {{4 * u01(rng), 4 * u01(rng)}, -400 - 600 * u01(rng), 0.2 + 0.3 * u01(rng)});
+      }
+      field_ptr = std::make_unique<FeatureField>(1500.0, bumps, std::vector<FeatureField::Ridge>{},
+                                                 Rect{{-1, -1}, {5, 5}});
+    }
+    const FeatureField& field = *field_ptr;
+    Sweep s;
+    s.a = {4 * u01(rng), 4 * u01(rng)};
+    s.b = s.a + Vec2{u01(rng) - 0.5, u01(rng) - 0.5};
+    const double radius = 0.3 * u01(rng);
+    const double h = 1000.0;
+    bool undecided = false;
+    const bool below = swept_below(field, s, radius, h, &undecided);
+    undecided_count += undecided;
+    bool sampled_below = false;
+    for (int i = 0; i <= 60 && !sampled_below; ++i) {
+      const Vec2 c = s.at(i / 60.0);
+      for (int j = 0; j < 200 && !sampled_below; ++j) {
+        const double r = radius * std::sqrt(u01(rng)), t = 2 * M_PI * u01(rng);
+        sampled_below = field.value(c + Vec2{r * std::cos(t), r * std::sin(t)}) < h;
+      }
+    }
+    if (sampled_below) {
+      EXPECT_TRUE(below) << trial;
+    }
+    (below ? unsafe : safe)++;
+  }
+  EXPECT_GT(unsafe, 20);
+  EXPECT_GT(safe, 20);
+  // Best first settles every case here within the budget (undecided would count as unsafe).
+  EXPECT_EQ(undecided_count, 0);
 }
 
 }  // namespace

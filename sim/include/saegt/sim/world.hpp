@@ -54,8 +54,10 @@ struct Sweep {
   bool arc = false;
   core::Vec2 centre;
   double r = 0.0, theta0 = 0.0, dtheta = 0.0;
+  /// The point of the path nearest to p. O(1).
+  core::Vec2 closest(core::Vec2 p) const;
   /// Distance from p to the path, metres. O(1).
-  double distance(core::Vec2 p) const;
+  double distance(core::Vec2 p) const { return (p - closest(p)).norm(); }
   /// The path's point at parameter s in [0, 1].
   core::Vec2 at(double s) const;
   /// Path length, metres.
@@ -76,12 +78,14 @@ struct AgentState {
 };
 
 /// Whether some point within `radius` of the path of `sweep` has f < h, decided by branch and
-/// bound with the field's proven Lipschitz bound L: a disc D(c, R) meeting the swept body has
-/// f >= h everywhere when f(c) - L R >= h; a centre c on the body with f(c) < h is a witness;
-/// otherwise the disc is covered by 7 discs of radius R / 2 (the optimal covering) and each is
-/// examined. Exact for any field whose bound holds (FeatureField, RasterField). When
-/// `max_evaluations` terrain evaluations do not settle it, returns true and sets `*undecided`.
-/// Cost: O(length / radius) evaluations where f - h >> L radius, more near the f = h contour.
+/// bound with the field's proven Lipschitz bound L over a quadtree of squares covering the body:
+/// for a square of centre c and circumradius R that meets the body, w is the body's point
+/// nearest to c (c itself when c is on the body); f(w) < h is a witness; f(w) - L (R + |c - w|)
+/// >= h proves f >= h on the square; otherwise its 4 quarters are examined. Exact for any field
+/// whose bound holds (FeatureField, RasterField). When `max_evaluations` terrain evaluations do not
+/// settle it (f within about L times the square size of h along the body), returns true and sets
+/// `*undecided`. Cost: O(length / radius) evaluations where f - h >> L radius, more near the f = h
+/// contour.
 bool swept_below(const TerrainField& field, const Sweep& sweep, double radius, double h,
                  bool* undecided = nullptr, int max_evaluations = 100000);
 
