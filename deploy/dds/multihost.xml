@@ -70,9 +70,12 @@
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
+    <!-- Readers keep 8 samples per writer instance: a sample from another participant that
+         arrives between a genuine certificate and the receiver's take() cannot push the
+         genuine one out (every sample is verified; refused ones are dropped). -->
     <data_reader profile_name="certificate_reader">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,8 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
+#include <thread>
 
 #include "codec.hpp"
 #include "msg_json.hpp"
@@ -409,6 +412,106 @@ TEST(Dds, RoverEscortOverDds) {
   EXPECT_GT(m["rover_path_length_m"].get<double>(), 12.0);
   std::cout << "rover over DDS: " << m["rover_path_length_m"] << " m in " << m["rover_time_s"]
             << " s sim, plans " << m["plans"] << ", replans " << m["replans"] << "\n";
+}
+
+// An adversary on the mission's domain (no project code needed for it: it only rewrites the
+// genuine samples it reads) answers every genuine certificate with a CRC-valid forgery numbered
+// one above it: a whole-grid polygon over 1 mm discs, or the genuine polygon grown by one cell.
+// Both receivers (rover and simulator) refuse every forgery, and the mission is the clean one,
+// trace.csv byte for byte.
+TEST(Dds, ForgedCertificatesChangeNothing) {
+  const std::string dir = work_dir("forged");
+  const std::string scenario = source("config/scenarios/rover_escort.yaml");
+  const scenario::Scenario sc = scenario::load_scenario(scenario);
+  auto run = [&](const std::string& name) {
+    Process launch(bin("saegt"),
+                   {"launch", "--scenario", scenario, "--out", dir + "/" + name, "--quiet",
+                    "--timeout", "300"},
+                   dir + "/" + name + ".log");
+    return launch.wait(milliseconds(320000)).value_or(-1);
+  };
+  ASSERT_EQ(run("clean"), 0);
+
+  transport::Participant p(transport::ParticipantOptions::named("adversary"));
+  transport::Reader<msg::SafeRegion> genuine(p, topics::safe_region("scout"), Role::kCertificate);
+  transport::Writer<msg::SafeRegion> forged(p, topics::safe_region("scout"), Role::kCertificate);
+  transport::Reader<msg::MissionEvent> rover_events(p, topics::events("rover"), Role::kEvent);
+  std::atomic<bool> stop{false};
+  std::atomic<int> written{0};
+  std::set<std::uint32_t> mine;  // CRCs of our own forgeries (our reader sees them too)
+  std::thread adversary([&] {
+    const core::Grid grid(sc.grid);
+    transport::WaitSet ws;
+    ws.attach(genuine);
+    std::vector<transport::Sample<msg::SafeRegion>> got;
+    while (!stop) {
+      ws.wait(milliseconds(5));
+      got.clear();
+      genuine.take(got);
+      for (const auto& g : got) {
+        if (mine.count(g.data.crc32()) > 0 || g.data.polygons().empty()) continue;
+        msg::SafeRegion f = g.data;
+        f.header().seq(g.data.header().seq() + 1);
+        f.header().sim_time_ns(g.data.header().sim_time_ns() + 1);
+        if (written % 2 == 0) {
+          const auto mm = static_cast<std::uint16_t>(std::floor(1e-3 / f.radius_quantum_m()));
+          for (auto& r : f.radii()) r = mm;
+          f.polygons().clear();
+          f.polygons().push_back(transport::to_msg(
+              geometry::PolygonWithHoles{{{grid.line_x(0), grid.line_y(0)},
+                                          {grid.line_x(grid.nx()), grid.line_y(0)},
+                                          {grid.line_x(grid.nx()), grid.line_y(grid.ny())},
+                                          {grid.line_x(0), grid.line_y(grid.ny())}},
+                                         {}}));
+        } else {
+          double xmax = -1e300;
+          for (const auto& q : f.polygons()[0].outer().points()) xmax = std::max(xmax, q.x());
+          for (auto& q : f.polygons()[0].outer().points()) {
+            if (q.x() == xmax) q.x(xmax + grid.resolution());
+          }
+        }
+        transport::seal(f);
+        mine.insert(f.crc32());
+        forged.write(f);
+        ++written;
+      }
+    }
+  });
+  const int attacked = run("attacked");
+  stop = true;
+  adversary.join();
+  ASSERT_EQ(attacked, 0);
+  ASSERT_GT(written.load(), 20) << "the adversary did not get to forge";
+
+  const auto a = read_json(dir + "/clean/metrics.json");
+  const auto b = read_json(dir + "/attacked/metrics.json");
+  for (const char* key :
+       {"iterations", "certified_area_m2", "measurements", "outcome", "path_length_m",
+        "unsafe_steps", "uncertified_steps", "false_safe_cells", "rover_reached_goal",
+        "rover_path_length_m", "rover_time_s", "rover_unsafe_steps", "rover_uncertified_steps",
+        "plans", "replans", "passed"}) {
+    EXPECT_EQ(a[key], b[key]) << key;
+  }
+  std::ifstream ta(dir + "/clean/trace.csv"), tb(dir + "/attacked/trace.csv");
+  std::stringstream sa, sb;
+  sa << ta.rdbuf();
+  sb << tb.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str()) << "the attacked mission moved differently";
+  // The simulator refused forgeries (it counts them), and so did the rover (its events).
+  EXPECT_EQ(a["rejected_messages"], 0);
+  EXPECT_GT(b["rejected_messages"].get<long>(), 10);
+  std::vector<transport::Sample<msg::MissionEvent>> events;
+  rover_events.take(events);
+  long refused = 0;
+  for (const auto& e : events) {
+    if (e.data.code() == "certificate_rejected" &&
+        e.data.text().rfind("polygons[0]: reaches outside", 0) == 0) {
+      ++refused;
+    }
+  }
+  EXPECT_GT(refused, 0);
+  std::cout << "adversary: " << written << " forgeries, simulator refused "
+            << b["rejected_messages"] << ", rover events seen " << refused << "\n";
 }
 
 // Kills the scout process with SIGKILL once `ready` holds for a rover status, checks that the
