@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 
 #include "codec.hpp"
 #include "parse.hpp"
@@ -37,6 +38,7 @@ struct Options {
   double stale_after_s = 5.0;
   double status_period_s = 0.25;
   bool exit_with_sim = true;
+  std::optional<std::uint64_t> fault_at_tick;  // fault injection for tests
 };
 
 class RoverNode {
@@ -246,6 +248,9 @@ class RoverNode {
       if (it == pending_.end()) break;
       const msg::AgentState st = it->second;
       pending_.erase(pending_.begin(), pending_.upper_bound(tick_));
+      if (o_.fault_at_tick && tick_ == *o_.fault_at_tick) {
+        throw std::runtime_error("injected fault at tick " + std::to_string(tick_));
+      }
       sim_time_ns_ = st.header().sim_time_ns();
       mission::RoverInputs in;
       in.pose = {{st.x(), st.y()}, st.heading()};
@@ -387,6 +392,9 @@ int main(int argc, char** argv) {
   app.add_option("--stale-after", o.stale_after_s,
                  "seconds without a new certificate before it counts as stale")
       ->check(CLI::PositiveNumber);
+  app.add_option("--fault-at-tick", o.fault_at_tick,
+                 "fault injection: throw an internal error at this lockstep tick (tests)")
+      ->group("");  // hidden
   bool stay = false;
   app.add_flag("--stay", stay, "keep running after the simulator reports the mission's end");
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-rover")) return *code;

@@ -36,3 +36,6 @@ saegt_dds_test(RoverHoldsWhenTheScoutIsKilledAndResumesWhenItRestarts 110 300 in
 saegt_dds_test(ScoutKilledMidExplorationRejoinsWithTheSameDecisions 112 300 integration)
 saegt_dds_test(RoverResumesWhenTheScoutReturns 111 120 integration)
 saegt_dds_test(ForgedCertificatesChangeNothing 31 600 integration)
+saegt_dds_test(RoverStopsSafelyOnAnInternalError 32 300 integration)
+saegt_dds_test(ReceiversBoundWhatTheyBuffer 33 120 integration)
+saegt_dds_test(GsRenderRefusesHugeAndForgedCertificates 34 120 integration)

@@ -159,10 +159,7 @@ TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
   transport::Writer<msg::SafeRegion> out(p, topics::safe_region("scout"), Role::kCertificate);
   transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
-  const auto until_matched = Clock::now() + milliseconds(5000);
-  while (out.matched() == 0 && Clock::now() < until_matched) {
-    std::this_thread::sleep_for(milliseconds(10));
-  }
+  eventually([&] { return out.matched() > 0; }, milliseconds(5000));
   ASSERT_GT(out.matched(), 0) << "the rover's reader never matched";
 
   auto accepted_area = [&](double min_area) {
@@ -512,6 +509,158 @@ TEST(Dds, ForgedCertificatesChangeNothing) {
   EXPECT_GT(refused, 0);
   std::cout << "adversary: " << written << " forgeries, simulator refused "
             << b["rejected_messages"] << ", rover events seen " << refused << "\n";
+}
+
+// The rover's loop is guarded like the scout's: an internal error (injected at a tick) gives an
+// event, an ERROR status and a final zero command, and the process exits 1; the simulator goes on
+// without it and the rover never moved unsafely.
+TEST(Dds, RoverStopsSafelyOnAnInternalError) {
+  const std::string dir = work_dir("rover_fault");
+  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
+  transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
+  transport::Reader<msg::VelocityCommand> cmds(p, topics::cmd_vel("rover"), Role::kStream);
+  Process rover(bin("saegt-rover"), {"--scenario", sc, "--fault-at-tick", "300"},
+                dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--scenario", sc}, dir + "/scout.log");
+  Process sim(bin("saegt-sim"), {"--scenario", sc, "--out", dir + "/out"}, dir + "/sim.log");
+  const auto e = wait_sample(
+      events, [](const msg::MissionEvent& ev) { return ev.code() == "internal_error"; },
+      milliseconds(60000));
+  ASSERT_TRUE(e.has_value()) << rover.log();
+  EXPECT_EQ(e->data.severity(), "error");
+  EXPECT_NE(e->data.text().find("injected fault at tick 300"), std::string::npos);
+  EXPECT_EQ(rover.wait(milliseconds(10000)).value_or(-1), 1) << rover.log();
+  EXPECT_NE(rover.log().find("internal error"), std::string::npos) << rover.log();
+  const auto st = wait_sample(
+      status, [](const msg::MissionStatus& x) { return x.state() == "ERROR"; }, milliseconds(5000));
+  EXPECT_TRUE(st.has_value());
+  const auto c = wait_sample(
+      cmds, [](const msg::VelocityCommand& x) { return x.done(); }, milliseconds(5000));
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->data.vx(), 0.0);
+  EXPECT_EQ(c->data.omega(), 0.0);
+  sim.wait(milliseconds(120000));
+  const auto m = read_json(dir + "/out/metrics.json");
+  EXPECT_FALSE(m["rover_reached_goal"].get<bool>());
+  EXPECT_EQ(m["rover_unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_uncertified_steps"], 0);
+}
+
+// No participant can grow a receiver's buffers or make it read out of bounds: lockstep samples
+// far ahead of the served tick are refused (rover, simulator) or dropped beyond a bound
+// (scout), and a history claiming tick UINT64_MAX (whose n + 1 used to wrap to 0) is refused.
+TEST(Dds, ReceiversBoundWhatTheyBuffer) {
+  const std::string dir = work_dir("bounded");
+  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  const scenario::Scenario s = scenario::load_scenario(sc);
+  const std::string mission = record::mission_id(s);
+  transport::Participant p(transport::ParticipantOptions::named("flooder"));
+  transport::Writer<msg::AgentState> rover_state(p, topics::state("rover"), Role::kStream);
+  transport::Writer<msg::AgentState> scout_state(p, topics::state("scout"), Role::kStream);
+  transport::Writer<msg::ScoutHistory> history(p, topics::history("scout"), Role::kCertificate);
+  transport::Reader<msg::MissionEvent> rover_events(p, topics::events("rover"), Role::kEvent);
+  transport::Reader<msg::MissionEvent> scout_events(p, topics::events("scout"), Role::kEvent);
+  Process rover(bin("saegt-rover"), {"--scenario", sc, "--stay"}, dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--scenario", sc}, dir + "/scout.log");
+  auto state = [&](const std::string& agent, std::uint64_t seq) {
+    msg::AgentState st;
+    st.agent_id(agent);
+    st.header(transport::make_header(mission, seq, 0));
+    st.x(agent == "rover" ? s.rover->start.x : s.scout_start.x);
+    st.y(agent == "rover" ? s.rover->start.y : s.scout_start.y);
+    return st;
+  };
+  eventually(
+      [&] {
+        return rover_state.matched() > 0 && scout_state.matched() > 0 && history.matched() > 0;
+      },
+      milliseconds(5000));
+  ASSERT_GT(rover_state.matched(), 0);
+  ASSERT_GT(scout_state.matched(), 0);
+  ASSERT_GT(history.matched(), 0);
+  // The rover: states numbered far ahead of tick 0.
+  for (const std::uint64_t seq : {std::uint64_t{5000000}, ~std::uint64_t{0}}) {
+    ASSERT_TRUE(rover_state.write(state("rover", seq)));
+  }
+  int refused = 0;  // one take() may bring both events
+  const auto refusals = wait_sample(
+      rover_events,
+      [&](const msg::MissionEvent& ev) {
+        refused += ev.code() == "input_rejected" &&
+                   ev.text().find("ticks ahead of tick 0") != std::string::npos;
+        return refused == 2;
+      },
+      milliseconds(5000));
+  ASSERT_TRUE(refusals.has_value()) << refused << " refusals; " << rover.log();
+  // The scout: it takes itself for a restarted scout (a state at tick 7 but none at 0) and is
+  // offered a history for tick UINT64_MAX with one position.
+  ASSERT_TRUE(scout_state.write(state("scout", 7)));
+  msg::ScoutHistory h;
+  h.agent_id("scout");
+  h.header(transport::make_header(mission, ~std::uint64_t{0}, 0));
+  msg::Point2 q;
+  q.x(s.scout_start.x);
+  q.y(s.scout_start.y);
+  h.positions().push_back(q);
+  ASSERT_TRUE(history.write(h));
+  const auto e = wait_sample(
+      scout_events,
+      [](const msg::MissionEvent& ev) {
+        return ev.code() == "input_rejected" && ev.text().rfind("history:", 0) == 0;
+      },
+      milliseconds(5000));
+  ASSERT_TRUE(e.has_value()) << scout.log();
+  EXPECT_NE(e->data.text().find("18446744073709551615"), std::string::npos) << e->data.text();
+  // A flood of states ahead changes nothing (the reader keeps 8 per writer; behind it the
+  // scout's buffer is capped at kLockstepWindow samples, for profiles with deeper readers).
+  for (std::uint64_t k = 0; k < transport::kLockstepWindow + 50; ++k) {
+    scout_state.write(state("scout", 1000 + k));
+  }
+  ASSERT_TRUE(rover_state.write(state("rover", 1u << 30)));
+  int more = 0;
+  EXPECT_TRUE(wait_sample(
+                  rover_events,
+                  [&](const msg::MissionEvent& ev) {
+                    more += ev.code() == "input_rejected";
+                    return more == 1;
+                  },
+                  milliseconds(5000))
+                  .has_value());
+  EXPECT_TRUE(rover.running()) << rover.log();
+  EXPECT_TRUE(scout.running()) << scout.log();
+}
+
+// `saegt-gs render` refuses a certificate for a grid above --max-cells before it allocates, and
+// one whose polygon its own discs do not cover.
+TEST(Dds, GsRenderRefusesHugeAndForgedCertificates) {
+  const std::string dir = work_dir("gs_refuses");
+  const scenario::Scenario s = scenario::load_scenario(kScenario);
+  transport::Participant p(transport::ParticipantOptions::named("forger"));
+  transport::Writer<msg::SafeRegion> out(p, topics::safe_region("scout"), Role::kCertificate);
+  msg::SafeRegion huge = fake_certificate(s, 1);
+  huge.grid().nx(30000);
+  huge.grid().ny(30000);
+  huge.safe_runs({900000000u});
+  huge.disc_runs({900000000u});
+  huge.radii({});
+  transport::seal(huge);
+  ASSERT_TRUE(out.write(huge));
+  Process render(bin("saegt-gs"), {"render", "--out", dir + "/gs", "--timeout", "10"},
+                 dir + "/render.log");
+  EXPECT_EQ(render.wait(milliseconds(20000)).value_or(-1), 1) << render.log();
+  EXPECT_NE(render.log().find("grid.nx, grid.ny: got 30000 x 30000"), std::string::npos)
+      << render.log();
+  msg::SafeRegion forged = fake_certificate(s, 2);
+  for (auto& r : forged.radii()) r = 1;
+  transport::seal(forged);
+  ASSERT_TRUE(out.write(forged));
+  Process render2(bin("saegt-gs"), {"render", "--out", dir + "/gs2", "--timeout", "10"},
+                  dir + "/render2.log");
+  EXPECT_EQ(render2.wait(milliseconds(20000)).value_or(-1), 1) << render2.log();
+  EXPECT_NE(render2.log().find("polygons[0]: reaches outside"), std::string::npos) << render2.log();
+  EXPECT_FALSE(fs::exists(dir + "/gs2/certificate.png"));
 }
 
 // Kills the scout process with SIGKILL once `ready` holds for a rover status, checks that the

@@ -24,6 +24,18 @@ inline std::string source(const std::string& path) {
   return std::string(SAEGT_SOURCE_DIR) + "/" + path;
 }
 
+/// Polls `condition` every 10 ms until it holds (true) or `timeout` passes (false): a wait on a
+/// condition that has no event to wait on (a child's exit, a writer's matching).
+template <typename Condition>
+bool eventually(Condition&& condition, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
 class Process {
  public:
   Process(const std::string& exe, const std::vector<std::string>& args, const std::string& log)
@@ -52,11 +64,7 @@ class Process {
   }
   /// Waits for the exit; returns the exit code (128 + signal), nullopt on timeout.
   std::optional<int> wait(std::chrono::milliseconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (running()) {
-      if (std::chrono::steady_clock::now() > deadline) return std::nullopt;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    if (!eventually([&] { return !running(); }, timeout)) return std::nullopt;
     return code_;
   }
   void kill9() {

@@ -2,8 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <limits>
+#include <memory>
 #include <random>
+#include <thread>
+
+#include "saegt/geometry/cell_region.hpp"
 
 namespace saegt::safety {
 namespace {
@@ -85,6 +91,55 @@ TEST(Certificate, FromSafetyUsesThePreviousSafeSetAndCurrentLowerBounds) {
   EXPECT_DOUBLE_EQ(c.discs()[0].radius, 2.0);
   EXPECT_TRUE(c.contains({4.5 + 2.0, 4.5}));
   EXPECT_FALSE(c.contains({4.5 + 2.01, 4.5}));
+}
+
+// Huge finite radii (a tiny L, or a hostile message) are indexed without overflowing an int
+// (undefined behaviour before): the certificate and its strictly certified squares cover all.
+TEST(Certificate, HugeFiniteRadiiAreSafe) {
+  const core::Grid g = grid_of(30, 0.1);
+  for (const double r : {1e6, 1e12, 1e300, std::numeric_limits<double>::max()}) {
+    SCOPED_TRACE(r);
+    const Certificate c(g, {{g.centre(g.index(3, 4)), r}});
+    EXPECT_TRUE(c.contains({0.0, 0.0}));
+    EXPECT_TRUE(c.contains({2.99, 2.99}));
+    EXPECT_TRUE(c.covers_segment({0.0, 0.0}, {3.0, 3.0}));
+    const auto mask = geometry::strictly_certified_cells(g, c);
+    EXPECT_EQ(std::count(mask.begin(), mask.end(), 1), g.size());
+  }
+}
+
+// Queries keep no state: one certificate shared by several threads answers as it does alone.
+TEST(Certificate, ConcurrentQueriesAgreeWithSequentialOnes) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(0.0, 10.0), ur(0.0, 0.8);
+  const core::Grid g = grid_of(40, 0.25);
+  std::vector<Disc> discs;
+  for (int i = 0; i < 300; ++i) {
+    discs.push_back({g.centre(static_cast<core::CellIndex>(rng() % 1600)), ur(rng)});
+  }
+  const auto shared = std::make_shared<const Certificate>(g, discs);
+  std::vector<std::pair<Vec2, Vec2>> queries;
+  for (int i = 0; i < 4000; ++i) queries.push_back({{u(rng), u(rng)}, {u(rng), u(rng)}});
+  std::vector<char> expected;
+  for (const auto& [a, b] : queries) {
+    expected.push_back(static_cast<char>(shared->contains(a) * 2 + shared->covers_segment(a, b)));
+  }
+  std::vector<std::thread> threads;
+  std::atomic<int> mismatches{0};
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (int round = 0; round < 5; ++round) {
+        for (std::size_t i = static_cast<std::size_t>(t); i < queries.size(); ++i) {
+          const auto& [a, b] = queries[i];
+          const char got =
+              static_cast<char>(shared->contains(a) * 2 + shared->covers_segment(a, b));
+          if (got != expected[i]) ++mismatches;
+        }
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(mismatches.load(), 0);
 }
 
 }  // namespace
