@@ -103,7 +103,10 @@ class RoverNode {
           out.header(transport::make_header(mission_id_, tick_, sim_time_ns_));
           out.done(true);
           cmd_out_->write(out);
+          // The last word must arrive before the process is gone.
+          cmd_out_->wait_for_acknowledgments(std::chrono::milliseconds(1000));
         }
+        status_out_.wait_for_acknowledgments(std::chrono::milliseconds(1000));
         return 1;
       }
     }

@@ -123,6 +123,9 @@ class ScoutNode {
         events_.publish("error", "internal_error", e.what(), sim_time_ns_);
         publish_status("ERROR");
         stop_command();
+        // The last word must arrive before the process is gone.
+        cmd_out_.wait_for_acknowledgments(std::chrono::milliseconds(1000));
+        status_out_.wait_for_acknowledgments(std::chrono::milliseconds(1000));
         return 1;
       }
     }

@@ -408,8 +408,7 @@ class SimHost {
         continue;
       }
       certificate_ = v->accepted;
-      judge_.set(certificate_->certificate,
-                 std::make_shared<const geometry::CellMask>(certificate_->strictly_certified));
+      judge_.set(certificate_->certificate);
     }
     statuses_.clear();
     scout_status_in_.take(statuses_);

@@ -75,11 +75,12 @@ std::uint64_t wall_ns() {
 
 template <typename T>
 struct PubSubOf;
-#define SAEGT_MSG_TYPES(X)                                                                    \
-  X(AgentState)                                                                               \
-  X(Measurement)                                                                              \
-  X(VelocityCommand) X(SafeRegion) X(TraversabilityMap) X(Frontier) X(Subgoal) X(MissionGoal) \
-      X(RoverPlan) X(MissionStatus) X(MissionEvent) X(ScoutHistory)
+#define SAEGT_MSG_TYPES(X)                                                              \
+  X(AgentState)                                                                         \
+  X(Measurement)                                                                        \
+  X(VelocityCommand)                                                                    \
+  X(SafeRegion) X(TraversabilityMap) X(Frontier) X(Subgoal) X(MissionGoal) X(RoverPlan) \
+      X(MissionStatus) X(MissionEvent) X(ScoutHistory)
 #define SAEGT_PUBSUB(Name)              \
   template <>                           \
   struct PubSubOf<msg::Name> {          \
@@ -242,6 +243,15 @@ Writer<T>::~Writer() {
 template <typename T>
 bool Writer<T>::write(const T& sample) {
   return impl_->writer->write(const_cast<T*>(&sample));
+}
+
+template <typename T>
+bool Writer<T>::wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+  const auto ms = timeout.count();
+  eprosima::fastrtps::Duration_t d(static_cast<std::int32_t>(ms / 1000),
+                                   static_cast<std::uint32_t>((ms % 1000) * 1000000));
+  return impl_->writer->wait_for_acknowledgments(d) ==
+         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
 }
 
 template <typename T>

@@ -93,6 +93,9 @@ class Writer {
   bool write(const T& sample);
   /// Matched remote readers.
   int matched() const;
+  /// Blocks until every matched reliable reader acknowledged what was written, or `timeout`
+  /// passed (false). For a last message before a process exits (a final zero command).
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout);
 
  private:
   struct Impl;

@@ -105,8 +105,15 @@ bool rings_valid(const PolygonWithHoles& poly, std::string* why) {
 
 std::optional<std::string> find_uncovered_cell(const core::Grid& g, const CellMask& mask,
                                                const PolygonWithHoles& poly) {
-  const int nx = g.nx(), ny = g.ny();
   if (mask.size() != static_cast<std::size_t>(g.size())) return "mask: wrong size for the grid";
+  return find_uncovered_cell(
+      g, [&](core::CellIndex k) { return mask[static_cast<std::size_t>(k)] != 0; }, poly);
+}
+
+std::optional<std::string> find_uncovered_cell(const core::Grid& g,
+                                               const std::function<bool(CellIndex)>& in_mask,
+                                               const PolygonWithHoles& poly) {
+  const int nx = g.nx(), ny = g.ny();
   // The argument needs every cell centre strictly inside its square (true unless the resolution
   // is below the coordinates' rounding).
   for (int i = 0; i < nx; ++i) {
@@ -148,7 +155,7 @@ std::optional<std::string> find_uncovered_cell(const core::Grid& g, const CellMa
   };
 
   // (a) Cells whose open square an open edge meets.
-  std::vector<std::uint8_t> crossed(mask.size(), 0);
+  std::vector<std::uint8_t> crossed(static_cast<std::size_t>(g.size()), 0);
   for (const Ring* r : rings) {
     for (std::size_t e = 0, n = r->size(); e < n; ++e) {
       const Vec2 p = (*r)[e], q = (*r)[(e + 1) % n];
@@ -179,7 +186,7 @@ std::optional<std::string> find_uncovered_cell(const core::Grid& g, const CellMa
                                               g.line_y(j + 1))) {
             continue;
           }
-          if (!mask[k]) {
+          if (!in_mask(k)) {
             return cell_text(c, j) + " is not certified, but the edge " + point_text(p) + " - " +
                    point_text(q) + " passes through it";
           }
@@ -220,7 +227,7 @@ std::optional<std::string> find_uncovered_cell(const core::Grid& g, const CellMa
     for (int i = 0; i < nx; ++i) {
       inside ^= toggles[static_cast<std::size_t>(i)];
       const CellIndex k = g.index(i, j);
-      if (inside && !crossed[k] && !mask[k]) {
+      if (inside && !crossed[k] && !in_mask(k)) {
         return cell_text(i, j) + " is not certified, but it lies inside the polygon";
       }
     }

@@ -1,5 +1,6 @@
 #include "saegt/mission/certificate_acceptance.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "saegt/core/format.hpp"
@@ -22,6 +23,69 @@ bool same_grid(const core::GridParams& a, const core::GridParams& b) {
   return a.nx == b.nx && a.ny == b.ny && a.resolution == b.resolution && a.origin.x == b.origin.x &&
          a.origin.y == b.origin.y;
 }
+
+// Membership in M (a disc of the claim covers the cell's whole square, geometry::square_in_disc)
+// cell by cell: the cell's own disc first (it covers its square whenever r >= res / sqrt(2), the
+// common case), then the discs within reach. With large radii (reach above kMaxReach cells) the
+// whole mask is built once instead (geometry::strictly_certified_cells), the same set.
+class SquareCoverage {
+ public:
+  static constexpr int kMaxReach = 12;
+
+  SquareCoverage(const core::Grid& grid, const CertificateClaim& c)
+      : grid_(grid), discs_(c.discs), disc_of_(c.disc_cells.size(), -1) {
+    double max_finite = 0.0;
+    bool infinite = false;
+    for (std::size_t k = 0, i = 0; k < c.disc_cells.size(); ++k) {
+      if (c.disc_cells[k] == 0) continue;
+      disc_of_[k] = static_cast<std::int32_t>(i);
+      const double r = discs_[i++].radius;
+      if (std::isinf(r))
+        infinite = true;
+      else
+        max_finite = std::max(max_finite, r);
+    }
+    const double reach = std::floor(max_finite / grid.resolution()) + 1.0;
+    if (infinite || reach > kMaxReach) {
+      full_ = geometry::strictly_certified_cells(grid, safety::Certificate(grid, discs_));
+    }
+    reach_ = static_cast<int>(std::min(reach, static_cast<double>(kMaxReach)));
+    own_square_ = 0.7072 * grid.resolution();
+  }
+
+  bool operator()(core::CellIndex k) const {
+    if (!full_.empty()) return full_[static_cast<std::size_t>(k)] != 0;
+    // The own disc: r >= 0.7072 res covers the own square with a wide margin (the farthest
+    // corner is at res / sqrt(2) = 0.70711 res), so square_in_disc would say yes too.
+    const std::int32_t own = disc_of_[static_cast<std::size_t>(k)];
+    if (own >= 0 && discs_[static_cast<std::size_t>(own)].radius >= own_square_) return true;
+    const int ix = grid_.ix(k), iy = grid_.iy(k);
+    if (covers(k, ix, iy)) return true;
+    for (int dy = -reach_; dy <= reach_; ++dy) {
+      for (int dx = -reach_; dx <= reach_; ++dx) {
+        if ((dx != 0 || dy != 0) && grid_.in_bounds(ix + dx, iy + dy) &&
+            covers(grid_.index(ix + dx, iy + dy), ix, iy)) {
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  // Whether the disc of cell `source` (if any) covers the square of (ix, iy).
+  bool covers(core::CellIndex source, int ix, int iy) const {
+    const std::int32_t i = disc_of_[static_cast<std::size_t>(source)];
+    return i >= 0 && geometry::square_in_disc(grid_, ix, iy, discs_[static_cast<std::size_t>(i)]);
+  }
+
+  const core::Grid& grid_;
+  const std::vector<safety::Disc>& discs_;
+  std::vector<std::int32_t> disc_of_;
+  geometry::CellMask full_;
+  int reach_ = 0;
+  double own_square_ = 0.0;
+};
 
 }  // namespace
 
@@ -127,20 +191,15 @@ std::optional<Rejection> verify_certificate(const CertificateClaim& c, const Acc
       return Rejection{"polygons[" + std::to_string(j) + "]", why};
     }
   }
-  // 7. Polygons inside the discs.
-  auto discs = std::make_shared<const safety::Certificate>(grid, c.discs);
-  geometry::CellMask m = geometry::strictly_certified_cells(grid, *discs);
+  // 7. Polygons inside the discs: M is asked only for the cells the polygons meet.
+  const SquareCoverage in_m(grid, c);
   for (std::size_t j = 0; j < c.polygons.size(); ++j) {
-    if (auto why = geometry::find_uncovered_cell(grid, m, c.polygons[j])) {
+    if (auto why = geometry::find_uncovered_cell(grid, in_m, c.polygons[j])) {
       return Rejection{"polygons[" + std::to_string(j) + "]",
                        "reaches outside the union of the certified discs: " + *why};
     }
   }
-  if (out != nullptr) {
-    out->certificate = std::move(discs);
-    out->strictly_certified = std::move(m);
-    out->safe_count = safe_count;
-  }
+  if (out != nullptr) out->safe_count = safe_count;
   return std::nullopt;
 }
 
@@ -152,6 +211,9 @@ Verdict CertificateAcceptor::offer(CertificateClaim claim, double now_s) {
     ++rejected_;
     return v;
   }
+  // The query index of the discs (for segment checks), built once the claim is trusted.
+  a->certificate =
+      std::make_shared<const safety::Certificate>(core::Grid(params_.grid), claim.discs);
   a->claim = std::move(claim);
   a->accepted_at_s = now_s;
   current_ = a;

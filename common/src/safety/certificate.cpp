@@ -13,10 +13,12 @@ using core::Vec2;
 Certificate::Certificate(const core::Grid& grid) : Certificate(grid, {}) {}
 
 namespace {
-// Bucket index of coordinate v (clamped in double first: huge radii or far points must not
-// overflow the conversion to int).
-int bucket_of(double v, double origin, double bucket, int n) {
-  const double b = std::floor((v - origin) / bucket);
+// Bucket index of coordinate v, given 1 / bucket side: clamped in double before the conversion
+// (huge radii or far points must not overflow an int). Monotone in v, so a disc registered in
+// the buckets of [c - r, c + r] is found from any point inside it. Truncation is floor for the
+// non-negative values that reach it.
+int bucket_of(double v, double origin, double inv_bucket, int n) {
+  const double b = (v - origin) * inv_bucket;
   if (!(b >= 0.0)) return 0;  // also NaN
   if (b >= static_cast<double>(n - 1)) return n - 1;
   return static_cast<int>(b);
@@ -25,11 +27,23 @@ int bucket_of(double v, double origin, double bucket, int n) {
 
 Certificate::Certificate(const core::Grid& grid, std::vector<Disc> discs)
     : grid_(grid), discs_(std::move(discs)) {
-  bucket_ = 4.0 * grid_.resolution();
+  inv_bucket_ = 1.0 / (4.0 * grid_.resolution());
   nbx_ = std::max(1, static_cast<int>(std::ceil(grid_.nx() / 4.0)));
   nby_ = std::max(1, static_cast<int>(std::ceil(grid_.ny() / 4.0)));
-  buckets_.resize(static_cast<std::size_t>(nbx_) * nby_);
   const Vec2 o = grid_.origin();
+  // Compressed buckets (counting sort, two passes): bucket b holds members_[start_[b] ..
+  // start_[b + 1]).
+  const std::size_t nb = static_cast<std::size_t>(nbx_) * nby_;
+  start_.assign(nb + 1, 0);
+  auto for_each_bucket = [&](const Disc& d, auto&& f) {
+    const int bx0 = bucket_of(d.centre.x - d.radius, o.x, inv_bucket_, nbx_);
+    const int bx1 = bucket_of(d.centre.x + d.radius, o.x, inv_bucket_, nbx_);
+    const int by0 = bucket_of(d.centre.y - d.radius, o.y, inv_bucket_, nby_);
+    const int by1 = bucket_of(d.centre.y + d.radius, o.y, inv_bucket_, nby_);
+    for (int by = by0; by <= by1; ++by) {
+      for (int bx = bx0; bx <= bx1; ++bx) f(static_cast<std::size_t>(by) * nbx_ + bx);
+    }
+  };
   for (std::uint32_t i = 0; i < discs_.size(); ++i) {
     const Disc& d = discs_[i];
     SAEGT_DEMAND(d.radius >= 0.0);
@@ -37,14 +51,14 @@ Certificate::Certificate(const core::Grid& grid, std::vector<Disc> discs)
       everywhere_.push_back(i);
       continue;
     }
-    const int bx0 = bucket_of(d.centre.x - d.radius, o.x, bucket_, nbx_);
-    const int bx1 = bucket_of(d.centre.x + d.radius, o.x, bucket_, nbx_);
-    const int by0 = bucket_of(d.centre.y - d.radius, o.y, bucket_, nby_);
-    const int by1 = bucket_of(d.centre.y + d.radius, o.y, bucket_, nby_);
-    for (int by = by0; by <= by1; ++by) {
-      for (int bx = bx0; bx <= bx1; ++bx)
-        buckets_[static_cast<std::size_t>(by) * nbx_ + bx].push_back(i);
-    }
+    for_each_bucket(d, [&](std::size_t b) { ++start_[b + 1]; });
+  }
+  for (std::size_t b = 0; b < nb; ++b) start_[b + 1] += start_[b];
+  members_.resize(start_[nb]);
+  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+  for (std::uint32_t i = 0; i < discs_.size(); ++i) {
+    if (std::isinf(discs_[i].radius)) continue;
+    for_each_bucket(discs_[i], [&](std::size_t b) { members_[fill[b]++] = i; });
   }
 }
 
@@ -70,11 +84,14 @@ template <typename F>
 void Certificate::for_each_near(double x0, double y0, double x1, double y1, F&& f) const {
   for (std::uint32_t i : everywhere_) f(discs_[i]);
   const Vec2 o = grid_.origin();
-  const int bx0 = bucket_of(x0, o.x, bucket_, nbx_), bx1 = bucket_of(x1, o.x, bucket_, nbx_);
-  const int by0 = bucket_of(y0, o.y, bucket_, nby_), by1 = bucket_of(y1, o.y, bucket_, nby_);
+  const int bx0 = bucket_of(x0, o.x, inv_bucket_, nbx_);
+  const int bx1 = bucket_of(x1, o.x, inv_bucket_, nbx_);
+  const int by0 = bucket_of(y0, o.y, inv_bucket_, nby_);
+  const int by1 = bucket_of(y1, o.y, inv_bucket_, nby_);
   for (int by = by0; by <= by1; ++by) {
     for (int bx = bx0; bx <= bx1; ++bx) {
-      for (std::uint32_t i : buckets_[static_cast<std::size_t>(by) * nbx_ + bx]) f(discs_[i]);
+      const std::size_t b = static_cast<std::size_t>(by) * nbx_ + bx;
+      for (std::uint32_t j = start_[b]; j < start_[b + 1]; ++j) f(discs_[members_[j]]);
     }
   }
 }

@@ -21,6 +21,7 @@
 /// Cost: O(|D| + sum over edges of the cells their bounding boxes cross along the edge) time,
 /// O(|D|) memory.
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -44,6 +45,12 @@ bool rings_valid(const PolygonWithHoles& polygon, std::string* why = nullptr);
 /// squares of `mask` (see the file comment for the argument). Points of the polygon outside the
 /// grid count as uncovered. Cost as stated in the file comment.
 std::optional<std::string> find_uncovered_cell(const core::Grid& grid, const CellMask& mask,
+                                               const PolygonWithHoles& polygon);
+
+/// The same with membership in M given by `in_mask`, asked at most once per cell and only for
+/// the cells the polygon meets (so M need not be built for the whole grid).
+std::optional<std::string> find_uncovered_cell(const core::Grid& grid,
+                                               const std::function<bool(core::CellIndex)>& in_mask,
                                                const PolygonWithHoles& polygon);
 
 /// Whether the closed segment [a, b] lies strictly inside `polygon` (inside the outer ring and

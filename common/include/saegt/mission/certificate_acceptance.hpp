@@ -24,7 +24,12 @@
 ///    given doubles) that the polygon's even-odd interior lies inside the union of the squares of
 ///    M. Hence polygon ⊆ squares(M) ⊆ union of discs. The scout builds the polygons it publishes
 ///    from exactly these decoded discs and squares, so its own certificates always pass.
-///    Cost O(|D| + sum of disc areas in cells + cells along the polygon edges).
+///    M is asked only for the cells the polygons meet, each cell's own disc first (it covers
+///    its square in the common case r >= res / sqrt(2)), then the discs within reach; with
+///    radii above 12 cells the whole mask is built instead.
+///    Cost O(|D| + cells the polygons meet x (2 reach + 1)^2 in the worst case, typically
+///    O(1) per cell) + O(cells along the polygon edges); bench_safety: about 6 ms at 1000 x
+///    1000 (see the README).
 /// A rejected claim changes nothing: the previous certificate stays in force.
 
 #include <cstdint>
@@ -58,9 +63,8 @@ struct CertificateClaim {
 struct AcceptedCertificate {
   CertificateClaim claim;
   std::shared_ptr<const safety::Certificate> certificate;  ///< the claim's discs
-  geometry::CellMask strictly_certified;  ///< M: cells whose square one disc covers
-  std::size_t safe_count = 0;             ///< |S_t|
-  double accepted_at_s = 0.0;             ///< the injected clock's time of acceptance
+  std::size_t safe_count = 0;                              ///< |S_t|
+  double accepted_at_s = 0.0;  ///< the injected clock's time of acceptance
 };
 
 /// What a receiver expects of every certificate of its mission.
@@ -79,8 +83,9 @@ struct Rejection {
 };
 
 /// Checks `claim` against `params` and the current certificate `previous` (nullptr: none yet).
-/// On success returns nullopt and, when `out` is given, fills its `certificate`,
-/// `strictly_certified` and `safe_count` (not its claim). Cost as in the file comment; O(|D|)
+/// On success returns nullopt and, when `out` is given, fills its `safe_count` (not its claim
+/// nor its certificate: CertificateAcceptor::offer builds the disc index once it trusts the
+/// claim). Cost as in the file comment; O(|D|)
 /// memory.
 std::optional<Rejection> verify_certificate(const CertificateClaim& claim,
                                             const AcceptanceParams& params,

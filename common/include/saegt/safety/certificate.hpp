@@ -51,9 +51,9 @@ class Certificate {
   core::Grid grid_;
   std::vector<Disc> discs_;
   std::vector<std::uint32_t> everywhere_;  // discs with infinite radius
-  double bucket_;
+  double inv_bucket_;                      // 1 / bucket side (4 cells)
   int nbx_ = 0, nby_ = 0;
-  std::vector<std::vector<std::uint32_t>> buckets_;
+  std::vector<std::uint32_t> start_, members_;  // compressed buckets
 };
 
 /// Radii as the wire carries them (SafeRegion.radii): 16-bit multiples of a quantum, rounded
