@@ -84,7 +84,8 @@ int run_bench_safety_command(int trials, std::uint64_t seed, double scale, bool 
     std::cout << "safety over " << r["trials"] << " random missions (beta 9, L = " << scale
               << " x the true Lipschitz bound): reached " << r["reached"] << "/"
               << r["trials_with_goal"] << " goals, runs with unsafe steps " << r["runs_with_unsafe"]
-              << ", unsafe steps " << r["unsafe_steps_total"] << ", false-safe cells "
+              << ", unsafe steps " << r["unsafe_steps_total"] << ", uncertified steps "
+              << r["uncertified_steps_total"] << ", false-safe cells "
               << r["false_safe_cells_total"] << ", iterations median " << r["iterations"]["median"]
               << " max " << r["iterations"]["max"] << ", " << r["wall_time_s"].get<double>()
               << " s\n";

@@ -281,6 +281,7 @@ TEST(SafetyBench, NormalModelIsSafeAndAWrongModelIsCaught) {
   EXPECT_EQ(ok["runs_with_unsafe"], 0);
   EXPECT_EQ(ok["unsafe_steps_total"], 0);
   EXPECT_EQ(ok["false_safe_cells_total"], 0);
+  EXPECT_EQ(ok["uncertified_steps_total"], 0);
   o.lipschitz_scale = 0.25;
   const json bad = cli::run_safety_bench(o);
   EXPECT_GE(bad["runs_with_unsafe"].get<long>(), 2) << bad.dump();
