@@ -332,6 +332,8 @@ void expect_same_mission(const std::string& scenario_file, const std::string& se
     EXPECT_EQ(a[key], b[key]) << key;
   }
   EXPECT_EQ(b["uncertified_steps"], 0);
+  // Every certificate the scout published passed the simulator's verification.
+  EXPECT_EQ(b["rejected_messages"], 0);
   for (const char* f : {"trace.csv", "final.png"}) {
     EXPECT_TRUE(fs::exists(dir + "/dds/" + f)) << f;
   }

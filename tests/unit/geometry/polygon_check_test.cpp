@@ -10,20 +10,14 @@
 
 #include "saegt/geometry/cell_region.hpp"
 #include "saegt/geometry/certified_region.hpp"
+#include "test_util.hpp"
 
 namespace saegt::geometry {
 namespace {
 
 using core::Vec2;
 
-core::Grid grid_of(int nx, int ny, double res, Vec2 origin) {
-  core::GridParams p;
-  p.nx = nx;
-  p.ny = ny;
-  p.resolution = res;
-  p.origin = origin;
-  return core::Grid(p);
-}
+using test::grid_of;
 
 // A random blob: one 4-connected component of a union of random discs of cells, without
 // diagonal pinches, so that its outline is one simple polygon (possibly with holes).

@@ -4,6 +4,7 @@
 
 #include "saegt/geometry/cell_region.hpp"
 #include "saegt/geometry/certified_region.hpp"
+#include "test_util.hpp"
 
 namespace saegt::geometry {
 namespace {
@@ -11,14 +12,7 @@ namespace {
 using core::CellIndex;
 using core::Vec2;
 
-core::Grid grid_of(int nx, int ny, double res, Vec2 origin = {0, 0}) {
-  core::GridParams p;
-  p.nx = nx;
-  p.ny = ny;
-  p.resolution = res;
-  p.origin = origin;
-  return core::Grid(p);
-}
+using test::grid_of;
 
 CellMask mask_from(const core::Grid& g, const std::vector<const char*>& rows) {
   // rows[0] is the top row (highest y), like a picture.

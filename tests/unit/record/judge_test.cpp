@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "record.hpp"
+#include "test_util.hpp"
 
 namespace saegt::record {
 namespace {
@@ -12,11 +13,7 @@ namespace {
 using core::Vec2;
 
 core::Grid grid() {
-  core::GridParams p;
-  p.nx = 40;
-  p.ny = 40;
-  p.resolution = 0.1;
-  return core::Grid(p);
+  return test::grid_of(40, 40, 0.1);
 }
 
 // An L-shaped certified region: discs covering the cells of x < 1 or y < 1 (metres).
