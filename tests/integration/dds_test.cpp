@@ -632,6 +632,27 @@ TEST(Dds, ReceiversBoundWhatTheyBuffer) {
                   .has_value());
   EXPECT_TRUE(rover.running()) << rover.log();
   EXPECT_TRUE(scout.running()) << scout.log();
+  rover.stop();
+  scout.stop();
+  // The simulator: a scout command numbered far ahead of the tick it waits for.
+  transport::Writer<msg::VelocityCommand> cmd(p, topics::cmd_vel("scout"), Role::kStream);
+  transport::Reader<msg::MissionEvent> sim_events(p, topics::events("sim"), Role::kEvent);
+  Process sim(bin("saegt-sim"), {"--scenario", sc, "--agent-timeout", "20"}, dir + "/sim.log");
+  eventually([&] { return cmd.matched() > 0; }, milliseconds(5000));
+  ASSERT_GT(cmd.matched(), 0);
+  msg::VelocityCommand far;
+  far.agent_id("scout");
+  far.header(transport::make_header(mission, std::uint64_t{1} << 40, 0));
+  ASSERT_TRUE(cmd.write(far));
+  const auto sim_refused = wait_sample(
+      sim_events,
+      [](const msg::MissionEvent& ev) {
+        return ev.code() == "command_rejected" &&
+               ev.text().find("ticks ahead") != std::string::npos;
+      },
+      milliseconds(5000));
+  EXPECT_TRUE(sim_refused.has_value()) << sim.log();
+  EXPECT_TRUE(sim.running()) << sim.log();
 }
 
 // `saegt-gs render` refuses a certificate for a grid above --max-cells before it allocates, and
