@@ -1,7 +1,9 @@
 // saegt-rover: the rover over DDS. It subscribes to the scout's certificates and the mission
-// goal, validates every certificate (codec.hpp) and rejects malformed, foreign or stale ones with
-// an event and a counter, and watches the scout's liveliness (lease 1 s), reporting losing and
-// regaining it. It never crashes on a bad message.
+// goal, decodes every certificate (codec.hpp) and trusts it only when
+// mission::CertificateAcceptor accepts it (polygons inside the discs, decided exactly, among
+// other rules); a refused one is an event and a counter and changes nothing. It watches the
+// scout's liveliness (lease 1 s), reporting losing and regaining it. It never crashes on a bad
+// message; an internal error stops it safely (event, ERROR status, zero command, exit 1).
 // With a `rover:` section in the scenario it drives: lockstep with saegt-sim, every tick it takes
 // its AgentState, runs common/mission's RoverMission (plan with OMPL inside the certificate,
 // follow, HOLD while the scout is lost or its certificate stale) and answers with a

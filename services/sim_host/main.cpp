@@ -7,9 +7,13 @@
 // Real-time mode (--realtime) steps every control period of wall time with the latest command
 // (zero when none arrived), for interactive use.
 //
+// Certificates are trusted only once mission::CertificateAcceptor accepts them; every period is
+// judged against the accepted certificate valid for it (record::CertificateJudge: whole steps,
+// whole footprints) and against the ground truth (the World: swept bodies).
 // At the end it writes metrics.json, trace.csv and final.png like `saegt mission` (ground truth
 // from the World, the scout's counters from its final MissionStatus, S_t from its last
-// SafeRegion), publishes its DONE status and exits 0 (passed), 1 (failed) or 2 (bad input).
+// SafeRegion), publishes its DONE status and exits 0 (passed), 1 (failed, including a mission
+// that left its certificate) or 2 (bad input).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <filesystem>

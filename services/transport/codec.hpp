@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// Conversions between the algorithm's types and the wire types of idl/saegt_msgs.idl, and the
-/// validation every receiver applies before trusting a certificate. No Fast DDS headers (the
-/// message structs need only Fast CDR).
+/// decoding of a certificate's encoding into a mission::CertificateClaim, which receivers then
+/// verify with mission::CertificateAcceptor. No Fast DDS headers (the message structs need only
+/// Fast CDR).
 ///
 /// SafeRegion wire format: S_t and the disc cells as run-length masks (runs alternate off/on,
 /// starting with off), one 16-bit radius per disc cell in units of `radius_quantum_m`, rounded
