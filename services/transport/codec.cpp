@@ -124,7 +124,7 @@ msg::SafeRegion encode_safe_region(const CertificateContent& c) {
   std::vector<std::uint8_t> disc_mask(c.safe.size(), 0);
   for (const auto& [k, r] : cells) disc_mask[k] = 1;
   m.disc_runs(encode_runs(disc_mask));
-  const double q = safety::radius_quantum(c.certificate->discs(), c.grid.resolution);
+  const double q = safety::radius_quantum(grid);
   m.radius_quantum_m(q);
   std::vector<std::uint16_t> radii;
   radii.reserve(cells.size());

@@ -169,19 +169,30 @@ std::optional<Rejection> verify_certificate(const CertificateClaim& c, const Acc
     return Rejection{"radii", "got " + std::to_string(c.discs.size()) +
                                   " discs, expected one per disc cell (" + std::to_string(i) + ")"};
   }
-  // 5. Monotone growth.
+  // 5. Monotone growth: S_t, the disc cells and every radius (l never decreases, and the
+  // radius quantum is fixed per grid).
   if (prev != nullptr) {
+    std::size_t i_new = 0, i_old = 0;
     for (std::size_t k = 0; k < n; ++k) {
       if (prev->claim.safe[k] != 0 && c.safe[k] == 0) {
         return Rejection{"safe_runs", "cell " + std::to_string(k) +
                                           " was certified and is not any more, expected S_t "
                                           "to contain the previous S_t (it only grows)"};
       }
-      if (prev->claim.disc_cells[k] != 0 && c.disc_cells[k] == 0) {
+      const bool had = prev->claim.disc_cells[k] != 0, has = c.disc_cells[k] != 0;
+      if (had && !has) {
         return Rejection{"disc_runs", "cell " + std::to_string(k) +
                                           " lost its disc, expected the disc cells to contain "
                                           "the previous ones (l never decreases)"};
       }
+      if (had && c.discs[i_new].radius < prev->claim.discs[i_old].radius) {
+        return Rejection{"radii", "cell " + std::to_string(k) + ": got radius " +
+                                      num(c.discs[i_new].radius) + ", expected at least the " +
+                                      "previous " + num(prev->claim.discs[i_old].radius) +
+                                      " (l never decreases)"};
+      }
+      i_old += had ? 1 : 0;
+      i_new += has ? 1 : 0;
     }
   }
   // 6. Rings.

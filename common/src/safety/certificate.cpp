@@ -136,12 +136,8 @@ bool Certificate::covers_segment(Vec2 a, Vec2 b) const {
   return reach >= 1.0;
 }
 
-double radius_quantum(const std::vector<Disc>& discs, double resolution) {
-  double max_finite = 0.0;
-  for (const Disc& d : discs) {
-    if (std::isfinite(d.radius)) max_finite = std::max(max_finite, d.radius);
-  }
-  return (max_finite > 0.0 ? max_finite : resolution) / 65534.0;
+double radius_quantum(const core::Grid& grid) {
+  return std::hypot(grid.nx() * grid.resolution(), grid.ny() * grid.resolution()) / 65534.0;
 }
 
 std::uint16_t radius_units(double r, double q) {
@@ -157,7 +153,7 @@ double radius_of_units(std::uint16_t u, double q) {
 }
 
 Certificate quantise_down(const Certificate& c) {
-  const double q = radius_quantum(c.discs(), c.grid().resolution());
+  const double q = radius_quantum(c.grid());
   std::vector<Disc> discs = c.discs();
   for (Disc& d : discs) d.radius = radius_of_units(radius_units(d.radius, q), q);
   return Certificate(c.grid(), std::move(discs));

@@ -112,8 +112,8 @@ TEST(CertificateAcceptance, PolygonsMustComeFromTheQuantisedDiscs) {
   const core::GridParams gp = grid_params();
   const core::Grid grid(gp);
   const Vec2 c = grid.centre(grid.index(10, 10));
-  // Covers the 3x3 block at full precision by a hair; a larger disc far away makes the quantum
-  // (max radius / 65534) about 7.6e-6 m, far more than the hair.
+  // Covers the 3x3 block at full precision by a hair, far less than the quantum (the grid's
+  // diagonal / 65534, 7.8e-5 m); a second disc far away.
   const double corner = std::hypot(1.5 * gp.resolution, 1.5 * gp.resolution);
   std::vector<safety::Disc> discs{{c, corner * (1.0 + 1e-9)},
                                   {grid.centre(grid.index(35, 28)), 0.5}};
@@ -166,6 +166,11 @@ TEST(CertificateAcceptance, EveryRuleNamesItsField) {
          c.disc_cells[k] = 1;
          c.discs.insert(c.discs.begin(), {grid.centre(k), 0.01});
        }},
+      {"a radius shrinks", "radii",
+       [&](CertificateClaim& c) {
+         const auto& prev = in_force->claim.discs;
+         c.discs[3].radius = prev[3].radius - 1e-6;
+       }},
       {"S_t shrinks", "safe_runs",
        [&](CertificateClaim& c) {
          const auto k = *grid.cell_of(c.discs.back().centre);
@@ -178,10 +183,10 @@ TEST(CertificateAcceptance, EveryRuleNamesItsField) {
        [](CertificateClaim& c) {
          std::reverse(c.polygons[0].outer.begin(), c.polygons[0].outer.end());
        }},
-      // The attack seen on the wire: a whole-grid polygon while every disc has radius 1 mm.
-      {"whole grid, 1 mm discs", "polygons[0]",
+      // A whole-grid polygon over the genuine discs (with 1 mm discs, the attack seen on the
+      // wire, the shrinking radii are refused first: see below for a first certificate).
+      {"whole grid polygon", "polygons[0]",
        [&](CertificateClaim& c) {
-         for (auto& d : c.discs) d.radius = 1e-3;
          c.polygons = {{{{grid.line_x(0), grid.line_y(0)},
                          {grid.line_x(grid.nx()), grid.line_y(0)},
                          {grid.line_x(grid.nx()), grid.line_y(grid.ny())},
@@ -212,6 +217,22 @@ TEST(CertificateAcceptance, EveryRuleNamesItsField) {
   EXPECT_EQ(a.rejected(), cases.size());
   EXPECT_EQ(a.accepted(), 1u);
   EXPECT_DOUBLE_EQ(*a.age(3.0), 2.0);  // still the one accepted at t = 1
+  // The attack seen on the wire, as a first certificate (no previous one to compare radii
+  // with): a whole-grid polygon while every disc has radius 1 mm.
+  {
+    CertificateClaim c = claim_of(grid_params(), discs, 11, robot);
+    for (auto& d : c.discs) d.radius = 1e-3;
+    c.polygons = {{{{grid.line_x(0), grid.line_y(0)},
+                    {grid.line_x(grid.nx()), grid.line_y(0)},
+                    {grid.line_x(grid.nx()), grid.line_y(grid.ny())},
+                    {grid.line_x(0), grid.line_y(grid.ny())}},
+                   {}}};
+    const auto why = verify_certificate(c, params(), nullptr);
+    ASSERT_TRUE(why.has_value());
+    EXPECT_EQ(why->field, "polygons[0]");
+    EXPECT_NE(why->reason.find("reaches outside the union of the certified discs"),
+              std::string::npos);
+  }
   // The unbroken claim is still accepted afterwards.
   EXPECT_TRUE(a.offer(claim_of(grid_params(), discs, 11, robot), 4.0));
 }

@@ -94,14 +94,15 @@ TEST(SafeRegion, RoundTripIsConservative) {
   ASSERT_EQ(d->polygons.size(), 1u);
   EXPECT_EQ(d->polygons[0].holes.size(), 1u);
   // Every decoded disc is the original one, at most one quantum smaller.
-  double max_r = 0.0;
-  for (const auto& disc : f.discs) max_r = std::max(max_r, disc.radius);
+  // The quantum is the grid's diagonal / 65534.
+  const double q = std::hypot(40 * 0.25, 30 * 0.25) / 65534.0;
+  EXPECT_DOUBLE_EQ(m.radius_quantum_m(), q);
   std::map<std::pair<double, double>, double> original;
   for (const auto& disc : f.discs) original[{disc.centre.x, disc.centre.y}] = disc.radius;
   for (const auto& disc : d->discs) {
     const double r0 = original.at({disc.centre.x, disc.centre.y});
     EXPECT_LE(disc.radius, r0);
-    EXPECT_GE(disc.radius, r0 - max_r / 65534.0 - 1e-15);
+    EXPECT_GE(disc.radius, r0 - q - 1e-15);
   }
   // So the received union lies inside the scout's: sampled densely.
   std::mt19937 rng(5);

@@ -13,8 +13,10 @@
 /// 3. Sizes: one S_t flag and one disc flag per cell, one disc per disc cell, centred exactly on
 ///    its cell's centre, with a radius that is >= 0 and finite (+inf only when lipschitz = 0).
 /// 4. The disc cells are a subset of S_t (`disc_runs`): discs belong to S_{t-1} ⊆ S_t.
-/// 5. Monotone growth: S_t and the disc cells contain the current certificate's (the safe set
-///    never shrinks, l never decreases).
+/// 5. Monotone growth: S_t and the disc cells contain the current certificate's, and no radius
+///    is smaller than before (the safe set never shrinks, l never decreases, and the radius
+///    quantum is fixed per grid: safety::radius_quantum). So the certified region, and the
+///    squares polygons are checked against, only grow.
 /// 6. Every ring of every polygon is simple and correctly oriented (outer counter-clockwise,
 ///    holes clockwise), decided with exact predicates.
 /// 7. **Every polygon lies inside the union of the decoded discs.** Argument: M =

@@ -59,14 +59,17 @@ class Certificate {
 /// Radii as the wire carries them (SafeRegion.radii): 16-bit multiples of a quantum, rounded
 /// down so that a receiver's union of discs lies inside the scout's; kInfiniteRadiusUnits stands
 /// for +inf (L = 0). What a scout publishes (polygons included) is built from the quantised
-/// certificate, so that receivers verify exactly what the scout used.
+/// certificate, so that receivers verify exactly what the scout used. The quantum is fixed per
+/// grid, so quantisation is monotone: as l_t never decreases, neither does a quantised radius,
+/// and receivers can check that the certified region only grows, disc by disc.
 inline constexpr std::uint16_t kInfiniteRadiusUnits = 65535;
 
-/// The quantum for a set of discs: the largest finite radius / 65534 (resolution / 65534 when
-/// there is none), metres, > 0. O(discs).
-double radius_quantum(const std::vector<Disc>& discs, double resolution);
+/// The quantum of a grid: its diagonal / 65534, metres, > 0. A disc centred in the grid with a
+/// radius of 65534 quanta (the diagonal) covers the whole grid, so clamping larger radii there
+/// loses nothing inside it. (0.27 mm for a 15 m x 10 m grid, 2.2 mm for 100 m x 100 m.) O(1).
+double radius_quantum(const core::Grid& grid);
 /// r in units of `quantum`, rounded down (never outwards), at most 65534; +inf gives
-/// kInfiniteRadiusUnits. @pre r >= 0, quantum > 0.
+/// kInfiniteRadiusUnits. Monotone in r. @pre r >= 0, quantum > 0.
 std::uint16_t radius_units(double r, double quantum);
 /// The radius a receiver decodes from `units` (metres).
 double radius_of_units(std::uint16_t units, double quantum);
