@@ -119,6 +119,16 @@ TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
   EXPECT_GT(fs::file_size(dir + "/gs/certificate.png"), 1000u);
 }
 
+// The polygon of a forger who claims the whole grid.
+msg::PolygonWithHoles whole_grid_polygon(const core::Grid& grid) {
+  return transport::to_msg(
+      geometry::PolygonWithHoles{{{grid.line_x(0), grid.line_y(0)},
+                                  {grid.line_x(grid.nx()), grid.line_y(0)},
+                                  {grid.line_x(grid.nx()), grid.line_y(grid.ny())},
+                                  {grid.line_x(0), grid.line_y(grid.ny())}},
+                                 {}});
+}
+
 // A certificate a fake scout publishes: discs of 1.5 cells on the 3x3 block around the default
 // start, the mission's h, L and beta, and as polygon the exact outline of the squares those discs
 // cover (so it is valid and passes the rover's verification).
@@ -208,12 +218,7 @@ TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
     msg::SafeRegion m = fake_certificate(s, 15);
     const core::Grid grid(s.grid);
     m.polygons().clear();
-    m.polygons().push_back(transport::to_msg(
-        geometry::PolygonWithHoles{{{grid.line_x(0), grid.line_y(0)},
-                                    {grid.line_x(grid.nx()), grid.line_y(0)},
-                                    {grid.line_x(grid.nx()), grid.line_y(grid.ny())},
-                                    {grid.line_x(0), grid.line_y(grid.ny())}},
-                                   {}}));
+    m.polygons().push_back(whole_grid_polygon(grid));
     transport::seal(m);
     bad.push_back({"polygon beyond its discs", "polygons[0]", m});
   }
@@ -456,12 +461,7 @@ TEST(Dds, ForgedCertificatesChangeNothing) {
           const auto mm = static_cast<std::uint16_t>(std::floor(1e-3 / f.radius_quantum_m()));
           for (auto& r : f.radii()) r = mm;
           f.polygons().clear();
-          f.polygons().push_back(transport::to_msg(
-              geometry::PolygonWithHoles{{{grid.line_x(0), grid.line_y(0)},
-                                          {grid.line_x(grid.nx()), grid.line_y(0)},
-                                          {grid.line_x(grid.nx()), grid.line_y(grid.ny())},
-                                          {grid.line_x(0), grid.line_y(grid.ny())}},
-                                         {}}));
+          f.polygons().push_back(whole_grid_polygon(grid));
         } else {
           double xmax = -1e300;
           for (const auto& q : f.polygons()[0].outer().points()) xmax = std::max(xmax, q.x());
