@@ -18,6 +18,7 @@ add_library(saegt_common STATIC
   src/mission/certificate_acceptance.cpp
   src/mission/certified_path.cpp
   src/mission/scout_mission.cpp
+  src/mission/scout_agent.cpp
 )
 add_library(saegt::common ALIAS saegt_common)
 target_include_directories(saegt_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -37,7 +38,7 @@ add_library(saegt_ompl INTERFACE)
 target_include_directories(saegt_ompl SYSTEM INTERFACE ${SAEGT_OMPL_INCLUDE_DIR})
 target_link_libraries(saegt_ompl INTERFACE ${SAEGT_OMPL_LIBRARY} Eigen3::Eigen Boost::headers)
 add_library(saegt_planning STATIC src/planning/footprint_region.cpp src/planning/global_planner.cpp
-            src/mission/rover_mission.cpp)
+            src/mission/rover_mission.cpp src/mission/rover_agent.cpp)
 target_include_directories(saegt_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(saegt_planning PUBLIC saegt_common PRIVATE saegt_ompl CGAL::CGAL
                       saegt_warnings)

@@ -1,0 +1,86 @@
+#pragma once
+/// @file
+/// The scout as one lockstep agent: what it is told each tick (ScoutTick), what it answers
+/// (ScoutAnswer), and the agent itself (ScoutAgent: ScoutMission plus the bootstrap rule, the
+/// certificate numbering and the restart replay). DDS-free and clock-free (compute times are
+/// measured with std::chrono::steady_clock and only reported). The in-process mission and the
+/// saegt-scout process run this same class, so they make the same decisions for the same ticks.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "saegt/core/grid.hpp"
+#include "saegt/gp/measurement.hpp"
+#include "saegt/mission/scout_mission.hpp"
+
+namespace saegt::mission {
+
+/// What the simulator tells the scout at lockstep tick `tick` (0 = before the first period).
+struct ScoutTick {
+  std::uint64_t tick = 0;
+  core::Vec2 position;                    ///< m, where the scout stands
+  double now_s = 0.0;                     ///< sim time, s
+  std::vector<gp::Measurement> readings;  ///< taken at `position` (asked for by the last answer)
+  bool bootstrap = false;                 ///< the readings are the bootstrap batch (tick 0)
+};
+
+/// The scout's answer for one tick: a velocity for one control period.
+struct ScoutAnswer {
+  core::Vec2 velocity;                ///< m/s (zero when done)
+  bool measure = false;               ///< take a reading where the period ends
+  bool done = false;                  ///< the scout's mission is over
+  std::uint64_t certificate_seq = 0;  ///< the certificate valid for this period (0: none yet)
+  bool time_step = false;             ///< a SAEGT time step ran: certificate_seq is new
+};
+
+/// A restarted scout's history: what the simulator told it at ticks 0..n-1.
+struct ScoutHistory {
+  std::uint64_t next_tick = 0;                                     ///< n, the tick to answer next
+  bool bootstrap = false;                                          ///< tick 0's readings bootstrap
+  std::vector<core::Vec2> positions;                               ///< n + 1 positions, m
+  std::map<std::uint64_t, std::vector<gp::Measurement>> readings;  ///< by tick
+};
+
+/// ScoutMission as a lockstep agent. Certificates are numbered 1, 2, ... one per time step (a
+/// replay renumbers them identically).
+class ScoutAgent {
+ public:
+  /// @throws core::ConfigError for invalid parameters (as ScoutMission).
+  ScoutAgent(const core::Grid& grid, const ScoutParams& params,
+             const std::vector<core::CellIndex>& initial_safe, core::Vec2 start, double dt);
+
+  /// One control period. Tick 0's readings, when `bootstrap`, are observed as the bootstrap
+  /// batch. Cost: one ScoutMission::tick.
+  ScoutAnswer step(const ScoutTick& tick);
+
+  /// Replays ticks 0..n-1 of `history` (deterministic: the same inputs give the same state),
+  /// then expects tick n. Returns the rejection (one line naming what is wrong, nothing
+  /// replayed) for a history that is not n + 1 finite in-grid positions with finite in-grid
+  /// readings. Cost: n ticks.
+  std::optional<std::string> replay(const ScoutHistory& history);
+
+  const ScoutMission& mission() const { return mission_; }
+  std::uint64_t certificate_seq() const { return certificate_seq_; }
+  /// The tick it expects next.
+  std::uint64_t next_tick() const { return next_tick_; }
+  /// Quantile q in [0, 1] of the time steps' compute times so far, ms (0 without any).
+  double step_ms(double q) const;
+
+ private:
+  ScoutAnswer run(core::Vec2 position, std::vector<gp::Measurement> readings, bool bootstrap,
+                  bool timed);
+
+  core::Grid grid_;
+  double dt_;
+  ScoutMission mission_;
+  std::uint64_t certificate_seq_ = 0, next_tick_ = 0;
+  std::vector<double> step_ms_;
+};
+
+/// The q-quantile of `v` (the element at floor(q n), clamped), 0 for an empty v. O(n log n).
+double quantile(std::vector<double> v, double q);
+
+}  // namespace saegt::mission

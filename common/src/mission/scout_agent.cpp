@@ -1,0 +1,86 @@
+#include "saegt/mission/scout_agent.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace saegt::mission {
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i =
+      std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
+  return v[i];
+}
+
+ScoutAgent::ScoutAgent(const core::Grid& grid, const ScoutParams& params,
+                       const std::vector<core::CellIndex>& initial_safe, core::Vec2 start,
+                       double dt)
+    : grid_(grid), dt_(dt), mission_(grid, params, initial_safe, start) {}
+
+double ScoutAgent::step_ms(double q) const {
+  return quantile(step_ms_, q);
+}
+
+ScoutAnswer ScoutAgent::run(core::Vec2 position, std::vector<gp::Measurement> readings,
+                            bool bootstrap, bool timed) {
+  const int t_before = mission_.explorer().t();
+  if (bootstrap) {
+    mission_.bootstrap(readings);
+    readings.clear();
+  }
+  const auto c0 = std::chrono::steady_clock::now();
+  const ScoutCommand cmd = mission_.tick(position, dt_, readings);
+  const auto c1 = std::chrono::steady_clock::now();
+  ScoutAnswer a;
+  if (mission_.explorer().t() != t_before) {
+    ++certificate_seq_;
+    a.time_step = true;
+    if (timed) step_ms_.push_back(std::chrono::duration<double, std::milli>(c1 - c0).count());
+  }
+  a.done = mission_.done();
+  if (!a.done) {
+    a.velocity = cmd.velocity;
+    a.measure = cmd.measure;
+  }
+  a.certificate_seq = certificate_seq_;
+  ++next_tick_;
+  return a;
+}
+
+ScoutAnswer ScoutAgent::step(const ScoutTick& tick) {
+  return run(tick.position, tick.readings, tick.bootstrap && tick.tick == 0, true);
+}
+
+std::optional<std::string> ScoutAgent::replay(const ScoutHistory& h) {
+  auto inside = [&](core::Vec2 p) {
+    return std::isfinite(p.x) && std::isfinite(p.y) && grid_.cell_of(p).has_value();
+  };
+  for (const core::Vec2& p : h.positions) {
+    if (!inside(p)) return "history: a position is not a finite point inside the grid";
+  }
+  for (const auto& [t, rs] : h.readings) {
+    for (const auto& r : rs) {
+      if (!std::isfinite(r.value) || !inside(r.position)) {
+        return "history: a reading at tick " + std::to_string(t) +
+               " is not finite or not inside the grid";
+      }
+    }
+  }
+  const std::uint64_t n = h.next_tick;
+  // n + 1 positions (written so that n = UINT64_MAX cannot wrap around).
+  if (h.positions.empty() || n > h.positions.size() - 1) {
+    return "history: " + std::to_string(h.positions.size()) + " positions for tick " +
+           std::to_string(n) + ", expected " + std::to_string(n + 1);
+  }
+  for (std::uint64_t k = 0; k < n && !mission_.done(); ++k) {
+    const auto it = h.readings.find(k);
+    run(h.positions[k], it != h.readings.end() ? it->second : std::vector<gp::Measurement>{},
+        k == 0 && h.bootstrap, false);
+  }
+  next_tick_ = n;
+  return std::nullopt;
+}
+
+}  // namespace saegt::mission

@@ -1,0 +1,104 @@
+#include "in_process.hpp"
+
+namespace saegt::harness {
+
+InProcessScout::InProcessScout(const scenario::Scenario& s, InProcessRover* rover)
+    : s_(s),
+      grid_(s.grid),
+      agent_(grid_, s.scout, s.initial_safe, s.scout_start, s.control_dt),
+      rover_(rover) {}
+
+ScoutReply InProcessScout::step(const mission::ScoutTick& tick) {
+  ScoutReply r;
+  r.answer = agent_.step(tick);
+  const auto& m = agent_.mission();
+  if (m.explorer().t() != certificate_t_) {
+    // The certificate valid for this period (the one the answer was computed with).
+    certificate_ = std::make_shared<const safety::Certificate>(m.certificate());
+    certificate_t_ = m.explorer().t();
+  }
+  r.certificate = certificate_;
+  if (r.answer.time_step && rover_) {
+    rover_->offer(record::certificate_polygons(m, grid_, tick.position), r.answer.certificate_seq,
+                  tick.now_s);
+  }
+  return r;
+}
+
+record::ScoutSummary InProcessScout::summary() {
+  const auto& m = agent_.mission();
+  record::ScoutSummary sc;
+  sc.outcome = mission::to_string(m.outcome());
+  sc.iterations = m.iterations();
+  sc.time_steps = m.explorer().t();
+  sc.measurements = static_cast<long>(m.explorer().measurements());
+  sc.safe.assign(static_cast<std::size_t>(grid_.size()), 0);
+  for (core::CellIndex k : m.explorer().safety().safe_cells()) sc.safe[k] = 1;
+  sc.shield_activations = m.shield_activations();
+  sc.controller_fallbacks = m.controller_fallbacks();
+  sc.fallback_reasons = m.fallback_reasons();
+  sc.step_ms_median = agent_.step_ms(0.5);
+  sc.step_ms_p95 = agent_.step_ms(0.95);
+  sc.step_ms_max = agent_.step_ms(1.0);
+  return sc;
+}
+
+void InProcessScout::draw(render::MapPicture& pic, core::Vec2) const {
+  const auto& m = agent_.mission();
+  const auto& sm = m.explorer().safety();
+  pic.safe.resize(static_cast<std::size_t>(grid_.size()));
+  pic.frontier.resize(static_cast<std::size_t>(grid_.size()));
+  for (core::CellIndex k = 0; k < grid_.size(); ++k) {
+    pic.safe[k] = sm.is_safe(k);
+    pic.frontier[k] = sm.is_frontier(k);
+  }
+  if (m.explorer().subgoal()) pic.subgoal = m.explorer().subgoal()->position;
+  pic.planned_path = m.path();
+  if (const auto& reg = m.region()) {
+    pic.obstacles = reg->pockets;
+    pic.obstacles.insert(pic.obstacles.end(), reg->interior.begin(), reg->interior.end());
+  }
+  pic.local_free_space = m.local_free_space();
+  // The diffeomorphic controller's LF is a model-space cell (drawn in map coordinates, as the
+  // paper's figures do); the fallback's is the physical local free space.
+  pic.local_free_space_label =
+      m.diffeomorphic_leg() ? "free space (model cell)" : "free space (physical)";
+}
+
+std::vector<geometry::PolygonWithHoles> InProcessScout::final_polygons(core::Vec2 position) const {
+  return record::certificate_polygons(agent_.mission(), grid_, position);
+}
+
+InProcessRover::InProcessRover(const scenario::Scenario& s) : agent_(*s.rover, s.control_dt) {}
+
+void InProcessRover::offer(const std::vector<geometry::PolygonWithHoles>& polygons,
+                           std::uint64_t seq, double now_s) {
+  if (agent_.mission().done()) return;
+  agent_.offer(mission::rover_certificate(agent_.mission().params(), polygons, seq, now_s));
+}
+
+RoverReply InProcessRover::step(const mission::RoverTick& tick) {
+  RoverReply r;
+  r.command = agent_.step(tick);
+  r.done = agent_.mission().done();
+  return r;
+}
+
+RoverReport rover_report(const mission::RoverMission& rover) {
+  RoverReport rep;
+  rep.reached_goal = rover.done();
+  rep.state = mission::to_string(rover.state());
+  rep.reason = rover.reason();
+  rep.plans = rover.plans();
+  rep.replans = rover.replans();
+  rep.holds = rover.holds();
+  rep.shielded_periods = rover.shielded_periods();
+  rep.last_plan_status = planning::to_string(rover.last_status());
+  return rep;
+}
+
+RoverReport InProcessRover::report() {
+  return rover_report(agent_.mission());
+}
+
+}  // namespace saegt::harness

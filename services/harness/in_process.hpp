@@ -1,0 +1,54 @@
+#pragma once
+/// @file
+/// The in-process endpoints: the agents run in the harness's process, called directly.
+/// InProcessScout hands each new certificate to the in-process rover as the wire would (the
+/// polygons built from the quantised discs, numbered like the SafeRegion seq).
+
+#include <memory>
+
+#include "harness.hpp"
+
+namespace saegt::harness {
+
+class InProcessRover;
+
+class InProcessScout : public ScoutEndpoint {
+ public:
+  InProcessScout(const scenario::Scenario& scenario, InProcessRover* rover = nullptr);
+
+  ScoutReply step(const mission::ScoutTick& tick) override;
+  record::ScoutSummary summary() override;
+  void draw(render::MapPicture& picture, core::Vec2 scout_position) const override;
+  std::vector<geometry::PolygonWithHoles> final_polygons(core::Vec2 position) const override;
+
+  const mission::ScoutAgent& agent() const { return agent_; }
+
+ private:
+  const scenario::Scenario& s_;
+  core::Grid grid_;
+  mission::ScoutAgent agent_;
+  InProcessRover* rover_;
+  std::shared_ptr<const safety::Certificate> certificate_;
+  int certificate_t_ = -1;
+};
+
+class InProcessRover : public RoverEndpoint {
+ public:
+  explicit InProcessRover(const scenario::Scenario& scenario);
+
+  RoverReply step(const mission::RoverTick& tick) override;
+  RoverReport report() override;
+  std::vector<core::Vec2> plan() const override { return agent_.mission().plan(); }
+
+  /// A new certificate from the scout (ignored once the rover is done).
+  void offer(const std::vector<geometry::PolygonWithHoles>& polygons, std::uint64_t seq,
+             double now_s);
+
+ private:
+  mission::RoverAgent agent_;
+};
+
+/// The report of a RoverMission (shared by the in-process endpoint and the rover's status).
+RoverReport rover_report(const mission::RoverMission& rover);
+
+}  // namespace saegt::harness
