@@ -19,6 +19,7 @@ add_library(saegt_common STATIC
   src/mission/certified_path.cpp
   src/mission/scout_mission.cpp
   src/mission/scout_agent.cpp
+  src/mission/agent_link.cpp
 )
 add_library(saegt::common ALIAS saegt_common)
 target_include_directories(saegt_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

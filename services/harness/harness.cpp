@@ -171,10 +171,12 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
       measured_.push_back(p);
     }
     if (world_.now_seconds() > s_.max_sim_time) break;
+    if (on_tick) on_tick(*this);
     ++tick_;
     if (scout_ticked && scout_active) ++scout_tick;
   }
   const auto wall1 = std::chrono::steady_clock::now();
+  end_ = end;
 
   record::ScoutSummary sc = scout.summary();
   const std::string scout_outcome = sc.outcome;
@@ -210,7 +212,7 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
   }
   record::MissionResult r = record::evaluate(s_, sc, sim, rover_ ? &rs : nullptr);
   r.final_polygons = scout.final_polygons(world_.state(0).position);
-  if (o_.annotate) o_.annotate(r.metrics);
+  if (annotate) annotate(r.metrics);
   if (!o_.out_dir.empty()) {
     trace_.close();
     if (o_.write_picture) {

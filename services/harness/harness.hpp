@@ -98,8 +98,6 @@ struct HarnessOptions {
   /// The rover's real footprint radius for the independent footprint check (default: the
   /// scenario's; a test sets a larger one to show that the check catches a wrong belief).
   std::optional<double> rover_true_radius;
-  /// Adds transport-specific fields to metrics.json.
-  std::function<void(nlohmann::json&)> annotate;
 };
 
 class MissionHarness {
@@ -109,12 +107,18 @@ class MissionHarness {
 
   /// Called after every scout answer that ran a time step (frames, certificate dumps, progress).
   std::function<void(const MissionHarness&)> on_time_step;
+  /// Called at the end of every tick (after the period was judged and the readings taken).
+  std::function<void(const MissionHarness&)> on_tick;
+  /// Adds transport-specific fields to metrics.json before it is written.
+  std::function<void(nlohmann::json&)> annotate;
 
   /// Runs the mission to its end; `rover` must be given exactly when the scenario has one.
   record::MissionResult run(ScoutEndpoint& scout, RoverEndpoint* rover);
 
   const sim::World& world() const { return world_; }
   std::uint64_t ticks() const { return tick_; }
+  /// Why the loop ended: time_limit, scout_done, trapped, agent_lost or stopped.
+  const std::string& end() const { return end_; }
   /// The picture of the current state (agents' layers included).
   render::MapPicture picture(const std::string& title) const;
   /// The bootstrap readings (tick 0), drawn from the sensor when the harness was made.
@@ -136,6 +140,7 @@ class MissionHarness {
   ScoutEndpoint* scout_ = nullptr;
   RoverEndpoint* rover_ = nullptr;
   std::uint64_t tick_ = 0;
+  std::string end_;
 };
 
 }  // namespace saegt::harness

@@ -93,7 +93,7 @@ RoverReport rover_report(const mission::RoverMission& rover) {
   rep.replans = rover.replans();
   rep.holds = rover.holds();
   rep.shielded_periods = rover.shielded_periods();
-  rep.last_plan_status = planning::to_string(rover.last_status());
+  rep.last_plan_status = rover.plans() == 0 ? "NONE" : planning::to_string(rover.last_status());
   return rep;
 }
 

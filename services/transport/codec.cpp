@@ -192,6 +192,7 @@ std::uint32_t safe_region_crc(const msg::SafeRegion& m) {
   Crc c;
   c.str(m.agent_id());
   c.str(m.header().mission_id());
+  c.str(m.header().frame_id());
   c.u64(m.header().seq());
   c.u64(m.header().sim_time_ns());
   c.u32(m.epoch());

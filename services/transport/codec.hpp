@@ -9,10 +9,11 @@
 /// starting with off), one 16-bit radius per disc cell in units of `radius_quantum_m`, rounded
 /// down so that the decoded union of discs lies inside the scout's (conservative), polygons in
 /// metres, and a zlib CRC-32 of a canonical little-endian serialisation of every field except
-/// `crc32` and `header.stamp_ns` (safe_region_crc). The CRC only detects corruption; whether a
-/// certificate may be trusted is mission::CertificateAcceptor's decision.
+/// `crc32` and the header's two stamps (safe_region_crc). The CRC only detects corruption; whether
+/// a certificate may be trusted is mission::CertificateAcceptor's decision.
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,6 +22,8 @@
 #include "saegt/core/grid.hpp"
 #include "saegt/geometry/cell_region.hpp"
 #include "saegt/mission/certificate_acceptance.hpp"
+#include "saegt/mission/rover_agent.hpp"
+#include "saegt/mission/scout_agent.hpp"
 #include "saegt/safety/certificate.hpp"
 #include "saegt_msgs.h"
 
@@ -52,13 +55,14 @@ msg::SafeRegion encode_safe_region(const CertificateContent& content);
 
 /// CRC-32 (zlib) of a SafeRegion's content, the value `crc32` must hold. It is computed over a
 /// canonical byte string that any language can rebuild from the IDL alone: the fields in IDL
-/// order (agent_id, header.mission_id, header.seq, header.sim_time_ns, epoch, iteration,
+/// order (agent_id, header.mission_id, header.frame_id, header.seq, header.sim_time_ns, epoch,
+/// iteration,
 /// grid.origin_x, grid.origin_y, grid.resolution, grid.nx, grid.ny, beta, lipschitz, h,
 /// measurement_count, safe_runs, disc_runs, radius_quantum_m, radii, polygons), skipping
-/// header.stamp_ns and crc32; integers little-endian at their IDL width, doubles as their
-/// IEEE-754 binary64 bit pattern little-endian, strings and sequences as a uint64 LE count
-/// followed by their elements (strings: bytes), polygons as a count, then per polygon its outer
-/// ring, a count of holes and the holes, a ring being a count of points then x, y per point.
+/// header.stamp_ns, header.stamp_utc_ns and crc32; integers little-endian at their IDL width,
+/// doubles as their IEEE-754 binary64 bit pattern little-endian, strings and sequences as a uint64
+/// LE count followed by their elements (strings: bytes), polygons as a count, then per polygon its
+/// outer ring, a count of holes and the holes, a ring being a count of points then x, y per point.
 std::uint32_t safe_region_crc(const msg::SafeRegion& region);
 /// Sets `region.crc32`.
 void seal(msg::SafeRegion& region);
@@ -81,5 +85,71 @@ core::GridParams from_msg(const msg::GridGeometry& grid);
 /// Polygon conversions.
 msg::PolygonWithHoles to_msg(const geometry::PolygonWithHoles& polygon);
 geometry::PolygonWithHoles from_msg(const msg::PolygonWithHoles& polygon);
+
+// --- The lockstep protocol: ticks, answers, histories (round trips in codec_test.cpp). ---------
+// Encoders set every header field but stamp_ns/stamp_utc_ns (make_header's) from their
+// arguments; decoders assume the caller checked mission_id and agent_id. Times: sim seconds in
+// the domain, nanoseconds on the wire (round to nearest).
+
+std::uint64_t to_ns(double seconds);
+double to_seconds(std::uint64_t ns);
+
+/// The scout's tick: its AgentState (seq = tick, pending_measurements = readings) and, when it
+/// has readings, the Measurement with the same seq.
+struct ScoutTickMessages {
+  msg::AgentState state;
+  std::optional<msg::Measurement> readings;
+};
+ScoutTickMessages encode_scout_tick(const std::string& agent, const std::string& mission_id,
+                                    const mission::ScoutTick& tick);
+/// `readings` must be the Measurement of the same seq when state.pending_measurements > 0.
+mission::ScoutTick decode_scout_tick(const msg::AgentState& state,
+                                     const msg::Measurement* readings);
+
+msg::AgentState encode_rover_tick(const std::string& agent, const std::string& mission_id,
+                                  const mission::RoverTick& tick);
+mission::RoverTick decode_rover_tick(const msg::AgentState& state);
+
+/// A scout's answer for `tick` (vx, vy, measure, done, certificate_seq).
+msg::VelocityCommand encode_answer(const std::string& agent, const std::string& mission_id,
+                                   std::uint64_t tick, double now_s,
+                                   const mission::ScoutAnswer& answer);
+/// time_step is set when the certificate_seq differs from `previous_certificate_seq`.
+mission::ScoutAnswer decode_answer(const msg::VelocityCommand& command,
+                                   std::uint64_t previous_certificate_seq);
+
+/// A rover's answer for `tick` (vx = forward speed, omega; `plan_seq` the certificate its plan
+/// was checked against).
+msg::VelocityCommand encode_rover_command(const std::string& agent, const std::string& mission_id,
+                                          std::uint64_t tick, double now_s,
+                                          const mission::RoverCommand& command, bool done,
+                                          std::uint64_t plan_seq);
+
+msg::ScoutHistory encode_history(const std::string& agent, const std::string& mission_id,
+                                 double now_s, const mission::ScoutHistory& history);
+mission::ScoutHistory decode_history(const msg::ScoutHistory& history);
+
+/// Fallback reasons as {reason, count}, sorted by reason.
+std::vector<msg::ReasonCount> encode_reasons(const std::map<std::string, long>& reasons);
+std::map<std::string, long> decode_reasons(const std::vector<msg::ReasonCount>& reasons);
+
+// --- What the scout publishes after a time step. ----------------------------------------------
+
+/// The certificate content of the scout's current state, with `polygons` (built by the scout
+/// from the quantised discs).
+CertificateContent certificate_content(const mission::ScoutMission& scout,
+                                       const core::GridParams& grid,
+                                       std::vector<geometry::PolygonWithHoles> polygons);
+/// G_t and the expansion counts g_t. O(|G_t|).
+msg::Frontier encode_frontier(const mission::ScoutMission& scout);
+/// The target and the planned path. O(path).
+msg::Subgoal encode_subgoal(const mission::ScoutMission& scout);
+
+/// Cells per side of a map tile.
+inline constexpr std::uint32_t kMapTile = 64;
+/// The map tiles (mu, l, u quantised to 16 bits per tile: l rounded down, u up) that `all`
+/// or whose intervals changed in the last update. O(cells of the tiles).
+std::vector<msg::TraversabilityMap> encode_map_tiles(const mission::ScoutMission& scout,
+                                                     const core::GridParams& grid, bool all);
 
 }  // namespace saegt::transport

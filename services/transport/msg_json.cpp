@@ -4,6 +4,8 @@
 #include <functional>
 #include <map>
 
+#include "protocol.hpp"
+
 namespace saegt::transport {
 
 using nlohmann::json;
@@ -16,9 +18,16 @@ json num(double v) {
 }
 json header(const msg::MsgHeader& h) {
   return {{"mission_id", h.mission_id()},
+          {"frame_id", h.frame_id()},
           {"seq", h.seq()},
           {"sim_time_ns", h.sim_time_ns()},
-          {"stamp_ns", h.stamp_ns()}};
+          {"stamp_ns", h.stamp_ns()},
+          {"stamp_utc_ns", h.stamp_utc_ns()}};
+}
+json reasons(const std::vector<msg::ReasonCount>& rs) {
+  json o = json::object();
+  for (const auto& r : rs) o[r.reason()] = r.count();
+  return o;
 }
 json point(const msg::Point2& p) {
   return json::array({num(p.x()), num(p.y())});
@@ -132,7 +141,7 @@ json to_json(const msg::MissionGoal& m) {
 json to_json(const msg::RoverPlan& m) {
   return {{"agent_id", m.agent_id()},
           {"header", header(m.header())},
-          {"status", m.status()},
+          {"status", to_string(m.status())},
           {"certificate_seq", m.certificate_seq()},
           {"path", points(m.path())}};
 }
@@ -140,8 +149,9 @@ json to_json(const msg::RoverPlan& m) {
 json to_json(const msg::MissionStatus& m) {
   return {{"agent_id", m.agent_id()},
           {"header", header(m.header())},
-          {"state", m.state()},
-          {"outcome", m.outcome()},
+          {"state", to_string(m.state())},
+          {"outcome", to_string(m.outcome())},
+          {"detail", m.detail()},
           {"iteration", m.iteration()},
           {"time_steps", m.time_steps()},
           {"measurements", m.measurements()},
@@ -150,7 +160,7 @@ json to_json(const msg::MissionStatus& m) {
           {"position", {num(m.x()), num(m.y())}},
           {"shield_activations", m.shield_activations()},
           {"controller_fallbacks", m.controller_fallbacks()},
-          {"fallback_reasons", m.fallback_reasons()},
+          {"fallback_reasons", reasons(m.fallback_reasons())},
           {"error_code", m.error_code()},
           {"rejected_messages", m.rejected_messages()},
           {"plans", m.plans()},
@@ -163,9 +173,12 @@ json to_json(const msg::MissionStatus& m) {
 }
 
 json to_json(const msg::MissionEvent& m) {
-  return {{"agent_id", m.agent_id()}, {"header", header(m.header())},
-          {"severity", m.severity()}, {"code", m.code()},
-          {"text", m.text()},         {"count", m.count()}};
+  return {{"agent_id", m.agent_id()},
+          {"header", header(m.header())},
+          {"severity", to_string(m.severity())},
+          {"code", to_string(m.code())},
+          {"text", m.text()},
+          {"count", m.count()}};
 }
 
 json to_json(const msg::ScoutHistory& m) {

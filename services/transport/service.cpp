@@ -1,5 +1,6 @@
 #include "service.hpp"
 
+#include <chrono>
 #include <csignal>
 
 #include "topics.hpp"
@@ -30,9 +31,13 @@ msg::MsgHeader make_header(const std::string& mission_id, std::uint64_t seq,
                            std::uint64_t sim_time_ns) {
   msg::MsgHeader h;
   h.mission_id(mission_id);
+  h.frame_id(kFrameId);
   h.seq(seq);
   h.sim_time_ns(sim_time_ns);
   h.stamp_ns(monotonic_ns());
+  h.stamp_utc_ns(static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                std::chrono::system_clock::now().time_since_epoch())
+                                                .count()));
   return h;
 }
 
@@ -41,7 +46,7 @@ EventPublisher::EventPublisher(Participant& participant, std::string agent, std:
       agent_(std::move(agent)),
       mission_id_(std::move(mission_id)) {}
 
-std::uint64_t EventPublisher::publish(const std::string& severity, const std::string& code,
+std::uint64_t EventPublisher::publish(msg::Severity severity, msg::EventCode code,
                                       const std::string& text, std::uint64_t sim_time_ns) {
   const std::uint64_t n = ++counts_[code];
   msg::MissionEvent e;
@@ -55,7 +60,7 @@ std::uint64_t EventPublisher::publish(const std::string& severity, const std::st
   return n;
 }
 
-std::uint64_t EventPublisher::count(const std::string& code) const {
+std::uint64_t EventPublisher::count(msg::EventCode code) const {
   const auto it = counts_.find(code);
   return it == counts_.end() ? 0 : it->second;
 }

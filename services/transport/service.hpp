@@ -17,7 +17,10 @@ void install_stop_handlers();
 /// True once SIGINT or SIGTERM arrived.
 bool stop_requested();
 
-/// A header with stamp_ns = monotonic_ns().
+/// The frame of every position on the wire (the grid's frame).
+inline constexpr const char* kFrameId = "map";
+
+/// A header with frame_id "map", stamp_ns = monotonic_ns() and stamp_utc_ns = the wall clock.
 msg::MsgHeader make_header(const std::string& mission_id, std::uint64_t seq,
                            std::uint64_t sim_time_ns);
 
@@ -35,16 +38,16 @@ inline bool in_lockstep_window(std::uint64_t seq, std::uint64_t tick) {
 class EventPublisher {
  public:
   EventPublisher(Participant& participant, std::string agent, std::string mission_id);
-  /// Publishes one event; `severity` is info, warn or error. Returns the code's new count.
-  std::uint64_t publish(const std::string& severity, const std::string& code,
-                        const std::string& text, std::uint64_t sim_time_ns = 0);
-  std::uint64_t count(const std::string& code) const;
+  /// Publishes one event. Returns the code's new count.
+  std::uint64_t publish(msg::Severity severity, msg::EventCode code, const std::string& text,
+                        std::uint64_t sim_time_ns = 0);
+  std::uint64_t count(msg::EventCode code) const;
 
  private:
   Writer<msg::MissionEvent> writer_;
   std::string agent_, mission_id_;
   std::uint64_t seq_ = 0;
-  std::map<std::string, std::uint64_t> counts_;
+  std::map<msg::EventCode, std::uint64_t> counts_;
 };
 
 }  // namespace saegt::transport

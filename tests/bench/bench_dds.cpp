@@ -119,7 +119,8 @@ int run_receiver() {
       e.header(s.data.header());
       e.count(s.receive_monotonic_ns - s.data.header().stamp_ns());
       std::string why;
-      e.code(transport::decode_safe_region(s.data, nullptr, why) ? "ok" : why);
+      // The echo's verdict: the text is empty when the certificate decoded.
+      if (!transport::decode_safe_region(s.data, nullptr, why)) e.text(why.empty() ? "?" : why);
       ack.write(e);
     }
   }
@@ -169,7 +170,7 @@ void CertificateLatency(benchmark::State& state) {
         for (const auto& a : got) {
           if (a.data.header().seq() != seq) continue;
           acked = true;
-          if (a.data.code() != "ok") failed = true;
+          if (!a.data.text().empty()) failed = true;
           latencies.push_back(static_cast<double>(a.data.count()) * 1e-6);
         }
       }

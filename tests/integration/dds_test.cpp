@@ -176,7 +176,7 @@ TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
     return wait_sample(
         status,
         [&](const msg::MissionStatus& st) {
-          return st.state() == "HOLD" && st.certified_area_m2() >= min_area;
+          return st.state() == msg::MODE_HOLD && st.certified_area_m2() >= min_area;
         },
         milliseconds(5000));
   };
@@ -256,11 +256,11 @@ TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
     const auto e = wait_sample(
         events,
         [&](const msg::MissionEvent& ev) {
-          return ev.code() == "certificate_rejected" && ev.count() == i + 1;
+          return ev.code() == msg::EVENT_CERTIFICATE_REJECTED && ev.count() == i + 1;
         },
         milliseconds(5000));
     ASSERT_TRUE(e.has_value()) << rover.log();
-    EXPECT_EQ(e->data.severity(), "warn");
+    EXPECT_EQ(e->data.severity(), msg::SEVERITY_WARN);
     EXPECT_EQ(e->data.text().rfind(bad[i].field, 0), 0u) << e->data.text();
     ASSERT_TRUE(rover.running()) << rover.log();
   }
@@ -270,7 +270,7 @@ TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
       status, [&](const msg::MissionStatus& x) { return x.rejected_messages() == bad.size(); },
       milliseconds(5000));
   ASSERT_TRUE(st.has_value()) << rover.log();
-  EXPECT_EQ(st->data.state(), "HOLD");
+  EXPECT_EQ(st->data.state(), msg::MODE_HOLD);
   EXPECT_TRUE(rover.running());
   rover.stop();
 }
@@ -289,7 +289,7 @@ TEST(Dds, RoverNoticesAKilledScoutWithinTheLivelinessLease) {
   ASSERT_TRUE(wait_sample(
                   status,
                   [](const msg::MissionStatus& st) {
-                    return st.state() == "HOLD" && st.error_code() == 0 &&
+                    return st.state() == msg::MODE_HOLD && st.error_code() == 0 &&
                            st.certified_area_m2() > 0.0;
                   },
                   milliseconds(5000))
@@ -298,18 +298,18 @@ TEST(Dds, RoverNoticesAKilledScoutWithinTheLivelinessLease) {
   const auto t_kill = transport::monotonic_ns();
   scout.kill9();
   const auto e = wait_sample(
-      events, [](const msg::MissionEvent& ev) { return ev.code() == "scout_lost"; },
+      events, [](const msg::MissionEvent& ev) { return ev.code() == msg::EVENT_SCOUT_LOST; },
       milliseconds(5000));
   ASSERT_TRUE(e.has_value()) << rover.log();
   const double latency_s = static_cast<double>(e->receive_monotonic_ns - t_kill) * 1e-9;
   std::cout << "scout SIGKILLed: rover reported scout_lost after " << latency_s << " s\n";
   EXPECT_LE(latency_s, 1.5);
-  EXPECT_EQ(e->data.severity(), "error");
+  EXPECT_EQ(e->data.severity(), msg::SEVERITY_ERROR);
   const auto st = wait_sample(
       status, [](const msg::MissionStatus& x) { return x.error_code() == 1; }, milliseconds(2000));
   ASSERT_TRUE(st.has_value());
-  EXPECT_EQ(st->data.state(), "HOLD");
-  EXPECT_EQ(st->data.outcome(), "scout lost");
+  EXPECT_EQ(st->data.state(), msg::MODE_HOLD);
+  EXPECT_EQ(st->data.detail(), "scout lost");
   EXPECT_TRUE(rover.running());
 }
 
@@ -503,7 +503,7 @@ TEST(Dds, ForgedCertificatesChangeNothing) {
   rover_events.take(events);
   long refused = 0;
   for (const auto& e : events) {
-    if (e.data.code() == "certificate_rejected" &&
+    if (e.data.code() == msg::EVENT_CERTIFICATE_REJECTED &&
         e.data.text().rfind("polygons[0]: reaches outside", 0) == 0) {
       ++refused;
     }
@@ -528,15 +528,16 @@ TEST(Dds, RoverStopsSafelyOnAnInternalError) {
   Process scout(bin("saegt-scout"), {"--scenario", sc}, dir + "/scout.log");
   Process sim(bin("saegt-sim"), {"--scenario", sc, "--out", dir + "/out"}, dir + "/sim.log");
   const auto e = wait_sample(
-      events, [](const msg::MissionEvent& ev) { return ev.code() == "internal_error"; },
+      events, [](const msg::MissionEvent& ev) { return ev.code() == msg::EVENT_INTERNAL_ERROR; },
       milliseconds(60000));
   ASSERT_TRUE(e.has_value()) << rover.log();
-  EXPECT_EQ(e->data.severity(), "error");
+  EXPECT_EQ(e->data.severity(), msg::SEVERITY_ERROR);
   EXPECT_NE(e->data.text().find("injected fault at tick 300"), std::string::npos);
   EXPECT_EQ(rover.wait(milliseconds(10000)).value_or(-1), 1) << rover.log();
   EXPECT_NE(rover.log().find("internal error"), std::string::npos) << rover.log();
   const auto st = wait_sample(
-      status, [](const msg::MissionStatus& x) { return x.state() == "ERROR"; }, milliseconds(5000));
+      status, [](const msg::MissionStatus& x) { return x.state() == msg::MODE_ERROR; },
+      milliseconds(5000));
   EXPECT_TRUE(st.has_value());
   const auto c = wait_sample(
       cmds, [](const msg::VelocityCommand& x) { return x.done(); }, milliseconds(5000));
@@ -590,7 +591,7 @@ TEST(Dds, ReceiversBoundWhatTheyBuffer) {
   const auto refusals = wait_sample(
       rover_events,
       [&](const msg::MissionEvent& ev) {
-        refused += ev.code() == "input_rejected" &&
+        refused += ev.code() == msg::EVENT_INPUT_REJECTED &&
                    ev.text().find("ticks ahead of tick 0") != std::string::npos;
         return refused == 2;
       },
@@ -610,7 +611,7 @@ TEST(Dds, ReceiversBoundWhatTheyBuffer) {
   const auto e = wait_sample(
       scout_events,
       [](const msg::MissionEvent& ev) {
-        return ev.code() == "input_rejected" && ev.text().rfind("history:", 0) == 0;
+        return ev.code() == msg::EVENT_INPUT_REJECTED && ev.text().rfind("history:", 0) == 0;
       },
       milliseconds(5000));
   ASSERT_TRUE(e.has_value()) << scout.log();
@@ -625,7 +626,7 @@ TEST(Dds, ReceiversBoundWhatTheyBuffer) {
   EXPECT_TRUE(wait_sample(
                   rover_events,
                   [&](const msg::MissionEvent& ev) {
-                    more += ev.code() == "input_rejected";
+                    more += ev.code() == msg::EVENT_INPUT_REJECTED;
                     return more == 1;
                   },
                   milliseconds(5000))
@@ -647,7 +648,7 @@ TEST(Dds, ReceiversBoundWhatTheyBuffer) {
   const auto sim_refused = wait_sample(
       sim_events,
       [](const msg::MissionEvent& ev) {
-        return ev.code() == "command_rejected" &&
+        return ev.code() == msg::EVENT_COMMAND_REJECTED &&
                ev.text().find("ticks ahead") != std::string::npos;
       },
       milliseconds(5000));
@@ -712,7 +713,7 @@ nlohmann::json kill_and_restart_scout(const std::string& name,
   const auto hold = wait_sample(
       status,
       [](const msg::MissionStatus& st) {
-        return st.state() == "HOLD" && st.outcome() == "scout lost";
+        return st.state() == msg::MODE_HOLD && st.detail() == "scout lost";
       },
       milliseconds(5000));
   EXPECT_TRUE(hold.has_value()) << rover.log();
@@ -745,12 +746,13 @@ nlohmann::json kill_and_restart_scout(const std::string& name,
   // (Its `rejoined` event is informative only; the proof is below: the mission can only end
   // with exit status 0 once the scout answers again.)
   if (const auto e = wait_sample(
-          scout_events, [](const msg::MissionEvent& ev) { return ev.code() == "rejoined"; },
+          scout_events,
+          [](const msg::MissionEvent& ev) { return ev.code() == msg::EVENT_REJOINED; },
           milliseconds(10000))) {
     std::cout << name << ": " << e->data.text() << "\n";
   }
   EXPECT_TRUE(wait_sample(
-                  status, [](const msg::MissionStatus& st) { return st.state() != "HOLD"; },
+                  status, [](const msg::MissionStatus& st) { return st.state() != msg::MODE_HOLD; },
                   milliseconds(10000))
                   .has_value())
       << rover.log();
@@ -762,7 +764,8 @@ nlohmann::json kill_and_restart_scout(const std::string& name,
 // scout rejoins.
 TEST(Dds, RoverHoldsWhenTheScoutIsKilledAndResumesWhenItRestarts) {
   const auto m = kill_and_restart_scout(
-      "rover_hold", [](const msg::MissionStatus& st) { return st.state() == "DRIVE"; }, true);
+      "rover_hold", [](const msg::MissionStatus& st) { return st.state() == msg::MODE_DRIVE; },
+      true);
   EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
   EXPECT_EQ(m["rover_unsafe_steps"], 0);
   EXPECT_EQ(m["rover_uncertified_steps"], 0);
@@ -774,7 +777,7 @@ TEST(Dds, RoverHoldsWhenTheScoutIsKilledAndResumesWhenItRestarts) {
 TEST(Dds, ScoutKilledMidExplorationRejoinsWithTheSameDecisions) {
   const auto m = kill_and_restart_scout(
       "scout_rejoin",
-      [](const msg::MissionStatus& st) { return st.outcome() == "goal not certified yet"; }, false);
+      [](const msg::MissionStatus& st) { return st.detail() == "goal not certified yet"; }, false);
   const std::string dir = work_dir("scout_rejoin_inproc");
   Process inproc(bin("saegt"),
                  {"mission", "--scenario", source("config/scenarios/rover_escort.yaml"), "--out",
@@ -869,7 +872,7 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
       sts.clear();
       status.take(sts);
       for (const auto& st : sts) {
-        if (st.data.state() == "DRIVE") return true;
+        if (st.data.state() == msg::MODE_DRIVE) return true;
       }
     }
     return false;
@@ -889,7 +892,7 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
     sts.clear();
     status.take(sts);
     for (const auto& st : sts) {
-      held = held || (st.data.state() == "HOLD" && st.data.outcome() == "scout lost");
+      held = held || (st.data.state() == msg::MODE_HOLD && st.data.detail() == "scout lost");
     }
   }
   ASSERT_TRUE(held) << rover.log();

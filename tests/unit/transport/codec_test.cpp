@@ -72,6 +72,7 @@ struct Fixture {
     msg::SafeRegion m = encode_safe_region(c);
     m.agent_id("scout");
     m.header().mission_id("test/seed=1");
+    m.header().frame_id("map");
     m.header().seq(5);
     seal(m);
     return m;
@@ -163,6 +164,7 @@ TEST(SafeRegion, ValidationNamesTheField) {
        true},
       {"crc32", [](msg::SafeRegion& m) { m.radii()[3] ^= 1; }, false},
       {"crc32", [](msg::SafeRegion& m) { m.header().seq(6); }, false},
+      {"crc32", [](msg::SafeRegion& m) { m.header().frame_id("odom"); }, false},
       {"crc32", [](msg::SafeRegion& m) { m.crc32(m.crc32() + 1); }, false},
   };
   for (const auto& c : cases) {
@@ -229,6 +231,7 @@ TEST(SafeRegion, CrcIsOverTheCanonicalLittleEndianBytes) {
   };
   text(m.agent_id());
   text(m.header().mission_id());
+  text(m.header().frame_id());
   le(m.header().seq(), 8);
   le(m.header().sim_time_ns(), 8);
   le(m.epoch(), 4);

@@ -1,0 +1,434 @@
+#include "dds_agents.hpp"
+
+#include <cmath>
+#include <iostream>
+
+#include "codec.hpp"
+#include "protocol.hpp"
+#include "saegt/geometry/certified_region.hpp"
+#include "topics.hpp"
+
+namespace saegt::sim_host {
+
+using transport::Role;
+namespace topics = transport::topics;
+using harness::Reply;
+
+namespace {
+mission::WriterLiveliness liveliness(const transport::WriterStatus& w) {
+  return {w.alive, w.not_alive_total};
+}
+}  // namespace
+
+void Link::reject(msg::EventCode code, const std::string& text) {
+  ++rejected;
+  events.publish(msg::SEVERITY_WARN, code, text, now_ns());
+}
+
+bool Link::in_window(std::uint64_t seq, std::uint64_t tick, const std::string& what) {
+  if (transport::in_lockstep_window(seq, tick)) return true;
+  if (seq >= tick) {
+    reject(msg::EVENT_COMMAND_REJECTED, what + ": header.seq " + std::to_string(seq) +
+                                            " is more than " +
+                                            std::to_string(transport::kLockstepWindow) +
+                                            " ticks ahead of tick " + std::to_string(tick));
+  }
+  return false;
+}
+
+// --- The scout. -------------------------------------------------------------------------------
+
+DdsScout::DdsScout(Link& l, const std::string& agent)
+    : l_(l),
+      agent_(agent),
+      grid_(l.scenario.grid),
+      state_out_(l.participant, topics::state(agent), Role::kStream),
+      meas_out_(l.participant, topics::measurement(agent), Role::kStream),
+      history_out_(l.participant, topics::history(agent), Role::kCertificate),
+      cmd_in_(l.participant, topics::cmd_vel(agent), Role::kStream),
+      region_in_(l.participant, topics::safe_region(agent), Role::kCertificate),
+      status_in_(l.participant, topics::status(agent), Role::kStream),
+      frontier_in_(l.participant, topics::frontier(agent), Role::kStream),
+      subgoal_in_(l.participant, topics::subgoal(agent), Role::kStream),
+      acceptor_(mission::AcceptanceParams{
+          l.mission_id, l.scenario.grid, l.scenario.scout.explorer.safety.h,
+          l.scenario.scout.explorer.safety.lipschitz, l.scenario.scout.explorer.safety.beta}),
+      link_(l.agent_timeout_s) {
+  waitset_.attach(cmd_in_);
+  waitset_.attach(region_in_);
+  waitset_.attach(status_in_);
+  history_.bootstrap = l.scenario.bootstrap_measurements > 0;
+}
+
+double DdsScout::wall_s() const {
+  return std::chrono::duration<double>(Clock::now() - started_).count();
+}
+
+// Takes everything available; keeps the newest valid certificate, status, frontier, subgoal.
+void DdsScout::drain() {
+  std::vector<transport::Sample<msg::VelocityCommand>> cmds;
+  cmd_in_.take(cmds);
+  for (const auto& c : cmds) {
+    if (c.data.header().mission_id() != l_.mission_id) continue;
+    if (!std::isfinite(c.data.vx()) || !std::isfinite(c.data.vy())) {
+      l_.reject(msg::EVENT_COMMAND_REJECTED, "non-finite velocity");
+      continue;
+    }
+    if (!l_.in_window(c.data.header().seq(), tick_, "scout command")) continue;
+    commands_[c.data.header().seq()] = c.data;
+  }
+  std::vector<transport::Sample<msg::SafeRegion>> regions;
+  region_in_.take(regions);
+  for (const auto& r : regions) {
+    // The simulator judges the agents against certificates it has verified itself: a refused
+    // one changes nothing.
+    std::string why;
+    auto claim = transport::decode_safe_region(r.data, &l_.scenario.grid, why);
+    std::optional<mission::Verdict> v;
+    if (claim) v = acceptor_.offer(std::move(*claim), wall_s());
+    if (!claim || !*v) {
+      const std::string text = claim ? v->rejection->text() : why;
+      l_.reject(msg::EVENT_CERTIFICATE_REJECTED, text);
+      std::cerr << "saegt-sim: certificate rejected: " << text << "\n";
+      continue;
+    }
+    certificate_ = v->accepted;
+  }
+  std::vector<transport::Sample<msg::MissionStatus>> statuses;
+  status_in_.take(statuses);
+  for (const auto& st : statuses) {
+    if (st.data.header().mission_id() == l_.mission_id) status_ = st.data;
+  }
+  std::vector<transport::Sample<msg::Frontier>> frontiers;
+  frontier_in_.take(frontiers);
+  for (const auto& f : frontiers) {
+    if (f.data.header().mission_id() == l_.mission_id) frontier_ = f.data;
+  }
+  std::vector<transport::Sample<msg::Subgoal>> subgoals;
+  subgoal_in_.take(subgoals);
+  for (const auto& g : subgoals) {
+    if (g.data.header().mission_id() == l_.mission_id) subgoal_ = g.data;
+  }
+}
+
+template <typename Pred>
+bool DdsScout::wait_for(Pred&& pred, double timeout_s) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  while (true) {
+    drain();
+    if (pred()) return true;
+    if (transport::stop_requested() || Clock::now() > deadline) return false;
+    waitset_.wait(std::chrono::milliseconds(20));
+  }
+}
+
+// Everything the scout was told (its history) is kept, for a restarted scout to replay.
+void DdsScout::publish_tick(const mission::ScoutTick& t) {
+  if (published_ && *published_ == t.tick) return;  // a lost scout's tick is not repeated
+  published_ = t.tick;
+  history_.positions.push_back(t.position);
+  if (!t.readings.empty()) history_.readings[t.tick] = t.readings;
+  transport::ScoutTickMessages m = transport::encode_scout_tick(agent_, l_.mission_id, t);
+  if (l_.world) {
+    const auto& a = l_.world->state(0);
+    m.state.heading(a.heading);
+    m.state.distance_m(a.distance);
+    m.state.unsafe_steps(static_cast<std::uint32_t>(a.unsafe_steps));
+    m.state.trapped(a.trapped);
+  }
+  m.state.vx(last_velocity_.x);
+  m.state.vy(last_velocity_.y);
+  if (m.readings) meas_out_.write(*m.readings);
+  state_out_.write(m.state);
+}
+
+void DdsScout::publish_history() {
+  history_.next_tick = tick_;
+  history_out_.write(transport::encode_history(agent_, l_.mission_id,
+                                               transport::to_seconds(l_.now_ns()), history_));
+}
+
+harness::ScoutReply DdsScout::end(const std::string& why) {
+  harness::ScoutReply r;
+  r.kind = Reply::kEnd;
+  r.end = transport::stop_requested() ? "stopped" : why;
+  return r;
+}
+
+// The command answering `tick` (there), once the certificate it names is here.
+harness::ScoutReply DdsScout::answer(std::uint64_t tick) {
+  const msg::VelocityCommand c = commands_.at(tick);
+  commands_.erase(commands_.begin(), commands_.upper_bound(tick));
+  const std::uint64_t need = c.certificate_seq();
+  if (need > 0 && !wait_for([&] { return certificate_ && certificate_->claim.seq >= need; },
+                            l_.agent_timeout_s)) {
+    l_.events.publish(msg::SEVERITY_ERROR, msg::EVENT_AGENT_LOST,
+                      "certificate " + std::to_string(need) + " never arrived", l_.now_ns());
+    return end("agent_lost");
+  }
+  harness::ScoutReply r;
+  r.answer = transport::decode_answer(c, certificate_seq_);
+  certificate_seq_ = r.answer.certificate_seq;
+  if (certificate_) r.certificate = certificate_->certificate;
+  last_velocity_ = r.answer.velocity;
+  if (r.answer.done) {
+    link_.finish();  // tick_ stays at the tick it answered `done` (a restarted scout's history)
+  } else {
+    ++tick_;
+  }
+  return r;
+}
+
+// Real time: one control period of wall time, the latest command (zero without one).
+harness::ScoutReply DdsScout::realtime_answer() {
+  while (Clock::now() < next_tick_at_ && !transport::stop_requested()) {
+    drain();
+    waitset_.wait(std::chrono::milliseconds(2));
+  }
+  if (transport::stop_requested()) return end("stopped");
+  next_tick_at_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(l_.scenario.control_dt));
+  drain();
+  msg::VelocityCommand c;
+  if (!commands_.empty()) c = commands_.rbegin()->second;
+  commands_.clear();
+  harness::ScoutReply r;
+  r.answer = transport::decode_answer(c, certificate_seq_);
+  certificate_seq_ = r.answer.certificate_seq;
+  if (certificate_) r.certificate = certificate_->certificate;
+  last_velocity_ = r.answer.velocity;
+  if (r.answer.done) {
+    link_.finish();
+  } else {
+    ++tick_;
+  }
+  return r;
+}
+
+harness::ScoutReply DdsScout::step(const mission::ScoutTick& t) {
+  using Change = mission::AgentLink::Change;
+  if (link_.lost()) {
+    // A restarted scout rejoins by answering the tick it was lost at (after replaying the
+    // history published when it was lost).
+    drain();
+    if (link_.observe(liveliness(cmd_in_.writers()), commands_.count(tick_) > 0, wall_s()) ==
+        Change::kBack) {
+      l_.events.publish(msg::SEVERITY_INFO, msg::EVENT_AGENT_BACK,
+                        agent_ + " rejoined at tick " + std::to_string(tick_), l_.now_ns());
+      return answer(tick_);
+    }
+    if (link_.timed_out(wall_s())) return end("agent_lost");
+    harness::ScoutReply r;
+    r.kind = Reply::kAbsent;
+    return r;
+  }
+  publish_tick(t);
+  if (l_.realtime) return realtime_answer();
+  Change change = Change::kNone;
+  const bool got = wait_for(
+      [&] {
+        change = link_.observe(liveliness(cmd_in_.writers()), commands_.count(tick_) > 0, wall_s());
+        return change == Change::kLost || commands_.count(tick_) > 0;
+      },
+      l_.agent_timeout_s);
+  if (change == Change::kLost) {
+    // Liveliness lost (lease 1 s): the process is gone. Publish what a restarted scout needs.
+    l_.events.publish(msg::SEVERITY_ERROR, msg::EVENT_AGENT_LOST,
+                      agent_ + " lost liveliness at tick " + std::to_string(tick_), l_.now_ns());
+    publish_history();
+    harness::ScoutReply r;
+    r.kind = Reply::kAbsent;
+    return r;
+  }
+  if (!got) {
+    if (!transport::stop_requested()) {
+      l_.events.publish(msg::SEVERITY_ERROR, msg::EVENT_AGENT_LOST,
+                        "no command from " + agent_ + " for tick " + std::to_string(tick_) +
+                            " within " + std::to_string(l_.agent_timeout_s) + " s",
+                        l_.now_ns());
+    }
+    return end("agent_lost");
+  }
+  return answer(tick_);
+}
+
+// A finished scout still serves the certificate the rover drives on: notice its loss, and its
+// return (a restarted scout replays to the end and answers its last tick again).
+harness::ScoutReply DdsScout::idle(double) {
+  using Change = mission::AgentLink::Change;
+  drain();
+  harness::ScoutReply r;
+  // tick_ is the tick it answered `done`: a restarted scout replays up to it and answers it.
+  const Change c =
+      link_.observe(liveliness(cmd_in_.writers()), commands_.count(tick_) > 0, wall_s());
+  if (c == Change::kBack) {
+    commands_.erase(commands_.begin(), commands_.upper_bound(tick_));
+    l_.events.publish(msg::SEVERITY_INFO, msg::EVENT_AGENT_BACK, agent_ + " is back (finished)",
+                      l_.now_ns());
+  } else if (c == Change::kLost) {
+    l_.events.publish(msg::SEVERITY_ERROR, msg::EVENT_AGENT_LOST,
+                      agent_ + " lost liveliness after finishing", l_.now_ns());
+    publish_history();
+  }
+  if (link_.timed_out(wall_s())) return end("agent_lost");
+  if (link_.lost()) r.kind = Reply::kAbsent;
+  return r;
+}
+
+record::ScoutSummary DdsScout::summary() {
+  // The scout's final status (it is published before its last command).
+  wait_for([&] { return status_ && status_->state() == msg::MODE_DONE; },
+           link_.finished() ? 5.0 : 0.5);
+  record::ScoutSummary sc;
+  sc.outcome = status_ ? transport::to_string(status_->outcome()) : "running";
+  if (status_) {
+    const auto& st = *status_;
+    sc.iterations = static_cast<int>(st.iteration());
+    sc.time_steps = static_cast<int>(st.time_steps());
+    sc.measurements = static_cast<long>(st.measurements());
+    sc.shield_activations = static_cast<long>(st.shield_activations());
+    sc.controller_fallbacks = static_cast<long>(st.controller_fallbacks());
+    sc.fallback_reasons = transport::decode_reasons(st.fallback_reasons());
+    sc.step_ms_median = st.step_compute_ms_median();
+    sc.step_ms_p95 = st.step_compute_ms_p95();
+    sc.step_ms_max = st.step_compute_ms_max();
+  }
+  if (certificate_) sc.safe = certificate_->claim.safe;
+  return sc;
+}
+
+void DdsScout::draw(render::MapPicture& pic, core::Vec2 scout_position) const {
+  const core::Grid grid(grid_);
+  const std::size_t n = static_cast<std::size_t>(grid.size());
+  pic.safe = certificate_ ? certificate_->claim.safe : std::vector<std::uint8_t>(n, 0);
+  pic.frontier.assign(n, 0);
+  if (frontier_) {
+    for (std::uint32_t k : frontier_->cells()) {
+      if (k < n) pic.frontier[k] = 1;
+    }
+  }
+  if (subgoal_ && subgoal_->valid()) {
+    pic.subgoal = core::Vec2{subgoal_->target().x(), subgoal_->target().y()};
+    for (const auto& p : subgoal_->path()) pic.planned_path.push_back({p.x(), p.y()});
+  }
+  if (certificate_) {
+    // The obstacles of the certified polygon around the scout, rebuilt from the certificate as
+    // received (workspace minus P), as the in-process picture shows them.
+    if (const auto reg =
+            geometry::build_certified_region(grid, *certificate_->certificate, scout_position);
+        reg.region) {
+      pic.obstacles = reg.region->pockets;
+      pic.obstacles.insert(pic.obstacles.end(), reg.region->interior.begin(),
+                           reg.region->interior.end());
+    }
+  }
+}
+
+std::vector<geometry::PolygonWithHoles> DdsScout::final_polygons(core::Vec2) const {
+  return certificate_ ? certificate_->claim.polygons : std::vector<geometry::PolygonWithHoles>{};
+}
+
+// --- The rover. -------------------------------------------------------------------------------
+
+DdsRover::DdsRover(Link& l, const std::string& agent)
+    : l_(l),
+      agent_(agent),
+      state_out_(l.participant, topics::state(agent), Role::kStream),
+      cmd_in_(l.participant, topics::cmd_vel(agent), Role::kStream),
+      status_in_(l.participant, topics::status(agent), Role::kStream),
+      plan_in_(l.participant, topics::plan(agent), Role::kStream) {
+  waitset_.attach(cmd_in_);
+  waitset_.attach(status_in_);
+}
+
+void DdsRover::drain() {
+  std::vector<transport::Sample<msg::VelocityCommand>> cmds;
+  cmd_in_.take(cmds);
+  for (const auto& c : cmds) {
+    if (c.data.header().mission_id() != l_.mission_id) continue;
+    if (!std::isfinite(c.data.vx()) || !std::isfinite(c.data.omega())) {
+      l_.reject(msg::EVENT_COMMAND_REJECTED, "rover: non-finite velocity");
+      continue;
+    }
+    if (!l_.in_window(c.data.header().seq(), tick_, "rover command")) continue;
+    commands_[c.data.header().seq()] = c.data;
+  }
+  std::vector<transport::Sample<msg::MissionStatus>> statuses;
+  status_in_.take(statuses);
+  for (const auto& st : statuses) {
+    if (st.data.header().mission_id() == l_.mission_id) status_ = st.data;
+  }
+  std::vector<transport::Sample<msg::RoverPlan>> plans;
+  plan_in_.take(plans);
+  for (const auto& p : plans) {
+    if (p.data.header().mission_id() == l_.mission_id) plan_ = p.data;
+  }
+}
+
+harness::RoverReply DdsRover::step(const mission::RoverTick& t) {
+  tick_ = t.tick;
+  msg::AgentState st = transport::encode_rover_tick(agent_, l_.mission_id, t);
+  if (l_.world) {
+    const auto& r = l_.world->state(1);
+    st.distance_m(r.distance);
+    st.unsafe_steps(static_cast<std::uint32_t>(r.unsafe_steps));
+    st.trapped(r.trapped);
+  }
+  state_out_.write(st);
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(l_.agent_timeout_s);
+  harness::RoverReply r;
+  while (true) {
+    drain();
+    if (commands_.count(tick_) > 0) break;
+    if (transport::stop_requested() || std::chrono::steady_clock::now() > deadline) {
+      if (!transport::stop_requested()) {
+        l_.events.publish(msg::SEVERITY_ERROR, msg::EVENT_AGENT_LOST,
+                          "no command from " + agent_ + " for tick " + std::to_string(tick_),
+                          l_.now_ns());
+      }
+      r.kind = Reply::kEnd;
+      r.end = transport::stop_requested() ? "stopped" : "agent_lost";
+      return r;
+    }
+    waitset_.wait(std::chrono::milliseconds(20));
+  }
+  const msg::VelocityCommand c = commands_.at(tick_);
+  commands_.erase(commands_.begin(), commands_.upper_bound(tick_));
+  r.command = {c.vx(), c.omega()};
+  r.done = c.done();
+  done_ = done_ || r.done;
+  return r;
+}
+
+harness::RoverReport DdsRover::report() {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
+  while (true) {
+    drain();
+    if (status_ && (!done_ || status_->state() == msg::MODE_DONE)) break;
+    if (transport::stop_requested() || std::chrono::steady_clock::now() > deadline) break;
+    waitset_.wait(std::chrono::milliseconds(20));
+  }
+  harness::RoverReport rep;
+  rep.reached_goal = status_ && status_->state() == msg::MODE_DONE;
+  rep.state = status_ ? transport::to_string(status_->state()) : "WAIT";
+  rep.reason = status_ ? status_->detail() : "no status from the rover";
+  if (status_) {
+    rep.plans = static_cast<int>(status_->plans());
+    rep.replans = static_cast<int>(status_->replans());
+    rep.holds = static_cast<int>(status_->holds());
+    rep.shielded_periods = static_cast<long>(status_->shield_activations());
+  }
+  rep.last_plan_status = plan_ ? transport::to_string(plan_->status()) : "";
+  return rep;
+}
+
+std::vector<core::Vec2> DdsRover::plan() const {
+  std::vector<core::Vec2> out;
+  if (plan_) {
+    for (const auto& q : plan_->path()) out.push_back({q.x(), q.y()});
+  }
+  return out;
+}
+
+}  // namespace saegt::sim_host
