@@ -31,7 +31,7 @@ saegt_dds_test(MissionOverDdsEqualsInProcessNavigationA 105 900 integration slow
 saegt_dds_test(ProcessesBindOnlyLoopback 106 120 integration)
 saegt_dds_test(LaunchStopsEverythingOnSigint 107 120 integration)
 saegt_dds_test(LaunchRejectsABadScenarioBeforeStartingAnything 108 60 integration)
-saegt_dds_test(RoverEscortOverDds 109 400 integration)
+saegt_dds_test(RoverEscortOverDdsEqualsInProcess 109 400 integration)
 saegt_dds_test(RoverHoldsWhenTheScoutIsKilledAndResumesWhenItRestarts 110 300 integration)
 saegt_dds_test(ScoutKilledMidExplorationRejoinsWithTheSameDecisions 112 300 integration)
 saegt_dds_test(RoverResumesWhenTheScoutReturns 111 120 integration)

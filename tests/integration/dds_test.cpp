@@ -37,9 +37,14 @@ using std::chrono::milliseconds;
 
 const std::string kScenario = source("config/scenarios/default.yaml");
 
+std::string work_path(const std::string& name) {
+  return (fs::temp_directory_path() /
+          ("saegt_it_" + std::to_string(transport::domain_from_env()) + "_" + name))
+      .string();
+}
+
 std::string work_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("saegt_it_" + std::to_string(transport::domain_from_env()) + "_" + name);
+  const fs::path d = work_path(name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();
@@ -331,11 +336,15 @@ void expect_same_mission(const std::string& scenario_file, const std::string& se
   const auto a = read_json(dir + "/inproc/metrics.json");
   const auto b = read_json(dir + "/dds/metrics.json");
   EXPECT_EQ(b["transport"], "dds");
-  for (const char* key : {"iterations", "certified_area_m2", "time_steps", "measurements",
-                          "outcome", "path_length_m", "unsafe_steps", "false_safe_cells",
-                          "sim_time_s", "shield_activations", "controller_fallbacks"}) {
-    EXPECT_EQ(a[key], b[key]) << key;
-  }
+  // The same harness runs both: metrics.json is the same less the wall times and the DDS fields.
+  auto same_part = [](nlohmann::json m) {
+    for (const char* k : {"wall_time_s", "iteration_compute_ms", "transport", "lockstep", "ticks",
+                          "rejected_messages"}) {
+      m.erase(k);
+    }
+    return m;
+  };
+  EXPECT_EQ(same_part(a), same_part(b));
   EXPECT_EQ(b["uncertified_steps"], 0);
   // Every certificate the scout published passed the simulator's verification.
   EXPECT_EQ(b["rejected_messages"], 0);
@@ -400,22 +409,17 @@ TEST(Dds, LaunchRejectsABadScenarioBeforeStartingAnything) {
 }
 
 // The rover reaches its goal over DDS, only on certified ground (both agents 0 unsafe steps).
-TEST(Dds, RoverEscortOverDds) {
-  const std::string dir = work_dir("escort");
-  Process launch(bin("saegt"),
-                 {"launch", "--scenario", source("config/scenarios/rover_escort.yaml"), "--out",
-                  dir + "/out", "--quiet", "--timeout", "300"},
-                 dir + "/launch.log");
-  ASSERT_EQ(launch.wait(milliseconds(320000)).value_or(-1), 0) << launch.log();
-  const auto m = read_json(dir + "/out/metrics.json");
+// The rover's tick names the scout's certificate in force, so the rover over DDS makes the same
+// decisions as in process: the same trace, tick for tick.
+TEST(Dds, RoverEscortOverDdsEqualsInProcess) {
+  expect_same_mission(source("config/scenarios/rover_escort.yaml"), "", "escort");
+  const auto m = read_json(work_path("escort") + "/dds/metrics.json");
   EXPECT_TRUE(m["reached_goal"].get<bool>());
   EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
   EXPECT_EQ(m["unsafe_steps"], 0);
   EXPECT_EQ(m["rover_unsafe_steps"], 0);
   EXPECT_EQ(m["rover_uncertified_steps"], 0);
   EXPECT_GT(m["rover_path_length_m"].get<double>(), 12.0);
-  std::cout << "rover over DDS: " << m["rover_path_length_m"] << " m in " << m["rover_time_s"]
-            << " s sim, plans " << m["plans"] << ", replans " << m["replans"] << "\n";
 }
 
 // An adversary on the mission's domain (no project code needed for it: it only rewrites the
@@ -849,6 +853,7 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
       st.x(pose.p.x);
       st.y(pose.p.y);
       st.heading(pose.theta);
+      st.scout_alive(true);  // this simulator hears the scout; the rover judges that itself
       state_out.write(st);
       const auto c = wait_sample(
           cmd_in, [&](const msg::VelocityCommand& v) { return v.header().seq() == tick; },
