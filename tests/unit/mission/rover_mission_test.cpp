@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "saegt/core/error.hpp"
+#include "saegt/mission/rover_agent.hpp"
 
 namespace saegt::mission {
 namespace {
@@ -135,6 +136,54 @@ TEST(RoverMission, RejectsBadParameters) {
   p = params();
   p.replan_gain = 1.0;
   EXPECT_THROW(RoverMission{p}, core::ConfigError);
+}
+
+// RoverAgent: the tick's certificate seq gates the answer; a current scout keeps the certificate
+// fresh, a final one never goes stale, and a scout the simulator does not hear means HOLD.
+TEST(RoverAgent, ReadinessFreshnessAndLiveliness) {
+  Sim s;
+  s.params = params();
+  s.params.stale_after_s = 2.0;
+  s.pose = {s.params.start, 0.0};
+  RoverAgent a(s.params, 0.1);
+  RoverTick t;
+  t.pose = s.pose;
+  t.scout_alive = true;
+  EXPECT_TRUE(a.ready(t));  // certificate_seq 0: nothing to wait for
+  t.certificate_seq = 1;
+  EXPECT_FALSE(a.ready(t));
+  s.certify(box(20, 4, false));
+  a.offer(s.cert);
+  EXPECT_TRUE(a.ready(t));
+  a.offer(rover_certificate(s.params, {box(10, 4, false)}, 1, 0.0));  // not newer: ignored
+  EXPECT_EQ(a.certificate(), s.cert);
+  // Current: never stale however old the certificate.
+  t.scout_current = true;
+  for (int i = 0; i < 40; ++i) {
+    t.now_s = 0.1 * i;
+    a.step(t);
+  }
+  EXPECT_EQ(a.mission().state(), RoverState::kDrive);
+  // Not current: stale after 2 s of sim time.
+  t.scout_current = false;
+  t.now_s = 6.0;
+  a.step(t);
+  EXPECT_EQ(a.mission().reason(), "certificate stale");
+  // Final: never stale.
+  t.scout_finished = true;
+  t.now_s = 7.0;
+  a.step(t);
+  EXPECT_EQ(a.mission().state(), RoverState::kDrive);
+  // Not heard by the simulator, or not by the receiver itself: HOLD.
+  t.scout_alive = false;
+  a.step(t);
+  EXPECT_EQ(a.mission().reason(), "scout lost");
+  t.scout_alive = true;
+  a.step(t, false);
+  EXPECT_EQ(a.mission().reason(), "scout lost");
+  const RoverCommand c = a.step(t, true);
+  EXPECT_EQ(a.mission().state(), RoverState::kDrive);
+  EXPECT_NE(c.v + c.omega, 0.0);
 }
 
 }  // namespace

@@ -1,0 +1,144 @@
+// mission::ScoutAgent: the scout as a lockstep agent (bootstrap, certificate numbering, replay).
+#include "saegt/mission/scout_agent.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "test_util.hpp"
+
+namespace saegt::mission {
+namespace {
+
+using core::Vec2;
+
+struct World {
+  core::Grid g = test::grid_of(24, 12, 0.25);
+  ScoutParams p = [] {
+    ScoutParams q;
+    q.explorer.gp.kernel = {300.0, 0.8, 10.0, 1500.0, 0.0};
+    q.explorer.safety.beta = 9.0;
+    q.explorer.safety.lipschitz = 100.0;
+    q.explorer.safety.h = 1000.0;
+    q.explorer.goal = Vec2{5.1, 1.6};
+    q.max_iterations = 200;
+    return q;
+  }();
+  Vec2 start = g.centre(g.index(2, 6));
+  ScoutAgent make() const { return ScoutAgent(g, p, {g.index(2, 6)}, start, 0.1); }
+};
+
+// Drives an agent like the harness does; returns the history of what it was told, and its
+// answers.
+struct Walk {
+  ScoutHistory history;
+  std::vector<ScoutAnswer> answers;
+};
+Walk drive(ScoutAgent& a, int max_ticks) {
+  Walk r;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 10.0);
+  Vec2 pos = World{}.start;
+  ScoutTick t;
+  t.position = pos;
+  t.readings = {{pos, 1500.0 + noise(rng)}, {pos + Vec2{0.1, 0.0}, 1500.0 + noise(rng)}};
+  t.bootstrap = true;
+  r.history.bootstrap = true;
+  for (int k = 0; k < max_ticks; ++k) {
+    t.tick = static_cast<std::uint64_t>(k);
+    t.now_s = 0.1 * k;
+    r.history.positions.push_back(t.position);
+    if (!t.readings.empty()) r.history.readings[t.tick] = t.readings;
+    const ScoutAnswer ans = a.step(t);
+    r.answers.push_back(ans);
+    if (ans.done) break;
+    t.position = t.position + ans.velocity * 0.1;
+    t.readings.clear();
+    t.bootstrap = false;
+    if (ans.measure) t.readings.push_back({t.position, 1500.0 + noise(rng)});
+  }
+  return r;
+}
+
+TEST(ScoutAgent, NumbersCertificatesOnePerTimeStep) {
+  const World w;
+  ScoutAgent a = w.make();
+  const Walk r = drive(a, 100000);
+  ASSERT_TRUE(r.answers.back().done);
+  EXPECT_EQ(a.mission().outcome(), Outcome::kReachedGoal);
+  std::uint64_t seq = 0;
+  for (const ScoutAnswer& ans : r.answers) {
+    if (ans.time_step) ++seq;
+    EXPECT_EQ(ans.certificate_seq, seq);
+    if (ans.done) {
+      EXPECT_EQ(ans.velocity.norm(), 0.0);
+      EXPECT_FALSE(ans.measure);
+    }
+  }
+  // (The bootstrap batch and the first update share tick 0's time step.)
+  EXPECT_GT(seq, 2u);
+  EXPECT_EQ(a.certificate_seq(), seq);
+  EXPECT_EQ(a.next_tick(), r.answers.size());
+  EXPECT_GT(a.step_ms(1.0), 0.0);
+}
+
+// A restarted agent that replays ticks 0..n-1 answers tick n and every later tick exactly as an
+// uninterrupted one.
+TEST(ScoutAgent, ReplayMakesTheSameDecisions) {
+  const World w;
+  ScoutAgent live = w.make();
+  const Walk r = drive(live, 100000);
+  ASSERT_GT(r.answers.size(), 60u);
+  const std::uint64_t n = 40;
+  ScoutHistory h = r.history;
+  h.positions.resize(n + 1);
+  h.readings.erase(h.readings.upper_bound(n), h.readings.end());
+  h.next_tick = n;
+  ScoutAgent again = w.make();
+  ASSERT_FALSE(again.replay(h).has_value());
+  EXPECT_EQ(again.next_tick(), n);
+  EXPECT_EQ(again.certificate_seq(), r.answers[n - 1].certificate_seq);
+  for (std::uint64_t k = n; k < r.answers.size(); ++k) {
+    ScoutTick t;
+    t.tick = k;
+    t.position = r.history.positions[k];
+    if (const auto it = r.history.readings.find(k); it != r.history.readings.end()) {
+      t.readings = it->second;
+    }
+    const ScoutAnswer a = again.step(t);
+    ASSERT_EQ(a.velocity.x, r.answers[k].velocity.x) << "tick " << k;
+    ASSERT_EQ(a.velocity.y, r.answers[k].velocity.y) << "tick " << k;
+    ASSERT_EQ(a.certificate_seq, r.answers[k].certificate_seq) << "tick " << k;
+    ASSERT_EQ(a.done, r.answers[k].done);
+  }
+  EXPECT_EQ(again.mission().iterations(), live.mission().iterations());
+}
+
+TEST(ScoutAgent, RefusesAMalformedHistoryAndReplaysNothing) {
+  const World w;
+  ScoutAgent a = w.make();
+  ScoutHistory h;
+  h.positions = {w.start, w.start};
+  h.next_tick = 2;  // needs 3 positions
+  EXPECT_EQ(*a.replay(h), "history: 2 positions for tick 2, expected 3");
+  h.next_tick = ~std::uint64_t{0};  // cannot wrap around
+  EXPECT_TRUE(a.replay(h).has_value());
+  h.next_tick = 1;
+  h.positions[1] = {1e9, 0.0};
+  EXPECT_EQ(*a.replay(h), "history: a position is not a finite point inside the grid");
+  h.positions[1] = w.start;
+  h.readings[0] = {{w.start, std::nan("")}};
+  EXPECT_EQ(*a.replay(h), "history: a reading at tick 0 is not finite or not inside the grid");
+  EXPECT_EQ(a.next_tick(), 0u);
+  EXPECT_EQ(a.mission().explorer().t(), 0);
+}
+
+TEST(Quantile, IsTheElementAtFloorQn) {
+  EXPECT_EQ(quantile({}, 0.5), 0.0);
+  EXPECT_EQ(quantile({3, 1, 2}, 0.5), 2.0);
+  EXPECT_EQ(quantile({3, 1, 2}, 1.0), 3.0);
+  EXPECT_EQ(quantile({3, 1, 2}, 0.0), 1.0);
+}
+
+}  // namespace
+}  // namespace saegt::mission
