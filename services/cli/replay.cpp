@@ -292,7 +292,6 @@ std::string summarize_replay(const json& out, double resolution) {
   return s.str();
 }
 
-
 std::string read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) {

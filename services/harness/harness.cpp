@@ -1,4 +1,5 @@
 #include "harness.hpp"
+#include "setup.hpp"
 
 #include <chrono>
 #include <filesystem>
@@ -11,7 +12,7 @@ using core::Vec2;
 namespace {
 
 std::vector<sim::AgentSpec> specs_for(const scenario::Scenario& s, std::optional<double> radius) {
-  std::vector<sim::AgentSpec> specs = record::agent_specs(s);
+  std::vector<sim::AgentSpec> specs = scenario::agent_specs(s);
   if (radius && specs.size() > 1) specs[1].radius = *radius;
   return specs;
 }
@@ -27,7 +28,7 @@ MissionHarness::MissionHarness(const scenario::Scenario& s, HarnessOptions o)
       judge_(grid_),
       trace_(!o_.out_dir.empty() && o_.write_trace ? (fs::path(o_.out_dir) / "trace.csv").string()
                                                    : std::string()),
-      boot_(record::bootstrap_readings(s, sensor_)),
+      boot_(scenario::bootstrap_readings(s, sensor_)),
       truth_safe_(record::truth_safe_mask(s)) {
   for (const auto& m : boot_) measured_.push_back(m.position);
 }

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "judge.hpp"
 #include "record.hpp"
 #include "render.hpp"
 #include "saegt/mission/rover_agent.hpp"
@@ -132,7 +133,7 @@ class MissionHarness {
   core::Grid grid_;
   sim::World world_;
   sim::ProprioceptiveSensor sensor_;
-  record::CertificateJudge judge_;
+  harness::CertificateJudge judge_;
   record::TraceWriter trace_;
   std::vector<gp::Measurement> boot_;
   std::vector<std::uint8_t> truth_safe_;

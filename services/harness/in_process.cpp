@@ -19,7 +19,7 @@ ScoutReply InProcessScout::step(const mission::ScoutTick& tick) {
   }
   r.certificate = certificate_;
   if (r.answer.time_step && rover_) {
-    rover_->offer(record::certificate_polygons(m, grid_, tick.position), r.answer.certificate_seq,
+    rover_->offer(mission::published_polygons(m, grid_, tick.position), r.answer.certificate_seq,
                   tick.now_s);
   }
   return r;
@@ -66,7 +66,7 @@ void InProcessScout::draw(render::MapPicture& pic, core::Vec2) const {
 }
 
 std::vector<geometry::PolygonWithHoles> InProcessScout::final_polygons(core::Vec2 position) const {
-  return record::certificate_polygons(agent_.mission(), grid_, position);
+  return mission::published_polygons(agent_.mission(), grid_, position);
 }
 
 InProcessRover::InProcessRover(const scenario::Scenario& s) : agent_(*s.rover, s.control_dt) {}

@@ -21,10 +21,6 @@ using core::CellIndex;
 using core::ConfigError;
 using nlohmann::json;
 
-std::string mission_id(const scenario::Scenario& s) {
-  return s.name + "/seed=" + std::to_string(s.seed);
-}
-
 std::vector<std::uint8_t> truth_safe_mask(const scenario::Scenario& s) {
   const core::Grid grid(s.grid);
   const double h = s.scout.explorer.safety.h;
@@ -42,27 +38,6 @@ double reachable_safe_area(const core::Grid& grid, const std::vector<std::uint8_
   return static_cast<double>(count) * grid.resolution() * grid.resolution();
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i =
-      std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
-  return v[i];
-}
-
-std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::ScoutMission& scout,
-                                                             const core::Grid& grid,
-                                                             core::Vec2 position) {
-  // Built from the certificate as receivers decode it (radii rounded down to the wire's quantum),
-  // so that every receiver's exact check of the polygons against the discs passes.
-  if (auto r = geometry::build_certified_region(grid, safety::quantise_down(scout.certificate()),
-                                                position, scout.params().region);
-      r.region) {
-    return {r.region->exact};
-  }
-  return {};
-}
-
 void make_directory(const std::string& dir, const std::string& key) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -71,65 +46,6 @@ void make_directory(const std::string& dir, const std::string& key) {
         key, "\"" + dir + "\"",
         "a directory that can be created (" + (ec ? ec.message() : "not a directory") + ")");
   }
-}
-
-std::vector<sim::AgentSpec> agent_specs(const scenario::Scenario& s) {
-  sim::AgentSpec scout;
-  scout.name = "scout";
-  scout.kind = sim::AgentKind::kPoint;
-  scout.start = s.scout_start;
-  scout.max_speed = s.scout.speed;
-  std::vector<sim::AgentSpec> agents{scout};
-  if (s.rover) {
-    sim::AgentSpec r;
-    r.name = "rover";
-    r.kind = sim::AgentKind::kUnicycle;
-    r.start = s.rover->start;
-    r.heading = s.rover->start_heading;
-    r.max_speed = s.rover->tracker.speed;
-    r.max_turn_rate = s.rover->tracker.turn_rate;
-    r.radius = s.rover->radius;  // the whole footprint is judged, not its centre
-    agents.push_back(r);
-  }
-  return agents;
-}
-
-void CertificateJudge::set(std::shared_ptr<const safety::Certificate> discs,
-                           std::shared_ptr<const geometry::CellMask> strict) {
-  if (discs == discs_) return;
-  discs_ = std::move(discs);
-  strict_ = std::move(strict);
-  region_.reset();
-}
-
-bool CertificateJudge::segment_certified(core::Vec2 a, core::Vec2 b) const {
-  return discs_ != nullptr && discs_->covers_segment(a, b);
-}
-
-bool CertificateJudge::footprint_certified(const sim::Sweep& motion, double radius) {
-  if (discs_ == nullptr) return false;
-  if (!region_ || region_radius_ != radius) {
-    if (!strict_) {
-      strict_ = std::make_shared<const geometry::CellMask>(
-          geometry::strictly_certified_cells(grid_, *discs_));
-    }
-    planning::FootprintParams fp;
-    fp.radius = radius;
-    region_ = std::make_shared<const planning::FootprintRegion>(
-        geometry::trace_outline(grid_, *strict_), fp);
-    region_radius_ = radius;
-  }
-  if (!motion.arc) return region_->contains_capsule(motion.a, motion.b);
-  const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(motion.dtheta) / (M_PI / 8))));
-  const double step = std::abs(motion.dtheta) / pieces;
-  const double sagitta = motion.r * (1.0 - std::cos(0.5 * step));
-  for (int i = 0; i < pieces; ++i) {
-    if (!region_->contains_capsule(motion.at(static_cast<double>(i) / pieces),
-                                   motion.at(static_cast<double>(i + 1) / pieces), sagitta)) {
-      return false;
-    }
-  }
-  return true;
 }
 
 MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
@@ -222,21 +138,6 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
   r.metrics["passed"] = r.passed;
   r.metrics["failed_because"] = r.failed_because;
   return r;
-}
-
-std::vector<gp::Measurement> bootstrap_readings(const scenario::Scenario& s,
-                                                sim::ProprioceptiveSensor& sensor) {
-  const core::Grid grid(s.grid);
-  std::mt19937_64 rng(s.seed ^ 0x9e3779b97f4a7c15ULL);
-  std::uniform_real_distribution<double> u01(0.0, 1.0);
-  std::vector<gp::Measurement> boot;
-  for (int i = 0; i < s.bootstrap_measurements; ++i) {
-    const double r = s.initial_safe_radius * std::sqrt(u01(rng)), a = 2 * M_PI * u01(rng);
-    core::Vec2 p = s.scout_start + core::Vec2{r * std::cos(a), r * std::sin(a)};
-    if (!grid.cell_of(p)) p = s.scout_start;
-    boot.push_back({p, sensor.measure(p)});
-  }
-  return boot;
 }
 
 TraceWriter::TraceWriter(const std::string& path) {

@@ -1,8 +1,7 @@
 #pragma once
 /// @file
-/// What a mission run writes and how it is judged, shared by the in-process runner
-/// (`saegt mission`) and the DDS simulator host (`saegt-sim`, behind `saegt launch`), so both
-/// produce the same `metrics.json` and `trace.csv` from the same facts.
+/// What a mission run records: the pass criteria and metrics.json (evaluate), trace.csv, and
+/// files written atomically. The harness (services/harness) fills the summaries.
 
 #include <cstdint>
 #include <fstream>
@@ -15,11 +14,6 @@
 #include "saegt/core/grid.hpp"
 #include "saegt/core/types.hpp"
 #include "saegt/geometry/cell_region.hpp"
-#include "saegt/gp/measurement.hpp"
-#include "saegt/mission/scout_mission.hpp"
-#include "saegt/planning/footprint_region.hpp"
-#include "saegt/safety/certificate.hpp"
-#include "saegt/sim/world.hpp"
 #include "scenario.hpp"
 
 namespace saegt::record {
@@ -32,9 +26,6 @@ struct MissionResult {
   /// The certified polygons published with the last certificate (in-process runs only).
   std::vector<geometry::PolygonWithHoles> final_polygons;
 };
-
-/// The mission id every message of a run carries: "<scenario name>/seed=<seed>".
-std::string mission_id(const scenario::Scenario& scenario);
 
 /// 1 where the true f >= h at the cell centre (ground truth). O(|D|) terrain evaluations.
 std::vector<std::uint8_t> truth_safe_mask(const scenario::Scenario& scenario);
@@ -88,59 +79,6 @@ struct RoverSummary {
 /// rover_reached_goal, rover_path_length_m, rover_unsafe_steps, rover_time_s, replans, holds, ...
 MissionResult evaluate(const scenario::Scenario& scenario, const ScoutSummary& scout,
                        const SimSummary& sim, const RoverSummary* rover = nullptr);
-
-/// The polygons the scout publishes with a certificate: the exact certified polygon (union of
-/// strictly certified squares) of the component around its position, built from its current
-/// certificate with radii quantised as on the wire (safety::quantise_down), so that it passes
-/// every receiver's verification (mission::verify_certificate). O(|D| + discs).
-std::vector<geometry::PolygonWithHoles> certificate_polygons(const mission::ScoutMission& scout,
-                                                             const core::Grid& grid,
-                                                             core::Vec2 scout_position);
-
-/// The simulator's agents for a scenario: the scout (a point, index 0) and, with a `rover:`
-/// section, the rover (a unicycle, index 1). Both runners build their World from it.
-std::vector<sim::AgentSpec> agent_specs(const scenario::Scenario& scenario);
-
-/// Judges every simulated period against the certificate valid for it (both runners use it, so
-/// `uncertified_steps` means the same in process and over DDS). Whole steps and whole bodies:
-/// - a point agent's step is certified when the whole segment lies in the union of discs
-///   (safety::Certificate::covers_segment, exact up to rounding);
-/// - a disc body's step is certified when the disc swept along the whole motion lies inside U,
-///   the union of the strictly certified squares (U ⊆ the discs; the rover only ever drives in
-///   polygons inside U). Decided with planning::FootprintRegion on U's exact outline (exact
-///   predicates): a straight motion as its capsule, an arc as chords of at most pi/8 whose
-///   capsules are widened by their sagitta (a superset of the arc's sweep, so a step judged
-///   certified is certified).
-/// Building U's region costs O(|D| + outline) once per certificate, lazily.
-class CertificateJudge {
- public:
-  explicit CertificateJudge(const core::Grid& grid) : grid_(grid) {}
-  /// The certificate valid from now on; `strict` (its strictly certified cells) is computed when
-  /// null.
-  void set(std::shared_ptr<const safety::Certificate> discs,
-           std::shared_ptr<const geometry::CellMask> strict = nullptr);
-  bool has_certificate() const { return discs_ != nullptr; }
-  /// Whether the whole segment [a, b] is certified (false without a certificate).
-  bool segment_certified(core::Vec2 a, core::Vec2 b) const;
-  /// Whether the body disc of `radius` swept along `motion` lies inside U (false without one).
-  bool footprint_certified(const sim::Sweep& motion, double radius);
-
- private:
-  core::Grid grid_;
-  std::shared_ptr<const safety::Certificate> discs_;
-  std::shared_ptr<const geometry::CellMask> strict_;
-  double region_radius_ = -1.0;
-  std::shared_ptr<const planning::FootprintRegion> region_;  // U for region_radius_
-};
-
-/// Median, 95th percentile and maximum of `v` (nearest-rank; 0 for an empty vector).
-double percentile(std::vector<double> v, double q);
-
-/// The bootstrap readings: `bootstrap_measurements` random points of the initial safe disc (the
-/// paper's initialisation), drawn from a generator seeded by the scenario's seed, measured by
-/// `sensor` in order. Both runners call it first, so their sensors stay in step.
-std::vector<gp::Measurement> bootstrap_readings(const scenario::Scenario& scenario,
-                                                sim::ProprioceptiveSensor& sensor);
 
 /// DIR/trace.csv: `t,agent,x,y,f_true`, one row per simulated period and agent.
 class TraceWriter {

@@ -17,14 +17,15 @@
 #include <stdexcept>
 
 #include "codec.hpp"
+#include "intake.hpp"
 #include "parse.hpp"
 #include "protocol.hpp"
 #include "record.hpp"
 #include "saegt/core/error.hpp"
-#include "saegt/mission/certificate_acceptance.hpp"
 #include "saegt/mission/rover_agent.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
+#include "setup.hpp"
 #include "topics.hpp"
 #include "transport.hpp"
 
@@ -47,12 +48,9 @@ class RoverNode {
  public:
   RoverNode(const scenario::Scenario& s, const Options& o)
       : o_(o),
-        mission_id_(record::mission_id(s)),
-        grid_params_(s.grid),
+        mission_id_(scenario::mission_id(s)),
         grid_(s.grid),
-        acceptor_(mission::AcceptanceParams{mission_id_, s.grid, s.scout.explorer.safety.h,
-                                            s.scout.explorer.safety.lipschitz,
-                                            s.scout.explorer.safety.beta}),
+        intake_(scenario::acceptance_params(s)),
         participant_(transport::ParticipantOptions::named("saegt-rover")),
         region_in_(participant_, topics::safe_region(o.scout), Role::kCertificate),
         sim_status_in_(participant_, topics::status("sim"), Role::kStream),
@@ -94,8 +92,9 @@ class RoverNode {
         error_ = true;
         publish_status();
         if (cmd_out_) {
-          cmd_out_->write(transport::encode_rover_command(
-              o_.agent, mission_id_, tick_, transport::to_seconds(sim_time_ns_), {}, true, 0));
+          cmd_out_->write(transport::encode_rover_command(o_.agent, mission_id_, pending_.next(),
+                                                          transport::to_seconds(sim_time_ns_), {},
+                                                          true, 0));
           // The last word must arrive before the process is gone.
           cmd_out_->wait_for_acknowledgments(std::chrono::milliseconds(1000));
         }
@@ -121,16 +120,13 @@ class RoverNode {
     region_in_.take(regions);
     for (const auto& r : regions) {
       std::string why;
-      auto claim = transport::decode_safe_region(r.data, &grid_params_, why);
-      const auto v =
-          claim ? std::optional(acceptor_.offer(std::move(*claim), wall_s())) : std::nullopt;
-      if (!claim || !*v) {
-        const std::string text = claim ? v->rejection->text() : why;
-        reject(msg::EVENT_CERTIFICATE_REJECTED, text);
-        std::cerr << "saegt-rover: certificate rejected: " << text << "\n";
+      auto accepted = intake_.offer(r.data, wall_s(), why);
+      if (!accepted) {
+        reject(msg::EVENT_CERTIFICATE_REJECTED, why);
+        std::cerr << "saegt-rover: certificate rejected: " << why << "\n";
         continue;
       }
-      latest_ = v->accepted;
+      latest_ = std::move(accepted);
       if (rover_ && !rover_->mission().done()) {
         // An immutable snapshot, swapped whole; the planner reads it only between plans.
         rover_->offer(mission::rover_certificate(
@@ -178,38 +174,31 @@ class RoverNode {
       if (m.header().mission_id() != mission_id_ || m.agent_id() != o_.agent) continue;
       if (!std::isfinite(m.x()) || !std::isfinite(m.y()) || !std::isfinite(m.heading())) {
         reject(msg::EVENT_INPUT_REJECTED, "state: non-finite pose");
-      } else if (transport::in_lockstep_window(m.header().seq(), tick_)) {
-        pending_[m.header().seq()] = m;
-      } else if (m.header().seq() >= tick_) {
-        reject(msg::EVENT_INPUT_REJECTED, "state: header.seq " + std::to_string(m.header().seq()) +
-                                              " is more than " +
-                                              std::to_string(transport::kLockstepWindow) +
-                                              " ticks ahead of tick " + std::to_string(tick_));
+      } else if (const auto why = pending_.put(m.header().seq(), m, "state")) {
+        reject(msg::EVENT_INPUT_REJECTED, *why);
       }
     }
-    while (true) {
-      const auto it = pending_.find(tick_);
-      if (it == pending_.end()) break;
-      const mission::RoverTick t = transport::decode_rover_tick(it->second);
+    while (const msg::AgentState* st = pending_.find(pending_.next())) {
+      const mission::RoverTick t = transport::decode_rover_tick(*st);
       if (!rover_->ready(t)) break;  // its certificate is on the way
-      pending_.erase(pending_.begin(), pending_.upper_bound(tick_));
-      if (o_.fault_at_tick && tick_ == *o_.fault_at_tick) {
-        throw std::runtime_error("injected fault at tick " + std::to_string(tick_));
+      const std::uint64_t tick = t.tick;
+      pending_.advance(tick + 1);
+      if (o_.fault_at_tick && tick == *o_.fault_at_tick) {
+        throw std::runtime_error("injected fault at tick " + std::to_string(tick));
       }
-      sim_time_ns_ = it->second.header().sim_time_ns();
+      sim_time_ns_ = transport::to_ns(t.now_s);
       const auto before = rover_->mission().state();
       const std::string reason_before = rover_->mission().reason();
       const mission::RoverCommand c = rover_->step(t, scout_alive_);
       position_ = t.pose.p;
       const auto& m = rover_->mission();
-      cmd_out_->write(transport::encode_rover_command(o_.agent, mission_id_, tick_, t.now_s, c,
+      cmd_out_->write(transport::encode_rover_command(o_.agent, mission_id_, tick, t.now_s, c,
                                                       m.done(), m.plan_certificate_seq()));
-      if (m.state() != before || m.plans() != plans_seen_ || tick_ % 10 == 0) {
+      if (m.state() != before || m.plans() != plans_seen_ || tick % 10 == 0) {
         if (m.state() != before) report_transition(before, reason_before);
         plans_seen_ = m.plans();
         publish_status();
       }
-      ++tick_;
     }
   }
 
@@ -237,33 +226,10 @@ class RoverNode {
 
   void publish_status() {
     msg::MissionStatus st;
-    st.agent_id(o_.agent);
-    st.header(transport::make_header(mission_id_, ++status_seq_, sim_time_ns_));
     msg::RoverPlan p;
-    p.agent_id(o_.agent);
-    p.header(transport::make_header(mission_id_, status_seq_, sim_time_ns_));
-    if (error_) {
-      st.state(msg::MODE_ERROR);
-      st.detail("internal error; stopped with a zero command");
-    } else if (rover_) {
-      const auto& m = rover_->mission();
-      st.state(transport::to_msg(m.state()));
-      st.outcome(m.done() ? msg::OUTCOME_REACHED_GOAL : msg::OUTCOME_RUNNING);
-      st.detail(m.reason());
-      st.plans(static_cast<std::uint32_t>(m.plans()));
-      st.replans(static_cast<std::uint32_t>(m.replans()));
-      st.holds(static_cast<std::uint32_t>(m.holds()));
-      st.shield_activations(m.shielded_periods());
-      st.x(position_.x);
-      st.y(position_.y);
-      p.status(m.plans() == 0 ? msg::PLAN_NONE : transport::to_msg(m.last_status()));
-      p.certificate_seq(m.plan_certificate_seq());
-      for (const core::Vec2& q : m.plan()) {
-        msg::Point2 pt;
-        pt.x(q.x);
-        pt.y(q.y);
-        p.path().push_back(pt);
-      }
+    if (rover_) {
+      st = transport::encode_rover_status(rover_->mission(), position_);
+      p = transport::encode_rover_plan(rover_->mission());
     } else {
       // Without a rover section it only validates and holds.
       st.state(latest_ ? msg::MODE_HOLD : msg::MODE_WAIT);
@@ -271,25 +237,32 @@ class RoverNode {
                 : !scout_alive_ ? "scout lost"
                 : !latest_      ? "no certificate yet"
                                 : "no rover section: holding");
+      st.distance_to_goal_m(-1.0);
       p.status(msg::PLAN_HOLD);
       p.certificate_seq(latest_ ? latest_->claim.seq : 0);
     }
+    if (error_) {
+      st.state(msg::MODE_ERROR);
+      st.detail("internal error; stopped with a zero command");
+    }
+    st.agent_id(o_.agent);
+    st.header(transport::make_header(mission_id_, ++status_seq_, sim_time_ns_));
     st.iteration(latest_ ? latest_->claim.iteration : 0);
     st.certified_area_m2(latest_ ? static_cast<double>(latest_->safe_count) * grid_.resolution() *
                                        grid_.resolution()
                                  : 0.0);
-    st.distance_to_goal_m(rover_ ? (position_ - rover_->mission().params().goal).norm() : -1.0);
     st.error_code(scout_alive_ ? 0 : 1);
     st.rejected_messages(rejected_);
     status_out_.write(st);
+    p.agent_id(o_.agent);
+    p.header(transport::make_header(mission_id_, status_seq_, sim_time_ns_));
     plan_out_.write(p);
   }
 
   Options o_;
   std::string mission_id_;
-  core::GridParams grid_params_;
   core::Grid grid_;
-  mission::CertificateAcceptor acceptor_;
+  transport::CertificateIntake intake_;
   transport::Participant participant_;
   transport::Reader<msg::SafeRegion> region_in_;
   transport::Reader<msg::MissionStatus> sim_status_in_;
@@ -301,8 +274,8 @@ class RoverNode {
   std::optional<mission::RoverAgent> rover_;
   std::unique_ptr<transport::Reader<msg::AgentState>> state_in_;
   std::unique_ptr<transport::Writer<msg::VelocityCommand>> cmd_out_;
-  std::map<std::uint64_t, msg::AgentState> pending_;
-  std::uint64_t tick_ = 0;
+  transport::LockstepInbox<msg::AgentState> pending_{
+      transport::LockstepInbox<msg::AgentState>::Bound::kWindow};
   int plans_seen_ = 0;
   core::Vec2 position_;
   Clock::time_point started_ = Clock::now();

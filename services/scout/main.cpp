@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "codec.hpp"
+#include "intake.hpp"
 #include "parse.hpp"
 #include "protocol.hpp"
 #include "record.hpp"
@@ -20,6 +21,7 @@
 #include "saegt/mission/scout_agent.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
+#include "setup.hpp"
 #include "topics.hpp"
 #include "transport.hpp"
 
@@ -36,7 +38,7 @@ class ScoutNode {
       : s_(s),
         linger_s_(linger_s),
         agent_(agent),
-        mission_id_(record::mission_id(s)),
+        mission_id_(scenario::mission_id(s)),
         grid_(s.grid),
         agent_state_(grid_, s.scout, s.initial_safe, s.scout_start, s.control_dt),
         participant_(transport::ParticipantOptions::named("saegt-scout")),
@@ -85,7 +87,7 @@ class ScoutNode {
         continue;
       }
       try {
-        if (agent_state_.next_tick() == 0 && !states_.empty() && states_.count(0) == 0) {
+        if (agent_state_.next_tick() == 0 && states_.first().value_or(0) > 0) {
           rejoin();  // the mission is under way: this is a restarted scout
         }
         while (!finished && ready()) {
@@ -135,7 +137,7 @@ class ScoutNode {
         reject("state: position (" + std::to_string(st.data.x()) + ", " +
                std::to_string(st.data.y()) + ") is not a finite point inside the grid");
       } else {
-        buffer(states_, st.data.header().seq(), st.data, "state");
+        buffer(states_, st.data, "state");
       }
     }
     std::vector<transport::Sample<msg::Measurement>> meas;
@@ -150,7 +152,7 @@ class ScoutNode {
         reject("measurement with a non-finite or off-grid reading");
         continue;
       }
-      buffer(readings_, m.data.header().seq(), m.data, "measurement");
+      buffer(readings_, m.data, "measurement");
     }
     std::vector<transport::Sample<msg::MissionStatus>> sim;
     sim_status_in_.take(sim);
@@ -161,27 +163,14 @@ class ScoutNode {
     }
   }
 
-  // Buffers a lockstep sample. A restarted scout does not know the simulator's tick before it
-  // has replayed the history, so the buffer is bounded by size: beyond kLockstepWindow samples
-  // the one farthest ahead is dropped (and counted); the tick to serve next is always the
-  // lowest, so no participant can grow the buffer or push the genuine samples out.
   template <typename M>
-  void buffer(std::map<std::uint64_t, M>& pending, std::uint64_t seq, const M& sample,
-              const std::string& what) {
-    if (seq < agent_state_.next_tick()) return;
-    pending[seq] = sample;
-    if (pending.size() > transport::kLockstepWindow) {
-      const auto last = std::prev(pending.end());
-      reject(what + ": header.seq " + std::to_string(last->first) + " dropped, more than " +
-             std::to_string(transport::kLockstepWindow) + " samples ahead");
-      pending.erase(last);
-    }
+  void buffer(transport::LockstepInbox<M>& inbox, const M& m, const std::string& what) {
+    if (const auto why = inbox.put(m.header().seq(), m, what)) reject(*why);
   }
 
   bool ready() const {
-    const auto it = states_.find(agent_state_.next_tick());
-    if (it == states_.end()) return false;
-    return it->second.pending_measurements() == 0 || readings_.count(it->first) > 0;
+    const msg::AgentState* st = states_.find(states_.next());
+    return st != nullptr && (st->pending_measurements() == 0 || readings_.find(states_.next()));
   }
 
   // Rejoins once the simulator's history of this agent (for a tick it has a state of) arrived.
@@ -189,8 +178,7 @@ class ScoutNode {
     std::vector<transport::Sample<msg::ScoutHistory>> histories;
     history_in_.take(histories);
     for (const auto& h : histories) {
-      if (h.data.header().mission_id() != mission_id_ ||
-          h.data.header().seq() < states_.begin()->first) {
+      if (h.data.header().mission_id() != mission_id_ || h.data.header().seq() < *states_.first()) {
         continue;
       }
       const mission::ScoutHistory history = transport::decode_history(h.data);
@@ -199,12 +187,14 @@ class ScoutNode {
         return;
       }
       const std::uint64_t n = history.next_tick;
-      states_.erase(states_.begin(), states_.lower_bound(n));
+      states_.advance(n);
+      readings_.advance(n);
       if (const auto it = history.readings.find(n); it != history.readings.end()) {
         mission::ScoutTick t;
         t.tick = n;
         t.readings = it->second;
-        readings_[n] = *transport::encode_scout_tick(agent_, mission_id_, t).readings;
+        buffer(readings_, *transport::encode_scout_tick(agent_, mission_id_, t).readings,
+               "history");
       }
       events_.publish(msg::SEVERITY_INFO, msg::EVENT_REJOINED,
                       "replayed " + std::to_string(n) + " ticks (" +
@@ -218,13 +208,11 @@ class ScoutNode {
   // One control period. Returns true when the mission is over.
   bool step() {
     const std::uint64_t k = agent_state_.next_tick();
-    const msg::AgentState st = states_.at(k);
-    const auto m = readings_.find(k);
     const mission::ScoutTick tick =
-        transport::decode_scout_tick(st, m != readings_.end() ? &m->second : nullptr);
-    states_.erase(states_.begin(), states_.upper_bound(k));
-    readings_.erase(readings_.begin(), readings_.upper_bound(k));
-    sim_time_ns_ = st.header().sim_time_ns();
+        transport::decode_scout_tick(*states_.find(k), readings_.find(k));
+    states_.advance(k + 1);
+    readings_.advance(k + 1);
+    sim_time_ns_ = transport::to_ns(tick.now_s);
     position_ = tick.position;
     const mission::ScoutAnswer a = agent_state_.step(tick);
     if (a.time_step) publish_time_step();
@@ -251,7 +239,7 @@ class ScoutNode {
   void publish_time_step() {
     const auto& mission = agent_state_.mission();
     msg::SafeRegion region = transport::encode_safe_region(transport::certificate_content(
-        mission, s_.grid, record::certificate_polygons(mission, grid_, position_)));
+        mission, s_.grid, mission::published_polygons(mission, grid_, position_)));
     stamp(region);
     transport::seal(region);
     region_out_.write(region);
@@ -271,29 +259,11 @@ class ScoutNode {
   }
 
   void publish_status(msg::AgentMode state) {
-    const auto& mission = agent_state_.mission();
-    const auto& ex = mission.explorer();
-    msg::MissionStatus st;
+    msg::MissionStatus st = transport::encode_scout_status(
+        agent_state_, state, position_, grid_.resolution(), s_.scout.explorer.goal);
     st.agent_id(agent_);
     st.header(transport::make_header(mission_id_, ++status_seq_, sim_time_ns_));
-    st.state(state);
-    st.outcome(transport::to_msg(mission.outcome()));
-    st.iteration(static_cast<std::uint32_t>(mission.iterations()));
-    st.time_steps(static_cast<std::uint32_t>(ex.t()));
-    st.measurements(static_cast<std::uint32_t>(ex.measurements()));
-    st.certified_area_m2(static_cast<double>(ex.safety().safe_count()) * grid_.resolution() *
-                         grid_.resolution());
-    const auto& goal = s_.scout.explorer.goal;
-    st.distance_to_goal_m(goal ? (position_ - *goal).norm() : -1.0);
-    st.x(position_.x);
-    st.y(position_.y);
-    st.shield_activations(mission.shield_activations());
-    st.controller_fallbacks(mission.controller_fallbacks());
-    st.fallback_reasons(transport::encode_reasons(mission.fallback_reasons()));
     st.rejected_messages(rejected_);
-    st.step_compute_ms_median(agent_state_.step_ms(0.5));
-    st.step_compute_ms_p95(agent_state_.step_ms(0.95));
-    st.step_compute_ms_max(agent_state_.step_ms(1.0));
     status_out_.write(st);
   }
 
@@ -315,8 +285,12 @@ class ScoutNode {
   transport::Writer<msg::MissionStatus> status_out_;
   transport::EventPublisher events_;
   transport::WaitSet waitset_;
-  std::map<std::uint64_t, msg::AgentState> states_;
-  std::map<std::uint64_t, msg::Measurement> readings_;
+  // Bounded by size: a restarted scout does not know the simulator's tick before it replayed
+  // the history.
+  transport::LockstepInbox<msg::AgentState> states_{
+      transport::LockstepInbox<msg::AgentState>::Bound::kSize};
+  transport::LockstepInbox<msg::Measurement> readings_{
+      transport::LockstepInbox<msg::Measurement>::Bound::kSize};
   std::uint64_t status_seq_ = 0, sim_time_ns_ = 0, rejected_ = 0;
   core::Vec2 position_;
   bool first_map_ = true, sim_done_ = false, sim_seen_ = false;

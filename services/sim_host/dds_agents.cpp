@@ -6,6 +6,7 @@
 #include "codec.hpp"
 #include "protocol.hpp"
 #include "saegt/geometry/certified_region.hpp"
+#include "setup.hpp"
 #include "topics.hpp"
 
 namespace saegt::sim_host {
@@ -50,9 +51,7 @@ DdsScout::DdsScout(Link& l, const std::string& agent)
       status_in_(l.participant, topics::status(agent), Role::kStream),
       frontier_in_(l.participant, topics::frontier(agent), Role::kStream),
       subgoal_in_(l.participant, topics::subgoal(agent), Role::kStream),
-      acceptor_(mission::AcceptanceParams{
-          l.mission_id, l.scenario.grid, l.scenario.scout.explorer.safety.h,
-          l.scenario.scout.explorer.safety.lipschitz, l.scenario.scout.explorer.safety.beta}),
+      intake_(scenario::acceptance_params(l.scenario)),
       link_(l.agent_timeout_s) {
   waitset_.attach(cmd_in_);
   waitset_.attach(region_in_);
@@ -83,16 +82,12 @@ void DdsScout::drain() {
     // The simulator judges the agents against certificates it has verified itself: a refused
     // one changes nothing.
     std::string why;
-    auto claim = transport::decode_safe_region(r.data, &l_.scenario.grid, why);
-    std::optional<mission::Verdict> v;
-    if (claim) v = acceptor_.offer(std::move(*claim), wall_s());
-    if (!claim || !*v) {
-      const std::string text = claim ? v->rejection->text() : why;
-      l_.reject(msg::EVENT_CERTIFICATE_REJECTED, text);
-      std::cerr << "saegt-sim: certificate rejected: " << text << "\n";
-      continue;
+    if (auto accepted = intake_.offer(r.data, wall_s(), why)) {
+      certificate_ = std::move(accepted);
+    } else {
+      l_.reject(msg::EVENT_CERTIFICATE_REJECTED, why);
+      std::cerr << "saegt-sim: certificate rejected: " << why << "\n";
     }
-    certificate_ = v->accepted;
   }
   std::vector<transport::Sample<msg::MissionStatus>> statuses;
   status_in_.take(statuses);

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "harness.hpp"
+#include "intake.hpp"
 #include "saegt/mission/agent_link.hpp"
-#include "saegt/mission/certificate_acceptance.hpp"
 #include "service.hpp"
 #include "transport.hpp"
 
@@ -76,7 +76,7 @@ class DdsScout : public harness::ScoutEndpoint {
   transport::Reader<msg::Frontier> frontier_in_;
   transport::Reader<msg::Subgoal> subgoal_in_;
   transport::WaitSet waitset_;
-  mission::CertificateAcceptor acceptor_;
+  transport::CertificateIntake intake_;
   mission::AgentLink link_;
   std::shared_ptr<const mission::AcceptedCertificate> certificate_;
   std::map<std::uint64_t, msg::VelocityCommand> commands_;

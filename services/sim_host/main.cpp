@@ -23,6 +23,7 @@
 #include "saegt/core/error.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
+#include "setup.hpp"
 #include "topics.hpp"
 
 namespace {
@@ -57,7 +58,7 @@ msg::MissionGoal goal_message(const scenario::Scenario& s, const std::string& ag
 }
 
 int run(const scenario::Scenario& s, const Options& o) {
-  const std::string mission_id = record::mission_id(s);
+  const std::string mission_id = scenario::mission_id(s);
   transport::Participant participant(transport::ParticipantOptions::named("saegt-sim"));
   transport::Writer<msg::MissionGoal> goal_out(participant, topics::kGoal, Role::kCertificate);
   transport::Writer<msg::MissionStatus> status_out(participant, topics::status("sim"),

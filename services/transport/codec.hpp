@@ -152,4 +152,18 @@ inline constexpr std::uint32_t kMapTile = 64;
 std::vector<msg::TraversabilityMap> encode_map_tiles(const mission::ScoutMission& scout,
                                                      const core::GridParams& grid, bool all);
 
+// --- Statuses (header and agent_id set by the caller). ---------------------------------------
+
+/// The scout's status: counters, certified area (|S_t| res^2), distance to `goal` (-1 without
+/// one), compute-time quantiles, in `state`.
+msg::MissionStatus encode_scout_status(const mission::ScoutAgent& scout, msg::AgentMode state,
+                                       core::Vec2 position, double resolution,
+                                       const std::optional<core::Vec2>& goal);
+/// The rover's status (state, REACHED_GOAL once done, the reason as detail, counters) at
+/// `position`.
+msg::MissionStatus encode_rover_status(const mission::RoverMission& rover, core::Vec2 position);
+/// The rover's plan (status NONE before the first attempt) and the certificate it was checked
+/// against.
+msg::RoverPlan encode_rover_plan(const mission::RoverMission& rover);
+
 }  // namespace saegt::transport

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "codec.hpp"
+#include "protocol.hpp"
 #include "service.hpp"
 
 namespace saegt::transport {
@@ -289,6 +290,53 @@ std::vector<msg::TraversabilityMap> encode_map_tiles(const mission::ScoutMission
     out.push_back(std::move(m));
   }
   return out;
+}
+
+msg::MissionStatus encode_scout_status(const mission::ScoutAgent& agent, msg::AgentMode state,
+                                       Vec2 position, double resolution,
+                                       const std::optional<Vec2>& goal) {
+  const auto& m = agent.mission();
+  const auto& ex = m.explorer();
+  msg::MissionStatus st;
+  st.state(state);
+  st.outcome(to_msg(m.outcome()));
+  st.iteration(static_cast<std::uint32_t>(m.iterations()));
+  st.time_steps(static_cast<std::uint32_t>(ex.t()));
+  st.measurements(static_cast<std::uint32_t>(ex.measurements()));
+  st.certified_area_m2(static_cast<double>(ex.safety().safe_count()) * resolution * resolution);
+  st.distance_to_goal_m(goal ? (position - *goal).norm() : -1.0);
+  st.x(position.x);
+  st.y(position.y);
+  st.shield_activations(m.shield_activations());
+  st.controller_fallbacks(m.controller_fallbacks());
+  st.fallback_reasons(encode_reasons(m.fallback_reasons()));
+  st.step_compute_ms_median(agent.step_ms(0.5));
+  st.step_compute_ms_p95(agent.step_ms(0.95));
+  st.step_compute_ms_max(agent.step_ms(1.0));
+  return st;
+}
+
+msg::MissionStatus encode_rover_status(const mission::RoverMission& m, Vec2 position) {
+  msg::MissionStatus st;
+  st.state(to_msg(m.state()));
+  st.outcome(m.done() ? msg::OUTCOME_REACHED_GOAL : msg::OUTCOME_RUNNING);
+  st.detail(m.reason());
+  st.plans(static_cast<std::uint32_t>(m.plans()));
+  st.replans(static_cast<std::uint32_t>(m.replans()));
+  st.holds(static_cast<std::uint32_t>(m.holds()));
+  st.shield_activations(m.shielded_periods());
+  st.x(position.x);
+  st.y(position.y);
+  st.distance_to_goal_m((position - m.params().goal).norm());
+  return st;
+}
+
+msg::RoverPlan encode_rover_plan(const mission::RoverMission& m) {
+  msg::RoverPlan p;
+  p.status(m.plans() == 0 ? msg::PLAN_NONE : to_msg(m.last_status()));
+  p.certificate_seq(m.plan_certificate_seq());
+  for (const Vec2& q : m.plan()) p.path().push_back(point(q));
+  return p;
 }
 
 }  // namespace saegt::transport

@@ -22,6 +22,7 @@
 #include "saegt/control/path_tracker.hpp"
 #include "saegt/geometry/cell_region.hpp"
 #include "scenario.hpp"
+#include "setup.hpp"
 #include "service.hpp"
 #include "topics.hpp"
 #include "transport.hpp"
@@ -161,7 +162,7 @@ msg::SafeRegion fake_certificate(const scenario::Scenario& s, std::uint64_t seq)
   content.epoch = static_cast<std::uint32_t>(seq);
   msg::SafeRegion m = transport::encode_safe_region(content);
   m.agent_id("scout");
-  m.header(transport::make_header(record::mission_id(s), seq, seq * 1000000));
+  m.header(transport::make_header(scenario::mission_id(s), seq, seq * 1000000));
   transport::seal(m);
   return m;
 }
@@ -562,7 +563,7 @@ TEST(Dds, ReceiversBoundWhatTheyBuffer) {
   const std::string dir = work_dir("bounded");
   const std::string sc = source("config/scenarios/rover_escort.yaml");
   const scenario::Scenario s = scenario::load_scenario(sc);
-  const std::string mission = record::mission_id(s);
+  const std::string mission = scenario::mission_id(s);
   transport::Participant p(transport::ParticipantOptions::named("flooder"));
   transport::Writer<msg::AgentState> rover_state(p, topics::state("rover"), Role::kStream);
   transport::Writer<msg::AgentState> scout_state(p, topics::state("scout"), Role::kStream);
@@ -832,7 +833,7 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
     content.h = s.scout.explorer.safety.h;
     msg::SafeRegion m = transport::encode_safe_region(content);
     m.agent_id("scout");
-    m.header(transport::make_header(record::mission_id(s), seq, 0));
+    m.header(transport::make_header(scenario::mission_id(s), seq, 0));
     transport::seal(m);
     return m;
   };
@@ -849,7 +850,7 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
     for (int i = 0; i < ticks; ++i) {
       msg::AgentState st;
       st.agent_id("rover");
-      st.header(transport::make_header(record::mission_id(s), tick, tick * 100000000ULL));
+      st.header(transport::make_header(scenario::mission_id(s), tick, tick * 100000000ULL));
       st.x(pose.p.x);
       st.y(pose.p.y);
       st.heading(pose.theta);

@@ -4,7 +4,22 @@
 #include <chrono>
 #include <cmath>
 
+#include "saegt/geometry/certified_region.hpp"
+
 namespace saegt::mission {
+
+std::vector<geometry::PolygonWithHoles> published_polygons(const ScoutMission& scout,
+                                                           const core::Grid& grid,
+                                                           core::Vec2 position) {
+  // Built from the certificate as receivers decode it (radii rounded down to the wire's quantum),
+  // so that every receiver's exact check of the polygons against the discs passes.
+  if (auto r = geometry::build_certified_region(grid, safety::quantise_down(scout.certificate()),
+                                                position, scout.params().region);
+      r.region) {
+    return {r.region->exact};
+  }
+  return {};
+}
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;

@@ -80,6 +80,14 @@ class ScoutAgent {
   std::vector<double> step_ms_;
 };
 
+/// The polygons the scout publishes with a certificate: the exact certified polygon (union of
+/// strictly certified squares) of the component around its position, built from its current
+/// certificate with radii quantised as on the wire (safety::quantise_down), so that it passes
+/// every receiver's verification (mission::verify_certificate). O(|D| + discs).
+std::vector<geometry::PolygonWithHoles> published_polygons(const mission::ScoutMission& scout,
+                                                           const core::Grid& grid,
+                                                           core::Vec2 scout_position);
+
 /// The q-quantile of `v` (the element at floor(q n), clamped), 0 for an empty v. O(n log n).
 double quantile(std::vector<double> v, double q);
 

@@ -4,10 +4,10 @@
 
 #include <cmath>
 
-#include "record.hpp"
+#include "judge.hpp"
 #include "test_util.hpp"
 
-namespace saegt::record {
+namespace saegt::harness {
 namespace {
 
 using core::Vec2;
@@ -76,4 +76,4 @@ TEST(CertificateJudge, RoverFootprintsAreSweptWhole) {
 }
 
 }  // namespace
-}  // namespace saegt::record
+}  // namespace saegt::harness

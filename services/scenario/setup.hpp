@@ -1,0 +1,33 @@
+#pragma once
+/// @file
+/// What a scenario determines for every participant of its mission: the mission id on the wire,
+/// the acceptance parameters receivers check certificates against, the simulated agents, and the
+/// bootstrap readings. Every runner and service derives these here, so they agree.
+
+#include <string>
+#include <vector>
+
+#include "saegt/gp/measurement.hpp"
+#include "saegt/mission/certificate_acceptance.hpp"
+#include "saegt/sim/world.hpp"
+#include "scenario.hpp"
+
+namespace saegt::scenario {
+
+/// The mission id every message of a run carries: "<scenario name>/seed=<seed>".
+std::string mission_id(const Scenario& scenario);
+
+/// The parameters every receiver of this mission's certificates checks them against.
+mission::AcceptanceParams acceptance_params(const Scenario& scenario);
+
+/// The simulator's agents for a scenario: the scout (a point, index 0) and, with a `rover:`
+/// section, the rover (a unicycle, index 1). Both runners build their World from it.
+std::vector<sim::AgentSpec> agent_specs(const Scenario& scenario);
+
+/// The bootstrap readings: `bootstrap_measurements` random points of the initial safe disc (the
+/// paper's initialisation), drawn from a generator seeded by the scenario's seed, measured by
+/// `sensor` in order. Both runners call it first, so their sensors stay in step.
+std::vector<gp::Measurement> bootstrap_readings(const Scenario& scenario,
+                                                sim::ProprioceptiveSensor& sensor);
+
+}  // namespace saegt::scenario

@@ -1,0 +1,96 @@
+#pragma once
+/// @file
+/// What every receiving service does with its inputs, DDS-free (the generated message structs
+/// only): CertificateIntake decodes a SafeRegion and offers it to mission::CertificateAcceptor;
+/// LockstepInbox buffers lockstep samples (states, readings, commands) by seq with a bound, so
+/// that no participant can grow a receiver's memory. Each returns the one-line rejection of a
+/// refused input for the caller to count and report.
+
+#include <iterator>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "codec.hpp"
+#include "service.hpp"
+
+namespace saegt::transport {
+
+/// Decoding (codec.hpp) then acceptance (mission::CertificateAcceptor), on an injected clock.
+class CertificateIntake {
+ public:
+  explicit CertificateIntake(mission::AcceptanceParams params) : acceptor_(std::move(params)) {}
+
+  /// The accepted certificate, or nullptr and `why` (one line naming the field). A refused one
+  /// changes nothing. Cost: decode_safe_region + CertificateAcceptor::offer.
+  std::shared_ptr<const mission::AcceptedCertificate> offer(const msg::SafeRegion& region,
+                                                            double now_s, std::string& why) {
+    auto claim = decode_safe_region(region, &acceptor_.params().grid, why);
+    if (!claim) return nullptr;
+    const mission::Verdict v = acceptor_.offer(std::move(*claim), now_s);
+    if (!v) {
+      why = v.rejection->text();
+      return nullptr;
+    }
+    return v.accepted;
+  }
+  const mission::CertificateAcceptor& acceptor() const { return acceptor_; }
+
+ private:
+  mission::CertificateAcceptor acceptor_;
+};
+
+/// Lockstep samples by seq, served in order from `next`. Bound::kWindow keeps only
+/// next <= seq < next + kLockstepWindow (one further ahead is refused); Bound::kSize keeps at most
+/// kLockstepWindow samples, dropping the one farthest ahead (for a restarted agent, which does
+/// not know the tick before it replayed the history; the tick served next is always the lowest,
+/// so genuine samples cannot be pushed out). Samples behind `next` are ignored. O(log n) each.
+template <typename M>
+class LockstepInbox {
+ public:
+  enum class Bound { kWindow, kSize };
+  explicit LockstepInbox(Bound bound) : bound_(bound) {}
+
+  /// Buffers `sample`; returns the rejection when the bound refuses it (or drops another).
+  std::optional<std::string> put(std::uint64_t seq, const M& sample, const std::string& what) {
+    if (seq < next_) return std::nullopt;
+    if (bound_ == Bound::kWindow && !in_lockstep_window(seq, next_)) {
+      return what + ": header.seq " + std::to_string(seq) + " is more than " +
+             std::to_string(kLockstepWindow) + " ticks ahead of tick " + std::to_string(next_);
+    }
+    pending_[seq] = sample;
+    if (pending_.size() > kLockstepWindow) {
+      const auto last = std::prev(pending_.end());
+      const std::string why = what + ": header.seq " + std::to_string(last->first) +
+                              " dropped, more than " + std::to_string(kLockstepWindow) +
+                              " samples ahead";
+      pending_.erase(last);
+      return why;
+    }
+    return std::nullopt;
+  }
+  /// The sample for `seq`, if buffered.
+  const M* find(std::uint64_t seq) const {
+    const auto it = pending_.find(seq);
+    return it == pending_.end() ? nullptr : &it->second;
+  }
+  /// The lowest buffered seq (nullopt when empty).
+  std::optional<std::uint64_t> first() const {
+    return pending_.empty() ? std::nullopt : std::optional(pending_.begin()->first);
+  }
+  /// Drops every sample below `next` and serves from there.
+  void advance(std::uint64_t next) {
+    next_ = next;
+    pending_.erase(pending_.begin(), pending_.lower_bound(next));
+  }
+  std::uint64_t next() const { return next_; }
+  std::size_t size() const { return pending_.size(); }
+
+ private:
+  Bound bound_;
+  std::uint64_t next_ = 0;
+  std::map<std::uint64_t, M> pending_;
+};
+
+}  // namespace saegt::transport

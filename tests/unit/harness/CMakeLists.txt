@@ -1,0 +1,2 @@
+saegt_unit_test(harness_test judge_test.cpp)
+target_link_libraries(harness_test PRIVATE saegt_harness)

@@ -1,2 +1,0 @@
-saegt_unit_test(record_test judge_test.cpp)
-target_link_libraries(record_test PRIVATE saegt_record)
