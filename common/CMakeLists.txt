@@ -1,35 +1,14 @@
-# common/: the pure algorithm library (no DDS, no simulator, no I/O).
-add_library(saegt_common STATIC
-  src/core/grid.cpp
-  src/core/error.cpp
-  src/core/format.cpp
-  src/gp/gp_map.cpp
-  src/gp/exact_gp.cpp
-  src/safety/safe_set.cpp
-  src/safety/certificate.cpp
-  src/explore/subgoal.cpp
-  src/explore/explorer.cpp
-  src/control/local_free_space.cpp
-  src/control/diffeomorphism.cpp
-  src/control/path_tracker.cpp
-  src/geometry/cell_region.cpp
-  src/geometry/certified_region.cpp
-  src/geometry/polygon_check.cpp
-  src/mission/certificate_acceptance.cpp
-  src/mission/certified_path.cpp
-  src/mission/scout_mission.cpp
-  src/mission/scout_agent.cpp
-  src/mission/agent_link.cpp
-)
-add_library(saegt::common ALIAS saegt_common)
-target_include_directories(saegt_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# common/: the pure algorithm modules (no DDS, no simulator, no I/O). One library per module, each
+# with its own include directory, linked only to the modules it may use: an include of a module
+# outside those arrows does not compile (tests/boundaries shows one). The arrows:
+#   core <- gp, safety;  gp, safety <- explore;  safety <- geometry <- control;
+#   geometry, safety <- planning;  control, explore, planning <- mission.
+# Heavy dependencies stay private to the translation units that need them (CGAL, Eigen, OMPL).
 find_package(CGAL 5.5 REQUIRED)
-target_link_libraries(saegt_common PRIVATE Eigen3::Eigen CGAL::CGAL saegt_warnings)
 
-# common/planning: the rover's global planner. OMPL (in global_planner.cpp only) and CGAL's
-# predicates (footprint_region.cpp), both private. Debian's OMPL CMake file lists
-# libboost_filesystem.so, which only exists with libboost-filesystem-dev: wrap libompl.so (which
-# carries its own Boost and ODE dependencies) in an imported target instead.
+# Debian's OMPL CMake file lists libboost_filesystem.so, which only exists with
+# libboost-filesystem-dev: wrap libompl.so (which carries its own Boost and ODE dependencies) in
+# an imported target instead.
 find_package(ompl REQUIRED)
 find_library(SAEGT_OMPL_LIBRARY NAMES ompl PATHS /usr/lib/x86_64-linux-gnu REQUIRED)
 find_path(SAEGT_OMPL_INCLUDE_DIR ompl/base/Planner.h PATHS ${OMPL_INCLUDE_DIRS}
@@ -38,8 +17,40 @@ find_package(Boost REQUIRED)
 add_library(saegt_ompl INTERFACE)
 target_include_directories(saegt_ompl SYSTEM INTERFACE ${SAEGT_OMPL_INCLUDE_DIR})
 target_link_libraries(saegt_ompl INTERFACE ${SAEGT_OMPL_LIBRARY} Eigen3::Eigen Boost::headers)
-add_library(saegt_planning STATIC src/planning/footprint_region.cpp src/planning/global_planner.cpp
-            src/mission/rover_mission.cpp src/mission/rover_agent.cpp)
-target_include_directories(saegt_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(saegt_planning PUBLIC saegt_common PRIVATE saegt_ompl CGAL::CGAL
-                      saegt_warnings)
+
+# saegt_module(<name> SOURCES <files> [USES <modules>] [PRIVATE <libraries>])
+function(saegt_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;USES;PRIVATE" ${ARGN})
+  add_library(saegt_${name} STATIC ${M_SOURCES})
+  add_library(saegt::${name} ALIAS saegt_${name})
+  target_include_directories(saegt_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/${name}/include)
+  list(TRANSFORM M_USES PREPEND saegt_)
+  target_link_libraries(saegt_${name} PUBLIC ${M_USES} PRIVATE ${M_PRIVATE} saegt_warnings)
+endfunction()
+
+saegt_module(core SOURCES core/src/grid.cpp core/src/error.cpp core/src/format.cpp)
+saegt_module(gp SOURCES gp/src/gp_map.cpp gp/src/exact_gp.cpp USES core PRIVATE Eigen3::Eigen)
+saegt_module(safety SOURCES safety/src/safe_set.cpp safety/src/certificate.cpp USES core)
+saegt_module(explore SOURCES explore/src/subgoal.cpp explore/src/explorer.cpp USES gp safety)
+saegt_module(geometry
+             SOURCES geometry/src/cell_region.cpp geometry/src/certified_region.cpp
+                     geometry/src/polygon_check.cpp
+             USES safety PRIVATE CGAL::CGAL)
+saegt_module(control
+             SOURCES control/src/local_free_space.cpp control/src/diffeomorphism.cpp
+                     control/src/path_tracker.cpp
+             USES geometry)
+saegt_module(planning
+             SOURCES planning/src/footprint_region.cpp planning/src/global_planner.cpp
+                     planning/src/certified_path.cpp
+             USES geometry safety PRIVATE saegt_ompl CGAL::CGAL)
+saegt_module(mission
+             SOURCES mission/src/certificate_acceptance.cpp mission/src/scout_mission.cpp
+                     mission/src/scout_agent.cpp mission/src/agent_link.cpp
+                     mission/src/rover_mission.cpp mission/src/rover_agent.cpp
+             USES control explore planning)
+
+# Everything of common/, for tools and tests that use several modules.
+add_library(saegt_common INTERFACE)
+add_library(saegt::common ALIAS saegt_common)
+target_link_libraries(saegt_common INTERFACE saegt_mission)

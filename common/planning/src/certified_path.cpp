@@ -1,4 +1,4 @@
-#include "saegt/mission/certified_path.hpp"
+#include "saegt/planning/certified_path.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <queue>
 
-namespace saegt::mission {
+namespace saegt::planning {
 
 using core::CellIndex;
 using core::Vec2;
@@ -117,4 +117,4 @@ std::optional<std::vector<Vec2>> CertifiedPathPlanner::plan(const safety::Safety
   return out;
 }
 
-}  // namespace saegt::mission
+}  // namespace saegt::planning

@@ -11,7 +11,7 @@
 #include "saegt/safety/certificate.hpp"
 #include "saegt/safety/safe_set.hpp"
 
-namespace saegt::mission {
+namespace saegt::planning {
 
 /// A* over the cells of S (8-connected, Euclidean costs) whose connecting segments are covered by
 /// `certificate`, from `from` to `to`, then shortcut greedily (a later waypoint replaces the next
@@ -43,4 +43,4 @@ class CertifiedPathPlanner {
 /// Length of a polyline, metres.
 double polyline_length(const std::vector<core::Vec2>& path);
 
-}  // namespace saegt::mission
+}  // namespace saegt::planning

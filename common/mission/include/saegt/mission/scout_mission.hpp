@@ -16,7 +16,7 @@
 #include "saegt/core/grid.hpp"
 #include "saegt/explore/explorer.hpp"
 #include "saegt/geometry/certified_region.hpp"
-#include "saegt/mission/certified_path.hpp"
+#include "saegt/planning/certified_path.hpp"
 #include "saegt/safety/certificate.hpp"
 
 namespace saegt::mission {
@@ -144,7 +144,7 @@ class ScoutMission {
   ScoutParams params_;
   explore::Explorer explorer_;
   safety::Certificate certificate_;
-  CertifiedPathPlanner planner_;
+  planning::CertifiedPathPlanner planner_;
   Outcome outcome_ = Outcome::kRunning;
   enum class Phase { kPlan, kMove, kMeasure } phase_ = Phase::kPlan;
   std::vector<gp::Measurement> batch_;
