@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "saegt/core/error.hpp"
@@ -263,31 +264,24 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
     } else {
       rv->at("goal").fail("a point inside the grid (there is no mission goal)");
     }
-    if (auto v = rv->find("radius")) r.radius = v->number(1e-6, 1e3, "a radius > 0 (metres)");
-    if (auto v = rv->find("margin")) r.margin = v->number(0.0, 1e3, "a margin >= 0 (metres)");
-    if (auto v = rv->find("speed")) r.tracker.speed = v->number(1e-6, 1e3, "a speed > 0 (m/s)");
-    if (auto v = rv->find("turn_rate")) {
-      r.tracker.turn_rate = v->number(1e-6, 1e3, "a turn rate > 0 (rad/s)");
-    }
-    if (auto v = rv->find("turning_radius")) {
-      r.planner.turning_radius =
-          v->number(0.0, 1e3, "a radius >= 0 (metres; 0: turn in place, > 0: Reeds-Shepp)");
-    }
+    // Numbers only here: their ranges are RoverParams::validate()'s (one place, below).
+    if (auto v = rv->find("radius")) r.radius = v->number();
+    if (auto v = rv->find("margin")) r.margin = v->number();
+    if (auto v = rv->find("speed")) r.tracker.speed = v->number();
+    if (auto v = rv->find("turn_rate")) r.tracker.turn_rate = v->number();
+    if (auto v = rv->find("turning_radius")) r.planner.turning_radius = v->number();
     if (auto v = rv->find("planner")) {
       r.planner.planner = planning::planner_from_string(
           v->choice({"rrt_connect", "rrt_star", "informed_rrt_star", "prm_star", "bit_star"}));
     }
-    if (auto v = rv->find("plan_time")) {
-      r.planner.time_budget_s = v->number(1e-3, 60.0, "seconds in [0.001, 60]");
-    }
+    if (auto v = rv->find("plan_time")) r.planner.time_budget_s = v->number();
     if (auto v = rv->find("plan_iterations")) {
-      r.planner.max_iterations = v->integer(0, 100000000);
+      r.planner.max_iterations = static_cast<int>(
+          v->integer(std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
     }
     if (auto v = rv->find("approach_nearest")) r.approach_nearest = v->boolean();
-    if (auto v = rv->find("stale_after")) r.stale_after_s = v->number(1e-3, 1e6, "seconds > 0");
-    if (auto v = rv->find("goal_tolerance")) {
-      r.goal_tolerance = v->number(1e-6, 1e3, "a distance > 0 (metres)");
-    }
+    if (auto v = rv->find("stale_after")) r.stale_after_s = v->number();
+    if (auto v = rv->find("goal_tolerance")) r.goal_tolerance = v->number();
     r.planner.seed = s.seed;
     // The scout certifies room for the rover's footprint around the goal before it stops.
     s.scout.goal_clearance = r.radius + r.margin;

@@ -153,7 +153,7 @@ void Planning(benchmark::State& state, planning::PlannerKind kind) {
 
 struct Escort {
   std::shared_ptr<const planning::FootprintRegion> region;
-  planning::Pose2 start, goal;
+  saegt::core::Pose2 start, goal;
   double r2_length = 0.0;
 };
 

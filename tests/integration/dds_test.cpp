@@ -22,8 +22,8 @@
 #include "saegt/control/path_tracker.hpp"
 #include "saegt/geometry/cell_region.hpp"
 #include "scenario.hpp"
-#include "setup.hpp"
 #include "service.hpp"
+#include "setup.hpp"
 #include "topics.hpp"
 #include "transport.hpp"
 
@@ -843,7 +843,7 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
       *scout, topics::safe_region("scout"), Role::kCertificate);
   ASSERT_TRUE(region_out->write(certificate(1)));
   // Play ticks: integrate the rover's commands like the World does.
-  control::UnicyclePose pose{s.rover->start, s.rover->start_heading};
+  core::Pose2 pose{s.rover->start, s.rover->start_heading};
   std::uint64_t tick = 0;
   auto play = [&](int ticks, double& moved) {
     moved = 0.0;

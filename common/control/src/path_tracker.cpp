@@ -22,8 +22,8 @@ void TrackerParams::validate() const {
   positive(waypoint_tolerance, "rover.waypoint_tolerance", "m");
 }
 
-UnicyclePose predict_unicycle(const UnicyclePose& pose, double v, double w, double dt) {
-  UnicyclePose q = pose;
+Pose2 predict_unicycle(const Pose2& pose, double v, double w, double dt) {
+  Pose2 q = pose;
   if (std::abs(w) < 1e-12) {
     q.p = pose.p + Vec2{std::cos(pose.theta), std::sin(pose.theta)} * (v * dt);
   } else {
@@ -65,7 +65,7 @@ double PathTracker::remaining(Vec2 p) const {
   return l;
 }
 
-TrackerCommand PathTracker::step(const UnicyclePose& pose, double dt, const MotionCheck& check) {
+TrackerCommand PathTracker::step(const Pose2& pose, double dt, const MotionCheck& check) {
   TrackerCommand c;
   while (active() && (path_[next_] - pose.p).norm() <= params_.waypoint_tolerance) ++next_;
   if (!active()) {
@@ -84,7 +84,7 @@ TrackerCommand PathTracker::step(const UnicyclePose& pose, double dt, const Moti
   c.omega = std::clamp(params_.heading_gain * err, -max_turn, max_turn);
   c.v = std::min(params_.speed, dist / dt);
   for (int halving = 0; halving <= 6; ++halving) {
-    const UnicyclePose q = predict_unicycle(pose, c.v, c.omega, dt);
+    const Pose2 q = predict_unicycle(pose, c.v, c.omega, dt);
     const double arc = std::abs(c.v) * dt;
     const double sagitta = std::abs(c.omega) > 1e-12
                                ? arc * arc * std::abs(c.omega) / std::max(1e-12, 8 * std::abs(c.v))

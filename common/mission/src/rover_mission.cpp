@@ -93,7 +93,7 @@ std::optional<Vec2> RoverMission::target() const {
   return best;
 }
 
-bool RoverMission::try_plan(const control::UnicyclePose& pose, bool replan) {
+bool RoverMission::try_plan(const core::Pose2& pose, bool replan) {
   const auto goal = target();
   if (!goal) {
     reason_ = "goal not certified yet";

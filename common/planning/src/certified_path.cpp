@@ -16,12 +16,6 @@ constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 }  // namespace
 
-double polyline_length(const std::vector<Vec2>& path) {
-  double len = 0.0;
-  for (std::size_t i = 1; i < path.size(); ++i) len += (path[i] - path[i - 1]).norm();
-  return len;
-}
-
 CertifiedPathPlanner::CertifiedPathPlanner(const core::Grid& grid) : grid_(grid) {
   const std::size_t n = static_cast<std::size_t>(grid_.size());
   valid_.assign(n, 0);

@@ -73,8 +73,8 @@ const char* to_string(PlanStatus status) {
 }
 
 void PlannerParams::validate() const {
-  SAEGT_THROW_UNLESS(std::isfinite(time_budget_s) && time_budget_s > 0.0, "rover.plan_time",
-                     core::format_number(time_budget_s), "finite seconds > 0");
+  SAEGT_THROW_UNLESS(std::isfinite(time_budget_s) && time_budget_s > 0.0 && time_budget_s <= 60.0,
+                     "rover.plan_time", core::format_number(time_budget_s), "seconds in (0, 60]");
   SAEGT_THROW_UNLESS(std::isfinite(turning_radius) && turning_radius >= 0.0, "rover.turning_radius",
                      core::format_number(turning_radius), "finite metres >= 0 (0: turn in place)");
   SAEGT_THROW_UNLESS(max_iterations >= 0, "rover.plan_iterations", std::to_string(max_iterations),
@@ -322,7 +322,7 @@ PlanResult GlobalPlanner::plan(const std::shared_ptr<const FootprintRegion>& reg
       result.path.push_back(pose_of(path.getState(static_cast<unsigned>(i)), false));
     }
   }
-  result.length = se2 ? path.length() : path_length(result.path);
+  result.length = se2 ? path.length() : core::polyline_length(result.path);
   // The path as returned must pass the region's own containment test piece by piece.
   if (!path_inside(*region, result.path)) return done(PlanStatus::kTimeout);
   return done(PlanStatus::kSucceeded);
@@ -335,12 +335,6 @@ bool path_inside(const FootprintRegion& region, const std::vector<Pose2>& path) 
     if (!region.contains_capsule(path[i - 1].p, path[i].p)) return false;
   }
   return true;
-}
-
-double path_length(const std::vector<Pose2>& path) {
-  double l = 0.0;
-  for (std::size_t i = 1; i < path.size(); ++i) l += (path[i].p - path[i - 1].p).norm();
-  return l;
 }
 
 }  // namespace saegt::planning

@@ -18,7 +18,7 @@ TEST(PathTracker, FollowsAnLShapedPath) {
   TrackerParams p;
   PathTracker t(p);
   t.set_path({{0, 0}, {3, 0}, {3, 2}});
-  UnicyclePose pose{{0, 0}, M_PI / 2};  // facing +y: must turn first
+  Pose2 pose{{0, 0}, M_PI / 2};  // facing +y: must turn first
   const auto always = [](Vec2, Vec2, double) { return true; };
   double max_dev = 0.0;
   int steps = 0;
@@ -40,12 +40,12 @@ TEST(PathTracker, ShieldStopsBeforeAWall) {
   t.set_path({{0, 0}, {5, 0}});
   // The certified region ends at x = 2 (for the footprint centre).
   const auto wall = [](Vec2 a, Vec2 b, double extra) { return std::max(a.x, b.x) + extra <= 2.0; };
-  UnicyclePose pose{{0, 0}, 0.0};
+  Pose2 pose{{0, 0}, 0.0};
   bool shielded = false;
   for (int i = 0; i < 200; ++i) {
     const TrackerCommand c = t.step(pose, 0.1, wall);
     shielded = shielded || c.shielded;
-    const UnicyclePose next = predict_unicycle(pose, c.v, c.omega, 0.1);
+    const Pose2 next = predict_unicycle(pose, c.v, c.omega, 0.1);
     ASSERT_LE(next.p.x, 2.0 + 1e-12);
     pose = next;
   }
@@ -54,10 +54,9 @@ TEST(PathTracker, ShieldStopsBeforeAWall) {
 }
 
 TEST(PathTracker, PredictMatchesStraightAndArc) {
-  const UnicyclePose s = predict_unicycle({{1, 1}, 0.0}, 1.0, 0.0, 2.0);
+  const Pose2 s = predict_unicycle({{1, 1}, 0.0}, 1.0, 0.0, 2.0);
   EXPECT_NEAR(s.p.x, 3.0, 1e-12);
-  const UnicyclePose q =
-      predict_unicycle({{0, 0}, 0.0}, M_PI / 2, M_PI / 2, 1.0);  // quarter turn, r = 1
+  const Pose2 q = predict_unicycle({{0, 0}, 0.0}, M_PI / 2, M_PI / 2, 1.0);  // quarter turn, r = 1
   EXPECT_NEAR(q.p.x, 1.0, 1e-12);
   EXPECT_NEAR(q.p.y, 1.0, 1e-12);
   EXPECT_NEAR(q.theta, M_PI / 2, 1e-12);
@@ -76,7 +75,7 @@ TEST(PathTracker, PredictionMatchesTheSimulator) {
   a.max_speed = 2.0;
   a.max_turn_rate = 2.0;
   sim::World world(field, 0.0, {a});
-  UnicyclePose pose{a.start, a.heading};
+  Pose2 pose{a.start, a.heading};
   const double cmds[][2] = {{0.5, 0.0}, {0.5, 0.7}, {1.2, -1.5}, {0.0, 1.0}, {0.3, 1e-13}};
   for (int i = 0; i < 50; ++i) {
     const auto& c = cmds[i % 5];

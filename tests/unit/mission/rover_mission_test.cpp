@@ -21,7 +21,7 @@ geometry::PolygonWithHoles box(double x1, double y1, bool with_hole) {
 
 struct Sim {
   RoverParams params;
-  control::UnicyclePose pose;
+  core::Pose2 pose;
   double now = 0.0;
   std::shared_ptr<const RoverCertificate> cert;
   std::uint64_t seq = 0;

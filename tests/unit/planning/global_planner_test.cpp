@@ -65,7 +65,7 @@ TEST(GlobalPlanner, EveryPlannerGoesAroundTheHole) {
     EXPECT_TRUE(path_inside(*region, r.path));
     EXPECT_GE(r.length, lower_bound - 1e-6);
     EXPECT_LE(r.length, 1.25 * lower_bound);
-    EXPECT_NEAR(r.length, path_length(r.path), 1e-9);
+    EXPECT_NEAR(r.length, core::polyline_length(r.path), 1e-9);
   }
 }
 
@@ -82,7 +82,7 @@ TEST(GlobalPlanner, ReedsSheppPathIsDenseAndInside) {
   for (std::size_t i = 1; i < r.path.size(); ++i) {
     EXPECT_LE((r.path[i].p - r.path[i - 1].p).norm(), 0.2 + 1e-9);
   }
-  EXPECT_GE(r.length, path_length(r.path) - 1e-6);  // chords are shorter than the curve
+  EXPECT_GE(r.length, core::polyline_length(r.path) - 1e-6);  // chords are shorter than the curve
 }
 
 // 100 feasible random pairs in random certified regions (fast planner; the default planner's run

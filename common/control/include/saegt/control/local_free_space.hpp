@@ -16,7 +16,7 @@
 namespace saegt::control {
 
 /// A convex polygon, counter-clockwise, metres.
-using ConvexPolygon = std::vector<core::Vec2>;
+using ConvexPolygon = core::Ring;
 
 /// The half-plane {q : n·q <= c}.
 struct HalfPlane {
@@ -62,7 +62,8 @@ struct StepResult {
 };
 
 /// u = -k (x - Π_LF(goal)), saturated to max_speed keeping its direction, then shielded against
-/// `safe` (the whole step must lie strictly inside it). O(pieces * LF vertices + P vertices per try).
+/// `safe` (the whole step must lie strictly inside it). O(pieces * LF vertices + P vertices per
+/// try).
 StepResult fallback_step(core::Vec2 x, core::Vec2 goal, double dt, const geometry::Box& workspace,
                          const std::vector<ConvexPolygon>& pieces,
                          const geometry::PolygonWithHoles& safe, const FallbackParams& params);

@@ -25,14 +25,10 @@ struct TrackerParams {
   void validate() const;
 };
 
-/// A rover pose.
-struct UnicyclePose {
-  core::Vec2 p;
-  double theta = 0.0;  ///< rad
-};
+using core::Pose2;
 
 /// The pose after driving (v, omega) for dt (exact arc; the simulator's integration).
-UnicyclePose predict_unicycle(const UnicyclePose& pose, double v, double omega, double dt);
+Pose2 predict_unicycle(const Pose2& pose, double v, double omega, double dt);
 
 /// One period's command.
 struct TrackerCommand {
@@ -61,7 +57,7 @@ class PathTracker {
   const std::vector<core::Vec2>& path() const { return path_; }
 
   /// One control period.
-  TrackerCommand step(const UnicyclePose& pose, double dt, const MotionCheck& check);
+  TrackerCommand step(const Pose2& pose, double dt, const MotionCheck& check);
   /// Distance from p to the rest of the path (the segment being driven and beyond), metres.
   double deviation(core::Vec2 p) const;
   /// Length of the rest of the path from p, metres.

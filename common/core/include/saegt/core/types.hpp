@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace saegt::core {
 
@@ -24,6 +25,31 @@ struct Vec2 {
   /// Squared Euclidean norm, m^2.
   constexpr double squared_norm() const { return x * x + y * y; }
 };
+
+/// A planar pose: a position and a heading (the rover's, a planner's state).
+struct Pose2 {
+  Vec2 p;
+  double theta = 0.0;  ///< rad, counter-clockwise from +x
+};
+
+/// An open chain of points (a path), metres.
+using Polyline = std::vector<Vec2>;
+/// A closed chain of points, the closing edge implicit (a polygon boundary), metres.
+using Ring = std::vector<Vec2>;
+
+/// Length of a polyline, metres. O(n).
+inline double polyline_length(const Polyline& path) {
+  double len = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) len += (path[i] - path[i - 1]).norm();
+  return len;
+}
+
+/// Length of the polyline through the poses' positions, metres. O(n).
+inline double polyline_length(const std::vector<Pose2>& path) {
+  double len = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) len += (path[i].p - path[i - 1].p).norm();
+  return len;
+}
 
 /// Flat, row-major cell index `k = iy * nx + ix` (x fastest), the order of every per-cell array.
 using CellIndex = std::int32_t;

@@ -17,8 +17,7 @@ namespace saegt::geometry {
 /// One flag per cell, row-major.
 using CellMask = std::vector<std::uint8_t>;
 
-/// A closed polygonal ring (the last point is not repeated), metres.
-using Ring = std::vector<core::Vec2>;
+using core::Ring;
 
 /// A polygon with holes: outer ring counter-clockwise, holes clockwise.
 struct PolygonWithHoles {

@@ -15,7 +15,7 @@ namespace saegt::mission {
 /// What the simulator tells the rover at lockstep tick `tick`.
 struct RoverTick {
   std::uint64_t tick = 0;
-  control::UnicyclePose pose;         ///< where the rover stands
+  core::Pose2 pose;                   ///< where the rover stands
   double now_s = 0.0;                 ///< sim time, s
   std::uint64_t certificate_seq = 0;  ///< the scout's certificate in force for this tick (0: none)
   bool scout_alive = true;            ///< the simulator hears the scout (false: HOLD)

@@ -73,7 +73,7 @@ std::shared_ptr<const RoverCertificate> rover_certificate(
 
 /// What the rover knows this period.
 struct RoverInputs {
-  control::UnicyclePose pose;
+  core::Pose2 pose;
   double now_s = 0.0;
   bool scout_alive = true;
   /// The newest certificate (nullptr: none yet). A new seq is taken as a new snapshot.
@@ -114,7 +114,7 @@ class RoverMission {
   const RoverParams& params() const { return params_; }
 
  private:
-  bool try_plan(const control::UnicyclePose& pose, bool replan);
+  bool try_plan(const core::Pose2& pose, bool replan);
   std::optional<core::Vec2> target() const;
 
   RoverParams params_;

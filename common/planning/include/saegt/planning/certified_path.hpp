@@ -40,7 +40,4 @@ class CertifiedPathPlanner {
   std::uint32_t epoch_ = 0;
 };
 
-/// Length of a polyline, metres.
-double polyline_length(const std::vector<core::Vec2>& path);
-
 }  // namespace saegt::planning

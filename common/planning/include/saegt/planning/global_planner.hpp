@@ -52,7 +52,7 @@ const char* to_string(PlanStatus status);
 /// Parameters of the planner.
 struct PlannerParams {
   PlannerKind planner = PlannerKind::kInformedRRTstar;
-  double time_budget_s = 0.5;  ///< wall-clock budget of one solve, s, > 0
+  double time_budget_s = 0.5;  ///< wall-clock budget of one solve, s, in (0, 60]
   /// > 0: also stop after this many checks of the termination condition (about one per planner
   /// iteration). When this bound comes before the time budget, a single-threaded planner's result
   /// depends only on the seed and the inputs (reproducible runs). 0: the time budget only.
@@ -66,11 +66,8 @@ struct PlannerParams {
   void validate() const;
 };
 
-/// A pose of the rover.
-struct Pose2 {
-  core::Vec2 p;
-  double theta = 0.0;  ///< rad (ignored in R²)
-};
+/// A pose of the rover (theta ignored in R²).
+using core::Pose2;
 
 /// One planning problem.
 struct PlanRequest {
@@ -103,8 +100,5 @@ class GlobalPlanner {
 /// Whether every piece of `path` keeps the footprint inside `region` (segments exactly; for a
 /// dense curve path, chords). An independent final check of a plan.
 bool path_inside(const FootprintRegion& region, const std::vector<Pose2>& path);
-
-/// Length of a polyline, metres.
-double path_length(const std::vector<Pose2>& path);
 
 }  // namespace saegt::planning
