@@ -1,13 +1,11 @@
 # Real processes over Fast DDS on loopback. Every test has its own domain id and runs inside a
 # fixture that cleans Fast DDS shared-memory leftovers (`fastdds shm clean`) before and after.
 find_program(FASTDDS_TOOL fastdds REQUIRED)
-add_executable(dds_integration_test dds_test.cpp)
+# By capability: whole missions, certificates across the wire, faults.
+add_executable(dds_integration_test dds_mission_test.cpp dds_certificate_test.cpp
+               dds_fault_test.cpp)
 target_link_libraries(dds_integration_test PRIVATE saegt_transport saegt_record saegt_scenario
-                      saegt_planning
-                      GTest::gtest GTest::gtest_main saegt_warnings)
-target_compile_definitions(dds_integration_test PRIVATE
-                           SAEGT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
-                           SAEGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+                      saegt_test_support GTest::gtest GTest::gtest_main saegt_warnings)
 add_dependencies(dds_integration_test saegt saegt-sim saegt-scout saegt-rover saegt-gs)
 
 add_test(NAME dds.shm_clean_before COMMAND ${FASTDDS_TOOL} shm clean)
@@ -23,19 +21,26 @@ function(saegt_dds_test name domain timeout)
     TIMEOUT ${timeout}
     ENVIRONMENT "SAEGT_DDS_DOMAIN=${domain};SAEGT_DDS_PROFILE=${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml;ROS_DISCOVERY_SERVER=;SKIP_DEFAULT_XML_FILE=1")
 endfunction()
-saegt_dds_test(LateJoinerGetsTheCurrentCertificate 101 120 integration)
-saegt_dds_test(RoverRejectsMalformedCertificatesAndKeepsRunning 102 120 integration)
-saegt_dds_test(RoverNoticesAKilledScoutWithinTheLivelinessLease 103 120 integration)
-saegt_dds_test(MissionOverDdsEqualsInProcess 104 300 integration)
-saegt_dds_test(MissionOverDdsEqualsInProcessNavigationA 105 900 integration slow)
-saegt_dds_test(ProcessesBindOnlyLoopback 106 120 integration)
-saegt_dds_test(LaunchStopsEverythingOnSigint 107 120 integration)
-saegt_dds_test(LaunchRejectsABadScenarioBeforeStartingAnything 108 60 integration)
-saegt_dds_test(RoverEscortOverDdsEqualsInProcess 109 400 integration)
-saegt_dds_test(RoverHoldsWhenTheScoutIsKilledAndResumesWhenItRestarts 110 300 integration)
-saegt_dds_test(ScoutKilledMidExplorationRejoinsWithTheSameDecisions 112 300 integration)
-saegt_dds_test(RoverResumesWhenTheScoutReturns 111 120 integration)
+saegt_dds_test(LateJoinerGetsTheCurrentCertificate 35 120 integration)
+saegt_dds_test(RoverRejectsMalformedCertificatesAndKeepsRunning 36 120 integration)
+saegt_dds_test(RoverNoticesAKilledScoutWithinTheLivelinessLease 37 120 integration)
+saegt_dds_test(MissionOverDdsEqualsInProcess 38 300 integration)
+saegt_dds_test(MissionOverDdsEqualsInProcessNavigationA 39 900 integration slow)
+saegt_dds_test(ProcessesBindOnlyLoopback 40 120 integration)
+saegt_dds_test(LaunchStopsEverythingOnSigint 41 120 integration)
+saegt_dds_test(LaunchRejectsABadScenarioBeforeStartingAnything 42 60 integration)
+saegt_dds_test(RoverEscortOverDdsEqualsInProcess 43 400 integration)
+saegt_dds_test(RoverHoldsWhenTheScoutIsKilledAndResumesWhenItRestarts 44 300 integration)
+saegt_dds_test(ScoutKilledMidExplorationRejoinsWithTheSameDecisions 45 300 integration)
+saegt_dds_test(RoverResumesWhenTheScoutReturns 46 120 integration)
 saegt_dds_test(ForgedCertificatesChangeNothing 31 600 integration)
 saegt_dds_test(RoverStopsSafelyOnAnInternalError 32 300 integration)
 saegt_dds_test(ReceiversBoundWhatTheyBuffer 33 120 integration)
 saegt_dds_test(GsRenderRefusesHugeAndForgedCertificates 34 120 integration)
+
+# The command line as a process (exit status, one-line errors, nothing half-written).
+add_executable(cli_process_test cli_test.cpp)
+target_link_libraries(cli_process_test PRIVATE saegt_test_support nlohmann_json::nlohmann_json
+                      GTest::gtest GTest::gtest_main saegt_warnings)
+add_dependencies(cli_process_test saegt)
+gtest_discover_tests(cli_process_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)

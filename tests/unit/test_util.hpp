@@ -10,18 +10,9 @@
 
 #include "saegt/core/grid.hpp"
 #include "saegt/gp/measurement.hpp"
+#include "saegt_test/grids.hpp"
 
 namespace saegt::test {
-
-/// A grid of nx x ny cells of side `res` with its outer corner at `origin`.
-inline core::Grid grid_of(int nx, int ny, double res, core::Vec2 origin = {0.0, 0.0}) {
-  core::GridParams p;
-  p.nx = nx;
-  p.ny = ny;
-  p.resolution = res;
-  p.origin = origin;
-  return core::Grid(p);
-}
 
 /// |a - b| <= rel * max(1, |b|) * scale.
 inline bool close_rel(double a, double b, double rel, double scale = 1.0) {

@@ -3,8 +3,6 @@
 #include "replay.hpp"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -227,89 +225,6 @@ TEST(ReplayBadInput, MalformedJsonAndNonFiniteTokens) {
   text = c.dump();
   text.replace(text.find("\"h\":0.2"), 7, "\"h\":-Infinity");
   EXPECT_THROW(parse_replay_case(parse_json_text(text, "case.json")), core::ConfigError);
-}
-
-// --- the executable --------------------------------------------------------------------------
-
-struct CliRun {
-  int status;
-  std::string err;
-};
-
-CliRun run_cli(const std::string& args) {
-  // One stderr file per process and call: ctest runs these tests in parallel processes.
-  static int calls = 0;
-  const std::string err_file =
-      (fs::temp_directory_path() /
-       ("saegt_cli_err_" + std::to_string(::getpid()) + "_" + std::to_string(++calls) + ".txt"))
-          .string();
-  const std::string cmd = std::string(SAEGT_CLI) + " " + args + " >/dev/null 2>" + err_file;
-  const int raw = std::system(cmd.c_str());
-  std::ifstream f(err_file);
-  std::string err((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  fs::remove(err_file);
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, err};
-}
-
-TEST(ReplayCli, SuccessWritesTheOutput) {
-  const fs::path out = fs::temp_directory_path() / "saegt_replay_ok.json";
-  fs::remove(out);
-  const CliRun r =
-      run_cli("replay " + (examples_dir() / "c5_hand_8x6.json").string() + " -o " + out.string());
-  EXPECT_EQ(r.status, 0) << r.err;
-  ASSERT_TRUE(fs::exists(out));
-  EXPECT_EQ(load(out)["t_final"], 8);
-}
-
-TEST(ReplayCli, BadInputExitsTwoWithOneLineAndWritesNothing) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("saegt_replay_bad_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  json c = load(examples_dir() / "c5_hand_8x6.json");
-  c["kernel"]["lengthscale"] = -1.0;
-  const fs::path bad = dir / "bad.json";
-  std::ofstream(bad) << c.dump();
-  std::ofstream(dir / "broken.json") << "{\"grid\": ";
-  const fs::path out = dir / "out.json";
-  const std::string good = (examples_dir() / "c5_hand_8x6.json").string();
-  // Every failing run: exit 2, exactly one line on stderr naming what is wrong, no output file
-  // created, an existing one left untouched, no temporary left behind.
-  auto expect_rejected = [&](const std::string& args, const std::string& names, const char* what) {
-    SCOPED_TRACE(what);
-    for (const bool existing : {false, true}) {
-      fs::remove(out);
-      if (existing) std::ofstream(out) << "previous";
-      const CliRun r = run_cli(args);
-      EXPECT_EQ(r.status, 2) << r.err;
-      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-      EXPECT_EQ(r.err.back(), '\n');
-      EXPECT_NE(r.err.find(names), std::string::npos) << r.err;
-      if (existing) {
-        std::ifstream f(out);
-        const std::string kept((std::istreambuf_iterator<char>(f)),
-                               std::istreambuf_iterator<char>());
-        EXPECT_EQ(kept, "previous");
-      } else {
-        EXPECT_FALSE(fs::exists(out));
-      }
-      for (const auto& entry : fs::directory_iterator(dir)) {
-        EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos)
-            << "temporary left behind";
-      }
-    }
-  };
-  expect_rejected("replay " + bad.string() + " -o " + out.string(),
-                  "saegt: kernel.lengthscale: got -1, expected a finite number > 0 (metres)",
-                  "bad value");
-  expect_rejected("replay " + (dir / "broken.json").string() + " -o " + out.string(),
-                  "malformed JSON", "malformed JSON");
-  expect_rejected("replay " + (dir / "missing.json").string() + " -o " + out.string(),
-                  "missing.json", "missing file");
-  expect_rejected("replay " + good + " -o /nonexistent-dir/out.json", "-o", "unwritable output");
-  expect_rejected("replay " + good, "-o", "no output option");
-  expect_rejected("frobnicate", "frobnicate", "unknown command");
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "saegt_test/grids.hpp"
+
 #include <limits>
 
 #include "saegt/core/error.hpp"
@@ -11,12 +13,7 @@ namespace saegt::core {
 namespace {
 
 Grid make(int nx, int ny, double res, Vec2 o) {
-  GridParams p;
-  p.nx = nx;
-  p.ny = ny;
-  p.resolution = res;
-  p.origin = o;
-  return Grid(p);
+  return test::grid_of(nx, ny, res, o);
 }
 
 TEST(Grid, IndexingIsRowMajorXFastest) {

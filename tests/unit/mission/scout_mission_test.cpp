@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "saegt_test/grids.hpp"
+
 #include <random>
 
 #include "saegt/core/error.hpp"
@@ -12,13 +14,7 @@ namespace {
 using core::CellIndex;
 using core::Vec2;
 
-core::Grid grid_of(int nx, int ny, double res) {
-  core::GridParams p;
-  p.nx = nx;
-  p.ny = ny;
-  p.resolution = res;
-  return core::Grid(p);
-}
+using test::grid_of;
 
 TEST(ScoutParams, ValidationNamesTheKey) {
   ScoutParams p;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "saegt_test/grids.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <limits>
@@ -17,10 +19,7 @@ namespace {
 using core::Vec2;
 
 core::Grid grid_of(int n, double res) {
-  core::GridParams p;
-  p.nx = p.ny = n;
-  p.resolution = res;
-  return core::Grid(p);
+  return test::grid_of(n, n, res);
 }
 
 bool brute_contains(const std::vector<Disc>& discs, Vec2 p) {

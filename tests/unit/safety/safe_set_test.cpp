@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "saegt_test/grids.hpp"
+
 #include <limits>
 #include <random>
 
@@ -14,11 +16,7 @@ using core::CellIndex;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 core::Grid grid_of(int nx, int ny, double res = 1.0) {
-  core::GridParams p;
-  p.nx = nx;
-  p.ny = ny;
-  p.resolution = res;
-  return core::Grid(p);
+  return test::grid_of(nx, ny, res);
 }
 
 SafetyParams params(double L, double h, SafeUpdate mode = SafeUpdate::kOneHop) {

@@ -1,7 +1,7 @@
 #pragma once
-// Child processes for the integration tests: started with fork/exec, output to a log file,
+// Child processes for the tests: started with fork/exec (never a shell), output to a log file,
 // stopped by pid (SIGTERM, then SIGKILL) when the handle goes away, so a failing test leaves no
-// process behind.
+// process behind. run() runs a command to its end and returns its status and stderr.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -38,13 +38,17 @@ bool eventually(Condition&& condition, std::chrono::milliseconds timeout) {
 
 class Process {
  public:
-  Process(const std::string& exe, const std::vector<std::string>& args, const std::string& log)
+  /// Starts `exe args...`, stdout and stderr to `log` (stderr to `err_log` when given).
+  Process(const std::string& exe, const std::vector<std::string>& args, const std::string& log,
+          const std::string& err_log = "")
       : log_(log) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int efd =
+        err_log.empty() ? fd : ::open(err_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     pid_ = ::fork();
     if (pid_ == 0) {
       ::dup2(fd, 1);
-      ::dup2(fd, 2);
+      ::dup2(efd, 2);
       std::vector<char*> argv{const_cast<char*>(exe.c_str())};
       for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
       argv.push_back(nullptr);
@@ -52,6 +56,7 @@ class Process {
       ::_exit(127);
     }
     ::close(fd);
+    if (efd != fd) ::close(efd);
   }
   ~Process() { stop(); }
   Process(const Process&) = delete;
@@ -100,6 +105,41 @@ class Process {
   bool exited_ = false;
   int code_ = -1;
 };
+
+/// What a finished command printed and returned.
+struct CommandResult {
+  int status = -1;  ///< exit status (128 + signal; -1: did not finish in time)
+  std::string out;  ///< stdout
+  std::string err;  ///< stderr
+};
+
+/// Runs `exe args...` to its end (at most `timeout`), its output captured through files.
+inline CommandResult run_command(const std::string& exe, const std::vector<std::string>& args,
+                                 std::chrono::milliseconds timeout = std::chrono::minutes(10)) {
+  static int calls = 0;
+  const std::string log =
+      "/tmp/saegt_cmd_" + std::to_string(::getpid()) + "_" + std::to_string(++calls);
+  CommandResult r;
+  {
+    Process p(exe, args, log + ".out", log + ".err");
+    r.status = p.wait(timeout).value_or(-1);
+    r.out = p.log();
+  }
+  std::ifstream e(log + ".err");
+  r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
+  ::unlink((log + ".out").c_str());
+  ::unlink((log + ".err").c_str());
+  return r;
+}
+
+/// Splits a command line on spaces (the tests' arguments contain none).
+inline std::vector<std::string> split_args(const std::string& line) {
+  std::vector<std::string> out;
+  std::istringstream ss(line);
+  std::string a;
+  while (ss >> a) out.push_back(a);
+  return out;
+}
 
 /// Local addresses (hex "AABBCCDD:PORT" as in /proc/net/udp) of the UDP and TCP sockets of `pid`.
 inline std::vector<std::string> socket_addresses(pid_t pid) {

@@ -1,0 +1,307 @@
+// Faults: killed, restarted and failing processes; HOLD and resume.
+#include "dds_support.hpp"
+
+namespace saegt::test {
+namespace {
+
+TEST(Dds, RoverNoticesAKilledScoutWithinTheLivelinessLease) {
+  const std::string dir = work_dir("killed");
+  Process rover(bin("saegt-rover"), {"--scenario", kScenario, "--stay"}, dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "60"},
+                dir + "/scout.log");
+  Process sim(bin("saegt-sim"), {"--scenario", kScenario}, dir + "/sim.log");
+  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
+  transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
+  ASSERT_EQ(sim.wait(milliseconds(60000)).value_or(-1), 0) << sim.log();
+  // The rover holds a certificate from a live scout.
+  ASSERT_TRUE(wait_sample(
+                  status,
+                  [](const msg::MissionStatus& st) {
+                    return st.state() == msg::MODE_HOLD && st.error_code() == 0 &&
+                           st.certified_area_m2() > 0.0;
+                  },
+                  milliseconds(5000))
+                  .has_value())
+      << rover.log();
+  const auto t_kill = transport::monotonic_ns();
+  scout.kill9();
+  const auto e = wait_sample(
+      events, [](const msg::MissionEvent& ev) { return ev.code() == msg::EVENT_SCOUT_LOST; },
+      milliseconds(5000));
+  ASSERT_TRUE(e.has_value()) << rover.log();
+  const double latency_s = static_cast<double>(e->receive_monotonic_ns - t_kill) * 1e-9;
+  std::cout << "scout SIGKILLed: rover reported scout_lost after " << latency_s << " s\n";
+  EXPECT_LE(latency_s, 1.5);
+  EXPECT_EQ(e->data.severity(), msg::SEVERITY_ERROR);
+  const auto st = wait_sample(
+      status, [](const msg::MissionStatus& x) { return x.error_code() == 1; }, milliseconds(2000));
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->data.state(), msg::MODE_HOLD);
+  EXPECT_EQ(st->data.detail(), "scout lost");
+  EXPECT_TRUE(rover.running());
+}
+
+// The rover's loop is guarded like the scout's: an internal error (injected at a tick) gives an
+// event, an ERROR status and a final zero command, and the process exits 1; the simulator goes on
+// without it and the rover never moved unsafely.
+TEST(Dds, RoverStopsSafelyOnAnInternalError) {
+  const std::string dir = work_dir("rover_fault");
+  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
+  transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
+  transport::Reader<msg::VelocityCommand> cmds(p, topics::cmd_vel("rover"), Role::kStream);
+  Process rover(bin("saegt-rover"), {"--scenario", sc, "--fault-at-tick", "300"},
+                dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--scenario", sc}, dir + "/scout.log");
+  Process sim(bin("saegt-sim"), {"--scenario", sc, "--out", dir + "/out"}, dir + "/sim.log");
+  const auto e = wait_sample(
+      events, [](const msg::MissionEvent& ev) { return ev.code() == msg::EVENT_INTERNAL_ERROR; },
+      milliseconds(60000));
+  ASSERT_TRUE(e.has_value()) << rover.log();
+  EXPECT_EQ(e->data.severity(), msg::SEVERITY_ERROR);
+  EXPECT_NE(e->data.text().find("injected fault at tick 300"), std::string::npos);
+  EXPECT_EQ(rover.wait(milliseconds(10000)).value_or(-1), 1) << rover.log();
+  EXPECT_NE(rover.log().find("internal error"), std::string::npos) << rover.log();
+  const auto st = wait_sample(
+      status, [](const msg::MissionStatus& x) { return x.state() == msg::MODE_ERROR; },
+      milliseconds(5000));
+  EXPECT_TRUE(st.has_value());
+  const auto c = wait_sample(
+      cmds, [](const msg::VelocityCommand& x) { return x.done(); }, milliseconds(5000));
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->data.vx(), 0.0);
+  EXPECT_EQ(c->data.omega(), 0.0);
+  sim.wait(milliseconds(120000));
+  const auto m = read_json(dir + "/out/metrics.json");
+  EXPECT_FALSE(m["rover_reached_goal"].get<bool>());
+  EXPECT_EQ(m["rover_unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_uncertified_steps"], 0);
+}
+
+// Kills the scout process with SIGKILL once `ready` holds for a rover status, checks that the
+// rover holds (and, when it was driving, stands still), restarts the scout, and returns the
+// finished mission's metrics.
+nlohmann::json kill_and_restart_scout(const std::string& name,
+                                      const std::function<bool(const msg::MissionStatus&)>& ready,
+                                      bool check_still) {
+  const std::string dir = work_dir(name);
+  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  Process rover(bin("saegt-rover"), {"--scenario", sc}, dir + "/rover.log");
+  auto scout = std::make_unique<Process>(
+      bin("saegt-scout"), std::vector<std::string>{"--scenario", sc}, dir + "/scout.log");
+  // Paced at 10x real time: the liveliness lease is wall time, and an unpaced lockstep runs a
+  // few hundred times faster than real time.
+  Process sim(bin("saegt-sim"),
+              {"--scenario", sc, "--agent-timeout", "30", "--rate", "10", "--out", dir + "/out"},
+              dir + "/sim.log");
+  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
+  transport::Reader<msg::AgentState> states(p, topics::state("rover"), Role::kStream);
+  transport::Reader<msg::MissionEvent> scout_events(p, topics::events("scout"), Role::kEvent);
+  EXPECT_TRUE(wait_sample(status, ready, milliseconds(120000)).has_value()) << rover.log();
+  const auto t_kill = transport::monotonic_ns();
+  scout->kill9();
+  const auto hold = wait_sample(
+      status,
+      [](const msg::MissionStatus& st) {
+        return st.state() == msg::MODE_HOLD && st.detail() == "scout lost";
+      },
+      milliseconds(5000));
+  EXPECT_TRUE(hold.has_value()) << rover.log();
+  if (hold) {
+    const double latency = static_cast<double>(hold->receive_monotonic_ns - t_kill) * 1e-9;
+    std::cout << name << ": rover HOLD " << latency << " s after the scout was killed\n";
+    EXPECT_LE(latency, 1.5);
+  }
+  if (check_still) {  // while holding, the rover stands still although the sim ticks on
+    std::vector<transport::Sample<msg::AgentState>> got;
+    std::this_thread::sleep_for(milliseconds(300));
+    states.take(got);
+    EXPECT_FALSE(got.empty());
+    if (!got.empty()) {
+      const auto a = got.back().data;
+      std::this_thread::sleep_for(milliseconds(500));
+      got.clear();
+      states.take(got);
+      EXPECT_FALSE(got.empty());
+      if (!got.empty()) {
+        EXPECT_GT(got.back().data.header().seq(), a.header().seq());
+        EXPECT_EQ(a.x(), got.back().data.x());
+        EXPECT_EQ(a.y(), got.back().data.y());
+      }
+    }
+  }
+  // Restart: the new scout replays the simulator's history and rejoins; the rover resumes.
+  scout = std::make_unique<Process>(bin("saegt-scout"), std::vector<std::string>{"--scenario", sc},
+                                    dir + "/scout2.log");
+  // (Its `rejoined` event is informative only; the proof is below: the mission can only end
+  // with exit status 0 once the scout answers again.)
+  if (const auto e = wait_sample(
+          scout_events,
+          [](const msg::MissionEvent& ev) { return ev.code() == msg::EVENT_REJOINED; },
+          milliseconds(10000))) {
+    std::cout << name << ": " << e->data.text() << "\n";
+  }
+  EXPECT_TRUE(wait_sample(
+                  status, [](const msg::MissionStatus& st) { return st.state() != msg::MODE_HOLD; },
+                  milliseconds(10000))
+                  .has_value())
+      << rover.log();
+  EXPECT_EQ(sim.wait(milliseconds(120000)).value_or(-1), 0) << sim.log();
+  return read_json(dir + "/out/metrics.json");
+}
+
+// The rover holds when the scout is SIGKILLed while it drives, and drives on when a restarted
+// scout rejoins.
+TEST(Dds, RoverHoldsWhenTheScoutIsKilledAndResumesWhenItRestarts) {
+  const auto m = kill_and_restart_scout(
+      "rover_hold", [](const msg::MissionStatus& st) { return st.state() == msg::MODE_DRIVE; },
+      true);
+  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["rover_unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_uncertified_steps"], 0);
+  EXPECT_GE(m["holds"].get<int>(), 1);
+}
+
+// A scout killed in the middle of its exploration rejoins by replay and makes the same decisions
+// as an uninterrupted one: the same iterations and certified area as in process.
+TEST(Dds, ScoutKilledMidExplorationRejoinsWithTheSameDecisions) {
+  const auto m = kill_and_restart_scout(
+      "scout_rejoin",
+      [](const msg::MissionStatus& st) { return st.detail() == "goal not certified yet"; }, false);
+  const std::string dir = work_dir("scout_rejoin_inproc");
+  Process inproc(bin("saegt"),
+                 {"mission", "--scenario", source("config/scenarios/rover_escort.yaml"), "--out",
+                  dir, "--quiet"},
+                 dir + ".log");
+  ASSERT_EQ(inproc.wait(milliseconds(120000)).value_or(-1), 0);
+  const auto a = read_json(dir + "/metrics.json");
+  EXPECT_EQ(m["iterations"], a["iterations"]);
+  EXPECT_EQ(m["certified_area_m2"], a["certified_area_m2"]);
+  EXPECT_EQ(m["measurements"], a["measurements"]);
+  EXPECT_EQ(m["unsafe_steps"], 0);
+  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+}
+
+// HOLD and resume over DDS with the real rover process: this test plays the simulator (rover
+// states, tick by tick) and the scout (certificates). The scout's writer disappears and comes
+// back with a newer certificate; the rover holds, then drives on.
+TEST(Dds, RoverResumesWhenTheScoutReturns) {
+  const std::string dir = work_dir("rover_resume");
+  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  const scenario::Scenario s = scenario::load_scenario(sc);
+  Process rover(bin("saegt-rover"), {"--scenario", sc, "--stay"}, dir + "/rover.log");
+  transport::Participant sim(transport::ParticipantOptions::named("fake-sim"));
+  transport::Writer<msg::AgentState> state_out(sim, topics::state("rover"), Role::kStream);
+  transport::Reader<msg::VelocityCommand> cmd_in(sim, topics::cmd_vel("rover"), Role::kStream);
+  transport::Reader<msg::MissionStatus> status(sim, topics::status("rover"), Role::kStream);
+  // A certificate: a corridor from the rover's start to its goal.
+  auto certificate = [&](std::uint64_t seq) {
+    const core::Grid grid(s.grid);
+    std::vector<std::uint8_t> safe(static_cast<std::size_t>(grid.size()), 0);
+    std::vector<safety::Disc> discs;
+    for (core::CellIndex k = 0; k < grid.size(); ++k) {
+      const core::Vec2 c = grid.centre(k);
+      if (c.y > 4.0 && c.y < 7.0 && c.x > 0.5 && c.x < 14.5) {
+        safe[k] = 1;
+        discs.push_back({c, 0.5});
+      }
+    }
+    const safety::Certificate cert(grid, discs);
+    transport::CertificateContent content;
+    content.grid = s.grid;
+    content.safe = safe;
+    content.certificate = &cert;
+    content.polygons =
+        geometry::trace_outline(grid, geometry::strictly_certified_cells(grid, cert));
+    content.beta = s.scout.explorer.safety.beta;
+    content.lipschitz = s.scout.explorer.safety.lipschitz;
+    content.h = s.scout.explorer.safety.h;
+    msg::SafeRegion m = transport::encode_safe_region(content);
+    m.agent_id("scout");
+    m.header(transport::make_header(scenario::mission_id(s), seq, 0));
+    transport::seal(m);
+    return m;
+  };
+  auto scout =
+      std::make_unique<transport::Participant>(transport::ParticipantOptions::named("fake-scout"));
+  auto region_out = std::make_unique<transport::Writer<msg::SafeRegion>>(
+      *scout, topics::safe_region("scout"), Role::kCertificate);
+  ASSERT_TRUE(region_out->write(certificate(1)));
+  // Play ticks: integrate the rover's commands like the World does.
+  core::Pose2 pose{s.rover->start, s.rover->start_heading};
+  std::uint64_t tick = 0;
+  auto play = [&](int ticks, double& moved) {
+    moved = 0.0;
+    for (int i = 0; i < ticks; ++i) {
+      msg::AgentState st;
+      st.agent_id("rover");
+      st.header(transport::make_header(scenario::mission_id(s), tick, tick * 100000000ULL));
+      st.x(pose.p.x);
+      st.y(pose.p.y);
+      st.heading(pose.theta);
+      st.scout_alive(true);  // this simulator hears the scout; the rover judges that itself
+      state_out.write(st);
+      const auto c = wait_sample(
+          cmd_in, [&](const msg::VelocityCommand& v) { return v.header().seq() == tick; },
+          milliseconds(5000));
+      if (!c) return false;
+      const auto next = control::predict_unicycle(pose, c->data.vx(), c->data.omega(), 0.1);
+      moved += (next.p - pose.p).norm();
+      pose = next;
+      ++tick;
+    }
+    return true;
+  };
+  double moved = 0.0;
+  // Tick (every 20 ms) until the rover reports DRIVE: discovery and the first certificate can
+  // take a moment on a loaded machine.
+  auto tick_until_drive = [&]() {
+    std::vector<transport::Sample<msg::MissionStatus>> sts;
+    for (int i = 0; i < 250; ++i) {
+      if (!play(1, moved)) return false;
+      std::this_thread::sleep_for(milliseconds(20));
+      sts.clear();
+      status.take(sts);
+      for (const auto& st : sts) {
+        if (st.data.state() == msg::MODE_DRIVE) return true;
+      }
+    }
+    return false;
+  };
+  ASSERT_TRUE(tick_until_drive()) << rover.log();
+  ASSERT_TRUE(play(40, moved)) << rover.log();
+  EXPECT_GT(moved, 0.3) << "the rover did not drive on a certified corridor";
+  // The scout goes away: the rover must hold within the liveliness lease.
+  region_out.reset();
+  scout.reset();
+  // Keep ticking (one tick every 50 ms) until the rover reports HOLD.
+  bool held = false;
+  std::vector<transport::Sample<msg::MissionStatus>> sts;
+  for (int i = 0; i < 100 && !held; ++i) {
+    ASSERT_TRUE(play(1, moved));
+    std::this_thread::sleep_for(milliseconds(50));
+    sts.clear();
+    status.take(sts);
+    for (const auto& st : sts) {
+      held = held || (st.data.state() == msg::MODE_HOLD && st.data.detail() == "scout lost");
+    }
+  }
+  ASSERT_TRUE(held) << rover.log();
+  ASSERT_TRUE(play(20, moved));
+  EXPECT_EQ(moved, 0.0) << "the rover moved while the scout was lost";
+  // The scout returns with a newer certificate: the rover drives on.
+  scout = std::make_unique<transport::Participant>(
+      transport::ParticipantOptions::named("fake-scout-2"));
+  region_out = std::make_unique<transport::Writer<msg::SafeRegion>>(
+      *scout, topics::safe_region("scout"), Role::kCertificate);
+  ASSERT_TRUE(region_out->write(certificate(2)));
+  ASSERT_TRUE(tick_until_drive()) << rover.log();
+  ASSERT_TRUE(play(40, moved));
+  EXPECT_GT(moved, 0.3) << rover.log();
+}
+
+}  // namespace
+}  // namespace saegt::test

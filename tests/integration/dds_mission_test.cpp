@@ -1,0 +1,151 @@
+// Whole missions over DDS: the same harness as in process, so the same metrics and trace; launch,
+// shutdown and loopback-only sockets.
+#include "dds_support.hpp"
+
+namespace saegt::test {
+namespace {
+
+void expect_same_mission(const std::string& scenario_file, const std::string& seed,
+                         const std::string& name) {
+  const std::string dir = work_dir(name);
+  std::vector<std::string> seed_args;
+  if (!seed.empty()) seed_args = {"--seed", seed};
+  std::vector<std::string> args_a = {"mission", "--scenario",    scenario_file,
+                                     "--out",   dir + "/inproc", "--quiet"};
+  args_a.insert(args_a.end(), seed_args.begin(), seed_args.end());
+  Process inproc(bin("saegt"), args_a, dir + "/inproc.log");
+  ASSERT_EQ(inproc.wait(milliseconds(120000)).value_or(-1), 0) << inproc.log();
+  std::vector<std::string> args_b = {"launch",     "--scenario", scenario_file, "--out",
+                                     dir + "/dds", "--quiet",    "--timeout",   "600"};
+  args_b.insert(args_b.end(), seed_args.begin(), seed_args.end());
+  Process launch(bin("saegt"), args_b, dir + "/launch.log");
+  ASSERT_EQ(launch.wait(milliseconds(620000)).value_or(-1), 0) << launch.log();
+  const auto a = read_json(dir + "/inproc/metrics.json");
+  const auto b = read_json(dir + "/dds/metrics.json");
+  EXPECT_EQ(b["transport"], "dds");
+  // The same harness runs both: metrics.json is the same less the wall times and the DDS fields.
+  auto same_part = [](nlohmann::json m) {
+    for (const char* k : {"wall_time_s", "iteration_compute_ms", "transport", "lockstep", "ticks",
+                          "rejected_messages"}) {
+      m.erase(k);
+    }
+    return m;
+  };
+  EXPECT_EQ(same_part(a), same_part(b));
+  EXPECT_EQ(b["uncertified_steps"], 0);
+  // Every certificate the scout published passed the simulator's verification.
+  EXPECT_EQ(b["rejected_messages"], 0);
+  for (const char* f : {"trace.csv", "final.png"}) {
+    EXPECT_TRUE(fs::exists(dir + "/dds/" + f)) << f;
+  }
+  // The trace is the same file, row for row.
+  std::ifstream ta(dir + "/inproc/trace.csv"), tb(dir + "/dds/trace.csv");
+  std::stringstream sa, sb;
+  sa << ta.rdbuf();
+  sb << tb.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str());
+  for (const char* log : {"saegt-sim.log", "saegt-scout.log", "saegt-rover.log"}) {
+    EXPECT_TRUE(fs::exists(dir + "/dds/logs/" + log)) << log;
+  }
+}
+
+TEST(Dds, MissionOverDdsEqualsInProcess) {
+  expect_same_mission(kScenario, "5", "equal_default");
+}
+
+TEST(Dds, MissionOverDdsEqualsInProcessNavigationA) {
+  expect_same_mission(source("config/scenarios/paper_navigation_a.yaml"), "", "equal_nav_a");
+}
+
+// The rover reaches its goal over DDS, only on certified ground (both agents 0 unsafe steps).
+// The rover's tick names the scout's certificate in force, so the rover over DDS makes the same
+// decisions as in process: the same trace, tick for tick.
+TEST(Dds, RoverEscortOverDdsEqualsInProcess) {
+  expect_same_mission(source("config/scenarios/rover_escort.yaml"), "", "escort");
+  const auto m = read_json(work_path("escort") + "/dds/metrics.json");
+  EXPECT_TRUE(m["reached_goal"].get<bool>());
+  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_uncertified_steps"], 0);
+  EXPECT_GT(m["rover_path_length_m"].get<double>(), 12.0);
+}
+
+// SIGINT to `saegt launch` stops every process cleanly; the sim records the stopped mission.
+TEST(Dds, LaunchStopsEverythingOnSigint) {
+  const std::string dir = work_dir("sigint");
+  // A private copy of a long scenario, so that its path identifies this test's processes.
+  const std::string scenario = dir + "/nav_b.yaml";
+  fs::copy_file(source("config/scenarios/paper_navigation_b.yaml"), scenario);
+  Process launch(bin("saegt"), {"launch", "--scenario", scenario, "--out", dir + "/out"},
+                 dir + "/launch.log");
+  std::this_thread::sleep_for(milliseconds(1500));
+  ASSERT_TRUE(launch.running()) << launch.log();
+  ::kill(launch.pid(), SIGINT);
+  const auto code = launch.wait(milliseconds(8000));
+  ASSERT_TRUE(code.has_value()) << "launch did not stop";
+  EXPECT_EQ(*code, 1);
+  EXPECT_NE(launch.log().find("stopped by a signal"), std::string::npos) << launch.log();
+  // No service of this launch is left.
+  const std::string pattern = "saegt-(sim|scout|rover) --scenario " + scenario;
+  EXPECT_NE(std::system(("pgrep -f '" + pattern + "' > /dev/null").c_str()), 0);
+  // The sim finished its files: metrics.json is complete and says why it ended.
+  const auto m = read_json(dir + "/out/metrics.json");
+  EXPECT_EQ(m["outcome"], "stopped");
+  EXPECT_EQ(m["passed"], false);
+  EXPECT_EQ(m["unsafe_steps"], 0);
+  for (const char* log : {"saegt-sim.log", "saegt-scout.log", "saegt-rover.log"}) {
+    EXPECT_TRUE(fs::exists(dir + "/out/logs/" + log)) << log;
+  }
+}
+
+TEST(Dds, LaunchRejectsABadScenarioBeforeStartingAnything) {
+  const std::string dir = work_dir("bad");
+  Process launch(bin("saegt"),
+                 {"launch", "--scenario", dir + "/missing.yaml", "--out", dir + "/out"},
+                 dir + "/launch.log");
+  EXPECT_EQ(launch.wait(milliseconds(5000)).value_or(-1), 2);
+  EXPECT_NE(launch.log().find("missing.yaml"), std::string::npos) << launch.log();
+  EXPECT_FALSE(fs::exists(dir + "/out/logs"));
+}
+
+// Every socket of every process is bound to 127.0.0.1: nothing can leave loopback.
+TEST(Dds, ProcessesBindOnlyLoopback) {
+  const std::string dir = work_dir("loopback");
+  Process rover(bin("saegt-rover"), {"--scenario", kScenario, "--stay"}, dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "30"},
+                dir + "/scout.log");
+  Process sim(bin("saegt-sim"), {"--scenario", kScenario}, dir + "/sim.log");
+  Process gs(bin("saegt-gs"), {"record", dir + "/rec.jsonl", "--duration", "30"}, dir + "/gs.log");
+  int sockets = 0;
+  std::this_thread::sleep_for(milliseconds(500));
+  if (sim.running()) {
+    for (const std::string& a : socket_addresses(sim.pid())) {
+      ++sockets;
+      EXPECT_EQ(a.rfind("0100007F:", 0), 0u) << "sim socket bound to " << a;
+    }
+  }
+  ASSERT_EQ(sim.wait(milliseconds(60000)).value_or(-1), 0) << sim.log();
+  for (Process* proc : {&rover, &scout, &gs}) {
+    ASSERT_TRUE(proc->running());
+    for (const std::string& a : socket_addresses(proc->pid())) {
+      ++sockets;
+      EXPECT_EQ(a.rfind("0100007F:", 0), 0u) << "socket bound to " << a;
+    }
+  }
+  EXPECT_GE(sockets, 6);
+  gs.stop();
+  // The recording holds the mission's topics, one JSON object per line.
+  std::ifstream rec(dir + "/rec.jsonl");
+  std::string line;
+  std::set<std::string> seen;
+  std::getline(rec, line);
+  EXPECT_EQ(nlohmann::json::parse(line)["format"], "saegt-record/1");
+  while (std::getline(rec, line)) seen.insert(nlohmann::json::parse(line)["topic"]);
+  for (const char* t : {"saegt/scout/safe_region", "saegt/scout/state", "saegt/rover/status"}) {
+    EXPECT_TRUE(seen.count(t)) << t;
+  }
+}
+
+}  // namespace
+}  // namespace saegt::test

@@ -1,0 +1,119 @@
+#pragma once
+// What the DDS integration tests share: work directories, JSON, waiting for a sample, and the
+// certificates a fake scout publishes. Each test runs on its own domain id (SAEGT_DDS_DOMAIN, set
+// per test by CTest) with the project's loopback profile, inside a `fastdds shm clean` fixture.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "codec.hpp"
+#include "msg_json.hpp"
+#include "record.hpp"
+#include "saegt/control/path_tracker.hpp"
+#include "saegt/geometry/cell_region.hpp"
+#include "saegt_test/process.hpp"
+#include "scenario.hpp"
+#include "service.hpp"
+#include "setup.hpp"
+#include "topics.hpp"
+#include "transport.hpp"
+
+namespace saegt::test {
+
+namespace fs = std::filesystem;
+using transport::Role;
+namespace topics = transport::topics;
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+inline const std::string kScenario = source("config/scenarios/default.yaml");
+
+inline std::string work_path(const std::string& name) {
+  return (fs::temp_directory_path() /
+          ("saegt_it_" + std::to_string(transport::domain_from_env()) + "_" + name))
+      .string();
+}
+
+inline std::string work_dir(const std::string& name) {
+  const fs::path d = work_path(name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+inline nlohmann::json read_json(const std::string& path) {
+  std::ifstream f(path);
+  return nlohmann::json::parse(f);
+}
+
+template <typename T, typename Pred>
+std::optional<transport::Sample<T>> wait_sample(transport::Reader<T>& r, Pred&& pred,
+                                                milliseconds timeout) {
+  transport::WaitSet ws;
+  ws.attach(r);
+  const auto deadline = Clock::now() + timeout;
+  std::vector<transport::Sample<T>> got;
+  while (Clock::now() < deadline) {
+    ws.wait(milliseconds(20));
+    got.clear();
+    r.take(got);
+    for (const auto& s : got) {
+      if (pred(s.data)) return s;
+    }
+  }
+  return std::nullopt;
+}
+
+// The polygon of a forger who claims the whole grid.
+inline msg::PolygonWithHoles whole_grid_polygon(const core::Grid& grid) {
+  return transport::to_msg(
+      geometry::PolygonWithHoles{{{grid.line_x(0), grid.line_y(0)},
+                                  {grid.line_x(grid.nx()), grid.line_y(0)},
+                                  {grid.line_x(grid.nx()), grid.line_y(grid.ny())},
+                                  {grid.line_x(0), grid.line_y(grid.ny())}},
+                                 {}});
+}
+
+// A certificate a fake scout publishes: discs of 1.5 cells on the 3x3 block around the default
+// start, the mission's h, L and beta, and as polygon the exact outline of the squares those discs
+// cover (so it is valid and passes the rover's verification).
+inline msg::SafeRegion fake_certificate(const scenario::Scenario& s, std::uint64_t seq) {
+  const core::Grid grid(s.grid);
+  std::vector<std::uint8_t> safe(static_cast<std::size_t>(grid.size()), 0);
+  std::vector<safety::Disc> discs;
+  const auto c = *grid.cell_of(s.scout_start);
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const auto k = grid.index(grid.ix(c) + dx, grid.iy(c) + dy);
+      safe[k] = 1;
+      discs.push_back({grid.centre(k), 1.5 * grid.resolution()});
+    }
+  }
+  const safety::Certificate cert(grid, discs);
+  transport::CertificateContent content;
+  content.grid = s.grid;
+  content.safe = safe;
+  content.certificate = &cert;
+  content.polygons = geometry::trace_outline(grid, geometry::strictly_certified_cells(grid, cert));
+  content.beta = s.scout.explorer.safety.beta;
+  content.lipschitz = s.scout.explorer.safety.lipschitz;
+  content.h = s.scout.explorer.safety.h;
+  content.epoch = static_cast<std::uint32_t>(seq);
+  msg::SafeRegion m = transport::encode_safe_region(content);
+  m.agent_id("scout");
+  m.header(transport::make_header(scenario::mission_id(s), seq, seq * 1000000));
+  transport::seal(m);
+  return m;
+}
+
+}  // namespace saegt::test
