@@ -4,9 +4,12 @@
 /// (help and version exit 0; any parse error prints one line and exits 2).
 
 #include <CLI/CLI.hpp>
+#include <exception>
 #include <iostream>
 #include <optional>
 #include <string>
+
+#include "saegt/core/error.hpp"
 
 namespace saegt::service_cli {
 
@@ -39,6 +42,21 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const std:
     return 2;
   }
   return std::nullopt;
+}
+
+/// Runs a service's body: a core::ConfigError (bad input) prints one line and returns 2, any
+/// other exception prints one line and returns 1, otherwise the body's status.
+template <typename Body>
+int guarded(const std::string& name, Body&& body) {
+  try {
+    return body();
+  } catch (const core::ConfigError& e) {
+    std::cerr << name << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << name << ": " << e.what() << "\n";
+    return 1;
+  }
 }
 
 }  // namespace saegt::service_cli

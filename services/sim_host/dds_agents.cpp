@@ -69,8 +69,8 @@ void DdsScout::drain() {
   cmd_in_.take(cmds);
   for (const auto& c : cmds) {
     if (c.data.header().mission_id() != l_.mission_id) continue;
-    if (!std::isfinite(c.data.vx()) || !std::isfinite(c.data.vy())) {
-      l_.reject(msg::EVENT_COMMAND_REJECTED, "non-finite velocity");
+    if (const auto why = transport::invalid_command(c.data)) {
+      l_.reject(msg::EVENT_COMMAND_REJECTED, *why);
       continue;
     }
     if (!l_.in_window(c.data.header().seq(), tick_, "scout command")) continue;
@@ -89,21 +89,9 @@ void DdsScout::drain() {
       std::cerr << "saegt-sim: certificate rejected: " << why << "\n";
     }
   }
-  std::vector<transport::Sample<msg::MissionStatus>> statuses;
-  status_in_.take(statuses);
-  for (const auto& st : statuses) {
-    if (st.data.header().mission_id() == l_.mission_id) status_ = st.data;
-  }
-  std::vector<transport::Sample<msg::Frontier>> frontiers;
-  frontier_in_.take(frontiers);
-  for (const auto& f : frontiers) {
-    if (f.data.header().mission_id() == l_.mission_id) frontier_ = f.data;
-  }
-  std::vector<transport::Sample<msg::Subgoal>> subgoals;
-  subgoal_in_.take(subgoals);
-  for (const auto& g : subgoals) {
-    if (g.data.header().mission_id() == l_.mission_id) subgoal_ = g.data;
-  }
+  transport::take_latest(status_in_, l_.mission_id, status_);
+  transport::take_latest(frontier_in_, l_.mission_id, frontier_);
+  transport::take_latest(subgoal_in_, l_.mission_id, subgoal_);
 }
 
 template <typename Pred>
@@ -341,23 +329,15 @@ void DdsRover::drain() {
   cmd_in_.take(cmds);
   for (const auto& c : cmds) {
     if (c.data.header().mission_id() != l_.mission_id) continue;
-    if (!std::isfinite(c.data.vx()) || !std::isfinite(c.data.omega())) {
-      l_.reject(msg::EVENT_COMMAND_REJECTED, "rover: non-finite velocity");
+    if (const auto why = transport::invalid_command(c.data)) {
+      l_.reject(msg::EVENT_COMMAND_REJECTED, "rover: " + *why);
       continue;
     }
     if (!l_.in_window(c.data.header().seq(), tick_, "rover command")) continue;
     commands_[c.data.header().seq()] = c.data;
   }
-  std::vector<transport::Sample<msg::MissionStatus>> statuses;
-  status_in_.take(statuses);
-  for (const auto& st : statuses) {
-    if (st.data.header().mission_id() == l_.mission_id) status_ = st.data;
-  }
-  std::vector<transport::Sample<msg::RoverPlan>> plans;
-  plan_in_.take(plans);
-  for (const auto& p : plans) {
-    if (p.data.header().mission_id() == l_.mission_id) plan_ = p.data;
-  }
+  transport::take_latest(status_in_, l_.mission_id, status_);
+  transport::take_latest(plan_in_, l_.mission_id, plan_);
 }
 
 harness::RoverReply DdsRover::step(const mission::RoverTick& t) {

@@ -143,15 +143,9 @@ int main(int argc, char** argv) {
                "step every control period of wall time instead of in lockstep");
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-sim")) return *code;
   transport::install_stop_handlers();
-  try {
+  return service_cli::guarded("saegt-sim", [&] {
     const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);
     if (!o.out_dir.empty()) record::make_directory(o.out_dir, "--out");
     return run(s, o);
-  } catch (const core::ConfigError& e) {
-    std::cerr << "saegt-sim: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "saegt-sim: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

@@ -145,6 +145,16 @@ msg::Frontier encode_frontier(const mission::ScoutMission& scout);
 /// The target and the planned path. O(path).
 msg::Subgoal encode_subgoal(const mission::ScoutMission& scout);
 
+/// Everything the scout publishes after a time step (headers and agent ids left to the caller).
+struct TimeStepMessages {
+  msg::SafeRegion region;  ///< not sealed yet (seal() after setting the header)
+  msg::Frontier frontier;
+  msg::Subgoal subgoal;
+  std::vector<msg::TraversabilityMap> tiles;  ///< all tiles with `all_tiles`, else changed ones
+};
+TimeStepMessages encode_time_step(const mission::ScoutMission& scout, const core::GridParams& grid,
+                                  core::Vec2 position, bool all_tiles);
+
 /// Cells per side of a map tile.
 inline constexpr std::uint32_t kMapTile = 64;
 /// The map tiles (mu, l, u quantised to 16 bits per tile: l rounded down, u up) that `all`

@@ -292,6 +292,17 @@ std::vector<msg::TraversabilityMap> encode_map_tiles(const mission::ScoutMission
   return out;
 }
 
+TimeStepMessages encode_time_step(const mission::ScoutMission& scout, const core::GridParams& grid,
+                                  Vec2 position, bool all_tiles) {
+  TimeStepMessages m;
+  m.region = encode_safe_region(certificate_content(
+      scout, grid, mission::published_polygons(scout, core::Grid(grid), position)));
+  m.frontier = encode_frontier(scout);
+  m.subgoal = encode_subgoal(scout);
+  m.tiles = encode_map_tiles(scout, grid, all_tiles);
+  return m;
+}
+
 msg::MissionStatus encode_scout_status(const mission::ScoutAgent& agent, msg::AgentMode state,
                                        Vec2 position, double resolution,
                                        const std::optional<Vec2>& goal) {

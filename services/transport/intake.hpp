@@ -6,6 +6,7 @@
 /// that no participant can grow a receiver's memory. Each returns the one-line rejection of a
 /// refused input for the caller to count and report.
 
+#include <cmath>
 #include <iterator>
 #include <map>
 #include <memory>
@@ -13,6 +14,7 @@
 #include <string>
 
 #include "codec.hpp"
+#include "saegt/core/grid.hpp"
 #include "service.hpp"
 
 namespace saegt::transport {
@@ -92,5 +94,55 @@ class LockstepInbox {
   std::uint64_t next_ = 0;
   std::map<std::uint64_t, M> pending_;
 };
+
+/// Why a lockstep state cannot be used (a position that is not a finite point inside `grid`, a
+/// non-finite heading), nullopt when it can.
+inline std::optional<std::string> invalid_state(const msg::AgentState& st, const core::Grid& grid) {
+  if (!std::isfinite(st.x()) || !std::isfinite(st.y()) || !grid.cell_of({st.x(), st.y()})) {
+    return "state: position (" + std::to_string(st.x()) + ", " + std::to_string(st.y()) +
+           ") is not a finite point inside the grid";
+  }
+  if (!std::isfinite(st.heading())) return "state: non-finite heading";
+  return std::nullopt;
+}
+
+/// Why a Measurement cannot be used (a non-finite or off-grid reading), nullopt when it can.
+inline std::optional<std::string> invalid_readings(const msg::Measurement& m,
+                                                   const core::Grid& grid) {
+  for (const auto& r : m.readings()) {
+    if (!std::isfinite(r.x()) || !std::isfinite(r.y()) || !std::isfinite(r.value()) ||
+        !grid.cell_of({r.x(), r.y()})) {
+      return "measurement with a non-finite or off-grid reading";
+    }
+  }
+  return std::nullopt;
+}
+
+/// Why a VelocityCommand cannot be applied (a non-finite component), nullopt when it can.
+inline std::optional<std::string> invalid_command(const msg::VelocityCommand& c) {
+  if (!std::isfinite(c.vx()) || !std::isfinite(c.vy()) || !std::isfinite(c.omega())) {
+    return "non-finite velocity";
+  }
+  return std::nullopt;
+}
+
+/// Takes every sample of `reader` and keeps the newest of this mission in `latest`.
+template <typename T>
+void take_latest(Reader<T>& reader, const std::string& mission_id, std::optional<T>& latest) {
+  std::vector<Sample<T>> got;
+  reader.take(got);
+  for (const auto& s : got) {
+    if (s.data.header().mission_id() == mission_id) latest = s.data;
+  }
+}
+
+/// Whether one of `statuses` is this mission's DONE.
+template <typename Samples>
+bool reports_done(const Samples& statuses, const std::string& mission_id) {
+  for (const auto& s : statuses) {
+    if (s.data.header().mission_id() == mission_id && s.data.state() == msg::MODE_DONE) return true;
+  }
+  return false;
+}
 
 }  // namespace saegt::transport

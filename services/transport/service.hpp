@@ -50,4 +50,39 @@ class EventPublisher {
   std::map<msg::EventCode, std::uint64_t> counts_;
 };
 
+/// What every agent process shares: its participant, its events, the mission id, the sim time of
+/// the tick it serves, and the count of inputs it rejected (each reported as a warn event).
+class Node {
+ public:
+  Node(const std::string& process, const std::string& agent_id, const std::string& mission)
+      : participant(ParticipantOptions::named(process)),
+        events(participant, agent_id, mission),
+        agent(agent_id),
+        mission_id(mission) {}
+
+  /// Counts and reports a rejected input (one line naming the field).
+  void reject(msg::EventCode code, const std::string& why) {
+    ++rejected;
+    events.publish(msg::SEVERITY_WARN, code, why, sim_time_ns);
+  }
+  /// An event stamped with the current sim time.
+  void event(msg::Severity severity, msg::EventCode code, const std::string& text) {
+    events.publish(severity, code, text, sim_time_ns);
+  }
+  /// A header of this mission at the current sim time.
+  msg::MsgHeader header(std::uint64_t seq) const {
+    return make_header(mission_id, seq, sim_time_ns);
+  }
+  /// The next status seq (1, 2, ...).
+  std::uint64_t next_status_seq() { return ++status_seq_; }
+
+  Participant participant;
+  EventPublisher events;
+  const std::string agent, mission_id;
+  std::uint64_t sim_time_ns = 0, rejected = 0;
+
+ private:
+  std::uint64_t status_seq_ = 0;
+};
+
 }  // namespace saegt::transport

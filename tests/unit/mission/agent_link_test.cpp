@@ -72,5 +72,18 @@ TEST(AgentLink, FinishingWhileLostKeepsItLost) {
   EXPECT_TRUE(l.lost());
 }
 
+TEST(LivelinessWatch, ReportsEdgesAndABackOnlyAfterSeen) {
+  LivelinessWatch w;
+  using C = LivelinessWatch::Change;
+  EXPECT_EQ(w.observe(false), C::kNone);  // never seen: not a loss
+  EXPECT_EQ(w.observe(true), C::kFirstSeen);
+  EXPECT_EQ(w.observe(true), C::kNone);
+  EXPECT_EQ(w.observe(false), C::kLost);
+  EXPECT_EQ(w.observe(false), C::kNone);
+  EXPECT_EQ(w.observe(true), C::kBack);
+  EXPECT_TRUE(w.alive());
+  EXPECT_TRUE(w.seen());
+}
+
 }  // namespace
 }  // namespace saegt::mission

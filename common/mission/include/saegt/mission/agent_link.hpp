@@ -53,4 +53,24 @@ class AgentLink {
   double lost_at_s_ = 0.0;
 };
 
+/// A receiver's own view of a remote writer's liveliness (the rover watching the scout's
+/// certificate writer): reports the edges, a return only after it was once seen. O(1).
+class LivelinessWatch {
+ public:
+  enum class Change { kNone, kFirstSeen, kLost, kBack };
+  Change observe(bool alive) {
+    Change c = Change::kNone;
+    if (alive && !alive_) c = seen_ ? Change::kBack : Change::kFirstSeen;
+    if (!alive && alive_) c = Change::kLost;
+    seen_ = seen_ || alive;
+    alive_ = alive;
+    return c;
+  }
+  bool alive() const { return alive_; }
+  bool seen() const { return seen_; }
+
+ private:
+  bool alive_ = false, seen_ = false;
+};
+
 }  // namespace saegt::mission
