@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 
 #include "saegt/core/error.hpp"
 #include "saegt/core/format.hpp"
@@ -90,6 +91,13 @@ class Node {
     }
     return static_cast<long>(v);
   }
+  /// An integer representable as int (its range is the parameter's validate()).
+  int int32() const {
+    return static_cast<int>(
+        integer(std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+  }
+  /// An integer representable as a 64-bit long (within +-2^53, exactly as a double).
+  long int64() const { return integer(-(1L << 53), 1L << 53); }
   bool boolean() const {
     if (!n_ || !n_.IsScalar()) fail("true or false");
     try {
@@ -192,6 +200,64 @@ std::shared_ptr<const sim::TerrainField> load_terrain(const Node& t, const core:
 
 }  // namespace
 
+void PassCriteria::validate() const {
+  for (const auto& [v, key] : {std::pair{max_unsafe_steps, "pass.max_unsafe_steps"},
+                               {max_uncertified_steps, "pass.max_uncertified_steps"},
+                               {max_false_safe_cells, "pass.max_false_safe_cells"},
+                               {max_rover_unsafe_steps, "pass.max_rover_unsafe_steps"}}) {
+    SAEGT_THROW_UNLESS(v >= 0, key, std::to_string(v), "an integer >= 0");
+  }
+  if (max_iterations) {
+    SAEGT_THROW_UNLESS(*max_iterations >= 1, "pass.max_iterations", std::to_string(*max_iterations),
+                       "an integer >= 1");
+  }
+  SAEGT_THROW_UNLESS(min_certified_fraction >= 0.0 && min_certified_fraction <= 1.0,
+                     "pass.min_certified_fraction", format_number(min_certified_fraction),
+                     "a fraction in [0, 1]");
+}
+
+namespace {
+
+// The algorithm's keys by their path in a scenario file (the structs name them relative to
+// themselves, as `saegt replay` does).
+std::string scenario_key(const std::string& key) {
+  if (key == "gp.truncation_tolerance") return "saegt.truncation_tolerance";
+  if (key == "geometry.simplify_tolerance") return "mission.simplify_tolerance";
+  if (key == "beta" || key == "L" || key == "h" || key == "n_frontier" ||
+      key.rfind("kernel.", 0) == 0) {
+    return "saegt." + key;
+  }
+  return key;
+}
+
+}  // namespace
+
+void Scenario::validate() const {
+  grid.validate();
+  SAEGT_THROW_UNLESS(std::isfinite(initial_safe_radius) && initial_safe_radius >= 0.0,
+                     "initial_safe.radius", format_number(initial_safe_radius),
+                     "a radius >= 0 (metres)");
+  SAEGT_THROW_UNLESS(std::isfinite(lipschitz_margin) && lipschitz_margin > 0.0,
+                     "saegt.lipschitz_margin", format_number(lipschitz_margin), "a factor > 0");
+  SAEGT_THROW_UNLESS(std::isfinite(sensor_noise) && sensor_noise >= 0.0, "sensor.noise",
+                     format_number(sensor_noise), "a number >= 0");
+  SAEGT_THROW_UNLESS(bootstrap_measurements >= 0 && bootstrap_measurements <= 100000,
+                     "sensor.bootstrap", std::to_string(bootstrap_measurements),
+                     "an integer in [0, 100000]");
+  SAEGT_THROW_UNLESS(std::isfinite(control_dt) && control_dt >= 1e-4 && control_dt <= 100.0,
+                     "mission.control_dt", format_number(control_dt), "a period in [1e-4, 100] s");
+  SAEGT_THROW_UNLESS(std::isfinite(max_sim_time) && max_sim_time >= 1.0, "mission.max_sim_time",
+                     format_number(max_sim_time), "seconds >= 1");
+  pass.validate();
+  try {
+    scout.validate();
+    scout.region.validate_params();
+  } catch (const ConfigError& e) {
+    throw e.with_key(scenario_key(e.key()));
+  }
+  if (rover) rover->validate();
+}
+
 Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> seed) {
   YAML::Node doc;
   try {
@@ -214,11 +280,15 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
 
   const Node g = root.at("grid");
   g.expect_map({"nx", "ny", "resolution", "origin"});
-  s.grid.nx = static_cast<int>(g.at("nx").integer(1, 20000));
-  s.grid.ny = static_cast<int>(g.at("ny").integer(1, 20000));
-  s.grid.resolution = g.at("resolution").number(1e-6, 1e6, "a resolution > 0 (metres)");
+  s.grid.nx = g.at("nx").int32();
+  s.grid.ny = g.at("ny").int32();
+  s.grid.resolution = g.at("resolution").number();
   if (auto o = g.find("origin")) s.grid.origin = o->point();
-  s.grid.validate();
+  try {
+    s.grid.validate();  // before the grid is used
+  } catch (const ConfigError& e) {
+    throw ConfigError(path + ": " + e.what());
+  }
   const core::Grid grid(s.grid);
 
   s.terrain = load_terrain(root.at("terrain"), s.grid, path);
@@ -229,11 +299,11 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   const auto start_cell = grid.cell_of(start);
   if (!start_cell) sc.at("start").fail("a point inside the grid");
   s.scout_start = grid.centre(*start_cell);
-  s.scout.speed = sc.at("speed").number(1e-6, 1e3, "a speed > 0 (m/s)");
+  s.scout.speed = sc.at("speed").number();
 
   const Node s0 = root.at("initial_safe");
   s0.expect_map({"radius"});
-  s.initial_safe_radius = s0.at("radius").number(0.0, 1e6, "a radius >= 0 (metres)");
+  s.initial_safe_radius = s0.at("radius").number();
   for (core::CellIndex k = 0; k < grid.size(); ++k) {
     if ((grid.centre(k) - s.scout_start).norm() <= s.initial_safe_radius)
       s.initial_safe.push_back(k);
@@ -275,10 +345,7 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
           v->choice({"rrt_connect", "rrt_star", "informed_rrt_star", "prm_star", "bit_star"}));
     }
     if (auto v = rv->find("plan_time")) r.planner.time_budget_s = v->number();
-    if (auto v = rv->find("plan_iterations")) {
-      r.planner.max_iterations = static_cast<int>(
-          v->integer(std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
-    }
+    if (auto v = rv->find("plan_iterations")) r.planner.max_iterations = v->int32();
     if (auto v = rv->find("approach_nearest")) r.approach_nearest = v->boolean();
     if (auto v = rv->find("stale_after")) r.stale_after_s = v->number();
     if (auto v = rv->find("goal_tolerance")) r.goal_tolerance = v->number();
@@ -296,7 +363,7 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   const Node sa = root.at("saegt");
   sa.expect_map({"beta", "beta_convention", "L", "lipschitz_margin", "h", "n_frontier",
                  "safe_update", "kernel", "truncation_tolerance"});
-  ep.safety.beta = sa.at("beta").number(0.0, 1e6, "a number >= 0");
+  ep.safety.beta = sa.at("beta").number();
   if (auto bc = sa.find("beta_convention")) {
     ep.safety.beta_convention = bc->choice({"sqrt", "linear"}) == "sqrt"
                                     ? safety::BetaConvention::kSqrt
@@ -304,46 +371,42 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   }
   ep.safety.h = sa.at("h").number();
   const Node Lnode = sa.at("L");
-  double margin = 1.0;
-  if (auto m = sa.find("lipschitz_margin")) margin = m->number(1e-6, 1e6, "a factor > 0");
+  if (auto m = sa.find("lipschitz_margin")) s.lipschitz_margin = m->number();
   if (Lnode.present() && Lnode.describe() == "\"auto\"") {
-    ep.safety.lipschitz = margin * s.terrain->lipschitz_bound();
+    ep.safety.lipschitz = s.lipschitz_margin * s.terrain->lipschitz_bound();
   } else {
-    ep.safety.lipschitz = Lnode.number(0.0, 1e12, "a number >= 0 or auto") * margin;
+    ep.safety.lipschitz = Lnode.number() * s.lipschitz_margin;
   }
-  ep.n_frontier = static_cast<int>(sa.at("n_frontier").integer(0, 1000000));
+  ep.n_frontier = sa.at("n_frontier").int32();
   if (auto su = sa.find("safe_update")) {
     ep.safety.safe_update = su->choice({"one_hop", "closure"}) == "one_hop"
                                 ? safety::SafeUpdate::kOneHop
                                 : safety::SafeUpdate::kClosure;
   }
   if (auto tt = sa.find("truncation_tolerance")) {
-    ep.gp.truncation_tolerance = tt->number(1e-16, 1e-6, "a number in [1e-16, 1e-6]");
+    ep.gp.truncation_tolerance = tt->number();
   }
 
   const Node se = root.at("sensor");
   se.expect_map({"noise", "mode", "footstep_length", "bootstrap"});
-  s.sensor_noise = se.at("noise").number(0.0, 1e12, "a number >= 0");
+  s.sensor_noise = se.at("noise").number();
   if (auto m = se.find("mode")) {
     s.scout.measurement = m->choice({"subgoal", "footstep"}) == "subgoal"
                               ? mission::MeasurementMode::kSubgoal
                               : mission::MeasurementMode::kFootstep;
   }
   if (auto f = se.find("footstep_length")) {
-    s.scout.footstep_length = f->number(1e-6, 1e6, "a length > 0 (metres)");
+    s.scout.footstep_length = f->number();
   }
-  if (auto b = se.find("bootstrap"))
-    s.bootstrap_measurements = static_cast<int>(b->integer(0, 100000));
+  if (auto b = se.find("bootstrap")) s.bootstrap_measurements = b->int32();
 
   const Node k = sa.at("kernel");
   k.expect_map({"sigma_f", "lengthscale", "sigma_noise", "prior_mean", "jitter"});
-  ep.gp.kernel.sigma_f = k.at("sigma_f").number(1e-12, 1e12, "a number > 0");
-  ep.gp.kernel.lengthscale = k.at("lengthscale").number(1e-9, 1e9, "a lengthscale > 0 (metres)");
-  ep.gp.kernel.sigma_noise = k.find("sigma_noise")
-                                 ? k.at("sigma_noise").number(0.0, 1e12, "a number >= 0")
-                                 : s.sensor_noise;
+  ep.gp.kernel.sigma_f = k.at("sigma_f").number();
+  ep.gp.kernel.lengthscale = k.at("lengthscale").number();
+  ep.gp.kernel.sigma_noise = k.find("sigma_noise") ? k.at("sigma_noise").number() : s.sensor_noise;
   if (auto pm = k.find("prior_mean")) ep.gp.kernel.prior_mean = pm->number();
-  if (auto j = k.find("jitter")) ep.gp.kernel.jitter = j->number(0.0, 1e12, "a number >= 0");
+  if (auto j = k.find("jitter")) ep.gp.kernel.jitter = j->number();
 
   const Node mi = root.at("mission");
   mi.expect_map({"max_iterations", "control_dt", "goal_tolerance", "max_sim_time", "controller",
@@ -354,7 +417,7 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
                               : geometry::RegionParams::Mode::kConcaveHull;
   }
   if (auto st = mi.find("simplify_tolerance")) {
-    s.scout.region.simplify_tolerance = st->number(0.0, 1e6, "a distance >= 0 (metres)");
+    s.scout.region.simplify_tolerance = st->number();
   }
   if (auto c = mi.find("controller")) {
     const std::string name = c->choice({"grid", "fallback", "diffeomorphic"});
@@ -362,38 +425,37 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
                          : name == "fallback" ? mission::Controller::kFallback
                                               : mission::Controller::kDiffeomorphic;
   }
-  s.scout.max_iterations = static_cast<int>(mi.at("max_iterations").integer(1, 10000000));
-  if (auto c = mi.find("control_dt"))
-    s.control_dt = c->number(1e-4, 100.0, "a period in [1e-4, 100] s");
+  s.scout.max_iterations = mi.at("max_iterations").int32();
+  if (auto c = mi.find("control_dt")) s.control_dt = c->number();
   if (auto gt = mi.find("goal_tolerance")) {
-    s.scout.goal_tolerance = gt->number(0.0, 1e6, "a distance >= 0 (metres)");
+    s.scout.goal_tolerance = gt->number();
   }
-  if (auto mt = mi.find("max_sim_time")) s.max_sim_time = mt->number(1.0, 1e9, "seconds >= 1");
+  if (auto mt = mi.find("max_sim_time")) s.max_sim_time = mt->number();
 
   if (auto p = root.find("pass")) {
     p->expect_map({"reached_goal", "max_unsafe_steps", "max_false_safe_cells", "max_iterations",
                    "min_certified_fraction", "rover_reached_goal", "max_rover_unsafe_steps",
                    "max_uncertified_steps"});
     if (auto v = p->find("max_uncertified_steps")) {
-      s.pass.max_uncertified_steps = v->integer(0, 1L << 40);
+      s.pass.max_uncertified_steps = v->int64();
     }
     if (auto v = p->find("rover_reached_goal")) s.pass.rover_reached_goal = v->boolean();
     if (auto v = p->find("max_rover_unsafe_steps")) {
-      s.pass.max_rover_unsafe_steps = v->integer(0, 1L << 40);
+      s.pass.max_rover_unsafe_steps = v->int64();
     }
     if (auto v = p->find("reached_goal")) s.pass.reached_goal = v->boolean();
-    if (auto v = p->find("max_unsafe_steps")) s.pass.max_unsafe_steps = v->integer(0, 1L << 40);
-    if (auto v = p->find("max_false_safe_cells"))
-      s.pass.max_false_safe_cells = v->integer(0, 1L << 40);
-    if (auto v = p->find("max_iterations"))
-      s.pass.max_iterations = static_cast<int>(v->integer(1, 10000000));
+    if (auto v = p->find("max_unsafe_steps")) s.pass.max_unsafe_steps = v->int64();
+    if (auto v = p->find("max_false_safe_cells")) s.pass.max_false_safe_cells = v->int64();
+    if (auto v = p->find("max_iterations")) s.pass.max_iterations = v->int32();
     if (auto v = p->find("min_certified_fraction")) {
-      s.pass.min_certified_fraction = v->number(0.0, 1.0, "a fraction in [0, 1]");
+      s.pass.min_certified_fraction = v->number();
     }
   }
   if (!ep.goal) s.pass.reached_goal = false;
+  // Every range is the parameter structs' (validate()); this names their keys by their path in
+  // the file.
   try {
-    s.scout.validate();
+    s.validate();
   } catch (const ConfigError& e) {
     throw ConfigError(path + ": " + e.what());
   }

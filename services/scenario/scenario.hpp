@@ -28,6 +28,8 @@ struct PassCriteria {
   double min_certified_fraction = 0.0;  ///< certified / true reachable safe area, in [0, 1]
   bool rover_reached_goal = true;       ///< the rover reaches its goal (scenarios with a rover)
   long max_rover_unsafe_steps = 0;      ///< simulated rover steps whose footprint touched f < h
+  /// @throws core::ConfigError naming `pass.<key>`.
+  void validate() const;
 };
 
 /// A loaded, validated scenario.
@@ -49,7 +51,12 @@ struct Scenario {
   int bootstrap_measurements = 0;  ///< random readings inside S_0 before iteration 1
   double control_dt = 0.1;         ///< control period, s
   double max_sim_time = 36000.0;   ///< simulated seconds before giving up
+  double lipschitz_margin = 1.0;   ///< L = margin * the given L (or the terrain's bound), > 0
   PassCriteria pass;
+  /// Every range of a scenario, by the key's path in the file (the parameter structs' own
+  /// validate(), and the scenario's fields).
+  /// @throws core::ConfigError.
+  void validate() const;
 };
 
 /// Loads `path`. `seed` overrides the file's seed.

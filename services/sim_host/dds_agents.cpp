@@ -26,6 +26,21 @@ void Link::reject(msg::EventCode code, const std::string& text) {
   events.publish(msg::SEVERITY_WARN, code, text, now_ns());
 }
 
+void Link::take_commands(transport::Reader<msg::VelocityCommand>& reader, std::uint64_t tick,
+                         const std::string& who,
+                         std::map<std::uint64_t, msg::VelocityCommand>& commands) {
+  std::vector<transport::Sample<msg::VelocityCommand>> got;
+  reader.take(got);
+  for (const auto& c : got) {
+    if (c.data.header().mission_id() != mission_id) continue;
+    if (const auto why = transport::invalid_command(c.data)) {
+      reject(msg::EVENT_COMMAND_REJECTED, who + ": " + *why);
+    } else if (in_window(c.data.header().seq(), tick, who + " command")) {
+      commands[c.data.header().seq()] = c.data;
+    }
+  }
+}
+
 bool Link::in_window(std::uint64_t seq, std::uint64_t tick, const std::string& what) {
   if (transport::in_lockstep_window(seq, tick)) return true;
   if (seq >= tick) {
@@ -65,17 +80,7 @@ double DdsScout::wall_s() const {
 
 // Takes everything available; keeps the newest valid certificate, status, frontier, subgoal.
 void DdsScout::drain() {
-  std::vector<transport::Sample<msg::VelocityCommand>> cmds;
-  cmd_in_.take(cmds);
-  for (const auto& c : cmds) {
-    if (c.data.header().mission_id() != l_.mission_id) continue;
-    if (const auto why = transport::invalid_command(c.data)) {
-      l_.reject(msg::EVENT_COMMAND_REJECTED, *why);
-      continue;
-    }
-    if (!l_.in_window(c.data.header().seq(), tick_, "scout command")) continue;
-    commands_[c.data.header().seq()] = c.data;
-  }
+  l_.take_commands(cmd_in_, tick_, "scout", commands_);
   std::vector<transport::Sample<msg::SafeRegion>> regions;
   region_in_.take(regions);
   for (const auto& r : regions) {
@@ -325,17 +330,7 @@ DdsRover::DdsRover(Link& l, const std::string& agent)
 }
 
 void DdsRover::drain() {
-  std::vector<transport::Sample<msg::VelocityCommand>> cmds;
-  cmd_in_.take(cmds);
-  for (const auto& c : cmds) {
-    if (c.data.header().mission_id() != l_.mission_id) continue;
-    if (const auto why = transport::invalid_command(c.data)) {
-      l_.reject(msg::EVENT_COMMAND_REJECTED, "rover: " + *why);
-      continue;
-    }
-    if (!l_.in_window(c.data.header().seq(), tick_, "rover command")) continue;
-    commands_[c.data.header().seq()] = c.data;
-  }
+  l_.take_commands(cmd_in_, tick_, "rover", commands_);
   transport::take_latest(status_in_, l_.mission_id, status_);
   transport::take_latest(plan_in_, l_.mission_id, plan_);
 }

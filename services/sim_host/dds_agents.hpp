@@ -35,6 +35,11 @@ struct Link {
   const sim::World* world = nullptr;  ///< the harness's world (ground truth on the state topic)
   std::uint64_t now_ns() const { return world ? world->now() : 0; }
   void reject(msg::EventCode code, const std::string& text);
+  /// Takes `who`'s commands: valid ones of this mission inside the lockstep window of `tick`
+  /// into `commands`, the others rejected and counted.
+  void take_commands(transport::Reader<msg::VelocityCommand>& reader, std::uint64_t tick,
+                     const std::string& who,
+                     std::map<std::uint64_t, msg::VelocityCommand>& commands);
   /// Whether a lockstep sample `seq` may be buffered while `tick` is served (else counted).
   bool in_window(std::uint64_t seq, std::uint64_t tick, const std::string& what);
 };

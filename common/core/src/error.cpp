@@ -7,7 +7,10 @@ namespace saegt::core {
 
 ConfigError::ConfigError(const std::string& key, const std::string& value,
                          const std::string& expected)
-    : std::runtime_error(key + ": got " + value + ", expected " + expected), key_(key) {}
+    : std::runtime_error(key + ": got " + value + ", expected " + expected),
+      key_(key),
+      value_(value),
+      expected_(expected) {}
 
 ConfigError::ConfigError(const std::string& message) : std::runtime_error(message) {}
 

@@ -28,9 +28,14 @@ class ConfigError : public std::runtime_error {
 
   /// The key (JSON path) at fault; empty for free-form messages.
   const std::string& key() const { return key_; }
+  /// The same error for `key` (a loader naming the parameter by its path in its file); a
+  /// free-form message is returned unchanged.
+  ConfigError with_key(const std::string& key) const {
+    return key_.empty() ? *this : ConfigError(key, value_, expected_);
+  }
 
  private:
-  std::string key_;
+  std::string key_, value_, expected_;
 };
 
 namespace internal {
