@@ -8,7 +8,6 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <iostream>
-#include <thread>
 
 #include "codec.hpp"
 #include "intake.hpp"
@@ -61,12 +60,7 @@ class ScoutNode : transport::Node {
       waitset_.wait(std::chrono::milliseconds(50));
       drain();
       if (sim_done_) {
-        // Keep the final certificate available to late joiners for --linger seconds.
-        const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                              std::chrono::duration<double>(linger_s_));
-        while (!transport::stop_requested() && Clock::now() < until) {
-          std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        }
+        linger(linger_s_);  // the final certificate stays available to late joiners
         break;
       }
       if (finished) {

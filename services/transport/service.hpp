@@ -4,9 +4,11 @@
 /// event publisher that counts events by code.
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <string>
+#include <thread>
 
 #include "transport.hpp"
 
@@ -72,6 +74,15 @@ class Node {
   /// A header of this mission at the current sim time.
   msg::MsgHeader header(std::uint64_t seq) const {
     return make_header(mission_id, seq, sim_time_ns);
+  }
+  /// Sleeps `seconds` of wall time, or until SIGINT/SIGTERM.
+  static void linger(double seconds) {
+    const auto until = std::chrono::steady_clock::now() +
+                       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(seconds));
+    while (!stop_requested() && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
   }
   /// The next status seq (1, 2, ...).
   std::uint64_t next_status_seq() { return ++status_seq_; }

@@ -5,27 +5,15 @@
 
 #include <random>
 
-#include "test_util.hpp"
+#include "flat_world.hpp"
 
 namespace saegt::mission {
 namespace {
 
 using core::Vec2;
 
-struct World {
-  core::Grid g = test::grid_of(24, 12, 0.25);
-  ScoutParams p = [] {
-    ScoutParams q;
-    q.explorer.gp.kernel = {300.0, 0.8, 10.0, 1500.0, 0.0};
-    q.explorer.safety.beta = 9.0;
-    q.explorer.safety.lipschitz = 100.0;
-    q.explorer.safety.h = 1000.0;
-    q.explorer.goal = Vec2{5.1, 1.6};
-    q.max_iterations = 200;
-    return q;
-  }();
-  Vec2 start = g.centre(g.index(2, 6));
-  ScoutAgent make() const { return ScoutAgent(g, p, {g.index(2, 6)}, start, 0.1); }
+struct World : test::FlatWorld {
+  ScoutAgent make() const { return ScoutAgent(grid, params, {start_cell}, start, 0.1); }
 };
 
 // Drives an agent like the harness does; returns the history of what it was told, and its

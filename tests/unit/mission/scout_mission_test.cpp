@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "flat_world.hpp"
+
 #include "saegt_test/grids.hpp"
 
 #include <random>
@@ -32,17 +34,11 @@ TEST(ScoutParams, ValidationNamesTheKey) {
 
 // A flat, safe world: the scout must reach a goal 4 m away, moving only inside the certificate.
 TEST(ScoutMission, ReachesAGoalOnSafeTerrainStayingCertified) {
-  const core::Grid g = grid_of(24, 12, 0.25);
-  ScoutParams p;
-  p.explorer.gp.kernel = {300.0, 0.8, 10.0, 1500.0, 0.0};
-  p.explorer.safety.beta = 9.0;
-  p.explorer.safety.lipschitz = 100.0;
-  p.explorer.safety.h = 1000.0;
-  p.explorer.goal = Vec2{5.1, 1.6};
-  p.speed = 0.5;
-  p.max_iterations = 200;
-  const Vec2 start = g.centre(g.index(2, 6));
-  ScoutMission m(g, p, {g.index(2, 6)}, start);
+  const test::FlatWorld w;
+  const core::Grid& g = w.grid;
+  const ScoutParams& p = w.params;
+  const Vec2 start = w.start;
+  ScoutMission m(g, p, {w.start_cell}, start);
   std::mt19937_64 rng(1);
   std::normal_distribution<double> noise(0.0, 10.0);
   Vec2 pos = start;
