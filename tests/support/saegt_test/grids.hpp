@@ -7,14 +7,19 @@
 
 namespace saegt::test {
 
-/// A grid of nx x ny cells of side `res` with its outer corner at `origin`.
-inline core::Grid grid_of(int nx, int ny, double res, core::Vec2 origin = {0.0, 0.0}) {
+/// The parameters of a grid of nx x ny cells of side `res` with its outer corner at `origin`.
+inline core::GridParams grid_params(int nx, int ny, double res, core::Vec2 origin = {0.0, 0.0}) {
   core::GridParams p;
   p.nx = nx;
   p.ny = ny;
   p.resolution = res;
   p.origin = origin;
-  return core::Grid(p);
+  return p;
+}
+
+/// That grid.
+inline core::Grid grid_of(int nx, int ny, double res, core::Vec2 origin = {0.0, 0.0}) {
+  return core::Grid(grid_params(nx, ny, res, origin));
 }
 
 /// The axis-aligned box [x0, x1] x [y0, y1] as a counter-clockwise ring.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "saegt_test/grids.hpp"
+
 #include <random>
 
 #include "saegt/geometry/polygon_check.hpp"
@@ -112,10 +114,7 @@ TEST(Control, C3C6StepsStayInTheLocalFreeSpaceAndSaturate) {
 TEST(Control, C8FallbackNeverLeavesTheCertifiedPolygon) {
   std::mt19937_64 rng(8);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  core::GridParams gp;
-  gp.nx = gp.ny = 40;
-  gp.resolution = 0.25;
-  const core::Grid g(gp);
+  const core::Grid g = test::grid_of(40, 40, 0.25);
   int runs = 0, converged = 0;
   long steps_total = 0, shield_total = 0;
   for (int trial = 0; trial < 12; ++trial) {

@@ -204,11 +204,7 @@ TEST(Explorer, InvariantsHoldAtEveryStep) {
 }
 
 TEST(Explorer, FirstStepKeepsS0AndUsesInfiniteUpperBounds) {
-  core::GridParams gp;
-  gp.nx = 5;
-  gp.ny = 5;
-  gp.resolution = 1.0;
-  const core::Grid grid(gp);
+  const core::Grid grid = test::grid_of(5, 5, 1.0);
   ExplorerParams p;
   p.safety.h = 0.5;
   p.safety.lipschitz = 1.0;
@@ -224,11 +220,7 @@ TEST(Explorer, FirstStepKeepsS0AndUsesInfiniteUpperBounds) {
 }
 
 TEST(Explorer, NoFrontierMeansNoSubgoal) {
-  core::GridParams gp;
-  gp.nx = 3;
-  gp.ny = 1;
-  gp.resolution = 1.0;
-  const core::Grid grid(gp);
+  const core::Grid grid = test::grid_of(3, 1, 1.0);
   ExplorerParams p;
   p.safety.h = 0.0;
   Explorer ex(grid, p, {0, 1, 2});  // S_0 = D: nothing to expand into

@@ -25,12 +25,7 @@ GpMapParams make_params(double sf, double ell, double sn, double m0 = 0.0) {
 }
 
 Grid make_grid(int nx, int ny, double res, Vec2 origin = {0, 0}) {
-  GridParams g;
-  g.nx = nx;
-  g.ny = ny;
-  g.resolution = res;
-  g.origin = origin;
-  return Grid(g);
+  return test::grid_of(nx, ny, res, origin);
 }
 
 TEST(GpMap, PriorBeforeAnyMeasurement) {

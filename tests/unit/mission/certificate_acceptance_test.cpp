@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "saegt_test/grids.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -20,12 +22,7 @@ namespace {
 using core::Vec2;
 
 core::GridParams grid_params() {
-  core::GridParams g;
-  g.nx = 40;
-  g.ny = 32;
-  g.resolution = 0.1;
-  g.origin = {-1.3, 0.7};
-  return g;
+  return test::grid_params(40, 32, 0.1, {-1.3, 0.7});
 }
 
 // A claim as the scout publishes it: discs quantised as on the wire, in row-major order, and
