@@ -154,17 +154,7 @@ harness::ScoutReply DdsScout::answer(std::uint64_t tick) {
                       "certificate " + std::to_string(need) + " never arrived", l_.now_ns());
     return end("agent_lost");
   }
-  harness::ScoutReply r;
-  r.answer = transport::decode_answer(c, certificate_seq_);
-  certificate_seq_ = r.answer.certificate_seq;
-  if (certificate_) r.certificate = certificate_->certificate;
-  last_velocity_ = r.answer.velocity;
-  if (r.answer.done) {
-    link_.finish();  // tick_ stays at the tick it answered `done` (a restarted scout's history)
-  } else {
-    ++tick_;
-  }
-  return r;
+  return reply(c);
 }
 
 // Real time: one control period of wall time, the latest command (zero without one).
@@ -180,13 +170,18 @@ harness::ScoutReply DdsScout::realtime_answer() {
   msg::VelocityCommand c;
   if (!commands_.empty()) c = commands_.rbegin()->second;
   commands_.clear();
+  return reply(c);
+}
+
+// The reply for command `c`, with the latest accepted certificate.
+harness::ScoutReply DdsScout::reply(const msg::VelocityCommand& c) {
   harness::ScoutReply r;
   r.answer = transport::decode_answer(c, certificate_seq_);
   certificate_seq_ = r.answer.certificate_seq;
   if (certificate_) r.certificate = certificate_->certificate;
   last_velocity_ = r.answer.velocity;
   if (r.answer.done) {
-    link_.finish();
+    link_.finish();  // tick_ stays at the tick it answered `done` (a restarted scout's history)
   } else {
     ++tick_;
   }

@@ -67,6 +67,7 @@ class DdsScout : public harness::ScoutEndpoint {
   void publish_history();
   harness::ScoutReply answer(std::uint64_t tick);
   harness::ScoutReply realtime_answer();
+  harness::ScoutReply reply(const msg::VelocityCommand& command);
   harness::ScoutReply end(const std::string& why);
 
   Link& l_;

@@ -116,20 +116,18 @@ nlohmann::json kill_and_restart_scout(const std::string& name,
     EXPECT_LE(latency, 1.5);
   }
   if (check_still) {  // while holding, the rover stands still although the sim ticks on
-    std::vector<transport::Sample<msg::AgentState>> got;
-    std::this_thread::sleep_for(milliseconds(300));
-    states.take(got);
-    EXPECT_FALSE(got.empty());
-    if (!got.empty()) {
-      const auto a = got.back().data;
-      std::this_thread::sleep_for(milliseconds(500));
-      got.clear();
-      states.take(got);
-      EXPECT_FALSE(got.empty());
-      if (!got.empty()) {
-        EXPECT_GT(got.back().data.header().seq(), a.header().seq());
-        EXPECT_EQ(a.x(), got.back().data.x());
-        EXPECT_EQ(a.y(), got.back().data.y());
+    const auto a = wait_sample(
+        states, [](const msg::AgentState&) { return true; }, milliseconds(5000));
+    EXPECT_TRUE(a.has_value());
+    if (a) {
+      const std::uint64_t later = a->data.header().seq() + 20;  // 20 ticks on
+      const auto b = wait_sample(
+          states, [&](const msg::AgentState& st) { return st.header().seq() >= later; },
+          milliseconds(10000));
+      EXPECT_TRUE(b.has_value()) << "the simulator stopped ticking the rover";
+      if (b) {
+        EXPECT_EQ(a->data.x(), b->data.x());
+        EXPECT_EQ(a->data.y(), b->data.y());
       }
     }
   }
@@ -256,18 +254,13 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
     return true;
   };
   double moved = 0.0;
-  // Tick (every 20 ms) until the rover reports DRIVE: discovery and the first certificate can
-  // take a moment on a loaded machine.
+  // Tick until the rover reports DRIVE (waiting up to 20 ms for it after each tick): discovery
+  // and the first certificate can take a moment on a loaded machine.
   auto tick_until_drive = [&]() {
-    std::vector<transport::Sample<msg::MissionStatus>> sts;
+    const auto drive = [](const msg::MissionStatus& st) { return st.state() == msg::MODE_DRIVE; };
     for (int i = 0; i < 250; ++i) {
       if (!play(1, moved)) return false;
-      std::this_thread::sleep_for(milliseconds(20));
-      sts.clear();
-      status.take(sts);
-      for (const auto& st : sts) {
-        if (st.data.state() == msg::MODE_DRIVE) return true;
-      }
+      if (wait_sample(status, drive, milliseconds(20))) return true;
     }
     return false;
   };
@@ -277,17 +270,14 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
   // The scout goes away: the rover must hold within the liveliness lease.
   region_out.reset();
   scout.reset();
-  // Keep ticking (one tick every 50 ms) until the rover reports HOLD.
+  // Keep ticking (waiting up to 50 ms for it after each tick) until the rover reports HOLD.
+  const auto lost = [](const msg::MissionStatus& st) {
+    return st.state() == msg::MODE_HOLD && st.detail() == "scout lost";
+  };
   bool held = false;
-  std::vector<transport::Sample<msg::MissionStatus>> sts;
   for (int i = 0; i < 100 && !held; ++i) {
     ASSERT_TRUE(play(1, moved));
-    std::this_thread::sleep_for(milliseconds(50));
-    sts.clear();
-    status.take(sts);
-    for (const auto& st : sts) {
-      held = held || (st.data.state() == msg::MODE_HOLD && st.data.detail() == "scout lost");
-    }
+    held = wait_sample(status, lost, milliseconds(50)).has_value();
   }
   ASSERT_TRUE(held) << rover.log();
   ASSERT_TRUE(play(20, moved));
