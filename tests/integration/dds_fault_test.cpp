@@ -116,8 +116,14 @@ nlohmann::json kill_and_restart_scout(const std::string& name,
     EXPECT_LE(latency, 1.5);
   }
   if (check_still) {  // while holding, the rover stands still although the sim ticks on
+    // A state a few ticks after the HOLD was reported (older ones may still be queued).
+    std::vector<transport::Sample<msg::AgentState>> backlog;
+    states.take(backlog);
+    std::uint64_t seen = 0;
+    for (const auto& st : backlog) seen = std::max(seen, st.data.header().seq());
     const auto a = wait_sample(
-        states, [](const msg::AgentState&) { return true; }, milliseconds(5000));
+        states, [&](const msg::AgentState& st) { return st.header().seq() >= seen + 3; },
+        milliseconds(5000));
     EXPECT_TRUE(a.has_value());
     if (a) {
       const std::uint64_t later = a->data.header().seq() + 20;  // 20 ticks on

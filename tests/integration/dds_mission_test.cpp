@@ -79,7 +79,15 @@ TEST(Dds, LaunchStopsEverythingOnSigint) {
   fs::copy_file(source("config/scenarios/paper_navigation_b.yaml"), scenario);
   Process launch(bin("saegt"), {"launch", "--scenario", scenario, "--out", dir + "/out"},
                  dir + "/launch.log");
-  std::this_thread::sleep_for(milliseconds(1500));
+  // Interrupt it once the mission runs: the simulator has written trace rows.
+  const auto ticking = [&] {
+    std::ifstream t(dir + "/out/trace.csv");
+    std::string line;
+    int rows = 0;
+    while (rows < 10 && std::getline(t, line)) ++rows;
+    return rows >= 10;
+  };
+  ASSERT_TRUE(eventually(ticking, milliseconds(20000))) << launch.log();
   ASSERT_TRUE(launch.running()) << launch.log();
   ::kill(launch.pid(), SIGINT);
   const auto code = launch.wait(milliseconds(8000));
@@ -118,7 +126,9 @@ TEST(Dds, ProcessesBindOnlyLoopback) {
   Process sim(bin("saegt-sim"), {"--scenario", kScenario}, dir + "/sim.log");
   Process gs(bin("saegt-gs"), {"record", dir + "/rec.jsonl", "--duration", "30"}, dir + "/gs.log");
   int sockets = 0;
-  std::this_thread::sleep_for(milliseconds(500));
+  // The sim's participant is up once it has its sockets (or it already finished).
+  eventually([&] { return !sim.running() || socket_addresses(sim.pid()).size() >= 2; },
+             milliseconds(10000));
   if (sim.running()) {
     for (const std::string& a : socket_addresses(sim.pid())) {
       ++sockets;
