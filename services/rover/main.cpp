@@ -84,13 +84,10 @@ class RoverNode : transport::Node {
         std::cerr << "saegt-rover: internal error: " << e.what() << "\n";
         error_ = true;
         publish_status();
-        if (cmd_out_) {
-          cmd_out_->write(transport::encode_rover_command(
-              agent, mission_id, pending_.next(), transport::to_seconds(sim_time_ns), {}, true, 0));
-          // The last word must arrive before the process is gone.
-          cmd_out_->wait_for_acknowledgments(std::chrono::milliseconds(1000));
-        }
-        status_out_.wait_for_acknowledgments(std::chrono::milliseconds(1000));
+        last_word(cmd_out_ ? &*cmd_out_ : nullptr,
+                  transport::encode_rover_command(agent, mission_id, pending_.next(),
+                                                  transport::to_seconds(sim_time_ns), {}, true, 0),
+                  status_out_);
         return 1;
       }
     }
@@ -137,17 +134,10 @@ class RoverNode : transport::Node {
   // Lockstep: one RoverAgent period per AgentState tick, in order, each once the certificate it
   // names has been accepted.
   void drive() {
-    std::vector<transport::Sample<msg::AgentState>> states;
-    state_in_->take(states);
-    for (const auto& st : states) {
-      const auto& m = st.data;
-      if (m.header().mission_id() != mission_id || m.agent_id() != agent) continue;
-      if (const auto bad = transport::invalid_state(m, grid_)) {
-        reject(msg::EVENT_INPUT_REJECTED, *bad);
-      } else if (const auto why = pending_.put(m.header().seq(), m, "state")) {
-        reject(msg::EVENT_INPUT_REJECTED, *why);
-      }
-    }
+    transport::take_into(*state_in_, *this, pending_, "state", [&](const msg::AgentState& st) {
+      return st.agent_id() != agent ? std::optional<std::string>("state of agent " + st.agent_id())
+                                    : transport::invalid_state(st, grid_);
+    });
     while (const msg::AgentState* st = pending_.find(pending_.next())) {
       const mission::RoverTick t = transport::decode_rover_tick(*st);
       if (!rover_->ready(t)) break;  // its certificate is on the way
@@ -157,14 +147,12 @@ class RoverNode : transport::Node {
       }
       sim_time_ns = transport::to_ns(t.now_s);
       const auto& m = rover_->mission();
-      const auto before = m.state();
-      const std::string reason_before = m.reason();
       const mission::RoverCommand c = rover_->step(t, scout_.alive());
       position_ = t.pose.p;
       cmd_out_->write(transport::encode_rover_command(agent, mission_id, t.tick, t.now_s, c,
                                                       m.done(), m.plan_certificate_seq()));
-      if (m.state() != before) report_transition(before, reason_before);
-      if (m.state() != before || m.plans() != plans_seen_ || t.tick % 10 == 0) {
+      if (const auto& tr = rover_->transition()) report(*tr);
+      if (rover_->transition() || m.plans() != plans_seen_ || t.tick % 10 == 0) {
         plans_seen_ = m.plans();
         publish_status();
       }
@@ -172,17 +160,15 @@ class RoverNode : transport::Node {
   }
 
   // Events for a state change; staleness is RoverMission's (sim time), reported here.
-  void report_transition(mission::RoverState before, const std::string& reason_before) {
-    const auto& m = rover_->mission();
-    event(msg::SEVERITY_INFO, msg::EVENT_ROVER_STATE,
-          std::string(mission::to_string(before)) + " -> " + mission::to_string(m.state()) +
-              (m.reason().empty() ? "" : " (" + m.reason() + ")"));
+  // Events for a state change; staleness is RoverMission's (sim time).
+  void report(const mission::RoverTransition& tr) {
+    event(msg::SEVERITY_INFO, msg::EVENT_ROVER_STATE, tr.text);
     const std::string seq = std::to_string(latest_ ? latest_->claim.seq : 0);
-    if (m.state() == mission::RoverState::kHold && m.reason() == "certificate stale") {
+    if (tr.became_stale) {
       event(msg::SEVERITY_WARN, msg::EVENT_CERTIFICATE_STALE,
-            "no new certificate for " + std::to_string(m.params().stale_after_s) +
+            "no new certificate for " + std::to_string(rover_->mission().params().stale_after_s) +
                 " s of sim time (latest seq " + seq + "); holding");
-    } else if (before == mission::RoverState::kHold && reason_before == "certificate stale") {
+    } else if (tr.became_fresh) {
       event(msg::SEVERITY_INFO, msg::EVENT_CERTIFICATE_FRESH,
             "the certificate is current again (seq " + seq + ")");
     }

@@ -88,11 +88,10 @@ class ScoutNode : transport::Node {
         mission::ScoutAnswer stop;
         stop.done = true;
         stop.certificate_seq = scout_.certificate_seq();
-        cmd_out_.write(transport::encode_answer(agent, mission_id, scout_.next_tick(),
-                                                transport::to_seconds(sim_time_ns), stop));
-        // The last word must arrive before the process is gone.
-        cmd_out_.wait_for_acknowledgments(std::chrono::milliseconds(1000));
-        status_out_.wait_for_acknowledgments(std::chrono::milliseconds(1000));
+        last_word(&cmd_out_,
+                  transport::encode_answer(agent, mission_id, scout_.next_tick(),
+                                           transport::to_seconds(sim_time_ns), stop),
+                  status_out_);
         return 1;
       }
     }
@@ -111,28 +110,13 @@ class ScoutNode : transport::Node {
   }
 
   void drain() {
-    std::vector<transport::Sample<msg::AgentState>> states;
-    state_in_.take(states);
-    for (const auto& st : states) {
-      if (st.data.header().mission_id() != mission_id || st.data.agent_id() != agent) {
-        reject(msg::EVENT_INPUT_REJECTED,
-               "foreign state sample (mission " + st.data.header().mission_id() + ")");
-      } else if (const auto why = transport::invalid_state(st.data, grid_)) {
-        reject(msg::EVENT_INPUT_REJECTED, *why);
-      } else {
-        buffer(states_, st.data, "state");
-      }
-    }
-    std::vector<transport::Sample<msg::Measurement>> meas;
-    meas_in_.take(meas);
-    for (const auto& m : meas) {
-      if (m.data.header().mission_id() != mission_id) continue;
-      if (const auto why = transport::invalid_readings(m.data, grid_)) {
-        reject(msg::EVENT_INPUT_REJECTED, *why);
-      } else {
-        buffer(readings_, m.data, "measurement");
-      }
-    }
+    transport::take_into(state_in_, *this, states_, "state", [&](const msg::AgentState& st) {
+      return st.agent_id() != agent ? std::optional<std::string>("state of agent " + st.agent_id())
+                                    : transport::invalid_state(st, grid_);
+    });
+    transport::take_into(meas_in_, *this, readings_, "measurement", [&](const msg::Measurement& m) {
+      return transport::invalid_readings(m, grid_);
+    });
     std::vector<transport::Sample<msg::MissionStatus>> sim;
     sim_status_in_.take(sim);
     sim_done_ = sim_done_ || transport::reports_done(sim, mission_id);

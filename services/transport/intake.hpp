@@ -126,6 +126,24 @@ inline std::optional<std::string> invalid_command(const msg::VelocityCommand& c)
   return std::nullopt;
 }
 
+/// Takes every sample of `reader` for `node`'s mission into `inbox`: a sample for which
+/// `invalid` returns a reason, or that the inbox's bound refuses, is rejected (counted and
+/// reported as `input_rejected`).
+template <typename M, typename Invalid>
+void take_into(Reader<M>& reader, Node& node, LockstepInbox<M>& inbox, const std::string& what,
+               Invalid&& invalid) {
+  std::vector<Sample<M>> got;
+  reader.take(got);
+  for (const auto& s : got) {
+    if (s.data.header().mission_id() != node.mission_id) continue;
+    if (const std::optional<std::string> why = invalid(s.data)) {
+      node.reject(msg::EVENT_INPUT_REJECTED, *why);
+    } else if (const auto refused = inbox.put(s.data.header().seq(), s.data, what)) {
+      node.reject(msg::EVENT_INPUT_REJECTED, *refused);
+    }
+  }
+}
+
 /// Takes every sample of `reader` and keeps the newest of this mission in `latest`.
 template <typename T>
 void take_latest(Reader<T>& reader, const std::string& mission_id, std::optional<T>& latest) {

@@ -75,6 +75,16 @@ class Node {
   msg::MsgHeader header(std::uint64_t seq) const {
     return make_header(mission_id, seq, sim_time_ns);
   }
+  /// A process's last word before it exits on an internal error: the final command and the
+  /// status are written and acknowledged (1 s at most each), so they arrive before it is gone.
+  static void last_word(Writer<msg::VelocityCommand>* commands, const msg::VelocityCommand& command,
+                        Writer<msg::MissionStatus>& status) {
+    if (commands) {
+      commands->write(command);
+      commands->wait_for_acknowledgments(std::chrono::milliseconds(1000));
+    }
+    status.wait_for_acknowledgments(std::chrono::milliseconds(1000));
+  }
   /// Sleeps `seconds` of wall time, or until SIGINT/SIGTERM.
   static void linger(double seconds) {
     const auto until = std::chrono::steady_clock::now() +

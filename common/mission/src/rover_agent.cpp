@@ -18,7 +18,21 @@ RoverCommand RoverAgent::step(const RoverTick& tick, bool locally_alive) {
   in.certificate = certificate_;
   in.certificate_final = tick.scout_finished;
   in.confirmed_s = tick.scout_current ? tick.now_s : std::numeric_limits<double>::quiet_NaN();
-  return mission_.tick(in, dt_);
+  const RoverState before = mission_.state();
+  const bool was_stale = before == RoverState::kHold && mission_.reason() == "certificate stale";
+  const RoverCommand c = mission_.tick(in, dt_);
+  transition_.reset();
+  if (mission_.state() != before) {
+    RoverTransition t;
+    t.from = before;
+    t.to = mission_.state();
+    t.text = std::string(to_string(before)) + " -> " + to_string(t.to) +
+             (mission_.reason().empty() ? "" : " (" + mission_.reason() + ")");
+    t.became_stale = t.to == RoverState::kHold && mission_.reason() == "certificate stale";
+    t.became_fresh = was_stale && !t.became_stale;
+    transition_ = std::move(t);
+  }
+  return c;
 }
 
 }  // namespace saegt::mission

@@ -169,11 +169,18 @@ TEST(RoverAgent, ReadinessFreshnessAndLiveliness) {
   t.now_s = 6.0;
   a.step(t);
   EXPECT_EQ(a.mission().reason(), "certificate stale");
+  ASSERT_TRUE(a.transition().has_value());
+  EXPECT_TRUE(a.transition()->became_stale);
+  EXPECT_EQ(a.transition()->text, "DRIVE -> HOLD (certificate stale)");
   // Final: never stale.
   t.scout_finished = true;
   t.now_s = 7.0;
   a.step(t);
   EXPECT_EQ(a.mission().state(), RoverState::kDrive);
+  ASSERT_TRUE(a.transition().has_value());
+  EXPECT_TRUE(a.transition()->became_fresh);
+  a.step(t);
+  EXPECT_FALSE(a.transition().has_value());
   // Not heard by the simulator, or not by the receiver itself: HOLD.
   t.scout_alive = false;
   a.step(t);

@@ -7,6 +7,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "saegt/mission/rover_mission.hpp"
 
@@ -21,6 +23,14 @@ struct RoverTick {
   bool scout_alive = true;            ///< the simulator hears the scout (false: HOLD)
   bool scout_current = false;         ///< the scout answered this tick: its certificate is current
   bool scout_finished = false;        ///< the scout is done: its certificate is final
+};
+
+/// A change of the rover's state in one period (for the receiver's events).
+struct RoverTransition {
+  RoverState from = RoverState::kWait, to = RoverState::kWait;
+  std::string text;           ///< "WAIT -> DRIVE", with the new reason in parentheses
+  bool became_stale = false;  ///< it entered HOLD because the certificate went stale
+  bool became_fresh = false;  ///< it left a stale HOLD
 };
 
 /// RoverMission as a lockstep agent.
@@ -42,11 +52,14 @@ class RoverAgent {
 
   const RoverMission& mission() const { return mission_; }
   const std::shared_ptr<const RoverCertificate>& certificate() const { return certificate_; }
+  /// The state change of the last step, if there was one.
+  const std::optional<RoverTransition>& transition() const { return transition_; }
 
  private:
   RoverMission mission_;
   double dt_;
   std::shared_ptr<const RoverCertificate> certificate_;
+  std::optional<RoverTransition> transition_;
 };
 
 }  // namespace saegt::mission
