@@ -170,8 +170,8 @@ std::shared_ptr<const sim::TerrainField> load_terrain(const Node& t, const core:
     for (std::size_t i = 0; i < b->size(); ++i) {
       const Node e = (*b)[i];
       e.expect_map({"centre", "amplitude", "width"});
-      bumps.push_back({e.at("centre").point(), e.at("amplitude").number(),
-                       e.at("width").number(1e-9, 1e12, "a width > 0 (metres)")});
+      // Widths are FeatureField's to check (terrain.bumps[i].width).
+      bumps.push_back({e.at("centre").point(), e.at("amplitude").number(), e.at("width").number()});
     }
   }
   if (auto r = t.find("ridges")) {
@@ -180,7 +180,7 @@ std::shared_ptr<const sim::TerrainField> load_terrain(const Node& t, const core:
       const Node e = (*r)[i];
       e.expect_map({"from", "to", "amplitude", "width"});
       ridges.push_back({e.at("from").point(), e.at("to").point(), e.at("amplitude").number(),
-                        e.at("width").number(1e-9, 1e12, "a width > 0 (metres)")});
+                        e.at("width").number()});
     }
   }
   if (auto rb = t.find("random_bumps")) {
@@ -291,7 +291,13 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   }
   const core::Grid grid(s.grid);
 
-  s.terrain = load_terrain(root.at("terrain"), s.grid, path);
+  try {
+    s.terrain = load_terrain(root.at("terrain"), s.grid, path);
+  } catch (const ConfigError& e) {
+    // The field's own checks name their key without the file.
+    const std::string what = e.what();
+    throw what.rfind(path + ": ", 0) == 0 ? e : ConfigError(path + ": " + what);
+  }
 
   const Node sc = root.at("scout");
   sc.expect_map({"start", "speed"});

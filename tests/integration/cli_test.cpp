@@ -139,6 +139,7 @@ TEST(MissionCli, ExitCodesAndBadScenarios) {
       {"mode: subgoal", "mode: sometimes", "sensor.mode"},
       {"type: features", "type: fractal", "terrain.type"},
       {"width: 1.1", "width: 0", "terrain.ridges[0].width"},
+      {"width: 1.2}", "width: -1}", "terrain.bumps[0].width"},
       {"max_iterations: 400", "max_iterations: 2.5", "mission.max_iterations"},
   };
   for (const Case& c : cases) {
