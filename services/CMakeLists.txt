@@ -1,3 +1,4 @@
+add_subdirectory(security)
 add_subdirectory(transport)
 add_subdirectory(scenario)
 add_subdirectory(record)

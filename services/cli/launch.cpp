@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "credentials.hpp"
 #include "record.hpp"
 #include "saegt/core/error.hpp"
 #include "scenario.hpp"
@@ -150,9 +151,29 @@ LaunchResult run_launch(const LaunchOptions& o) {
                        "\"" + bin + "\"", std::string("a directory holding ") + exe);
   }
   const fs::path out = fs::absolute(o.out_dir);
+  std::string security_dir = o.security_dir;
+  if (security_dir.empty() && !o.insecure) {
+    if (const char* v = std::getenv("SAEGT_SECURITY"); v != nullptr) security_dir = v;
+  }
+  SAEGT_THROW_UNLESS(!(o.insecure && !o.security_dir.empty()), "--insecure",
+                     "given with --security " + o.security_dir,
+                     "one of --security DIR and --insecure");
+  const std::vector<std::string> identities = {security::kSimIdentity, "scout", "rover"};
+  if (!security_dir.empty()) {
+    // Given credentials: every process's identity must check before anything starts.
+    security_dir = fs::absolute(security_dir).string();
+    for (const auto& id : identities) security::verify(security::credentials_of(security_dir, id));
+  }
   record::make_directory((out / "logs").string(), "--out");
   // Stale outputs of an earlier run must not pass for this one's.
   for (const char* f : {"metrics.json", "trace.csv", "final.png"}) fs::remove(out / f);
+  if (security_dir.empty() && !o.insecure) {
+    // Per-run credentials: a fresh pair of CAs, so nothing of an earlier run can join this one.
+    security_dir = (out / "security").string();
+    security::InitOptions init;
+    init.force = true;
+    security::init(security_dir, init);
+  }
 
   const std::vector<std::pair<std::string, std::string>> env = {
       {"SAEGT_DDS_DOMAIN", std::to_string(domain)},
@@ -162,6 +183,11 @@ LaunchResult run_launch(const LaunchOptions& o) {
   };
   std::vector<std::string> common = {"--scenario", fs::absolute(o.scenario_file).string(), "--seed",
                                      std::to_string(s.seed)};
+  if (o.insecure) {
+    common.push_back("--insecure");
+  } else {
+    common.insert(common.end(), {"--security", security_dir});
+  }
   auto args = [&](std::vector<std::string> extra) {
     std::vector<std::string> a = common;
     a.insert(a.end(), extra.begin(), extra.end());
@@ -198,8 +224,14 @@ LaunchResult run_launch(const LaunchOptions& o) {
   }
   if (o.progress) {
     *o.progress << "launched saegt-scout, saegt-rover, saegt-sim on DDS domain " << domain << " ("
-                << fs::path(profile).filename().string() << "); logs in " << (out / "logs").string()
-                << "\n"
+                << fs::path(profile).filename().string() << ", "
+                << (o.insecure ? "INSECURE: no authentication, no encryption"
+                               : "DDS Security, credentials in " + security_dir)
+                << "); logs in " << (out / "logs").string() << "\n";
+    *o.progress << "attach a ground station: SAEGT_DDS_DOMAIN=" << domain
+                << " SAEGT_DDS_PROFILE=" << fs::absolute(profile).string() << " "
+                << (fs::path(bin) / "saegt-gs").string() << " echo saegt/scout/status "
+                << (o.insecure ? std::string("--insecure") : "--security " + security_dir) << "\n"
                 << std::flush;
   }
 

@@ -5,6 +5,10 @@
 /// DIR/logs/<name>.log, supervises them, and stops them all cleanly when the mission ends or on
 /// SIGINT/SIGTERM (SIGTERM, then SIGKILL by pid after a grace period). saegt-sim writes
 /// DIR/metrics.json, trace.csv and final.png, as `saegt mission` does.
+///
+/// Secure by default: before anything starts, launch makes per-run DDS Security credentials in
+/// DIR/security/ (or checks the ones given with --security / SAEGT_SECURITY), hands each process
+/// its identity, and prints the line that attaches a ground station.
 
 #include <cstdint>
 #include <optional>
@@ -22,6 +26,10 @@ struct LaunchOptions {
   std::string profile_file;   ///< default: deploy/dds/loopback.xml (or SAEGT_DDS_PROFILE)
   std::string bin_dir;        ///< where the service executables are; default: next to `saegt`
   double timeout_s = 0.0;     ///< wall-clock limit of the whole mission (0: none)
+  /// DDS Security credentials made by `saegt security init` (default: SAEGT_SECURITY, else fresh
+  /// per-run credentials in OUT/security/).
+  std::string security_dir;
+  bool insecure = false;  ///< the plain profile (third-party DDS tools without credentials)
   std::ostream* progress = nullptr;
 };
 

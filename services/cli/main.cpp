@@ -1,13 +1,17 @@
 // The `saegt` command-line tool. Thin: parses arguments, calls the library, maps errors to exit
 // codes (0 success, 1 ran but failed, 2 bad command line or input).
 #include <CLI/CLI.hpp>
+#include <ctime>
+#include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <optional>
 #include <string>
 
 #include <unistd.h>
 
 #include "bench_safety.hpp"
+#include "credentials.hpp"
 #include "json_input.hpp"
 #include "launch.hpp"
 #include "mission_run.hpp"
@@ -26,6 +30,53 @@ int run_replay_command(const std::string& case_path, const std::string& out_path
   const nlohmann::json out = run_replay(rc);
   write_file_atomically(out_path, out.dump() + "\n");
   if (summary) std::cout << summarize_replay(out, rc.grid.resolution) << "\n";
+  return 0;
+}
+
+// Parses "YYYY-MM-DDTHH:MM:SS" (UTC) for --not-before.
+saegt::security::TimePoint parse_utc(const std::string& text) {
+  std::tm tm{};
+  std::istringstream in(text);
+  in >> std::get_time(&tm, "%Y-%m-%dT%H:%M:%S");
+  SAEGT_THROW_UNLESS(!in.fail() && in.peek() == std::char_traits<char>::eof(), "--not-before",
+                     "'" + text + "'", "a UTC time YYYY-MM-DDTHH:MM:SS");
+  return std::chrono::system_clock::from_time_t(timegm(&tm));
+}
+
+int run_security_command(const std::string& what, const std::string& dir, const std::string& name,
+                         const std::string& not_before, int days,
+                         saegt::security::InitOptions init) {
+  using namespace saegt;
+  const auto from = not_before.empty()
+                        ? std::chrono::system_clock::now() - std::chrono::hours(1)
+                        : parse_utc(not_before);
+  if (what == "init") {
+    init.not_before = from;
+    init.days = days;
+    security::init(dir, init);
+    std::cout << "credentials for";
+    for (const auto& id : security::identities(dir)) {
+      std::cout << " " << id.name << " (" << security::to_string(id.role) << ")";
+    }
+    std::cout << " in " << dir << "; keep " << dir
+              << "/private/ (the CA keys) off the mission hosts\n";
+    return 0;
+  }
+  security::issue(dir, name, from, from + std::chrono::hours(24) * days);
+  std::cout << "re-issued " << name << " in " << dir << "\n";
+  return 0;
+}
+
+int run_security_check(const std::string& dir, std::vector<std::string> names) {
+  using namespace saegt;
+  if (names.empty()) {
+    for (const auto& id : security::identities(dir)) names.push_back(id.name);
+  }
+  for (const auto& n : names) {
+    security::verify(security::credentials_of(dir, n));
+    std::cout << n << ": ok (" << security::subject_of(security::credentials_of(dir, n).certificate)
+              << ")\n";
+  }
   return 0;
 }
 
@@ -153,6 +204,41 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   bool launch_quiet = false;
   launch->add_flag("--quiet", launch_quiet, "no progress line");
+  launch->add_option("--security", launch_opt.security_dir,
+                     "DDS Security credentials (saegt security init; default: SAEGT_SECURITY, "
+                     "else fresh ones in OUT/security/)");
+  launch->add_flag("--insecure", launch_opt.insecure,
+                   "plain DDS without authentication or encryption (for third-party DDS tools)");
+
+  CLI::App* sec = app.add_subcommand("security", "DDS Security credentials of a mission");
+  sec->require_subcommand(1);
+  std::string sec_dir, sec_name, sec_not_before;
+  saegt::security::InitOptions sec_init;
+  bool sec_custom_agents = false;
+  std::vector<std::string> sec_scouts, sec_rovers;
+  CLI::App* sec_init_cmd = sec->add_subcommand(
+      "init", "make CAs, identities, governance and permissions (ECDSA P-256, S/MIME-signed)");
+  sec_init_cmd->add_option("DIR", sec_dir, "credentials directory (created)")->required();
+  sec_init_cmd->add_option("--scout", sec_scouts, "scout agent ids (default: scout)");
+  sec_init_cmd->add_option("--rover", sec_rovers, "rover agent ids (default: rover)");
+  sec_init_cmd->add_option("--days", sec_init.days, "validity in days (default 365)");
+  sec_init_cmd->add_option("--not-before", sec_not_before,
+                           "start of validity, UTC YYYY-MM-DDTHH:MM:SS (default: an hour ago)");
+  sec_init_cmd->add_flag("--force", sec_init.force, "replace an existing directory");
+  int sec_days = 365;
+  CLI::App* sec_issue = sec->add_subcommand(
+      "issue", "re-issue one identity's certificate, key and permissions (renewal)");
+  sec_issue->add_option("DIR", sec_dir, "credentials directory")->required();
+  sec_issue->add_option("NAME", sec_name, "identity (sim, gs or an agent id)")->required();
+  sec_issue->add_option("--days", sec_days, "validity in days (default 365)")
+      ->check(CLI::Range(1, 36500));
+  sec_issue->add_option("--not-before", sec_not_before,
+                        "start of validity, UTC YYYY-MM-DDTHH:MM:SS (default: an hour ago)");
+  std::vector<std::string> sec_check_ids;
+  CLI::App* sec_check = sec->add_subcommand(
+      "check", "verify a credentials directory as every process does before it starts");
+  sec_check->add_option("DIR", sec_dir, "credentials directory")->required();
+  sec_check->add_option("--identity", sec_check_ids, "identities to check (default: all)");
 
   CLI::App* bench = app.add_subcommand("bench", "Statistical benchmarks");
   bench->require_subcommand(1);
@@ -179,6 +265,17 @@ int main(int argc, char** argv) {
       return run_mission_command(scenario_path, mission_out, mission_seed, frames,
                                  dump_certificates, quiet, controller);
     }
+    if (*sec_init_cmd || *sec_issue) {
+      sec_custom_agents = !sec_scouts.empty() || !sec_rovers.empty();
+      if (sec_custom_agents) {
+        sec_init.scouts = sec_scouts;
+        sec_init.rovers = sec_rovers;
+      }
+      return run_security_command(*sec_init_cmd ? "init" : "issue", sec_dir, sec_name,
+                                  sec_not_before, *sec_init_cmd ? sec_init.days : sec_days,
+                                  sec_init);
+    }
+    if (*sec_check) return run_security_check(sec_dir, sec_check_ids);
     if (*launch) {
       if (launch_domain >= 0) launch_opt.domain = launch_domain;
       if (!launch_quiet) launch_opt.progress = &std::cout;

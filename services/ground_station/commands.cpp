@@ -50,8 +50,8 @@ std::string type_from_name(const std::string& topic) {
 
 }  // namespace
 
-int list(double wait_s) {
-  transport::Participant p(transport::ParticipantOptions::named("saegt-gs"));
+int list(const transport::ParticipantOptions& participant, double wait_s) {
+  transport::Participant p(participant);
   std::this_thread::sleep_for(std::chrono::duration<double>(wait_s));
   const auto topics_seen = p.discovered_topics();
   for (const auto& t : topics_seen) std::cout << t.topic << "  " << t.type << "\n";
@@ -59,8 +59,8 @@ int list(double wait_s) {
   return 0;
 }
 
-int echo(const std::string& topic, long count, bool as_json, double timeout_s) {
-  transport::Participant p(transport::ParticipantOptions::named("saegt-gs"));
+int echo(const transport::ParticipantOptions& participant, const std::string& topic, long count, bool as_json, double timeout_s) {
+  transport::Participant p(participant);
   std::string type = type_from_name(topic);
   if (type.empty()) {
     // Not one of our names: wait for discovery to tell the type.
@@ -106,13 +106,13 @@ int echo(const std::string& topic, long count, bool as_json, double timeout_s) {
   return 0;
 }
 
-int record(const std::string& file, double duration_s) {
+int record(const transport::ParticipantOptions& participant, const std::string& file, double duration_s) {
   std::ofstream out(file, std::ios::trunc);
   if (!out) {
     std::cerr << "saegt-gs: FILE: got '" << file << "', expected a writable path\n";
     return 2;
   }
-  transport::Participant p(transport::ParticipantOptions::named("saegt-gs"));
+  transport::Participant p(participant);
   out << json{{"format", "saegt-record/1"},
               {"domain", p.domain()},
               {"started_wall_ns", transport::wall_ns()}}
@@ -157,7 +157,7 @@ int record(const std::string& file, double duration_s) {
   return out ? 0 : 1;
 }
 
-int render(const std::string& dir, const std::string& scout, double timeout_s,
+int render(const transport::ParticipantOptions& participant, const std::string& dir, const std::string& scout, double timeout_s,
            long long max_cells) {
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -166,7 +166,7 @@ int render(const std::string& dir, const std::string& scout, double timeout_s,
               << "\", expected a directory that can be created (" << ec.message() << ")\n";
     return 2;
   }
-  transport::Participant p(transport::ParticipantOptions::named("saegt-gs"));
+  transport::Participant p(participant);
   transport::Reader<msg::SafeRegion> regions(p, topics::safe_region(scout), Role::kCertificate);
   transport::Reader<msg::MissionGoal> goals(p, topics::kGoal, Role::kCertificate);
   transport::Reader<msg::AgentState> states(p, topics::state(scout), Role::kStream);

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "parse.hpp"
+#include "security_option.hpp"
 #include "saegt/core/grid.hpp"
 #include "service.hpp"
 
@@ -49,14 +50,19 @@ int main(int argc, char** argv) {
   ren->add_option("--max-cells", max_cells,
                   "largest grid (cells) a received certificate may have (default 4000000)")
       ->check(CLI::Range(1LL, core::GridParams::kMaxCells));
+  service_cli::SecurityOption security;
+  for (CLI::App* sub : {list, echo, rec, ren}) security.add_to(*sub);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-gs")) return *code;
 
   transport::install_stop_handlers();
   return service_cli::guarded("saegt-gs", [&] {
-    if (*list) return gs::list(wait_s);
-    if (*echo) return gs::echo(topic, count, as_json, timeout_s);
-    if (*rec) return gs::record(file, duration_s);
-    if (*ren) return gs::render(dir, scout, render_timeout, max_cells);
+    // The ground station's identity may read every topic and write none.
+    const auto p = transport::Node::options("saegt-gs",
+                                            security.resolve(security::kGroundStationIdentity));
+    if (*list) return gs::list(p, wait_s);
+    if (*echo) return gs::echo(p, topic, count, as_json, timeout_s);
+    if (*rec) return gs::record(p, file, duration_s);
+    if (*ren) return gs::render(p, dir, scout, render_timeout, max_cells);
     return 0;
   });
 }

@@ -18,6 +18,7 @@
 #include "intake.hpp"
 #include "parse.hpp"
 #include "protocol.hpp"
+#include "security_option.hpp"
 #include "saegt/mission/agent_link.hpp"
 #include "saegt/mission/rover_agent.hpp"
 #include "scenario.hpp"
@@ -42,8 +43,9 @@ struct Options {
 
 class RoverNode : transport::Node {
  public:
-  RoverNode(const scenario::Scenario& s, const Options& o)
-      : Node("saegt-rover", o.agent, scenario::mission_id(s)),
+  RoverNode(const scenario::Scenario& s, const Options& o,
+            const std::optional<security::Credentials>& security)
+      : Node("saegt-rover", o.agent, scenario::mission_id(s), security),
         o_(o),
         grid_(s.grid),
         intake_(scenario::acceptance_params(s)),
@@ -67,6 +69,7 @@ class RoverNode : transport::Node {
     while (!transport::stop_requested()) {
       try {
         waitset_.wait(std::chrono::milliseconds(20));
+        report_refusals();
         take_certificates();
         std::vector<transport::Sample<msg::MissionStatus>> sim;
         sim_status_in_.take(sim);
@@ -244,11 +247,13 @@ int main(int argc, char** argv) {
       ->group("");  // hidden
   bool stay = false;
   app.add_flag("--stay", stay, "keep running after the simulator reports the mission's end");
+  service_cli::SecurityOption security;
+  security.add_to(app);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-rover")) return *code;
   o.exit_with_sim = !stay;
   transport::install_stop_handlers();
   return service_cli::guarded("saegt-rover", [&] {
     const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);
-    return RoverNode(s, o).run();
+    return RoverNode(s, o, security.resolve(o.agent)).run();
   });
 }

@@ -13,6 +13,7 @@
 #include "intake.hpp"
 #include "parse.hpp"
 #include "protocol.hpp"
+#include "security_option.hpp"
 #include "saegt/mission/scout_agent.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
@@ -30,8 +31,9 @@ using Inbox = transport::LockstepInbox<M>;
 
 class ScoutNode : transport::Node {
  public:
-  ScoutNode(const scenario::Scenario& s, const std::string& agent_id, double linger_s)
-      : Node("saegt-scout", agent_id, scenario::mission_id(s)),
+  ScoutNode(const scenario::Scenario& s, const std::string& agent_id, double linger_s,
+            const std::optional<security::Credentials>& security)
+      : Node("saegt-scout", agent_id, scenario::mission_id(s), security),
         s_(s),
         linger_s_(linger_s),
         grid_(s.grid),
@@ -58,6 +60,7 @@ class ScoutNode : transport::Node {
     auto finished_at = Clock::now();
     while (!transport::stop_requested()) {
       waitset_.wait(std::chrono::milliseconds(50));
+      report_refusals();
       drain();
       if (sim_done_) {
         linger(linger_s_);  // the final certificate stays available to late joiners
@@ -246,10 +249,12 @@ int main(int argc, char** argv) {
   app.add_option("--linger", linger_s,
                  "seconds to keep serving the final certificate after the mission ends")
       ->check(CLI::NonNegativeNumber);
+  service_cli::SecurityOption security;
+  security.add_to(app);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-scout")) return *code;
   transport::install_stop_handlers();
   return service_cli::guarded("saegt-scout", [&] {
     const scenario::Scenario s = scenario::load_scenario(scenario_file, seed);
-    return ScoutNode(s, agent, linger_s).run();
+    return ScoutNode(s, agent, linger_s, security.resolve(agent)).run();
   });
 }

@@ -21,6 +21,7 @@
 #include "parse.hpp"
 #include "protocol.hpp"
 #include "saegt/core/error.hpp"
+#include "security_option.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
 #include "setup.hpp"
@@ -57,9 +58,10 @@ msg::MissionGoal goal_message(const scenario::Scenario& s, const std::string& ag
   return g;
 }
 
-int run(const scenario::Scenario& s, const Options& o) {
+int run(const scenario::Scenario& s, const Options& o,
+        const std::optional<security::Credentials>& security) {
   const std::string mission_id = scenario::mission_id(s);
-  transport::Participant participant(transport::ParticipantOptions::named("saegt-sim"));
+  transport::Participant participant(transport::Node::options("saegt-sim", security));
   transport::Writer<msg::MissionGoal> goal_out(participant, topics::kGoal, Role::kCertificate);
   transport::Writer<msg::MissionStatus> status_out(participant, topics::status("sim"),
                                                    Role::kStream);
@@ -77,14 +79,18 @@ int run(const scenario::Scenario& s, const Options& o) {
   std::optional<sim_host::DdsRover> rover;
   if (s.rover) rover.emplace(link, "rover");
   const auto wall0 = std::chrono::steady_clock::now();
-  if (o.rate > 0.0) {
-    h.on_tick = [&](const harness::MissionHarness& hh) {
+  h.on_tick = [&](const harness::MissionHarness& hh) {
+    for (const std::string& r : participant.take_security_refusals()) {
+      std::cerr << "security: " << r << "\n";
+      events.publish(msg::SEVERITY_ERROR, msg::EVENT_SECURITY_DENIED, r, hh.world().now());
+    }
+    if (o.rate > 0.0) {
       // Paced lockstep: at most `rate` sim seconds per wall second.
       std::this_thread::sleep_until(
           wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                       std::chrono::duration<double>(hh.world().now_seconds() / o.rate)));
-    };
-  }
+    }
+  };
   h.annotate = [&](nlohmann::json& m) {
     m["transport"] = "dds";
     m["lockstep"] = !o.realtime;
@@ -141,11 +147,14 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--realtime", o.realtime,
                "step every control period of wall time instead of in lockstep");
+  service_cli::SecurityOption security;
+  security.add_to(app);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-sim")) return *code;
   transport::install_stop_handlers();
   return service_cli::guarded("saegt-sim", [&] {
     const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);
+    const auto credentials = security.resolve(security::kSimIdentity);
     if (!o.out_dir.empty()) record::make_directory(o.out_dir, "--out");
-    return run(s, o);
+    return run(s, o, credentials);
   });
 }

@@ -5,5 +5,5 @@ add_library(saegt_transport STATIC transport.cpp codec.cpp codec_agents.cpp prot
             service.cpp)
 target_include_directories(saegt_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(saegt_transport PRIVATE SAEGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(saegt_transport PUBLIC saegt_msgs saegt_mission nlohmann_json::nlohmann_json
+target_link_libraries(saegt_transport PUBLIC saegt_msgs saegt_mission saegt_security nlohmann_json::nlohmann_json
                       PRIVATE ZLIB::ZLIB saegt_warnings)

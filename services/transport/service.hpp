@@ -6,7 +6,9 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <iostream>
 #include <map>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -56,8 +58,10 @@ class EventPublisher {
 /// the tick it serves, and the count of inputs it rejected (each reported as a warn event).
 class Node {
  public:
-  Node(const std::string& process, const std::string& agent_id, const std::string& mission)
-      : participant(ParticipantOptions::named(process)),
+  /// @param security the process's checked credentials, or none for the plain profile.
+  Node(const std::string& process, const std::string& agent_id, const std::string& mission,
+       const std::optional<security::Credentials>& security)
+      : participant(options(process, security)),
         events(participant, agent_id, mission),
         agent(agent_id),
         mission_id(mission) {}
@@ -66,6 +70,21 @@ class Node {
   void reject(msg::EventCode code, const std::string& why) {
     ++rejected;
     events.publish(msg::SEVERITY_WARN, code, why, sim_time_ns);
+  }
+  /// Reports the remote participants DDS Security refused since the last call: an error event
+  /// each (SECURITY_DENIED) and a line on stderr. Call it from the service's loop.
+  void report_refusals() {
+    for (const std::string& r : participant.take_security_refusals()) {
+      std::cerr << "security: " << r << "\n";
+      event(msg::SEVERITY_ERROR, msg::EVENT_SECURITY_DENIED, r);
+    }
+  }
+  /// The options of a participant named `process` with these credentials.
+  static ParticipantOptions options(const std::string& process,
+                                    const std::optional<security::Credentials>& security) {
+    ParticipantOptions o = ParticipantOptions::named(process);
+    o.security = security;
+    return o;
   }
   /// An event stamped with the current sim time.
   void event(msg::Severity severity, msg::EventCode code, const std::string& text) {

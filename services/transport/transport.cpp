@@ -21,6 +21,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include "saegt/core/error.hpp"
@@ -99,6 +100,25 @@ namespace {
 // Records discoveries only (it runs on a middleware thread).
 class DiscoveryListener : public fdds::DomainParticipantListener {
  public:
+  void onParticipantAuthentication(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+    if (info.status != Status::UNAUTHORIZED_PARTICIPANT) return;
+    std::ostringstream guid;
+    guid << info.guid.guidPrefix;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (refusals_.size() < 1024) {
+      refusals_.push_back("participant " + guid.str() +
+                          " refused: authentication or join access control failed");
+    }
+  }
+  std::vector<std::string> take_refusals() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<std::string> out;
+    out.swap(refusals_);
+    return out;
+  }
   void on_publisher_discovery(fdds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
@@ -118,6 +138,7 @@ class DiscoveryListener : public fdds::DomainParticipantListener {
  private:
   mutable std::mutex mutex_;
   std::set<TopicInfo> topics_;
+  std::vector<std::string> refusals_;
 };
 
 const char* role_name(Role role) {
@@ -143,6 +164,17 @@ struct Participant::Impl {
   std::set<std::string> registered;
   std::mutex mutex;
   int domain = 0;
+  std::optional<security::Credentials> security;
+
+  // A writer or reader a secure participant may not create is a credentials problem (exit 2);
+  // Fast DDS only logs it.
+  [[noreturn]] void refused(const std::string& what, const std::string& topic) const {
+    if (security) {
+      throw core::ConfigError(topic, "a " + what + " for identity '" + security->identity + "'",
+                              "a topic its permissions " + security->permissions + " grant");
+    }
+    throw std::runtime_error("DDS: cannot create " + what + " on " + topic);
+  }
 
   template <typename T>
   fdds::Topic* topic(const std::string& name) {
@@ -187,9 +219,33 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
                              options.profile + "'");
   }
   qos.name(options.name);
+  impl_->security = options.security;
+  if (options.security) {
+    const auto& c = *options.security;
+    auto& props = qos.properties().properties();
+    auto uri = [](const std::string& path) { return "file://" + path; };
+    props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(c.identity_ca));
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(c.certificate));
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(c.private_key));
+    props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca",
+                       uri(c.permissions_ca));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance",
+                       uri(c.governance));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions",
+                       uri(c.permissions));
+    props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
   impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(impl_->domain),
                                                    qos, &impl_->listener, fdds::StatusMask::none());
   if (impl_->participant == nullptr) {
+    if (options.security) {
+      throw core::ConfigError(options.security->certificate,
+                              "credentials Fast DDS refused for identity '" +
+                                  options.security->identity + "'",
+                              "valid credentials of this mission (saegt security check)");
+    }
     throw std::runtime_error("DDS: cannot create a participant on domain " +
                              std::to_string(impl_->domain));
   }
@@ -211,6 +267,14 @@ int Participant::domain() const {
   return impl_->domain;
 }
 
+bool Participant::secure() const {
+  return impl_->security.has_value();
+}
+
+std::vector<std::string> Participant::take_security_refusals() {
+  return impl_->listener.take_refusals();
+}
+
 std::vector<TopicInfo> Participant::discovered_topics() const {
   return impl_->listener.topics();
 }
@@ -230,10 +294,13 @@ Writer<T>::Writer(Participant& participant, const std::string& topic, Role role)
   impl_->p = &participant.impl();
   fdds::Topic* t = impl_->p->template topic<T>(topic);
   const std::string profile = std::string(role_name(role)) + "_writer";
-  impl_->writer = impl_->p->publisher->create_datawriter_with_profile(t, profile);
-  if (impl_->writer == nullptr) {
-    throw std::runtime_error("DDS: cannot create writer on " + topic + " with profile " + profile);
+  fdds::DataWriterQos qos;
+  if (impl_->p->publisher->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS profile: no data_writer profile '" + profile + "'");
   }
+  if (impl_->p->security) qos.data_sharing().off();  // incompatible with the security plugins
+  impl_->writer = impl_->p->publisher->create_datawriter(t, qos);
+  if (impl_->writer == nullptr) impl_->p->refused("writer", topic);
   impl_->p->listener.add({topic, t->get_type_name()});
 }
 
@@ -290,10 +357,14 @@ Reader<T>::Reader(Participant& participant, const std::string& topic, Role role)
   impl_->p = &participant.impl();
   fdds::Topic* t = impl_->p->template topic<T>(topic);
   const std::string profile = std::string(role_name(role)) + "_reader";
-  impl_->reader = impl_->p->subscriber->create_datareader_with_profile(t, profile);
-  if (impl_->reader == nullptr) {
-    throw std::runtime_error("DDS: cannot create reader on " + topic + " with profile " + profile);
+  fdds::DataReaderQos qos;
+  if (impl_->p->subscriber->get_datareader_qos_from_profile(profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS profile: no data_reader profile '" + profile + "'");
   }
+  if (impl_->p->security) qos.data_sharing().off();  // incompatible with the security plugins
+  impl_->reader = impl_->p->subscriber->create_datareader(t, qos);
+  if (impl_->reader == nullptr) impl_->p->refused("reader", topic);
   impl_->reader->get_statuscondition().set_enabled_statuses(
       fdds::StatusMask::data_available()
       << fdds::StatusMask::liveliness_changed() << fdds::StatusMask::subscription_matched());

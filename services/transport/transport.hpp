@@ -10,9 +10,11 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "credentials.hpp"
 #include "saegt_msgs.h"
 
 namespace saegt::transport {
@@ -36,6 +38,10 @@ struct ParticipantOptions {
   std::string profile_file;    ///< XML profiles; empty: default_profile_file()
   std::string profile = "saegt_participant";  ///< participant profile in that file
   int domain = -1;                            ///< -1: domain_from_env()
+  /// DDS Security (authentication PKI-DH, access control Access-Permissions, crypto AES-GCM-GMAC)
+  /// with these credentials; none: the plain profile (third-party tools without credentials).
+  /// The caller checks them first (security::verify) for one-line errors.
+  std::optional<security::Credentials> security;
 
   /// Options with a participant name and everything else default.
   static ParticipantOptions named(std::string participant_name) {
@@ -65,6 +71,12 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   int domain() const;
+  /// Whether this participant runs the DDS Security plugins.
+  bool secure() const;
+  /// Remote participants refused since the last call (authentication or join access control
+  /// failed), one line each ("participant <guid> refused: not authenticated"). Reported by
+  /// the services as SECURITY_DENIED events.
+  std::vector<std::string> take_security_refusals();
   /// Topics of the remote writers discovered so far (and of this participant's own writers).
   std::vector<TopicInfo> discovered_topics() const;
 
@@ -86,7 +98,8 @@ enum class Role {
 template <typename T>
 class Writer {
  public:
-  /// @throws std::runtime_error when the topic or writer cannot be created.
+  /// @throws std::runtime_error when the topic or writer cannot be created; core::ConfigError
+  ///         when a secure participant's permissions do not grant publishing on `topic`.
   Writer(Participant& participant, const std::string& topic, Role role);
   ~Writer();
   /// Publishes one sample; false when Fast DDS refused it.
@@ -128,7 +141,8 @@ struct Sample {
 template <typename T>
 class Reader : public ReaderBase {
  public:
-  /// @throws std::runtime_error when the topic or reader cannot be created.
+  /// @throws std::runtime_error when the topic or reader cannot be created; core::ConfigError
+  ///         when a secure participant's permissions do not grant subscribing to `topic`.
   Reader(Participant& participant, const std::string& topic, Role role);
   ~Reader() override;
   /// Appends every valid sample available now to `out`; returns how many. Never blocks.
