@@ -18,6 +18,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libnanoflann-dev
   libpng-dev libcairo2-dev zlib1g-dev
+  openssl iproute2 tcpdump
 )
 
 missing=()

@@ -4,8 +4,8 @@
 #include <ctime>
 #include <iomanip>
 #include <iostream>
-#include <sstream>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include <unistd.h>
@@ -47,9 +47,8 @@ int run_security_command(const std::string& what, const std::string& dir, const 
                          const std::string& not_before, int days,
                          saegt::security::InitOptions init) {
   using namespace saegt;
-  const auto from = not_before.empty()
-                        ? std::chrono::system_clock::now() - std::chrono::hours(1)
-                        : parse_utc(not_before);
+  const auto from = not_before.empty() ? std::chrono::system_clock::now() - std::chrono::hours(1)
+                                       : parse_utc(not_before);
   if (what == "init") {
     init.not_before = from;
     init.days = days;

@@ -59,7 +59,8 @@ int list(const transport::ParticipantOptions& participant, double wait_s) {
   return 0;
 }
 
-int echo(const transport::ParticipantOptions& participant, const std::string& topic, long count, bool as_json, double timeout_s) {
+int echo(const transport::ParticipantOptions& participant, const std::string& topic, long count,
+         bool as_json, double timeout_s) {
   transport::Participant p(participant);
   std::string type = type_from_name(topic);
   if (type.empty()) {
@@ -106,7 +107,8 @@ int echo(const transport::ParticipantOptions& participant, const std::string& to
   return 0;
 }
 
-int record(const transport::ParticipantOptions& participant, const std::string& file, double duration_s) {
+int record(const transport::ParticipantOptions& participant, const std::string& file,
+           double duration_s) {
   std::ofstream out(file, std::ios::trunc);
   if (!out) {
     std::cerr << "saegt-gs: FILE: got '" << file << "', expected a writable path\n";
@@ -157,8 +159,8 @@ int record(const transport::ParticipantOptions& participant, const std::string& 
   return out ? 0 : 1;
 }
 
-int render(const transport::ParticipantOptions& participant, const std::string& dir, const std::string& scout, double timeout_s,
-           long long max_cells) {
+int render(const transport::ParticipantOptions& participant, const std::string& dir,
+           const std::string& scout, double timeout_s, long long max_cells) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) {

@@ -8,8 +8,8 @@
 
 #include "commands.hpp"
 #include "parse.hpp"
-#include "security_option.hpp"
 #include "saegt/core/grid.hpp"
+#include "security_option.hpp"
 #include "service.hpp"
 
 using namespace saegt;
@@ -57,8 +57,8 @@ int main(int argc, char** argv) {
   transport::install_stop_handlers();
   return service_cli::guarded("saegt-gs", [&] {
     // The ground station's identity may read every topic and write none.
-    const auto p = transport::Node::options("saegt-gs",
-                                            security.resolve(security::kGroundStationIdentity));
+    const auto p =
+        transport::Node::options("saegt-gs", security.resolve(security::kGroundStationIdentity));
     if (*list) return gs::list(p, wait_s);
     if (*echo) return gs::echo(p, topic, count, as_json, timeout_s);
     if (*rec) return gs::record(p, file, duration_s);

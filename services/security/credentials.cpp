@@ -162,10 +162,10 @@ Cert make_cert(EVP_PKEY* key, const std::string& cn, const std::string& organisa
       BN_to_ASN1_INTEGER(serial.get(), X509_get_serialNumber(c.get())) == nullptr) {
     fail("serial number");
   }
-  if (ASN1_TIME_set(X509_getm_notBefore(c.get()), std::chrono::system_clock::to_time_t(
-                                                      not_before)) == nullptr ||
-      ASN1_TIME_set(X509_getm_notAfter(c.get()),
-                    std::chrono::system_clock::to_time_t(not_after)) == nullptr) {
+  if (ASN1_TIME_set(X509_getm_notBefore(c.get()),
+                    std::chrono::system_clock::to_time_t(not_before)) == nullptr ||
+      ASN1_TIME_set(X509_getm_notAfter(c.get()), std::chrono::system_clock::to_time_t(not_after)) ==
+          nullptr) {
     fail("validity");
   }
   X509_NAME* name = X509_get_subject_name(c.get());
@@ -239,8 +239,9 @@ void check_validity(X509* cert, const std::string& path, TimePoint now) {
                      "a certificate not yet valid (valid from " + iso_utc(from) + " UTC)",
                      "one valid now (" + iso_utc(now) + " UTC)");
   SAEGT_THROW_UNLESS(now <= until, path, "a certificate that expired on " + iso_utc(until) + " UTC",
-                     "one valid now (" + iso_utc(now) + " UTC); renew it with `saegt security "
-                     "issue`");
+                     "one valid now (" + iso_utc(now) +
+                         " UTC); renew it with `saegt security "
+                         "issue`");
 }
 
 void check_ca(X509* ca, const std::string& path, TimePoint now) {
@@ -271,11 +272,11 @@ std::vector<std::string> publish_topics(const Identity& id) {
   const std::string a = "saegt/" + id.name + "/";
   switch (id.role) {
     case Role::kSim:
-      return {"saegt/*/state", "saegt/*/measurement", "saegt/*/history", "saegt/mission/goal",
-              "saegt/sim/status", "saegt/sim/events"};
+      return {"saegt/*/state",      "saegt/*/measurement", "saegt/*/history",
+              "saegt/mission/goal", "saegt/sim/status",    "saegt/sim/events"};
     case Role::kScout:
-      return {a + "safe_region", a + "map",     a + "frontier", a + "subgoal",
-              a + "cmd_vel",     a + "status",  a + "events"};
+      return {a + "safe_region", a + "map",    a + "frontier", a + "subgoal",
+              a + "cmd_vel",     a + "status", a + "events"};
     case Role::kRover:
       return {a + "plan", a + "cmd_vel", a + "status", a + "events"};
     case Role::kGroundStation:
@@ -448,8 +449,8 @@ void init(const std::string& dir, const InitOptions& o) {
   SAEGT_THROW_UNLESS(!exists || o.force || fs::is_empty(root, ec), "DIR",
                      "'" + root.string() + "' (exists and is not empty)",
                      "a new directory (or --force to replace it)");
-  const fs::path tmp = root.parent_path() / ("." + root.filename().string() + ".tmp" +
-                                             std::to_string(::getpid()));
+  const fs::path tmp =
+      root.parent_path() / ("." + root.filename().string() + ".tmp" + std::to_string(::getpid()));
   fs::remove_all(tmp);
   fs::create_directories(tmp / "private");
   fs::permissions(tmp / "private", fs::perms::owner_all);
@@ -466,8 +467,7 @@ void init(const std::string& dir, const InitOptions& o) {
     write_text(tmp / "identity_ca.pem", cert_pem(identity_ca.cert.get()), false);
     write_text(tmp / "permissions_ca.pem", cert_pem(permissions_ca.cert.get()), false);
     write_text(tmp / "private" / "identity_ca.key.pem", key_pem(identity_ca.key.get()), true);
-    write_text(tmp / "private" / "permissions_ca.key.pem", key_pem(permissions_ca.key.get()),
-               true);
+    write_text(tmp / "private" / "permissions_ca.key.pem", key_pem(permissions_ca.key.get()), true);
     sign_with(governance_xml(), permissions_ca.cert.get(), permissions_ca.key.get(),
               tmp / "governance.p7s");
     nlohmann::json manifest = {{"format", "saegt-security 1"},
@@ -542,9 +542,9 @@ Credentials credentials_of(const std::string& dir, const std::string& name) {
 void verify(const Credentials& c, TimePoint now) {
   for (const std::string* f : {&c.identity_ca, &c.permissions_ca, &c.governance, &c.certificate,
                                &c.private_key, &c.permissions}) {
-    SAEGT_THROW_UNLESS(fs::is_regular_file(*f), *f, "no such file",
-                       "the credentials of identity '" + c.identity +
-                           "' (make them with `saegt security init`)");
+    SAEGT_THROW_UNLESS(
+        fs::is_regular_file(*f), *f, "no such file",
+        "the credentials of identity '" + c.identity + "' (make them with `saegt security init`)");
   }
   Cert identity_ca = load_cert(c.identity_ca);
   check_ca(identity_ca.get(), c.identity_ca, now);
@@ -553,10 +553,9 @@ void verify(const Credentials& c, TimePoint now) {
 
   Cert cert = load_cert(c.certificate);
   Key ca_pub(X509_get_pubkey(identity_ca.get()));
-  const bool signed_by_ca =
-      X509_NAME_cmp(X509_get_issuer_name(cert.get()), X509_get_subject_name(identity_ca.get())) ==
-          0 &&
-      X509_verify(cert.get(), ca_pub.get()) == 1;
+  const bool signed_by_ca = X509_NAME_cmp(X509_get_issuer_name(cert.get()),
+                                          X509_get_subject_name(identity_ca.get())) == 0 &&
+                            X509_verify(cert.get(), ca_pub.get()) == 1;
   ERR_clear_error();
   SAEGT_THROW_UNLESS(signed_by_ca, c.certificate,
                      "a certificate signed by another CA (issuer " +
@@ -568,23 +567,22 @@ void verify(const Credentials& c, TimePoint now) {
                      "a key that is not the certificate's", "the private key of " + c.certificate);
   ERR_clear_error();
 
-  const std::string governance = verified_content(c.governance, permissions_ca.get(),
-                                                  c.permissions_ca);
+  const std::string governance =
+      verified_content(c.governance, permissions_ca.get(), c.permissions_ca);
   SAEGT_THROW_UNLESS(governance.find("<domain_access_rules>") != std::string::npos, c.governance,
                      "no <domain_access_rules>", "a DDS Security governance document");
-  const std::string permissions = verified_content(c.permissions, permissions_ca.get(),
-                                                   c.permissions_ca);
+  const std::string permissions =
+      verified_content(c.permissions, permissions_ca.get(), c.permissions_ca);
   const std::string subject = name_rfc2253(X509_get_subject_name(cert.get()));
   const std::string granted = between(permissions, "<subject_name>", "</subject_name>");
   SAEGT_THROW_UNLESS(granted == subject, c.permissions, "a grant for '" + granted + "'",
                      "a grant for the certificate's subject '" + subject + "'");
   const TimePoint from = parse_iso(between(permissions, "<not_before>", "</not_before>"));
   const TimePoint until = parse_iso(between(permissions, "<not_after>", "</not_after>"));
-  SAEGT_THROW_UNLESS(from != TimePoint::min() && until != TimePoint::min() && from <= now &&
-                         now <= until,
-                     c.permissions,
-                     "a grant valid from " + iso_utc(from) + " to " + iso_utc(until) + " UTC",
-                     "one valid now (" + iso_utc(now) + " UTC)");
+  SAEGT_THROW_UNLESS(
+      from != TimePoint::min() && until != TimePoint::min() && from <= now && now <= until,
+      c.permissions, "a grant valid from " + iso_utc(from) + " to " + iso_utc(until) + " UTC",
+      "one valid now (" + iso_utc(now) + " UTC)");
 }
 
 }  // namespace saegt::security

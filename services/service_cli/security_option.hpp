@@ -34,8 +34,8 @@ struct SecurityOption {
     std::string d = dir;
     const char* env = std::getenv("SAEGT_SECURITY");
     if (d.empty() && env != nullptr) d = env;
-    SAEGT_THROW_UNLESS(!(insecure && !dir.empty()), "--insecure",
-                       "given with --security " + dir, "one of --security DIR and --insecure");
+    SAEGT_THROW_UNLESS(!(insecure && !dir.empty()), "--insecure", "given with --security " + dir,
+                       "one of --security DIR and --insecure");
     if (insecure) return std::nullopt;
     SAEGT_THROW_UNLESS(!d.empty(), "--security", "nothing (and SAEGT_SECURITY unset)",
                        "a credentials directory made by `saegt security init DIR`, or --insecure "

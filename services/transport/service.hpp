@@ -104,13 +104,14 @@ class Node {
     }
     status.wait_for_acknowledgments(std::chrono::milliseconds(1000));
   }
-  /// Sleeps `seconds` of wall time, or until SIGINT/SIGTERM.
-  static void linger(double seconds) {
+  /// Sleeps `seconds` of wall time, or until SIGINT/SIGTERM, reporting refused participants.
+  void linger(double seconds) {
     const auto until = std::chrono::steady_clock::now() +
                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                            std::chrono::duration<double>(seconds));
     while (!stop_requested() && std::chrono::steady_clock::now() < until) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      report_refusals();
     }
   }
   /// The next status seq (1, 2, ...).

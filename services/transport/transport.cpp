@@ -7,6 +7,7 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -96,6 +97,36 @@ SAEGT_MSG_TYPES(SAEGT_PUBSUB)
 // Participant.
 
 namespace {
+
+// Refusals Fast DDS only logs (a remote participant's permissions that fail verification, a
+// remote endpoint its permissions do not grant): its security errors, taken from its log thread
+// into a process-wide queue, next to the refusals its listener reports.
+std::mutex g_refusal_mutex;
+std::vector<std::string> g_logged_refusals;
+
+class SecurityLogConsumer : public eprosima::fastdds::dds::LogConsumer {
+ public:
+  void Consume(const eprosima::fastdds::dds::Log::Entry& entry) override {
+    using Log = eprosima::fastdds::dds::Log;
+    if (entry.kind != Log::Kind::Error) return;
+    const std::string category = entry.context.category ? entry.context.category : "";
+    const bool security =
+        category.rfind("SECURITY", 0) == 0 ||
+        entry.message.find("Security manager returns an error") != std::string::npos;
+    if (!security) return;
+    std::lock_guard<std::mutex> lock(g_refusal_mutex);
+    if (g_logged_refusals.size() < 1024) {
+      g_logged_refusals.push_back("refused by DDS Security (" + category + "): " + entry.message);
+    }
+  }
+};
+
+void watch_security_log() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    eprosima::fastdds::dds::Log::RegisterConsumer(std::make_unique<SecurityLogConsumer>());
+  });
+}
 
 // Records discoveries only (it runs on a middleware thread).
 class DiscoveryListener : public fdds::DomainParticipantListener {
@@ -221,6 +252,7 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
   qos.name(options.name);
   impl_->security = options.security;
   if (options.security) {
+    watch_security_log();
     const auto& c = *options.security;
     auto& props = qos.properties().properties();
     auto uri = [](const std::string& path) { return "file://" + path; };
@@ -231,20 +263,18 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
     props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
     props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca",
                        uri(c.permissions_ca));
-    props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance",
-                       uri(c.governance));
-    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions",
-                       uri(c.permissions));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(c.governance));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(c.permissions));
     props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   }
   impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(impl_->domain),
                                                    qos, &impl_->listener, fdds::StatusMask::none());
   if (impl_->participant == nullptr) {
     if (options.security) {
-      throw core::ConfigError(options.security->certificate,
-                              "credentials Fast DDS refused for identity '" +
-                                  options.security->identity + "'",
-                              "valid credentials of this mission (saegt security check)");
+      throw core::ConfigError(
+          options.security->certificate,
+          "credentials Fast DDS refused for identity '" + options.security->identity + "'",
+          "valid credentials of this mission (saegt security check)");
     }
     throw std::runtime_error("DDS: cannot create a participant on domain " +
                              std::to_string(impl_->domain));
@@ -272,7 +302,13 @@ bool Participant::secure() const {
 }
 
 std::vector<std::string> Participant::take_security_refusals() {
-  return impl_->listener.take_refusals();
+  std::vector<std::string> out = impl_->listener.take_refusals();
+  if (impl_->security) {
+    std::lock_guard<std::mutex> lock(g_refusal_mutex);
+    out.insert(out.end(), g_logged_refusals.begin(), g_logged_refusals.end());
+    g_logged_refusals.clear();
+  }
+  return out;
 }
 
 std::vector<TopicInfo> Participant::discovered_topics() const {
@@ -295,7 +331,8 @@ Writer<T>::Writer(Participant& participant, const std::string& topic, Role role)
   fdds::Topic* t = impl_->p->template topic<T>(topic);
   const std::string profile = std::string(role_name(role)) + "_writer";
   fdds::DataWriterQos qos;
-  if (impl_->p->publisher->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+  if (impl_->p->publisher->get_datawriter_qos_from_profile(profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("DDS profile: no data_writer profile '" + profile + "'");
   }
   if (impl_->p->security) qos.data_sharing().off();  // incompatible with the security plugins

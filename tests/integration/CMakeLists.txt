@@ -3,7 +3,7 @@
 find_program(FASTDDS_TOOL fastdds REQUIRED)
 # By capability: whole missions, certificates across the wire, faults.
 add_executable(dds_integration_test dds_mission_test.cpp dds_certificate_test.cpp
-               dds_fault_test.cpp)
+               dds_fault_test.cpp dds_security_test.cpp)
 target_link_libraries(dds_integration_test PRIVATE saegt_transport saegt_record saegt_scenario
                       saegt_test_support GTest::gtest GTest::gtest_main saegt_warnings)
 add_dependencies(dds_integration_test saegt saegt-sim saegt-scout saegt-rover saegt-gs)
@@ -37,6 +37,13 @@ saegt_dds_test(ForgedCertificatesChangeNothing 31 600 integration)
 saegt_dds_test(RoverStopsSafelyOnAnInternalError 32 300 integration)
 saegt_dds_test(ReceiversBoundWhatTheyBuffer 33 120 integration)
 saegt_dds_test(GsRenderRefusesHugeAndForgedCertificates 34 120 integration)
+# DDS Security (each on its own domain as well).
+saegt_dds_test(SecureMissionShutsOutUnauthenticatedParticipants 47 180 integration)
+saegt_dds_test(OnlyTheScoutsIdentityMayCertify 48 180 integration)
+saegt_dds_test(BadCredentialsAreRefusedWithOneLine 49 180 integration)
+saegt_dds_test(ParticipantsOfAnotherCaAreRefusedAtRuntime 50 180 integration)
+saegt_dds_test(GroundStationIdentityReadsButCannotWrite 51 180 integration)
+saegt_dds_test(SecureMissionEqualsInsecureMission 52 700 integration)
 
 # The command line as a process (exit status, one-line errors, nothing half-written).
 add_executable(cli_process_test cli_test.cpp)

@@ -8,9 +8,10 @@ namespace {
 // final certificate at once, both in this process and through `saegt-gs echo`.
 TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
   const std::string dir = work_dir("late");
-  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "60"},
+  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", kScenario, "--linger", "60"},
                 dir + "/scout.log");
-  Process sim(bin("saegt-sim"), {"--scenario", kScenario, "--out", dir}, dir + "/sim.log");
+  Process sim(bin("saegt-sim"), {"--insecure", "--scenario", kScenario, "--out", dir},
+              dir + "/sim.log");
   const auto code = sim.wait(milliseconds(60000));
   ASSERT_TRUE(code.has_value()) << sim.log();
   ASSERT_EQ(*code, 0) << sim.log();
@@ -38,7 +39,8 @@ TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
 
   // The same through the ground-station tool, as a user would.
   Process echo(bin("saegt-gs"),
-               {"echo", topics::safe_region("scout"), "--count", "1", "--json", "--timeout", "5"},
+               {"echo", "--insecure", topics::safe_region("scout"), "--count", "1", "--json",
+                "--timeout", "5"},
                dir + "/echo.log");
   const auto echo_code = echo.wait(milliseconds(10000));
   ASSERT_TRUE(echo_code.has_value());
@@ -49,7 +51,7 @@ TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
   EXPECT_EQ(line["epoch"].get<std::uint64_t>(), final_seq);
 
   // And `saegt-gs render` draws it.
-  Process render(bin("saegt-gs"), {"render", "--out", dir + "/gs", "--timeout", "5"},
+  Process render(bin("saegt-gs"), {"render", "--insecure", "--out", dir + "/gs", "--timeout", "5"},
                  dir + "/render.log");
   ASSERT_EQ(render.wait(milliseconds(10000)).value_or(-1), 0) << render.log();
   EXPECT_GT(fs::file_size(dir + "/gs/certificate.png"), 1000u);
@@ -58,7 +60,8 @@ TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
 TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
   const std::string dir = work_dir("malformed");
   const scenario::Scenario s = scenario::load_scenario(kScenario);
-  Process rover(bin("saegt-rover"), {"--scenario", kScenario, "--stay"}, dir + "/rover.log");
+  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", kScenario, "--stay"},
+                dir + "/rover.log");
   transport::Participant p(transport::ParticipantOptions::named("fake-scout"));
   transport::Writer<msg::SafeRegion> out(p, topics::safe_region("scout"), Role::kCertificate);
   transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
@@ -180,8 +183,8 @@ TEST(Dds, ForgedCertificatesChangeNothing) {
   const scenario::Scenario sc = scenario::load_scenario(scenario);
   auto run = [&](const std::string& name) {
     Process launch(bin("saegt"),
-                   {"launch", "--scenario", scenario, "--out", dir + "/" + name, "--quiet",
-                    "--timeout", "300"},
+                   {"launch", "--insecure", "--scenario", scenario, "--out", dir + "/" + name,
+                    "--quiet", "--timeout", "300"},
                    dir + "/" + name + ".log");
     return launch.wait(milliseconds(320000)).value_or(-1);
   };
@@ -278,8 +281,8 @@ TEST(Dds, ReceiversBoundWhatTheyBuffer) {
   transport::Writer<msg::ScoutHistory> history(p, topics::history("scout"), Role::kCertificate);
   transport::Reader<msg::MissionEvent> rover_events(p, topics::events("rover"), Role::kEvent);
   transport::Reader<msg::MissionEvent> scout_events(p, topics::events("scout"), Role::kEvent);
-  Process rover(bin("saegt-rover"), {"--scenario", sc, "--stay"}, dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--scenario", sc}, dir + "/scout.log");
+  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", sc, "--stay"}, dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", sc}, dir + "/scout.log");
   auto state = [&](const std::string& agent, std::uint64_t seq) {
     msg::AgentState st;
     st.agent_id(agent);
@@ -351,7 +354,8 @@ TEST(Dds, ReceiversBoundWhatTheyBuffer) {
   // The simulator: a scout command numbered far ahead of the tick it waits for.
   transport::Writer<msg::VelocityCommand> cmd(p, topics::cmd_vel("scout"), Role::kStream);
   transport::Reader<msg::MissionEvent> sim_events(p, topics::events("sim"), Role::kEvent);
-  Process sim(bin("saegt-sim"), {"--scenario", sc, "--agent-timeout", "20"}, dir + "/sim.log");
+  Process sim(bin("saegt-sim"), {"--insecure", "--scenario", sc, "--agent-timeout", "20"},
+              dir + "/sim.log");
   eventually([&] { return cmd.matched() > 0; }, milliseconds(5000));
   ASSERT_GT(cmd.matched(), 0);
   msg::VelocityCommand far;
@@ -384,7 +388,7 @@ TEST(Dds, GsRenderRefusesHugeAndForgedCertificates) {
   huge.radii({});
   transport::seal(huge);
   ASSERT_TRUE(out.write(huge));
-  Process render(bin("saegt-gs"), {"render", "--out", dir + "/gs", "--timeout", "10"},
+  Process render(bin("saegt-gs"), {"render", "--insecure", "--out", dir + "/gs", "--timeout", "10"},
                  dir + "/render.log");
   EXPECT_EQ(render.wait(milliseconds(20000)).value_or(-1), 1) << render.log();
   EXPECT_NE(render.log().find("grid.nx, grid.ny: got 30000 x 30000"), std::string::npos)
@@ -393,7 +397,8 @@ TEST(Dds, GsRenderRefusesHugeAndForgedCertificates) {
   for (auto& r : forged.radii()) r = 1;
   transport::seal(forged);
   ASSERT_TRUE(out.write(forged));
-  Process render2(bin("saegt-gs"), {"render", "--out", dir + "/gs2", "--timeout", "10"},
+  Process render2(bin("saegt-gs"),
+                  {"render", "--insecure", "--out", dir + "/gs2", "--timeout", "10"},
                   dir + "/render2.log");
   EXPECT_EQ(render2.wait(milliseconds(20000)).value_or(-1), 1) << render2.log();
   EXPECT_NE(render2.log().find("polygons[0]: reaches outside"), std::string::npos) << render2.log();

@@ -6,10 +6,11 @@ namespace {
 
 TEST(Dds, RoverNoticesAKilledScoutWithinTheLivelinessLease) {
   const std::string dir = work_dir("killed");
-  Process rover(bin("saegt-rover"), {"--scenario", kScenario, "--stay"}, dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "60"},
+  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", kScenario, "--stay"},
+                dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", kScenario, "--linger", "60"},
                 dir + "/scout.log");
-  Process sim(bin("saegt-sim"), {"--scenario", kScenario}, dir + "/sim.log");
+  Process sim(bin("saegt-sim"), {"--insecure", "--scenario", kScenario}, dir + "/sim.log");
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
@@ -52,10 +53,11 @@ TEST(Dds, RoverStopsSafelyOnAnInternalError) {
   transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
   transport::Reader<msg::VelocityCommand> cmds(p, topics::cmd_vel("rover"), Role::kStream);
-  Process rover(bin("saegt-rover"), {"--scenario", sc, "--fault-at-tick", "300"},
+  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", sc, "--fault-at-tick", "300"},
                 dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--scenario", sc}, dir + "/scout.log");
-  Process sim(bin("saegt-sim"), {"--scenario", sc, "--out", dir + "/out"}, dir + "/sim.log");
+  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", sc}, dir + "/scout.log");
+  Process sim(bin("saegt-sim"), {"--insecure", "--scenario", sc, "--out", dir + "/out"},
+              dir + "/sim.log");
   const auto e = wait_sample(
       events, [](const msg::MissionEvent& ev) { return ev.code() == msg::EVENT_INTERNAL_ERROR; },
       milliseconds(60000));
@@ -88,13 +90,15 @@ nlohmann::json kill_and_restart_scout(const std::string& name,
                                       bool check_still) {
   const std::string dir = work_dir(name);
   const std::string sc = source("config/scenarios/rover_escort.yaml");
-  Process rover(bin("saegt-rover"), {"--scenario", sc}, dir + "/rover.log");
-  auto scout = std::make_unique<Process>(
-      bin("saegt-scout"), std::vector<std::string>{"--scenario", sc}, dir + "/scout.log");
+  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", sc}, dir + "/rover.log");
+  auto scout = std::make_unique<Process>(bin("saegt-scout"),
+                                         std::vector<std::string>{"--insecure", "--scenario", sc},
+                                         dir + "/scout.log");
   // Paced at 10x real time: the liveliness lease is wall time, and an unpaced lockstep runs a
   // few hundred times faster than real time.
   Process sim(bin("saegt-sim"),
-              {"--scenario", sc, "--agent-timeout", "30", "--rate", "10", "--out", dir + "/out"},
+              {"--insecure", "--scenario", sc, "--agent-timeout", "30", "--rate", "10", "--out",
+               dir + "/out"},
               dir + "/sim.log");
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
@@ -138,7 +142,8 @@ nlohmann::json kill_and_restart_scout(const std::string& name,
     }
   }
   // Restart: the new scout replays the simulator's history and rejoins; the rover resumes.
-  scout = std::make_unique<Process>(bin("saegt-scout"), std::vector<std::string>{"--scenario", sc},
+  scout = std::make_unique<Process>(bin("saegt-scout"),
+                                    std::vector<std::string>{"--insecure", "--scenario", sc},
                                     dir + "/scout2.log");
   // (Its `rejoined` event is informative only; the proof is below: the mission can only end
   // with exit status 0 once the scout answers again.)
@@ -196,7 +201,7 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
   const std::string dir = work_dir("rover_resume");
   const std::string sc = source("config/scenarios/rover_escort.yaml");
   const scenario::Scenario s = scenario::load_scenario(sc);
-  Process rover(bin("saegt-rover"), {"--scenario", sc, "--stay"}, dir + "/rover.log");
+  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", sc, "--stay"}, dir + "/rover.log");
   transport::Participant sim(transport::ParticipantOptions::named("fake-sim"));
   transport::Writer<msg::AgentState> state_out(sim, topics::state("rover"), Role::kStream);
   transport::Reader<msg::VelocityCommand> cmd_in(sim, topics::cmd_vel("rover"), Role::kStream);

@@ -120,11 +120,15 @@ TEST(Dds, LaunchRejectsABadScenarioBeforeStartingAnything) {
 // Every socket of every process is bound to 127.0.0.1: nothing can leave loopback.
 TEST(Dds, ProcessesBindOnlyLoopback) {
   const std::string dir = work_dir("loopback");
-  Process rover(bin("saegt-rover"), {"--scenario", kScenario, "--stay"}, dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "30"},
+  // A secure mission: the ground station records it with its read-only identity.
+  const std::string sec = make_credentials(dir);
+  Process rover(bin("saegt-rover"), {"--scenario", kScenario, "--stay", "--security", sec},
+                dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "30", "--security", sec},
                 dir + "/scout.log");
-  Process sim(bin("saegt-sim"), {"--scenario", kScenario}, dir + "/sim.log");
-  Process gs(bin("saegt-gs"), {"record", dir + "/rec.jsonl", "--duration", "30"}, dir + "/gs.log");
+  Process sim(bin("saegt-sim"), {"--scenario", kScenario, "--security", sec}, dir + "/sim.log");
+  Process gs(bin("saegt-gs"), {"record", dir + "/rec.jsonl", "--duration", "30", "--security", sec},
+             dir + "/gs.log");
   int sockets = 0;
   // The sim's participant is up once it has its sockets (or it already finished).
   eventually([&] { return !sim.running() || socket_addresses(sim.pid()).size() >= 2; },

@@ -56,6 +56,17 @@ inline nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(f);
 }
 
+// Fresh DDS Security credentials for a test's processes in DIR/security (`saegt security init`).
+inline std::string make_credentials(const std::string& dir,
+                                    const std::vector<std::string>& extra = {}) {
+  const std::string sec = dir + "/security";
+  std::vector<std::string> args = {"security", "init", sec, "--force"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const CommandResult r = run_command(bin("saegt"), args);
+  EXPECT_EQ(r.status, 0) << r.err;
+  return sec;
+}
+
 template <typename T, typename Pred>
 std::optional<transport::Sample<T>> wait_sample(transport::Reader<T>& r, Pred&& pred,
                                                 milliseconds timeout) {
