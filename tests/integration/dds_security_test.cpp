@@ -2,6 +2,7 @@
 // the ground station only reads, bad credentials stop a process before it starts, and a secure
 // mission is the same mission with nothing readable on the wire.
 #include <sys/stat.h>
+#include <cstring>
 #include <unistd.h>
 
 #include "credentials.hpp"
@@ -422,6 +423,90 @@ TEST(Dds, SecureMissionEqualsInsecureMission) {
   EXPECT_GT(trace.size(), 1000u);
   EXPECT_EQ(trace, text(dir + "/insecure/trace.csv"));
   EXPECT_TRUE(read_json(dir + "/secure/metrics.json")["rover_reached_goal"].get<bool>());
+}
+
+}  // namespace
+}  // namespace saegt::test
+
+namespace saegt::test {
+namespace {
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// A network namespace of this test (removed on destruction): its own loopback, nothing else.
+struct Netns {
+  Netns() : name("saegt-cap-" + std::to_string(::getpid())) {
+    run_command("/usr/sbin/ip", {"netns", "del", name});
+    ok = run_command("/usr/sbin/ip", {"netns", "add", name}).status == 0 &&
+         run_command("/usr/sbin/ip", {"-n", name, "link", "set", "lo", "up"}).status == 0;
+  }
+  ~Netns() { run_command("/usr/sbin/ip", {"netns", "del", name}); }
+  std::string name;
+  bool ok = false;
+};
+
+// The default mission over UDP only (shared memory off, so every byte crosses the namespace's
+// loopback), secure and insecure, captured with tcpdump inside a network namespace this test
+// creates: the secure capture holds neither the mission id nor the certificate's payload bytes;
+// the insecure one (the control) holds both.
+TEST(Dds, SecureUdpTrafficCarriesNoPlaintext) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root (ip netns)";
+  const std::string tcpdump = "/usr/bin/tcpdump";
+  ASSERT_TRUE(fs::exists(tcpdump)) << "tcpdump missing: deploy/install-deps.sh installs it";
+  Netns ns;
+  ASSERT_TRUE(ns.ok) << "cannot create network namespace " << ns.name;
+  const std::string dir = work_dir("sec_capture");
+  // The loopback profile without its shared-memory transport.
+  std::string profile = file_bytes(source("deploy/dds/loopback.xml"));
+  const std::string shm = "<transport_id>saegt_shm</transport_id>\n          <transport_id>";
+  const auto at = profile.find(shm);
+  ASSERT_NE(at, std::string::npos);
+  profile.replace(at, shm.size(), "<transport_id>");
+  ASSERT_EQ(profile.find("<transport_id>saegt_shm</transport_id>\n        </userTransports>"),
+            std::string::npos);
+  std::ofstream(dir + "/udp_only.xml") << profile;
+
+  auto capture = [&](const std::string& name, bool insecure) {
+    const std::string pcap = dir + "/" + name + ".pcap";
+    Process dump("/usr/sbin/ip",
+                 {"netns", "exec", ns.name, tcpdump, "-i", "lo", "-U", "-Z", "root", "-w", pcap},
+                 dir + "/" + name + "_tcpdump.log");
+    EXPECT_TRUE(eventually(
+        [&] { return dump.log().find("listening on lo") != std::string::npos; },
+        milliseconds(10000)))
+        << dump.log();
+    std::vector<std::string> args = {"netns", "exec", ns.name, bin("saegt"), "launch",
+                                     "--scenario", kScenario, "--out", dir + "/" + name,
+                                     "--profile", dir + "/udp_only.xml", "--quiet"};
+    if (insecure) args.push_back("--insecure");
+    const CommandResult r = run_command("/usr/sbin/ip", args, std::chrono::minutes(3));
+    EXPECT_EQ(r.status, 0) << r.out << r.err;
+    dump.stop();  // SIGTERM: tcpdump flushes and exits
+    return file_bytes(pcap);
+  };
+  const scenario::Scenario s = scenario::load_scenario(kScenario);
+  const std::string mission_id = scenario::mission_id(s);
+  // The certificate's Lipschitz constant as CDR puts it on the wire (IEEE-754, little-endian).
+  const double lipschitz = s.scout.explorer.safety.lipschitz;
+  std::string payload(8, '\0');
+  std::memcpy(payload.data(), &lipschitz, 8);
+
+  const std::string plain = capture("insecure", true);
+  ASSERT_GT(plain.size(), 100000u);
+  EXPECT_NE(plain.find(mission_id), std::string::npos) << "control: plaintext mission id";
+  EXPECT_NE(plain.find(payload), std::string::npos) << "control: plaintext certificate payload";
+
+  const std::string secure = capture("secure", false);
+  ASSERT_GT(secure.size(), 100000u) << "the secure mission sent nothing over UDP";
+  EXPECT_EQ(secure.find(mission_id), std::string::npos) << "mission id in plaintext";
+  EXPECT_EQ(secure.find(payload), std::string::npos) << "certificate payload in plaintext";
+  std::cout << "captured " << plain.size() << " bytes insecure, " << secure.size()
+            << " bytes secure\n";
 }
 
 }  // namespace
