@@ -331,8 +331,25 @@ std::string to_string(Role role) {
 }
 
 std::string governance_xml() {
-  // One domain rule for every domain id Fast DDS accepts. The reasons are in docs/security.md.
-  return R"(<?xml version="1.0" encoding="UTF-8"?>
+  // One domain rule for every domain id Fast DDS accepts. The reasons are in docs/security.md:
+  // every RTPS message encrypted and authenticated (so no mission id, state or command is
+  // readable on the wire), certificates and maps encrypted once more end to end (payload
+  // protection, which survives any relay), every endpoint under access control.
+  auto rule = [](const char* topics, const char* data) {
+    return std::string(R"(        <topic_rule>
+          <topic_expression>)") +
+           topics + R"(</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>NONE</metadata_protection_kind>
+          <data_protection_kind>)" +
+           data + R"(</data_protection_kind>
+        </topic_rule>
+)";
+  };
+  return std::string(R"(<?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
   <domain_access_rules>
@@ -344,27 +361,10 @@ std::string governance_xml() {
       <enable_join_access_control>true</enable_join_access_control>
       <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
       <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
-      <rtps_protection_kind>SIGN</rtps_protection_kind>
+      <rtps_protection_kind>ENCRYPT</rtps_protection_kind>
       <topic_access_rules>
-        <topic_rule>
-          <topic_expression>saegt/*</topic_expression>
-          <enable_discovery_protection>true</enable_discovery_protection>
-          <enable_liveliness_protection>true</enable_liveliness_protection>
-          <enable_read_access_control>true</enable_read_access_control>
-          <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>SIGN</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
-        </topic_rule>
-        <topic_rule>
-          <topic_expression>*</topic_expression>
-          <enable_discovery_protection>true</enable_discovery_protection>
-          <enable_liveliness_protection>true</enable_liveliness_protection>
-          <enable_read_access_control>true</enable_read_access_control>
-          <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>SIGN</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
-        </topic_rule>
-      </topic_access_rules>
+)") + rule("saegt/*/safe_region", "ENCRYPT") +
+         rule("saegt/*/map", "ENCRYPT") + rule("*", "NONE") + R"(      </topic_access_rules>
     </domain_rule>
   </domain_access_rules>
 </dds>

@@ -1,6 +1,10 @@
 // bench_dds: Fast DDS figures on loopback (the project's XML profile, SAEGT_DDS_DOMAIN or 0).
 //
-//   CertificateLatency/<n>  publish-to-receipt latency of a typical n-by-n certificate between two
+// Every figure secure (DDS Security with fresh credentials from security::init: the project's
+// governance, RTPS SIGN, payloads ENCRYPT) and insecure (the plain profile): the last argument.
+//
+//   CertificateLatency/<n>/<secure>  publish-to-receipt latency of a typical n-by-n certificate
+//   between two
 //                           processes (this one and a receiver child it starts, `--receiver`): the
 //                           writer stamps CLOCK_MONOTONIC into header.stamp_ns, the receiver
 //                           subtracts it on take() and acknowledges on a small topic; one sample
@@ -9,6 +13,10 @@
 //   LockstepMission/<scenario>  the default scenario as a lockstep DDS mission (`saegt launch`,
 //                           three processes) against the same mission in process (`saegt
 //                           mission`): counters ticks_per_s_dds, ticks_per_s_inproc, ratio.
+//   LateJoinerHandshake/<secure>  a new participant (the ground station's identity when secure)
+//                           joins a domain where a certificate writer runs: time from creating
+//                           its participant to taking the current certificate (discovery, the
+//                           PKI-DH handshake and key exchange included). Counters p50_ms, max_ms.
 //
 // A typical certificate: Algorithm 1 for 300 iterations on an n-by-n grid of 1 m cells (smooth
 // random terrain, lengthscale 5 cells, beta 9, L = 1.5 x the terrain's bound, measurements at the
@@ -31,6 +39,7 @@
 #include <thread>
 
 #include "codec.hpp"
+#include "credentials.hpp"
 #include "saegt/explore/explorer.hpp"
 #include "saegt/geometry/certified_region.hpp"
 #include "saegt/sim/terrain.hpp"
@@ -42,8 +51,36 @@ namespace {
 using namespace saegt;
 using transport::Role;
 using Clock = std::chrono::steady_clock;
-const char* kTopic = "saegt/bench/safe_region";
-const char* kAck = "saegt/bench/ack";
+const char* kTopic = "saegt/bench/safe_region";  // granted to the scout identity "bench"
+const char* kAck = "saegt/benchrx/events";       // granted to the rover identity "benchrx"
+
+// Credentials for the bench's identities (made once per process, in a temporary directory).
+const std::string& bench_credentials() {
+  static const std::string dir = [] {
+    // SAEGT_BENCH_SECURITY: credentials made elsewhere (identities bench, benchrx, gs), to
+    // compare governance variants.
+    if (const char* v = std::getenv("SAEGT_BENCH_SECURITY"); v != nullptr && *v != '\0') {
+      return std::string(v);
+    }
+    const std::string d = (std::filesystem::temp_directory_path() /
+                           ("saegt_bench_security_" + std::to_string(::getpid())))
+                              .string();
+    security::InitOptions o;
+    o.scouts = {"bench"};
+    o.rovers = {"benchrx"};
+    o.force = true;
+    security::init(d, o);
+    return d;
+  }();
+  return dir;
+}
+
+transport::ParticipantOptions options(const std::string& name, const std::string& credentials,
+                                      const std::string& identity) {
+  transport::ParticipantOptions o = transport::ParticipantOptions::named(name);
+  if (!credentials.empty()) o.security = security::credentials_of(credentials, identity);
+  return o;
+}
 
 msg::SafeRegion typical_certificate(int n) {
   core::GridParams gp;
@@ -101,9 +138,9 @@ msg::SafeRegion typical_certificate(int n) {
 }
 
 // The child: acknowledges every certificate with its one-way latency (ns) in `count`.
-int run_receiver() {
+int run_receiver(const std::string& credentials) {
   transport::install_stop_handlers();
-  transport::Participant p(transport::ParticipantOptions::named("bench-receiver"));
+  transport::Participant p(options("bench-receiver", credentials, "benchrx"));
   transport::Reader<msg::SafeRegion> in(p, kTopic, Role::kCertificate);
   transport::Writer<msg::MissionEvent> ack(p, kAck, Role::kEvent);
   transport::WaitSet ws;
@@ -136,15 +173,17 @@ double quantile(std::vector<double> v, double q) {
 
 void CertificateLatency(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
+  const std::string credentials = state.range(1) ? bench_credentials() : std::string();
   msg::SafeRegion cert = typical_certificate(n);
   const pid_t child = fork();
   if (child == 0) {
-    execl("/proc/self/exe", "bench_dds", "--receiver", static_cast<char*>(nullptr));
+    execl("/proc/self/exe", "bench_dds", "--receiver", credentials.c_str(),
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   std::vector<double> latencies;
   {
-    transport::Participant p(transport::ParticipantOptions::named("bench-writer"));
+    transport::Participant p(options("bench-writer", credentials, "bench"));
     transport::Writer<msg::SafeRegion> out(p, kTopic, Role::kCertificate);
     transport::Reader<msg::MissionEvent> acks(p, kAck, Role::kEvent);
     transport::WaitSet ws;
@@ -195,8 +234,8 @@ void CertificateLatency(benchmark::State& state) {
   state.counters["mask_runs"] = static_cast<double>(runs);
 }
 BENCHMARK(CertificateLatency)
-    ->Arg(200)
-    ->Arg(1000)
+    ->ArgsProduct({{200, 1000}, {0, 1}})
+    ->ArgNames({"n", "secure"})
     ->Iterations(500)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
@@ -224,7 +263,10 @@ void LockstepMission(benchmark::State& state) {
       break;
     }
     auto t1 = Clock::now();
-    if (run_saegt({"launch", "--scenario", scenario, "--out", dir + "/dds", "--quiet"}) != 0) {
+    std::vector<std::string> launch = {"launch", "--scenario", scenario,
+                                       "--out",  dir + "/dds", "--quiet"};
+    if (state.range(0) == 0) launch.push_back("--insecure");
+    if (run_saegt(launch) != 0) {
       state.SkipWithError("saegt launch failed");
       break;
     }
@@ -246,14 +288,63 @@ void LockstepMission(benchmark::State& state) {
   state.counters["command_s_dds"] = dds_s / runs;
   state.counters["command_s_inproc"] = inproc_s / runs;
 }
-BENCHMARK(LockstepMission)->Iterations(3)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(LockstepMission)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("secure")
+    ->Iterations(3)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
+
+void LateJoinerHandshake(benchmark::State& state) {
+  const std::string credentials = state.range(0) ? bench_credentials() : std::string();
+  msg::SafeRegion cert = typical_certificate(200);
+  cert.header(transport::make_header("bench", 1, 0));
+  transport::seal(cert);
+  transport::Participant p(options("bench-writer", credentials, "bench"));
+  transport::Writer<msg::SafeRegion> out(p, kTopic, Role::kCertificate);
+  out.write(cert);
+  std::vector<double> ms;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    transport::Participant gs(options("bench-gs", credentials, "gs"));
+    transport::Reader<msg::SafeRegion> in(gs, kTopic, Role::kCertificate);
+    transport::WaitSet ws;
+    ws.attach(in);
+    std::vector<transport::Sample<msg::SafeRegion>> got;
+    while (got.empty() && Clock::now() - t0 < std::chrono::seconds(10)) {
+      ws.wait(std::chrono::milliseconds(5));
+      in.take(got);
+    }
+    if (got.empty()) {
+      state.SkipWithError("the late joiner got no certificate within 10 s");
+      break;
+    }
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  state.counters["p50_ms"] = quantile(ms, 0.5);
+  state.counters["max_ms"] = quantile(ms, 1.0);
+}
+BENCHMARK(LateJoinerHandshake)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("secure")
+    ->Iterations(20)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 1 && std::strcmp(argv[1], "--receiver") == 0) return run_receiver();
+  if (argc > 1 && std::strcmp(argv[1], "--receiver") == 0) {
+    return run_receiver(argc > 2 ? argv[2] : "");
+  }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
+  std::error_code ec;
+  std::filesystem::remove_all(std::filesystem::temp_directory_path() /
+                                  ("saegt_bench_security_" + std::to_string(::getpid())),
+                              ec);
   return 0;
 }

@@ -1,0 +1,2 @@
+saegt_unit_test(security_test credentials_test.cpp)
+target_link_libraries(security_test PRIVATE saegt_security saegt_test_support)
