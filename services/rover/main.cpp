@@ -112,6 +112,7 @@ class RoverNode : transport::Node {
         continue;
       }
       latest_ = std::move(accepted);
+      last_accepted_ = Clock::now();
       if (rover_ && !rover_->mission().done()) {
         // An immutable snapshot, swapped whole; the planner reads it only between plans.
         rover_->offer(mission::rover_certificate(
@@ -123,7 +124,11 @@ class RoverNode : transport::Node {
 
   void watch_scout() {
     using Change = mission::LivelinessWatch::Change;
-    const Change c = scout_.observe(region_in_.writers().alive > 0);
+    // Alive: its writer's liveliness is asserted, or it delivered an accepted certificate within
+    // the lease (a write asserts AUTOMATIC liveliness; under DDS Security the liveliness status
+    // itself can lag the first data by the handshake of the secure liveliness endpoints).
+    const bool recent = last_accepted_ && Clock::now() - *last_accepted_ < std::chrono::seconds(1);
+    const Change c = scout_.observe(region_in_.writers().alive > 0 || recent);
     if (c == Change::kBack) {
       event(msg::SEVERITY_INFO, msg::EVENT_SCOUT_BACK,
             "the scout's certificate writer is alive again");
@@ -228,6 +233,7 @@ class RoverNode : transport::Node {
   int plans_seen_ = 0;
   core::Vec2 position_;
   Clock::time_point started_ = Clock::now();
+  std::optional<Clock::time_point> last_accepted_;
   bool error_ = false;
 };
 
