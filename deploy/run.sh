@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the built-in default: installs what is missing, builds, and runs the default
 # mission (config/scenarios/default.yaml) in one process with `saegt mission`, then the same
-# mission as separate processes over DDS on loopback with `saegt launch`. Pictures, metrics and
+# mission as separate processes over DDS on loopback with `saegt launch` (DDS Security on, with
+# per-run credentials in build/missions/default-dds/security/). Pictures, metrics and
 # the trace go to build/missions/default/ (final.png, frames/, metrics.json, trace.csv) and
 # build/missions/default-dds/ (the same files plus logs/).
 # Another scenario: deploy/run.sh config/scenarios/paper_navigation_a.yaml
