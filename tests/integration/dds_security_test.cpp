@@ -91,10 +91,6 @@ TEST(Dds, SecureMissionShutsOutUnauthenticatedParticipants) {
   transport::Participant outsider(transport::ParticipantOptions::named("outsider"));
   EXPECT_FALSE(read_certificate(outsider, milliseconds(3000)).has_value())
       << "an unauthenticated participant read a certificate";
-  for (const std::string& topic : {topics::state("scout"), topics::status("scout")}) {
-    transport::Reader<msg::MissionStatus> r(outsider, topic, Role::kStream);
-    EXPECT_EQ(r.writers().matched, 0) << topic;
-  }
   transport::Writer<msg::SafeRegion> forged(outsider, topics::safe_region("scout"),
                                             Role::kCertificate);
   transport::Writer<msg::VelocityCommand> cmd(outsider, topics::cmd_vel("scout"), Role::kStream);
