@@ -73,8 +73,9 @@ int run_security_check(const std::string& dir, std::vector<std::string> names) {
   }
   for (const auto& n : names) {
     security::verify(security::credentials_of(dir, n));
-    std::cout << n << ": ok (" << security::subject_of(security::credentials_of(dir, n).certificate)
-              << ")\n";
+    const std::string cert = security::credentials_of(dir, n).certificate;
+    std::cout << n << ": ok (" << security::subject_of(cert) << "; GUID prefix "
+              << security::guid_prefix_of(cert) << ".*)\n";
   }
   return 0;
 }

@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -149,11 +150,71 @@ void add_ext(X509* cert, X509* issuer, int nid, const char* value) {
   if (!e || X509_add_ext(cert, e.get(), -1) != 1) fail(std::string("extension ") + value);
 }
 
-// A certificate for `key` named CN=<cn>,O=<organisation>, signed by (issuer, issuer_key), or
-// self-signed when issuer is null. A CA may sign certificates and S/MIME documents; an identity
-// signs (the PKI-DH handshake) and agrees keys.
-Cert make_cert(EVP_PKEY* key, const std::string& cn, const std::string& organisation, bool ca,
-               X509* issuer, EVP_PKEY* issuer_key, TimePoint not_before, TimePoint not_after) {
+// CN=<cn>,O=<organisation>, with dnQualifier=<q> after CN when q >= 0. Added in reverse of
+// RFC 2253 order, which lists the last RDN first.
+void fill_name(X509_NAME* name, const std::string& cn, const std::string& organisation, int q) {
+  const auto add = [name](const char* field, const std::string& value) {
+    X509_NAME_add_entry_by_txt(name, field, MBSTRING_UTF8,
+                               reinterpret_cast<const unsigned char*>(value.c_str()), -1, -1, 0);
+  };
+  add("O", organisation);
+  add("CN", cn);
+  if (q >= 0) add("dnQualifier", std::to_string(q));
+}
+
+// Fast DDS (PKI-DH) derives the first 47 bits of a secure participant's GUID prefix from the
+// SHA-256 of its certificate subject: byte 0 is 0x80 | (digest[0] >> 1). Of two participants the
+// one with the lower GUID sends the handshake request, on discovering the other. A request that
+// arrives before its receiver has discovered the sender is dropped, and Fast DDS 2.9 resends it
+// only after 1 s (500 ms, doubled once the request is sent). A participant that joins late is
+// discovered by the others at once (its own announcements) but discovers them a little later, so
+// it must be the one that sends the request: subjects are chosen so that keys sort by how late
+// the role usually joins, ground station < rover < scout < sim (the top two digest bits).
+int handshake_rank(Role role) {
+  switch (role) {
+    case Role::kGroundStation:
+      return 0;
+    case Role::kRover:
+      return 1;
+    case Role::kScout:
+      return 2;
+    case Role::kSim:
+      return 3;
+  }
+  return 0;
+}
+
+// The first six bytes of the GUID prefix PKI-DH derives from `name`: 0x80 | the first 47 bits of
+// its SHA-256 (Fast DDS 2.9, PKIDH.cpp adjust_participant_key).
+std::array<unsigned char, 6> participant_prefix(const X509_NAME* name) {
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  if (X509_NAME_digest(name, EVP_sha256(), md, &length) != 1 || length < 6) {
+    fail("subject digest");
+  }
+  std::array<unsigned char, 6> p{};
+  p[0] = static_cast<unsigned char>(0x80 | (md[0] >> 1));
+  for (int i = 1; i < 6; ++i) p[i] = static_cast<unsigned char>((md[i - 1] << 7) | (md[i] >> 1));
+  return p;
+}
+
+// The first dnQualifier that puts `role`'s prefix in the band of its handshake rank (the two bits
+// after the fixed top bit): 4 tries on average, microseconds each.
+int ranked_qualifier(const std::string& cn, const std::string& organisation, Role role) {
+  for (int q = 0;; ++q) {
+    std::unique_ptr<X509_NAME, decltype(&X509_NAME_free)> name(X509_NAME_new(), X509_NAME_free);
+    if (!name) fail("X509_NAME_new");
+    fill_name(name.get(), cn, organisation, q);
+    if (((participant_prefix(name.get())[0] >> 5) & 3) == handshake_rank(role)) return q;
+  }
+}
+
+// A certificate for `key` with the subject of fill_name(cn, organisation, qualifier), signed by
+// (issuer, issuer_key), or self-signed when issuer is null. A CA may sign certificates and S/MIME
+// documents; an identity signs (the PKI-DH handshake) and agrees keys.
+Cert make_cert(EVP_PKEY* key, const std::string& cn, const std::string& organisation, int qualifier,
+               bool ca, X509* issuer, EVP_PKEY* issuer_key, TimePoint not_before,
+               TimePoint not_after) {
   Cert c(X509_new());
   if (!c) fail("X509_new");
   X509_set_version(c.get(), 2);
@@ -169,12 +230,7 @@ Cert make_cert(EVP_PKEY* key, const std::string& cn, const std::string& organisa
     fail("validity");
   }
   X509_NAME* name = X509_get_subject_name(c.get());
-  // Added in reverse of RFC 2253 order, which lists the last RDN first: CN=...,O=...
-  X509_NAME_add_entry_by_txt(name, "O", MBSTRING_UTF8,
-                             reinterpret_cast<const unsigned char*>(organisation.c_str()), -1, -1,
-                             0);
-  X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_UTF8,
-                             reinterpret_cast<const unsigned char*>(cn.c_str()), -1, -1, 0);
+  fill_name(name, cn, organisation, qualifier);
   X509_set_issuer_name(c.get(), issuer ? X509_get_subject_name(issuer) : name);
   if (X509_set_pubkey(c.get(), key) != 1) fail("public key");
   X509* signer = issuer ? issuer : c.get();
@@ -305,8 +361,9 @@ void write_identity(const fs::path& root, const Identity& id, const std::string&
   const fs::path d = root / id.name;
   fs::create_directories(d);
   Key key = new_key();
-  Cert cert = make_cert(key.get(), id.name, organisation, false, identity_ca.cert.get(),
-                        identity_ca.key.get(), from, until);
+  Cert cert =
+      make_cert(key.get(), id.name, organisation, ranked_qualifier(id.name, organisation, id.role),
+                false, identity_ca.cert.get(), identity_ca.key.get(), from, until);
   write_text(d / "key.pem", key_pem(key.get()), true);
   write_text(d / "cert.pem", cert_pem(cert.get()), false);
   const std::string subject = name_rfc2253(X509_get_subject_name(cert.get()));
@@ -425,6 +482,15 @@ std::string subject_of(const std::string& certificate_file) {
   return name_rfc2253(X509_get_subject_name(c.get()));
 }
 
+std::string guid_prefix_of(const std::string& certificate_file) {
+  Cert c = load_cert(certificate_file);
+  const auto p = participant_prefix(X509_get_subject_name(c.get()));
+  std::ostringstream out;
+  out << std::hex << std::setfill('0');
+  for (std::size_t i = 0; i < p.size(); ++i) out << (i ? "." : "") << std::setw(2) << int(p[i]);
+  return out.str();
+}
+
 void init(const std::string& dir, const InitOptions& o) {
   SAEGT_THROW_UNLESS(!dir.empty(), "DIR", "\"\"", "a directory for the credentials");
   SAEGT_THROW_UNLESS(o.days >= 1 && o.days <= 36500, "--days", std::to_string(o.days),
@@ -459,11 +525,11 @@ void init(const std::string& dir, const InitOptions& o) {
     const TimePoint from = o.not_before.value_or(now - std::chrono::hours(1));
     const TimePoint until = from + std::chrono::hours(24) * o.days;
     CaPair identity_ca{nullptr, new_key()};
-    identity_ca.cert = make_cert(identity_ca.key.get(), "SAEGT identity CA", o.organisation, true,
-                                 nullptr, nullptr, from, until);
+    identity_ca.cert = make_cert(identity_ca.key.get(), "SAEGT identity CA", o.organisation, -1,
+                                 true, nullptr, nullptr, from, until);
     CaPair permissions_ca{nullptr, new_key()};
     permissions_ca.cert = make_cert(permissions_ca.key.get(), "SAEGT permissions CA",
-                                    o.organisation, true, nullptr, nullptr, from, until);
+                                    o.organisation, -1, true, nullptr, nullptr, from, until);
     write_text(tmp / "identity_ca.pem", cert_pem(identity_ca.cert.get()), false);
     write_text(tmp / "permissions_ca.pem", cert_pem(permissions_ca.cert.get()), false);
     write_text(tmp / "private" / "identity_ca.key.pem", key_pem(identity_ca.key.get()), true);

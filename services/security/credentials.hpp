@@ -102,6 +102,15 @@ void verify(const Credentials& credentials, TimePoint now = std::chrono::system_
 /// @throws core::ConfigError naming the file when it is not a PEM certificate.
 std::string subject_of(const std::string& certificate_file);
 
+/// The first six bytes of the GUID prefix that DDS Security (PKI-DH) gives a participant with this
+/// certificate, "xx.xx.xx.xx.xx.xx" as Fast DDS prints GUIDs: 0x80 | the first 47 bits of the
+/// SHA-256 of the subject. It names an identity in DDS logs and refusal events. Of two
+/// participants the one with the lower prefix sends the handshake request; `init` and `issue`
+/// choose each subject (its dnQualifier) so that prefixes sort ground station < rover < scout <
+/// sim, the order in which roles usually join a mission (see docs/security.md).
+/// @throws core::ConfigError naming the file when it is not a PEM certificate.
+std::string guid_prefix_of(const std::string& certificate_file);
+
 /// Signs `text` with S/MIME (`openssl smime -sign -text` form: multipart/signed, detached, SHA-256)
 /// with the certificate and key in the given PEM files and writes it to `out_file`.
 /// @throws std::runtime_error naming the file when it fails.

@@ -16,7 +16,9 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <ctime>
 #include <map>
@@ -24,6 +26,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "saegt/core/error.hpp"
 #include "saegt_msgsPubSubTypes.h"
@@ -128,13 +131,26 @@ void watch_security_log() {
   });
 }
 
-// Records discoveries only (it runs on a middleware thread).
+// How long a secure participant keeps its endpoints after the last discovery activity before it
+// deletes any (see Participant::Impl::settle).
+constexpr std::chrono::milliseconds kSecureSettle{300};
+
+// Records discoveries only (it runs on a middleware thread), and when the last one happened.
 class DiscoveryListener : public fdds::DomainParticipantListener {
  public:
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&&) override {
+    touch();
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&&) override {
+    touch();
+  }
   void onParticipantAuthentication(
       fdds::DomainParticipant*,
       eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+    touch();
     if (info.status != Status::UNAUTHORIZED_PARTICIPANT) return;
     std::ostringstream guid;
     guid << info.guid.guidPrefix;
@@ -153,6 +169,7 @@ class DiscoveryListener : public fdds::DomainParticipantListener {
   void on_publisher_discovery(fdds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
+    touch();
     if (info.status != Status::DISCOVERED_WRITER) return;
     std::lock_guard<std::mutex> lock(mutex_);
     topics_.insert({info.info.topicName().to_string(), info.info.typeName().to_string()});
@@ -165,8 +182,12 @@ class DiscoveryListener : public fdds::DomainParticipantListener {
     std::lock_guard<std::mutex> lock(mutex_);
     topics_.insert(t);
   }
+  // Marks discovery activity now (also called when a local endpoint is created).
+  void touch() { last_activity_ns_.store(monotonic_ns()); }
+  std::uint64_t last_activity_ns() const { return last_activity_ns_.load(); }
 
  private:
+  std::atomic<std::uint64_t> last_activity_ns_{0};
   mutable std::mutex mutex_;
   std::set<TopicInfo> topics_;
   std::vector<std::string> refusals_;
@@ -196,6 +217,23 @@ struct Participant::Impl {
   std::mutex mutex;
   int domain = 0;
   std::optional<security::Credentials> security;
+
+  // Works around a race in Fast DDS 2.9.1 that aborts a *remote* secure process: a reliable
+  // writer hands the history it owes a newly matched reader (a late joiner's first certificate,
+  // the discovery data) to its flow-controller thread, which flushes it outside the writer's
+  // lock; if the reader is removed in that window, the RTPS-protected send finds no receiver and
+  // trips `assert(receiving_list.size() > 0)` in SecurityManager::encode_rtps_message (Debian
+  // builds keep asserts). A secure participant therefore deletes no endpoint, and does not leave,
+  // until kSecureSettle after its last discovery activity or endpoint creation: a ground-station
+  // `echo --count 1` exits up to 0.3 s later, and the mission it watched keeps running.
+  void settle() const {
+    if (!security) return;
+    const std::uint64_t until =
+        listener.last_activity_ns() +
+        static_cast<std::uint64_t>(std::chrono::nanoseconds(kSecureSettle).count());
+    const std::uint64_t now = monotonic_ns();
+    if (now < until) std::this_thread::sleep_for(std::chrono::nanoseconds(until - now));
+  }
 
   // A writer or reader a secure participant may not create is a credentials problem (exit 2);
   // Fast DDS only logs it.
@@ -288,6 +326,7 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
 
 Participant::~Participant() {
   if (impl_->participant != nullptr) {
+    impl_->settle();
     impl_->participant->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
   }
@@ -299,6 +338,12 @@ int Participant::domain() const {
 
 bool Participant::secure() const {
   return impl_->security.has_value();
+}
+
+std::string Participant::guid_prefix() const {
+  std::ostringstream out;
+  out << impl_->participant->guid().guidPrefix;
+  return out.str();
 }
 
 std::vector<std::string> Participant::take_security_refusals() {
@@ -339,11 +384,15 @@ Writer<T>::Writer(Participant& participant, const std::string& topic, Role role)
   impl_->writer = impl_->p->publisher->create_datawriter(t, qos);
   if (impl_->writer == nullptr) impl_->p->refused("writer", topic);
   impl_->p->listener.add({topic, t->get_type_name()});
+  impl_->p->listener.touch();
 }
 
 template <typename T>
 Writer<T>::~Writer() {
-  if (impl_ && impl_->writer != nullptr) impl_->p->publisher->delete_datawriter(impl_->writer);
+  if (impl_ && impl_->writer != nullptr) {
+    impl_->p->settle();
+    impl_->p->publisher->delete_datawriter(impl_->writer);
+  }
 }
 
 template <typename T>
@@ -402,6 +451,7 @@ Reader<T>::Reader(Participant& participant, const std::string& topic, Role role)
   if (impl_->p->security) qos.data_sharing().off();  // incompatible with the security plugins
   impl_->reader = impl_->p->subscriber->create_datareader(t, qos);
   if (impl_->reader == nullptr) impl_->p->refused("reader", topic);
+  impl_->p->listener.touch();
   impl_->reader->get_statuscondition().set_enabled_statuses(
       fdds::StatusMask::data_available()
       << fdds::StatusMask::liveliness_changed() << fdds::StatusMask::subscription_matched());
@@ -409,7 +459,10 @@ Reader<T>::Reader(Participant& participant, const std::string& topic, Role role)
 
 template <typename T>
 Reader<T>::~Reader() {
-  if (impl_ && impl_->reader != nullptr) impl_->p->subscriber->delete_datareader(impl_->reader);
+  if (impl_ && impl_->reader != nullptr) {
+    impl_->p->settle();
+    impl_->p->subscriber->delete_datareader(impl_->reader);
+  }
 }
 
 template <typename T>

@@ -73,6 +73,9 @@ class Participant {
   int domain() const;
   /// Whether this participant runs the DDS Security plugins.
   bool secure() const;
+  /// This participant's GUID prefix as Fast DDS prints it ("xx.xx. ... .xx", 12 bytes). When
+  /// secure, its first six bytes are security::guid_prefix_of(the identity certificate).
+  std::string guid_prefix() const;
   /// Remote participants refused since the last call (authentication or join access control
   /// failed), one line each ("participant <guid> refused: not authenticated"). Reported by
   /// the services as SECURITY_DENIED events.

@@ -1,22 +1,28 @@
 // bench_dds: Fast DDS figures on loopback (the project's XML profile, SAEGT_DDS_DOMAIN or 0).
 //
-// Every figure secure (DDS Security with fresh credentials from security::init: the project's
-// governance, RTPS SIGN, payloads ENCRYPT) and insecure (the plain profile): the last argument.
+// Secure means DDS Security with fresh credentials from security::init (the project's governance:
+// RTPS ENCRYPT, certificate payloads ENCRYPT); insecure, the plain profile. Secure and insecure
+// runs alternate inside one benchmark wherever a ratio is the figure, so that the load of the
+// machine affects both alike.
 //
-//   CertificateLatency/<n>/<secure>  publish-to-receipt latency of a typical n-by-n certificate
-//   between two
-//                           processes (this one and a receiver child it starts, `--receiver`): the
+//   CertificateLatency/n:<n>  publish-to-receipt latency of a typical n-by-n certificate between
+//                           two processes (this one and a receiver child, `--receiver`), insecure
+//                           on one domain and secure on the next, round trips alternating: the
 //                           writer stamps CLOCK_MONOTONIC into header.stamp_ns, the receiver
-//                           subtracts it on take() and acknowledges on a small topic; one sample
-//                           in flight at a time. Counters: p50_ms, p99_ms, max_ms (one way),
-//                           bytes (serialized size), discs, safe_cells.
-//   LockstepMission/<scenario>  the default scenario as a lockstep DDS mission (`saegt launch`,
-//                           three processes) against the same mission in process (`saegt
-//                           mission`): counters ticks_per_s_dds, ticks_per_s_inproc, ratio.
-//   LateJoinerHandshake/<secure>  a new participant (the ground station's identity when secure)
-//                           joins a domain where a certificate writer runs: time from creating
-//                           its participant to taking the current certificate (discovery, the
-//                           PKI-DH handshake and key exchange included). Counters p50_ms, max_ms.
+//                           subtracts it on take(), verifies the certificate and acknowledges on
+//                           a small topic; one sample in flight at a time. Counters p50_ms,
+//                           p99_ms, max_ms (insecure), secure_p50_ms, secure_p99_ms,
+//                           secure_max_ms, p99_ratio (secure / insecure), bytes, discs,
+//                           safe_cells, mask_runs.
+//   LockstepMission          the default scenario in process (`saegt mission`) and as a lockstep
+//                           DDS mission (`saegt launch`, three processes) insecure and secure:
+//                           medians of ticks_per_s_inproc, ticks_per_s_dds, ticks_per_s_secure,
+//                           secure_ratio (secure rate / insecure rate), command_s_dds/_secure.
+//   LateJoinerHandshake/secure:<0|1>  a new process (`--joiner`, the ground station's identity
+//                           when secure) joins a domain where a certificate writer runs: time
+//                           from creating its participant to taking the current certificate
+//                           (discovery, the PKI-DH handshake and key exchange included).
+//                           Counters p50_ms, p99_ms, max_ms, over_1s (joins slower than 1 s).
 //
 // A typical certificate: Algorithm 1 for 300 iterations on an n-by-n grid of 1 m cells (smooth
 // random terrain, lengthscale 5 cells, beta 9, L = 1.5 x the terrain's bound, measurements at the
@@ -138,9 +144,11 @@ msg::SafeRegion typical_certificate(int n) {
 }
 
 // The child: acknowledges every certificate with its one-way latency (ns) in `count`.
-int run_receiver(const std::string& credentials) {
+int run_receiver(const std::string& credentials, int domain) {
   transport::install_stop_handlers();
-  transport::Participant p(options("bench-receiver", credentials, "benchrx"));
+  transport::ParticipantOptions o = options("bench-receiver", credentials, "benchrx");
+  o.domain = domain;
+  transport::Participant p(o);
   transport::Reader<msg::SafeRegion> in(p, kTopic, Role::kCertificate);
   transport::Writer<msg::MissionEvent> ack(p, kAck, Role::kEvent);
   transport::WaitSet ws;
@@ -171,72 +179,113 @@ double quantile(std::vector<double> v, double q) {
                                 static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
-void CertificateLatency(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  const std::string credentials = state.range(1) ? bench_credentials() : std::string();
-  msg::SafeRegion cert = typical_certificate(n);
-  const pid_t child = fork();
-  if (child == 0) {
-    execl("/proc/self/exe", "bench_dds", "--receiver", credentials.c_str(),
-          static_cast<char*>(nullptr));
-    _exit(127);
+// One writer with its receiver child (insecure or secure, each on a domain of its own).
+class LatencyPair {
+ public:
+  LatencyPair(const std::string& credentials, int domain) {
+    child_ = fork();
+    if (child_ == 0) {
+      const std::string d = std::to_string(domain);
+      execl("/proc/self/exe", "bench_dds", "--receiver", credentials.c_str(), d.c_str(),
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    transport::ParticipantOptions o = options("bench-writer", credentials, "bench");
+    o.domain = domain;
+    participant_.emplace(o);
+    out_.emplace(*participant_, kTopic, Role::kCertificate);
+    acks_.emplace(*participant_, kAck, Role::kEvent);
+    ws_.attach(*acks_);
   }
-  std::vector<double> latencies;
-  {
-    transport::Participant p(options("bench-writer", credentials, "bench"));
-    transport::Writer<msg::SafeRegion> out(p, kTopic, Role::kCertificate);
-    transport::Reader<msg::MissionEvent> acks(p, kAck, Role::kEvent);
-    transport::WaitSet ws;
-    ws.attach(acks);
-    const auto deadline = Clock::now() + std::chrono::seconds(10);
-    while ((out.matched() == 0 || acks.writers().matched == 0) && Clock::now() < deadline) {
+  ~LatencyPair() {
+    acks_.reset();
+    out_.reset();
+    participant_.reset();
+    kill(child_, SIGTERM);
+    waitpid(child_, nullptr, 0);
+  }
+  bool matched(Clock::time_point deadline) {
+    while ((out_->matched() == 0 || acks_->writers().matched == 0) && Clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    std::vector<transport::Sample<msg::MissionEvent>> got;
-    std::uint64_t seq = 0;
-    bool failed = false;
-    for (auto _ : state) {
-      cert.header(transport::make_header("bench", ++seq, 0));
-      transport::seal(cert);
-      cert.header().stamp_ns(transport::monotonic_ns());  // not covered by the CRC
-      out.write(cert);
-      bool acked = false;
-      const auto until = Clock::now() + std::chrono::seconds(5);
-      while (!acked && Clock::now() < until) {
-        ws.wait(std::chrono::milliseconds(50));
-        got.clear();
-        acks.take(got);
-        for (const auto& a : got) {
-          if (a.data.header().seq() != seq) continue;
-          acked = true;
-          if (!a.data.text().empty()) failed = true;
-          latencies.push_back(static_cast<double>(a.data.count()) * 1e-6);
-        }
-      }
-      if (!acked) {
-        state.SkipWithError("no acknowledgement within 5 s");
-        break;
+    return out_->matched() > 0 && acks_->writers().matched > 0;
+  }
+  // Sends `cert` as number `seq` and waits for its acknowledgement: "" or what went wrong.
+  std::string round_trip(msg::SafeRegion& cert, std::uint64_t seq) {
+    cert.header(transport::make_header("bench", seq, 0));
+    transport::seal(cert);
+    cert.header().stamp_ns(transport::monotonic_ns());  // not covered by the CRC
+    out_->write(cert);
+    const auto until = Clock::now() + std::chrono::seconds(5);
+    while (Clock::now() < until) {
+      ws_.wait(std::chrono::milliseconds(50));
+      got_.clear();
+      acks_->take(got_);
+      for (const auto& a : got_) {
+        if (a.data.header().seq() != seq) continue;
+        if (!a.data.text().empty()) return "the receiver rejected a certificate";
+        latencies.push_back(static_cast<double>(a.data.count()) * 1e-6);
+        return "";
       }
     }
-    if (failed) state.SkipWithError("the receiver rejected a certificate");
+    return "no acknowledgement within 5 s";
   }
-  kill(child, SIGTERM);
-  waitpid(child, nullptr, 0);
+  std::vector<double> latencies;
+
+ private:
+  pid_t child_ = -1;
+  std::optional<transport::Participant> participant_;
+  std::optional<transport::Writer<msg::SafeRegion>> out_;
+  std::optional<transport::Reader<msg::MissionEvent>> acks_;
+  transport::WaitSet ws_;
+  std::vector<transport::Sample<msg::MissionEvent>> got_;
+};
+
+// Insecure and secure round trips alternate (the order flips every iteration), so that the
+// machine's load affects both alike and the ratio compares like with like.
+void CertificateLatency(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  msg::SafeRegion cert = typical_certificate(n);
+  const int domain = transport::domain_from_env();
+  LatencyPair plain("", domain);
+  LatencyPair secure(bench_credentials(), (domain + 1) % 233);
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  if (!plain.matched(deadline) || !secure.matched(deadline)) {
+    state.SkipWithError("the receivers did not match within 10 s");
+    return;
+  }
+  std::uint64_t seq = 0;
+  for (auto _ : state) {
+    ++seq;
+    LatencyPair* order[2] = {&plain, &secure};
+    if (seq % 2 == 0) std::swap(order[0], order[1]);
+    for (LatencyPair* pair : order) {
+      if (const std::string why = pair->round_trip(cert, seq); !why.empty()) {
+        state.SkipWithError(why.c_str());
+        return;
+      }
+    }
+  }
   std::size_t safe = 0, runs = 0;
   for (std::size_t i = 1; i < cert.safe_runs().size(); i += 2) safe += cert.safe_runs()[i];
   runs = cert.safe_runs().size() + cert.disc_runs().size();
-  state.counters["p50_ms"] = quantile(latencies, 0.5);
-  state.counters["p99_ms"] = quantile(latencies, 0.99);
-  state.counters["max_ms"] = quantile(latencies, 1.0);
+  state.counters["p50_ms"] = quantile(plain.latencies, 0.5);
+  state.counters["p99_ms"] = quantile(plain.latencies, 0.99);
+  state.counters["max_ms"] = quantile(plain.latencies, 1.0);
+  state.counters["secure_p50_ms"] = quantile(secure.latencies, 0.5);
+  state.counters["secure_p99_ms"] = quantile(secure.latencies, 0.99);
+  state.counters["secure_max_ms"] = quantile(secure.latencies, 1.0);
+  state.counters["p99_ratio"] = quantile(secure.latencies, 0.99) / quantile(plain.latencies, 0.99);
   state.counters["bytes"] = static_cast<double>(transport::serialized_size(cert));
   state.counters["discs"] = static_cast<double>(cert.radii().size());
   state.counters["safe_cells"] = static_cast<double>(safe);
   state.counters["mask_runs"] = static_cast<double>(runs);
 }
 BENCHMARK(CertificateLatency)
-    ->ArgsProduct({{200, 1000}, {0, 1}})
-    ->ArgNames({"n", "secure"})
-    ->Iterations(500)
+    ->Arg(200)
+    ->Arg(1000)
+    ->ArgName("n")
+    ->Iterations(1000)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
@@ -251,51 +300,80 @@ int run_saegt(const std::vector<std::string>& args) {
   return std::system(cmd.c_str());
 }
 
+// Per iteration: the mission in process, then over DDS insecure and secure (the order of the two
+// flips every iteration, so that the machine's load affects both alike). Rates are medians over
+// the iterations of the mission loop's own wall time (metrics' wall_time_s).
 void LockstepMission(benchmark::State& state) {
   const std::string scenario = std::string(SAEGT_SOURCE_DIR) + "/config/scenarios/default.yaml";
-  const std::string dir = (std::filesystem::temp_directory_path() / "saegt_bench_dds").string();
-  double dds_s = 0, inproc_s = 0, ticks = 0;
-  int runs = 0;
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("saegt_bench_dds_" + std::to_string(::getpid())))
+          .string();
+  std::vector<double> inproc, plain, secure, command_plain, command_secure;
+  double ticks = 0;
+  // The mission loop's wall time, and the lockstep ticks of a DDS run.
+  const auto wall = [](const std::string& metrics, double* ticks_out) {
+    std::ifstream f(metrics);
+    const auto m = nlohmann::json::parse(f);
+    if (ticks_out != nullptr) *ticks_out = m.at("ticks").get<double>();
+    return m.at("wall_time_s").get<double>();
+  };
+  int iteration = 0;
   for (auto _ : state) {
-    auto t0 = Clock::now();
     if (run_saegt({"mission", "--scenario", scenario, "--out", dir + "/inproc", "--quiet"}) != 0) {
       state.SkipWithError("saegt mission failed");
-      break;
+      return;
     }
-    auto t1 = Clock::now();
-    std::vector<std::string> launch = {"launch", "--scenario", scenario,
-                                       "--out",  dir + "/dds", "--quiet"};
-    if (state.range(0) == 0) launch.push_back("--insecure");
-    if (run_saegt(launch) != 0) {
-      state.SkipWithError("saegt launch failed");
-      break;
+    inproc.push_back(wall(dir + "/inproc/metrics.json", nullptr));
+    for (int k = 0; k < 2; ++k) {
+      const bool is_secure = (k == 0) == (iteration % 2 == 0);
+      std::vector<std::string> launch = {"launch", "--scenario", scenario,
+                                         "--out",  dir + "/dds", "--quiet"};
+      if (!is_secure) launch.push_back("--insecure");
+      const auto t0 = Clock::now();
+      if (run_saegt(launch) != 0) {
+        state.SkipWithError("saegt launch failed");
+        return;
+      }
+      const double command_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      const double w = wall(dir + "/dds/metrics.json", &ticks);
+      (is_secure ? secure : plain).push_back(w);
+      (is_secure ? command_secure : command_plain).push_back(command_s);
     }
-    auto t2 = Clock::now();
-    inproc_s += std::chrono::duration<double>(t1 - t0).count();
-    dds_s += std::chrono::duration<double>(t2 - t1).count();
-    std::ifstream f(dir + "/dds/metrics.json");
-    ticks = nlohmann::json::parse(f)["ticks"].get<double>();
-    ++runs;
+    ++iteration;
   }
-  if (runs == 0) return;
-  // Wall time of the mission loop itself (metrics' wall_time_s) and of the whole command.
-  std::ifstream fi(dir + "/inproc/metrics.json"), fd(dir + "/dds/metrics.json");
-  const auto mi = nlohmann::json::parse(fi), md = nlohmann::json::parse(fd);
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  const double wi = quantile(inproc, 0.5), wp = quantile(plain, 0.5), ws = quantile(secure, 0.5);
   state.counters["ticks"] = ticks;
-  state.counters["ticks_per_s_dds"] = ticks / md["wall_time_s"].get<double>();
-  state.counters["ticks_per_s_inproc"] = ticks / mi["wall_time_s"].get<double>();
-  state.counters["ratio"] = md["wall_time_s"].get<double>() / mi["wall_time_s"].get<double>();
-  state.counters["command_s_dds"] = dds_s / runs;
-  state.counters["command_s_inproc"] = inproc_s / runs;
+  state.counters["ticks_per_s_inproc"] = ticks / wi;
+  state.counters["ticks_per_s_dds"] = ticks / wp;
+  state.counters["ticks_per_s_secure"] = ticks / ws;
+  state.counters["secure_ratio"] = wp / ws;
+  state.counters["command_s_dds"] = quantile(command_plain, 0.5);
+  state.counters["command_s_secure"] = quantile(command_secure, 0.5);
 }
-BENCHMARK(LockstepMission)
-    ->Arg(0)
-    ->Arg(1)
-    ->ArgName("secure")
-    ->Iterations(3)
-    ->Unit(benchmark::kSecond)
-    ->UseRealTime();
+BENCHMARK(LockstepMission)->Iterations(5)->Unit(benchmark::kSecond)->UseRealTime();
 
+// The child of LateJoinerHandshake: joins as the ground station, prints the milliseconds from
+// creating its participant to taking the current certificate (or -1 after 10 s).
+int run_joiner(const std::string& credentials) {
+  const auto t0 = Clock::now();
+  transport::Participant gs(options("bench-gs", credentials, "gs"));
+  transport::Reader<msg::SafeRegion> in(gs, kTopic, Role::kCertificate);
+  transport::WaitSet ws;
+  ws.attach(in);
+  std::vector<transport::Sample<msg::SafeRegion>> got;
+  while (got.empty() && Clock::now() - t0 < std::chrono::seconds(10)) {
+    ws.wait(std::chrono::milliseconds(5));
+    in.take(got);
+  }
+  std::cout << (got.empty() ? -1.0
+                            : std::chrono::duration<double, std::milli>(Clock::now() - t0).count())
+            << std::endl;
+  return 0;
+}
+
+// Each join is a fresh process (as `saegt-gs` is), so participant ids are reused as on a real host.
 void LateJoinerHandshake(benchmark::State& state) {
   const std::string credentials = state.range(0) ? bench_credentials() : std::string();
   msg::SafeRegion cert = typical_certificate(200);
@@ -304,40 +382,42 @@ void LateJoinerHandshake(benchmark::State& state) {
   transport::Participant p(options("bench-writer", credentials, "bench"));
   transport::Writer<msg::SafeRegion> out(p, kTopic, Role::kCertificate);
   out.write(cert);
+  const std::string cmd = "'" + std::filesystem::read_symlink("/proc/self/exe").string() +
+                          "' --joiner '" + credentials + "'";
   std::vector<double> ms;
   for (auto _ : state) {
-    const auto t0 = Clock::now();
-    transport::Participant gs(options("bench-gs", credentials, "gs"));
-    transport::Reader<msg::SafeRegion> in(gs, kTopic, Role::kCertificate);
-    transport::WaitSet ws;
-    ws.attach(in);
-    std::vector<transport::Sample<msg::SafeRegion>> got;
-    while (got.empty() && Clock::now() - t0 < std::chrono::seconds(10)) {
-      ws.wait(std::chrono::milliseconds(5));
-      in.take(got);
-    }
-    if (got.empty()) {
+    FILE* f = popen(cmd.c_str(), "r");
+    double v = -1;
+    if (f == nullptr || std::fscanf(f, "%lf", &v) != 1) v = -1;
+    if (f != nullptr) pclose(f);
+    if (v < 0) {
       state.SkipWithError("the late joiner got no certificate within 10 s");
-      break;
+      return;
     }
-    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    ms.push_back(v);
   }
   state.counters["p50_ms"] = quantile(ms, 0.5);
+  state.counters["p99_ms"] = quantile(ms, 0.99);
   state.counters["max_ms"] = quantile(ms, 1.0);
+  state.counters["over_1s"] =
+      static_cast<double>(std::count_if(ms.begin(), ms.end(), [](double v) { return v > 1000.0; }));
 }
 BENCHMARK(LateJoinerHandshake)
     ->Arg(0)
     ->Arg(1)
     ->ArgName("secure")
-    ->Iterations(20)
+    ->Iterations(100)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "--joiner") == 0) {
+    return run_joiner(argc > 2 ? argv[2] : "");
+  }
   if (argc > 1 && std::strcmp(argv[1], "--receiver") == 0) {
-    return run_receiver(argc > 2 ? argv[2] : "");
+    return run_receiver(argc > 2 ? argv[2] : "", argc > 3 ? std::atoi(argv[3]) : 0);
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

@@ -2,8 +2,8 @@
 // the ground station only reads, bad credentials stop a process before it starts, and a secure
 // mission is the same mission with nothing readable on the wire.
 #include <sys/stat.h>
-#include <cstring>
 #include <unistd.h>
+#include <cstring>
 
 #include "credentials.hpp"
 #include "dds_support.hpp"
@@ -299,15 +299,29 @@ TEST(Dds, ParticipantsOfAnotherCaAreRefusedAtRuntime) {
                   events, [](const msg::MissionEvent& e) { return e.code() == msg::EVENT_STARTED; },
                   milliseconds(5000))
                   .has_value());
+  const auto denied_event = [&](const std::string& needle) {
+    return wait_sample(
+        events,
+        [&](const msg::MissionEvent& e) {
+          return e.code() == msg::EVENT_SECURITY_DENIED &&
+                 e.text().find(needle) != std::string::npos;
+        },
+        milliseconds(5000));
+  };
   {
+    // A ground station of another identity CA sends the handshake request (its GUID prefix sorts
+    // first); the mission's participants refuse it and report it.
     transport::Participant stranger(secure_options("stranger", creds(other, "gs")));
     EXPECT_FALSE(read_certificate(stranger, milliseconds(3000)).has_value())
         << "a participant of another CA read a certificate";
-    // Fast DDS reports a failed handshake on the side that began it (here the stranger).
-    EXPECT_FALSE(stranger.take_security_refusals().empty());
+    const auto refused = denied_event(stranger.guid_prefix());
+    ASSERT_TRUE(refused.has_value()) << mission.scout.log();
+    EXPECT_EQ(refused->data.severity(), msg::SEVERITY_ERROR);
+    EXPECT_NE(refused->data.text().find("refused"), std::string::npos) << refused->data.text();
   }
-  // A stranger process that starts after the mission (as an intruder would): the mission's
-  // participants begin the handshake, see it fail, and report it.
+  // A stranger process that starts after the mission (as an intruder would), with the mission's
+  // identity but permissions of its own: the mission's participants authenticate it, refuse its
+  // permissions, and report it.
   const std::string rogue = dir + "/rogue";
   fs::copy(sec, rogue, fs::copy_options::recursive);
   fs::copy_file(other + "/permissions_ca.pem", rogue + "/permissions_ca.pem",
@@ -327,14 +341,29 @@ TEST(Dds, ParticipantsOfAnotherCaAreRefusedAtRuntime) {
       dir + "/intruder.log");
   EXPECT_EQ(intruder.wait(milliseconds(10000)).value_or(-1), 1) << intruder.log();
   EXPECT_NE(intruder.log().find("0 of 1 samples"), std::string::npos) << intruder.log();
-  const auto denied = wait_sample(
-      events, [](const msg::MissionEvent& e) { return e.code() == msg::EVENT_SECURITY_DENIED; },
-      milliseconds(5000));
+  // Its identity is the mission's, its permissions are signed by another permissions CA.
+  const auto denied = denied_event("permissions");
   ASSERT_TRUE(denied.has_value()) << mission.scout.log();
   EXPECT_EQ(denied->data.severity(), msg::SEVERITY_ERROR);
-  EXPECT_NE(denied->data.text().find("refused"), std::string::npos) << denied->data.text();
   EXPECT_NE(mission.scout.log().find("security: refused by DDS Security"), std::string::npos)
       << mission.scout.log();
+}
+
+// Fast DDS derives a secure participant's GUID prefix from its certificate subject, and the lower
+// one sends the handshake request: the late-joining ground station must be the lowest, or its
+// handshake with a running mission waits for Fast DDS's 1 s resend (see docs/security.md).
+TEST(Dds, SecureIdentitiesSortGroundStationFirst) {
+  const std::string dir = work_dir("sec_rank");
+  const std::string sec = make_credentials(dir);
+  std::vector<std::string> prefixes;
+  for (const std::string id : {"gs", "rover", "scout", "sim"}) {
+    transport::Participant p(secure_options("rank-" + id, creds(sec, id)));
+    const std::string expected = security::guid_prefix_of(creds(sec, id).certificate);
+    EXPECT_EQ(p.guid_prefix().substr(0, expected.size()), expected) << id;
+    prefixes.push_back(p.guid_prefix());
+  }
+  EXPECT_TRUE(std::is_sorted(prefixes.begin(), prefixes.end()))
+      << prefixes[0] << " " << prefixes[1] << " " << prefixes[2] << " " << prefixes[3];
 }
 
 // The ground station's identity echoes, records and renders a secure mission, and may write
@@ -472,13 +501,21 @@ TEST(Dds, SecureUdpTrafficCarriesNoPlaintext) {
     Process dump("/usr/sbin/ip",
                  {"netns", "exec", ns.name, tcpdump, "-i", "lo", "-U", "-Z", "root", "-w", pcap},
                  dir + "/" + name + "_tcpdump.log");
-    EXPECT_TRUE(eventually(
-        [&] { return dump.log().find("listening on lo") != std::string::npos; },
-        milliseconds(10000)))
+    EXPECT_TRUE(eventually([&] { return dump.log().find("listening on lo") != std::string::npos; },
+                           milliseconds(10000)))
         << dump.log();
-    std::vector<std::string> args = {"netns", "exec", ns.name, bin("saegt"), "launch",
-                                     "--scenario", kScenario, "--out", dir + "/" + name,
-                                     "--profile", dir + "/udp_only.xml", "--quiet"};
+    std::vector<std::string> args = {"netns",
+                                     "exec",
+                                     ns.name,
+                                     bin("saegt"),
+                                     "launch",
+                                     "--scenario",
+                                     kScenario,
+                                     "--out",
+                                     dir + "/" + name,
+                                     "--profile",
+                                     dir + "/udp_only.xml",
+                                     "--quiet"};
     if (insecure) args.push_back("--insecure");
     const CommandResult r = run_command("/usr/sbin/ip", args, std::chrono::minutes(3));
     EXPECT_EQ(r.status, 0) << r.out << r.err;

@@ -3,8 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
 #include <sstream>
 
 #include "saegt/core/error.hpp"
@@ -47,8 +50,11 @@ TEST(Credentials, InitMakesEveryIdentityWithItsGrants) {
   EXPECT_EQ(ids.back().name, "gs");
   for (const auto& id : ids) {
     EXPECT_EQ(refusal(credentials_of(dir, id.name)), "") << id.name;
-    EXPECT_EQ(subject_of(credentials_of(dir, id.name).certificate),
-              "CN=" + id.name + ",O=SAEGT mission");
+    // dnQualifier ranks the GUID prefix (see GuidPrefixesSortByHowLateTheRoleJoins).
+    EXPECT_TRUE(
+        std::regex_match(subject_of(credentials_of(dir, id.name).certificate),
+                         std::regex("dnQualifier=[0-9]+,CN=" + id.name + ",O=SAEGT mission")))
+        << subject_of(credentials_of(dir, id.name).certificate);
   }
   EXPECT_EQ(fs::status(fs::path(dir) / "s1" / "key.pem").permissions() & fs::perms::all,
             fs::perms::owner_read | fs::perms::owner_write);
@@ -67,6 +73,35 @@ TEST(Credentials, InitMakesEveryIdentityWithItsGrants) {
   const std::string gov = slurp(fs::path(dir) / "governance.p7s");
   EXPECT_NE(gov.find("<allow_unauthenticated_participants>false"), std::string::npos);
   EXPECT_NE(gov.find("multipart/signed"), std::string::npos);
+}
+
+// The PKI-DH GUID prefixes sort ground station < rovers < scouts < sim (the late joiner sends the
+// handshake request), for any agent ids, also after `issue` renews an identity.
+TEST(Credentials, GuidPrefixesSortByHowLateTheRoleJoins) {
+  test::TempDir tmp("sec_rank");
+  const std::string dir = (tmp / "creds").string();
+  InitOptions o;
+  o.scouts = {"scout", "s1", "s2", "s3", "s4", "s5"};
+  o.rovers = {"rover", "r1", "r2", "r3", "r4", "r5"};
+  init(dir, o);
+  issue(dir, "gs", Clock::now() - hours(1), Clock::now() + hours(24));
+  std::map<Role, std::vector<std::string>> by_role;
+  for (const Identity& id : identities(dir)) {
+    const std::string p = guid_prefix_of(credentials_of(dir, id.name).certificate);
+    ASSERT_EQ(p.size(), 17u) << p;
+    EXPECT_GE(p.substr(0, 2), "80") << p;
+    by_role[id.role].push_back(p);
+  }
+  const std::vector<Role> order{Role::kGroundStation, Role::kRover, Role::kScout, Role::kSim};
+  for (std::size_t i = 0; i + 1 < order.size(); ++i) {
+    const auto& lower = by_role[order[i]];
+    const auto& higher = by_role[order[i + 1]];
+    ASSERT_FALSE(lower.empty());
+    ASSERT_FALSE(higher.empty());
+    EXPECT_LT(*std::max_element(lower.begin(), lower.end()),
+              *std::min_element(higher.begin(), higher.end()))
+        << to_string(order[i]) << " vs " << to_string(order[i + 1]);
+  }
 }
 
 TEST(Credentials, InitRefusesBadOptionsAndLeavesNothing) {
@@ -123,7 +158,9 @@ TEST(Credentials, VerifyNamesTheFileAndTheReason) {
   // Someone else's permissions, and altered ones.
   Credentials swapped = scout;
   swapped.permissions = credentials_of(dir, "rover").permissions;
-  EXPECT_NE(refusal(swapped).find("a grant for 'CN=rover"), std::string::npos);
+  EXPECT_NE(refusal(swapped).find("a grant for '" +
+                                  subject_of(credentials_of(dir, "rover").certificate) + "'"),
+            std::string::npos);
   const fs::path altered = tmp / "altered.p7s";
   std::string text = slurp(scout.permissions);
   text.replace(text.find("saegt/scout/map"), 15, "saegt/other/map");
