@@ -46,6 +46,7 @@ saegt_dds_test(GroundStationIdentityReadsButCannotWrite 51 180 integration)
 saegt_dds_test(SecureMissionEqualsInsecureMission 52 700 integration)
 saegt_dds_test(SecureUdpTrafficCarriesNoPlaintext 53 300 integration)
 saegt_dds_test(SecureIdentitiesSortGroundStationFirst 54 60 integration)
+saegt_dds_test(SecureWriterOutlivesGroundStationsThatLeaveAtOnce 55 200 integration)
 
 # The command line as a process (exit status, one-line errors, nothing half-written).
 add_executable(cli_process_test cli_test.cpp)

@@ -32,8 +32,9 @@ void create_writer(transport::Participant& p, const std::string& topic, Role rol
 // A secure default mission whose scout lingers: the sim finishes, the scout keeps serving the
 // final certificate to late joiners.
 struct LingeringMission {
-  explicit LingeringMission(const std::string& dir, const std::string& sec)
-      : scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "60", "--security", sec},
+  explicit LingeringMission(const std::string& dir, const std::string& sec, int linger_s = 60)
+      : scout(bin("saegt-scout"),
+              {"--scenario", kScenario, "--linger", std::to_string(linger_s), "--security", sec},
               dir + "/scout.log"),
         sim(bin("saegt-sim"), {"--scenario", kScenario, "--out", dir, "--security", sec},
             dir + "/sim.log") {
@@ -364,6 +365,28 @@ TEST(Dds, SecureIdentitiesSortGroundStationFirst) {
   }
   EXPECT_TRUE(std::is_sorted(prefixes.begin(), prefixes.end()))
       << prefixes[0] << " " << prefixes[1] << " " << prefixes[2] << " " << prefixes[3];
+}
+
+// Ground stations that read one certificate and leave at once, over and over, from a secure
+// certificate writer (this process, with the scout's identity): the writer keeps serving. Fast
+// DDS 2.9.1 aborted such a writer (an assert in SecurityManager::encode_rtps_message) in about
+// one of 100 joins until the transport let endpoints settle; see transport.cpp.
+TEST(Dds, SecureWriterOutlivesGroundStationsThatLeaveAtOnce) {
+  const std::string dir = work_dir("sec_churn");
+  const std::string sec = make_credentials(dir);
+  const scenario::Scenario s = scenario::load_scenario(kScenario);
+  transport::Participant scout(secure_options("churn-scout", creds(sec, "scout")));
+  transport::Writer<msg::SafeRegion> out(scout, topics::safe_region("scout"), Role::kCertificate);
+  ASSERT_TRUE(out.write(fake_certificate(s, 1)));
+  // Without the settling the writer aborted within the first 10 joins (3.7 s) in the run that
+  // found it; with it, 200 joins passed.
+  for (int i = 0; i < 40; ++i) {
+    Process echo(
+        bin("saegt-gs"),
+        {"echo", topics::safe_region("scout"), "--count", "1", "--timeout", "5", "--security", sec},
+        dir + "/echo.log");
+    ASSERT_EQ(echo.wait(milliseconds(10000)).value_or(-1), 0) << i << ": " << echo.log();
+  }
 }
 
 // The ground station's identity echoes, records and renders a secure mission, and may write
