@@ -213,9 +213,12 @@ LaunchResult run_launch(const LaunchOptions& o) {
   };
   LaunchResult result;
   try {
+    // The simulator first, then the agents: with DDS Security a participant that joins later
+    // should hold the lower GUID prefix and so begin the handshake (docs/security.md), and the
+    // prefixes sort rover < scout < sim.
+    start("saegt-sim", args({"--out", out.string()}));
     start("saegt-scout", args({}));
     start("saegt-rover", args({}));
-    start("saegt-sim", args({"--out", out.string()}));
   } catch (...) {
     stop_all(children, std::chrono::milliseconds(3000));
     sigaction(SIGINT, &old_int, nullptr);
@@ -223,7 +226,7 @@ LaunchResult run_launch(const LaunchOptions& o) {
     throw;
   }
   if (o.progress) {
-    *o.progress << "launched saegt-scout, saegt-rover, saegt-sim on DDS domain " << domain << " ("
+    *o.progress << "launched saegt-sim, saegt-scout, saegt-rover on DDS domain " << domain << " ("
                 << fs::path(profile).filename().string() << ", "
                 << (o.insecure ? "INSECURE: no authentication, no encryption"
                                : "DDS Security, credentials in " + security_dir)

@@ -79,7 +79,10 @@ int run(const scenario::Scenario& s, const Options& o,
   std::optional<sim_host::DdsRover> rover;
   if (s.rover) rover.emplace(link, "rover");
   const auto wall0 = std::chrono::steady_clock::now();
+  // The first completed tick (discovery, handshakes and the agents' first replies are before it).
+  std::optional<std::chrono::steady_clock::time_point> first_tick;
   h.on_tick = [&](const harness::MissionHarness& hh) {
+    if (!first_tick) first_tick = std::chrono::steady_clock::now();
     for (const std::string& r : participant.take_security_refusals()) {
       std::cerr << "security: " << r << "\n";
       events.publish(msg::SEVERITY_ERROR, msg::EVENT_SECURITY_DENIED, r, hh.world().now());
@@ -95,6 +98,10 @@ int run(const scenario::Scenario& s, const Options& o,
     m["transport"] = "dds";
     m["lockstep"] = !o.realtime;
     m["ticks"] = h.ticks();
+    // Lockstep wall time after the first tick, and the wait for the agents before it.
+    const auto now = std::chrono::steady_clock::now();
+    m["lockstep_wall_s"] = std::chrono::duration<double>(now - first_tick.value_or(now)).count();
+    m["startup_wall_s"] = std::chrono::duration<double>(first_tick.value_or(now) - wall0).count();
     m["rejected_messages"] = link.rejected;
   };
   std::uint64_t status_seq = 0;

@@ -138,19 +138,25 @@ constexpr std::chrono::milliseconds kSecureSettle{300};
 // Records discoveries only (it runs on a middleware thread), and when the last one happened.
 class DiscoveryListener : public fdds::DomainParticipantListener {
  public:
-  void on_participant_discovery(fdds::DomainParticipant*,
-                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&&) override {
-    touch();
+  // Only arrivals count as activity (a newly matched endpoint is what is served through the
+  // flow-controller thread); counting removals would chain the settling of processes that leave
+  // together.
+  void on_participant_discovery(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    if (info.status == Status::DISCOVERED_PARTICIPANT) touch();
   }
   void on_subscriber_discovery(fdds::DomainParticipant*,
-                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&&) override {
-    touch();
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
+    if (info.status == Status::DISCOVERED_READER) touch();
   }
   void onParticipantAuthentication(
       fdds::DomainParticipant*,
       eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
-    touch();
+    if (info.status == Status::AUTHORIZED_PARTICIPANT) touch();
     if (info.status != Status::UNAUTHORIZED_PARTICIPANT) return;
     std::ostringstream guid;
     guid << info.guid.guidPrefix;
@@ -169,8 +175,8 @@ class DiscoveryListener : public fdds::DomainParticipantListener {
   void on_publisher_discovery(fdds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
-    touch();
     if (info.status != Status::DISCOVERED_WRITER) return;
+    touch();
     std::lock_guard<std::mutex> lock(mutex_);
     topics_.insert({info.info.topicName().to_string(), info.info.typeName().to_string()});
   }

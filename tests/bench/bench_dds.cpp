@@ -16,8 +16,11 @@
 //                           safe_cells, mask_runs.
 //   LockstepMission          the default scenario in process (`saegt mission`) and as a lockstep
 //                           DDS mission (`saegt launch`, three processes) insecure and secure:
-//                           medians of ticks_per_s_inproc, ticks_per_s_dds, ticks_per_s_secure,
-//                           secure_ratio (secure rate / insecure rate), command_s_dds/_secure.
+//                           medians of ticks_per_s_inproc, ticks_per_s_dds, ticks_per_s_secure
+//                           (DDS: the ticks after the first over metrics' lockstep_wall_s),
+//                           secure_ratio (secure rate / insecure rate), startup_s_dds/_secure
+//                           (until the first tick: discovery, handshakes), command_s_dds/_secure
+//                           (the whole `saegt launch`).
 //   LateJoinerHandshake/secure:<0|1>  a new process (`--joiner`, the ground station's identity
 //                           when secure) joins a domain where a certificate writer runs: time
 //                           from creating its participant to taking the current certificate
@@ -310,12 +313,16 @@ void LockstepMission(benchmark::State& state) {
           .string();
   std::vector<double> inproc, plain, secure, command_plain, command_secure;
   double ticks = 0;
-  // The mission loop's wall time, and the lockstep ticks of a DDS run.
-  const auto wall = [](const std::string& metrics, double* ticks_out) {
+  // The mission loop's wall time in process; for a DDS run, the lockstep's after its first tick
+  // (discovery and handshakes excluded: startup_s reports them), and its ticks.
+  std::vector<double> startup_plain, startup_secure;
+  const auto wall = [](const std::string& metrics, double* ticks_out, double* startup_out) {
     std::ifstream f(metrics);
     const auto m = nlohmann::json::parse(f);
-    if (ticks_out != nullptr) *ticks_out = m.at("ticks").get<double>();
-    return m.at("wall_time_s").get<double>();
+    if (ticks_out == nullptr) return m.at("wall_time_s").get<double>();
+    *ticks_out = m.at("ticks").get<double>() - 1.0;
+    *startup_out = m.at("startup_wall_s").get<double>();
+    return m.at("lockstep_wall_s").get<double>();
   };
   int iteration = 0;
   for (auto _ : state) {
@@ -323,7 +330,7 @@ void LockstepMission(benchmark::State& state) {
       state.SkipWithError("saegt mission failed");
       return;
     }
-    inproc.push_back(wall(dir + "/inproc/metrics.json", nullptr));
+    inproc.push_back(wall(dir + "/inproc/metrics.json", nullptr, nullptr));
     for (int k = 0; k < 2; ++k) {
       const bool is_secure = (k == 0) == (iteration % 2 == 0);
       std::vector<std::string> launch = {"launch", "--scenario", scenario,
@@ -335,8 +342,10 @@ void LockstepMission(benchmark::State& state) {
         return;
       }
       const double command_s = std::chrono::duration<double>(Clock::now() - t0).count();
-      const double w = wall(dir + "/dds/metrics.json", &ticks);
+      double startup = 0;
+      const double w = wall(dir + "/dds/metrics.json", &ticks, &startup);
       (is_secure ? secure : plain).push_back(w);
+      (is_secure ? startup_secure : startup_plain).push_back(startup);
       (is_secure ? command_secure : command_plain).push_back(command_s);
     }
     ++iteration;
@@ -345,14 +354,16 @@ void LockstepMission(benchmark::State& state) {
   std::filesystem::remove_all(dir, ec);
   const double wi = quantile(inproc, 0.5), wp = quantile(plain, 0.5), ws = quantile(secure, 0.5);
   state.counters["ticks"] = ticks;
-  state.counters["ticks_per_s_inproc"] = ticks / wi;
+  state.counters["ticks_per_s_inproc"] = (ticks + 1.0) / wi;
   state.counters["ticks_per_s_dds"] = ticks / wp;
   state.counters["ticks_per_s_secure"] = ticks / ws;
   state.counters["secure_ratio"] = wp / ws;
   state.counters["command_s_dds"] = quantile(command_plain, 0.5);
   state.counters["command_s_secure"] = quantile(command_secure, 0.5);
+  state.counters["startup_s_dds"] = quantile(startup_plain, 0.5);
+  state.counters["startup_s_secure"] = quantile(startup_secure, 0.5);
 }
-BENCHMARK(LockstepMission)->Iterations(5)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(LockstepMission)->Iterations(7)->Unit(benchmark::kSecond)->UseRealTime();
 
 // The child of LateJoinerHandshake: joins as the ground station, prints the milliseconds from
 // creating its participant to taking the current certificate (or -1 after 10 s).

@@ -26,7 +26,7 @@ void expect_same_mission(const std::string& scenario_file, const std::string& se
   // The same harness runs both: metrics.json is the same less the wall times and the DDS fields.
   auto same_part = [](nlohmann::json m) {
     for (const char* k : {"wall_time_s", "iteration_compute_ms", "transport", "lockstep", "ticks",
-                          "rejected_messages"}) {
+                          "rejected_messages", "lockstep_wall_s", "startup_wall_s"}) {
       m.erase(k);
     }
     return m;

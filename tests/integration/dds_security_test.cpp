@@ -378,8 +378,8 @@ TEST(Dds, SecureWriterOutlivesGroundStationsThatLeaveAtOnce) {
   transport::Participant scout(secure_options("churn-scout", creds(sec, "scout")));
   transport::Writer<msg::SafeRegion> out(scout, topics::safe_region("scout"), Role::kCertificate);
   ASSERT_TRUE(out.write(fake_certificate(s, 1)));
-  // Without the settling the writer aborted within the first 10 joins (3.7 s) in the run that
-  // found it; with it, 200 joins passed.
+  // Without the settling this process aborted 3.7 s into the loop (about ten joins); with it,
+  // 200 joins passed.
   for (int i = 0; i < 40; ++i) {
     Process echo(
         bin("saegt-gs"),
@@ -457,7 +457,10 @@ TEST(Dds, SecureMissionEqualsInsecureMission) {
   run("insecure", true);
   auto metrics = [&](const std::string& name) {
     nlohmann::json m = read_json(dir + "/" + name + "/metrics.json");
-    for (const char* k : {"wall_time_s", "iteration_compute_ms"}) m.erase(k);
+    for (const char* k :
+         {"wall_time_s", "iteration_compute_ms", "lockstep_wall_s", "startup_wall_s"}) {
+      m.erase(k);
+    }
     return m;
   };
   EXPECT_EQ(metrics("secure"), metrics("insecure"));
