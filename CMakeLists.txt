@@ -26,6 +26,27 @@ if(SAEGT_WERROR)
   target_compile_options(saegt_warnings INTERFACE -Werror)
 endif()
 
+# Install layout (GNU): executables in bin/, data in share/saegt/, docs in share/doc/saegt/. The
+# executables find the data relative to themselves (services/paths), so an installed tree can be
+# moved; the build tree mirrors the layout with links into the source tree.
+include(GNUInstallDirs)
+set(SAEGT_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/saegt)
+file(RELATIVE_PATH SAEGT_BIN_TO_DATA /prefix/${CMAKE_INSTALL_BINDIR}
+     /prefix/${SAEGT_DATA_INSTALL_DIR})
+set(SAEGT_BUILD_DATA_DIR ${CMAKE_BINARY_DIR}/${SAEGT_DATA_INSTALL_DIR})
+file(MAKE_DIRECTORY ${SAEGT_BUILD_DATA_DIR})
+foreach(pair "dds=deploy/dds" "scenarios=config/scenarios" "examples=config/examples")
+  string(REPLACE "=" ";" pair_list ${pair})
+  list(GET pair_list 0 link_name)
+  list(GET pair_list 1 source_dir)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${source_dir} ${SAEGT_BUILD_DATA_DIR}/${link_name}
+       SYMBOLIC)
+endforeach()
+
+# Source file names in messages (__FILE__) without the checkout's path: nothing in a binary points
+# back to where it was built.
+add_compile_options(-ffile-prefix-map=${PROJECT_SOURCE_DIR}/=)
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -34,6 +55,12 @@ add_subdirectory(common)
 add_subdirectory(sim)
 add_subdirectory(idl)
 add_subdirectory(services)
+
+install(DIRECTORY deploy/dds/ DESTINATION ${SAEGT_DATA_INSTALL_DIR}/dds)
+install(DIRECTORY config/scenarios/ DESTINATION ${SAEGT_DATA_INSTALL_DIR}/scenarios)
+install(DIRECTORY config/examples/ DESTINATION ${SAEGT_DATA_INSTALL_DIR}/examples)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 if(SAEGT_BUILD_TESTS OR SAEGT_BUILD_BENCHMARKS)
   enable_testing()

@@ -1,3 +1,4 @@
+add_subdirectory(paths)
 add_subdirectory(security)
 add_subdirectory(transport)
 add_subdirectory(scenario)
@@ -10,3 +11,6 @@ add_subdirectory(sim_host)
 add_subdirectory(scout)
 add_subdirectory(rover)
 add_subdirectory(ground_station)
+
+install(TARGETS saegt saegt-sim saegt-scout saegt-rover saegt-gs
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,10 +2,9 @@
 # (every bad-input class, whole missions) without a process per case.
 add_library(saegt_cli_lib STATIC replay.cpp json_input.cpp mission_run.cpp bench_safety.cpp
             launch.cpp)
-target_compile_definitions(saegt_cli_lib PRIVATE SAEGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(saegt_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(saegt_cli_lib PUBLIC saegt_common saegt_sim saegt_scenario saegt_record saegt_render saegt_harness saegt_security
-                      nlohmann_json::nlohmann_json PRIVATE saegt_warnings)
+                      nlohmann_json::nlohmann_json PRIVATE saegt_paths saegt_warnings)
 
 add_executable(saegt main.cpp)
 target_link_libraries(saegt PRIVATE saegt_cli_lib saegt_service_cli saegt_security saegt_warnings)

@@ -19,13 +19,10 @@
 #include <vector>
 
 #include "credentials.hpp"
+#include "paths.hpp"
 #include "record.hpp"
 #include "saegt/core/error.hpp"
 #include "scenario.hpp"
-
-#ifndef SAEGT_SOURCE_DIR
-#define SAEGT_SOURCE_DIR "."
-#endif
 
 namespace saegt::cli {
 
@@ -45,12 +42,6 @@ struct Child {
   bool running = false;
   int status = 0;  // exit code, or 128 + signal
 };
-
-std::string self_dir() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string(".") : exe.parent_path().string();
-}
 
 pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log,
             const std::vector<std::pair<std::string, std::string>>& env) {
@@ -141,11 +132,11 @@ LaunchResult run_launch(const LaunchOptions& o) {
   std::string profile = o.profile_file;
   if (profile.empty()) {
     const char* v = std::getenv("SAEGT_DDS_PROFILE");
-    profile = v != nullptr && *v != '\0' ? v : SAEGT_SOURCE_DIR "/deploy/dds/loopback.xml";
+    profile = v != nullptr && *v != '\0' ? v : paths::data_file("dds/loopback.xml");
   }
   SAEGT_THROW_UNLESS(fs::exists(profile), "--profile", "\"" + profile + "\"",
                      "an existing Fast DDS XML profile file");
-  const std::string bin = o.bin_dir.empty() ? self_dir() : o.bin_dir;
+  const std::string bin = o.bin_dir.empty() ? paths::executable_dir() : o.bin_dir;
   for (const char* exe : {"saegt-sim", "saegt-scout", "saegt-rover"}) {
     SAEGT_THROW_UNLESS(::access((fs::path(bin) / exe).c_str(), X_OK) == 0, "bin_dir",
                        "\"" + bin + "\"", std::string("a directory holding ") + exe);

@@ -4,6 +4,5 @@ find_package(ZLIB REQUIRED)
 add_library(saegt_transport STATIC transport.cpp codec.cpp codec_agents.cpp protocol.cpp msg_json.cpp
             service.cpp)
 target_include_directories(saegt_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(saegt_transport PRIVATE SAEGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(saegt_transport PUBLIC saegt_msgs saegt_mission saegt_security nlohmann_json::nlohmann_json
-                      PRIVATE ZLIB::ZLIB saegt_warnings)
+                      PRIVATE saegt_paths ZLIB::ZLIB saegt_warnings)

@@ -28,12 +28,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "paths.hpp"
 #include "saegt/core/error.hpp"
 #include "saegt_msgsPubSubTypes.h"
-
-#ifndef SAEGT_SOURCE_DIR
-#define SAEGT_SOURCE_DIR "."
-#endif
 
 namespace saegt::transport {
 
@@ -56,7 +53,7 @@ int domain_from_env() {
 
 std::string default_profile_file() {
   if (const char* v = std::getenv("SAEGT_DDS_PROFILE"); v != nullptr && *v != '\0') return v;
-  return std::string(SAEGT_SOURCE_DIR) + "/deploy/dds/loopback.xml";
+  return paths::data_file("dds/loopback.xml");
 }
 
 namespace {
@@ -285,7 +282,8 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
   factory->load_profiles();
   if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("DDS profile file " + file +
-                             ": cannot be loaded (missing or invalid)");
+                             ": cannot be loaded (missing or invalid; SAEGT_DDS_PROFILE names "
+                             "another, SAEGT_DATA_DIR another data directory)");
   }
   impl_->domain = options.domain >= 0 ? options.domain : domain_from_env();
   fdds::DomainParticipantQos qos;

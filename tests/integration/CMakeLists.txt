@@ -3,7 +3,9 @@
 find_program(FASTDDS_TOOL fastdds REQUIRED)
 # By capability: whole missions, certificates across the wire, faults.
 add_executable(dds_integration_test dds_mission_test.cpp dds_certificate_test.cpp
-               dds_fault_test.cpp dds_security_test.cpp)
+               dds_fault_test.cpp dds_security_test.cpp install_test.cpp)
+target_compile_definitions(dds_integration_test PRIVATE SAEGT_CMAKE_COMMAND="${CMAKE_COMMAND}"
+                           SAEGT_BUILD_DIR="${CMAKE_BINARY_DIR}")
 target_link_libraries(dds_integration_test PRIVATE saegt_transport saegt_record saegt_scenario
                       saegt_test_support GTest::gtest GTest::gtest_main saegt_warnings)
 add_dependencies(dds_integration_test saegt saegt-sim saegt-scout saegt-rover saegt-gs)
@@ -47,6 +49,7 @@ saegt_dds_test(SecureMissionEqualsInsecureMission 52 700 integration)
 saegt_dds_test(SecureUdpTrafficCarriesNoPlaintext 53 300 integration)
 saegt_dds_test(SecureIdentitiesSortGroundStationFirst 54 60 integration)
 saegt_dds_test(SecureWriterOutlivesGroundStationsThatLeaveAtOnce 55 200 integration)
+saegt_dds_test(InstalledTreeRunsAnywhere 56 180 integration)
 
 # The command line as a process (exit status, one-line errors, nothing half-written).
 add_executable(cli_process_test cli_test.cpp)

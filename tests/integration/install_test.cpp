@@ -1,0 +1,63 @@
+// An installed tree is relocatable: `cmake --install` into a prefix, move the prefix, and from `/`
+// the installed executables run the installed default scenario, in process and over DDS, with
+// data found relative to themselves (no source or build path compiled in).
+#include <fstream>
+#include <sstream>
+
+#include "dds_support.hpp"
+
+namespace saegt::test {
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST(Dds, InstalledTreeRunsAnywhere) {
+  const std::string dir = work_dir("install");
+  const fs::path staged = fs::path(dir) / "staged", moved = fs::path(dir) / "moved";
+  const CommandResult install =
+      run_command(SAEGT_CMAKE_COMMAND, {"--install", SAEGT_BUILD_DIR, "--prefix", staged.string()});
+  ASSERT_EQ(install.status, 0) << install.out << install.err;
+  fs::rename(staged, moved);
+  const std::vector<std::string> executables{"saegt", "saegt-sim", "saegt-scout", "saegt-rover",
+                                             "saegt-gs"};
+  for (const std::string& e : executables) {
+    const fs::path exe = moved / "bin" / e;
+    ASSERT_TRUE(fs::exists(exe)) << exe;
+    // Nothing points back to the checkout or the build tree.
+    const std::string bytes = slurp(exe);
+    EXPECT_EQ(bytes.find(SAEGT_SOURCE_DIR), std::string::npos) << e;
+    EXPECT_EQ(bytes.find(SAEGT_BUILD_DIR), std::string::npos) << e;
+  }
+  const std::string scenario = (moved / "share/saegt/scenarios/default.yaml").string();
+  ASSERT_TRUE(fs::exists(moved / "share/saegt/dds/loopback.xml"));
+  ASSERT_TRUE(fs::exists(moved / "share/doc/saegt/README.md"));
+  // From `/`, without the test's profile variable: the installed profile must be found.
+  const auto run = [&](const std::vector<std::string>& args) {
+    std::vector<std::string> a{"-u", "SAEGT_DDS_PROFILE", "-C", "/",
+                               (moved / "bin/saegt").string()};
+    a.insert(a.end(), args.begin(), args.end());
+    return run_command("/usr/bin/env", a);
+  };
+  const CommandResult mission =
+      run({"mission", "--scenario", scenario, "--out", dir + "/m", "--quiet"});
+  EXPECT_EQ(mission.status, 0) << mission.out << mission.err;
+  EXPECT_EQ(read_json(dir + "/m/metrics.json")["passed"], true);
+  const CommandResult launch =
+      run({"launch", "--scenario", scenario, "--out", dir + "/l", "--quiet"});
+  EXPECT_EQ(launch.status, 0) << launch.out << launch.err;
+  EXPECT_EQ(read_json(dir + "/l/metrics.json")["passed"], true);
+  // A data directory that lacks the profile is named in the one-line error.
+  const CommandResult bad = run_command(
+      "/usr/bin/env", {"-u", "SAEGT_DDS_PROFILE", "SAEGT_DATA_DIR=" + dir + "/nowhere",
+                       (moved / "bin/saegt-gs").string(), "list", "--wait", "0.1", "--insecure"});
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find(dir + "/nowhere/dds/loopback.xml"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace saegt::test
