@@ -1,4 +1,5 @@
 add_subdirectory(paths)
+add_subdirectory(version)
 add_subdirectory(security)
 add_subdirectory(transport)
 add_subdirectory(scenario)

@@ -7,6 +7,6 @@ target_link_libraries(saegt_cli_lib PUBLIC saegt_common saegt_sim saegt_scenario
                       nlohmann_json::nlohmann_json PRIVATE saegt_paths saegt_warnings)
 
 add_executable(saegt main.cpp)
-target_link_libraries(saegt PRIVATE saegt_cli_lib saegt_service_cli saegt_security saegt_warnings)
+target_link_libraries(saegt PRIVATE saegt_version saegt_cli_lib saegt_service_cli saegt_security saegt_warnings)
 # `saegt launch` starts these from its own directory.
 add_dependencies(saegt saegt-sim saegt-scout saegt-rover saegt-gs)

@@ -19,6 +19,7 @@
 #include "replay.hpp"
 #include "saegt/core/error.hpp"
 #include "scenario.hpp"
+#include "version.hpp"
 
 namespace {
 
@@ -149,7 +150,7 @@ int run_bench_safety_command(int trials, std::uint64_t seed, double scale, bool 
 int main(int argc, char** argv) {
   CLI::App app{"saegt: safe active exploration for granular terrain (SAEGT) mission tools"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "saegt 0.1.0");
+  app.set_version_flag("--version", saegt::version::line("saegt"));
 
   std::string case_path, out_path;
   bool summary = false;

@@ -11,11 +11,13 @@
 #include "saegt/core/grid.hpp"
 #include "security_option.hpp"
 #include "service.hpp"
+#include "version.hpp"
 
 using namespace saegt;
 
 int main(int argc, char** argv) {
   CLI::App app{"saegt-gs: ground-station tools (list, echo, record, render) over DDS"};
+  app.set_version_flag("--version", saegt::version::line("saegt-gs"));
   app.require_subcommand(1);
   double wait_s = 2.0;
   auto* list = app.add_subcommand("list", "topics and types seen in discovery");

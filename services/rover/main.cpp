@@ -25,6 +25,7 @@
 #include "service.hpp"
 #include "setup.hpp"
 #include "topics.hpp"
+#include "version.hpp"
 
 namespace {
 
@@ -243,6 +244,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "saegt-rover: the rover over DDS (validates certificates; with a rover: section it plans "
       "with OMPL and drives)"};
+  app.set_version_flag("--version", saegt::version::line("saegt-rover"));
   Options o;
   app.add_option("--scenario", o.scenario_file, "scenario YAML")->required();
   app.add_option("--seed", o.seed, "override the scenario's seed");

@@ -19,6 +19,7 @@
 #include "service.hpp"
 #include "setup.hpp"
 #include "topics.hpp"
+#include "version.hpp"
 
 namespace {
 
@@ -240,6 +241,7 @@ class ScoutNode : transport::Node {
 
 int main(int argc, char** argv) {
   CLI::App app{"saegt-scout: the SAEGT scout over DDS (lockstep with saegt-sim)"};
+  app.set_version_flag("--version", saegt::version::line("saegt-scout"));
   std::string scenario_file, agent = "scout";
   std::optional<std::uint64_t> seed;
   double linger_s = 0.0;

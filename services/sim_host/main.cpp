@@ -26,6 +26,7 @@
 #include "service.hpp"
 #include "setup.hpp"
 #include "topics.hpp"
+#include "version.hpp"
 
 namespace {
 
@@ -141,6 +142,7 @@ int run(const scenario::Scenario& s, const Options& o,
 
 int main(int argc, char** argv) {
   CLI::App app{"saegt-sim: the shared simulator over DDS (lockstep by default)"};
+  app.set_version_flag("--version", saegt::version::line("saegt-sim"));
   Options o;
   app.add_option("--scenario", o.scenario_file, "scenario YAML")->required();
   app.add_option("--seed", o.seed, "override the scenario's seed");

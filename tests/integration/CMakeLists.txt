@@ -5,7 +5,8 @@ find_program(FASTDDS_TOOL fastdds REQUIRED)
 add_executable(dds_integration_test dds_mission_test.cpp dds_certificate_test.cpp
                dds_fault_test.cpp dds_security_test.cpp install_test.cpp)
 target_compile_definitions(dds_integration_test PRIVATE SAEGT_CMAKE_COMMAND="${CMAKE_COMMAND}"
-                           SAEGT_BUILD_DIR="${CMAKE_BINARY_DIR}")
+                           SAEGT_BUILD_DIR="${CMAKE_BINARY_DIR}"
+                           SAEGT_PROJECT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(dds_integration_test PRIVATE saegt_transport saegt_record saegt_scenario
                       saegt_test_support GTest::gtest GTest::gtest_main saegt_warnings)
 add_dependencies(dds_integration_test saegt saegt-sim saegt-scout saegt-rover saegt-gs)

@@ -32,6 +32,10 @@ TEST(Dds, InstalledTreeRunsAnywhere) {
     const std::string bytes = slurp(exe);
     EXPECT_EQ(bytes.find(SAEGT_SOURCE_DIR), std::string::npos) << e;
     EXPECT_EQ(bytes.find(SAEGT_BUILD_DIR), std::string::npos) << e;
+    // --version: the project's version (plus git describe when built from git).
+    const CommandResult v = run_command(exe.string(), {"--version"});
+    EXPECT_EQ(v.status, 0) << e;
+    EXPECT_EQ(v.out.rfind(e + " " + SAEGT_PROJECT_VERSION, 0), 0u) << v.out;
   }
   const std::string scenario = (moved / "share/saegt/scenarios/default.yaml").string();
   ASSERT_TRUE(fs::exists(moved / "share/saegt/dds/loopback.xml"));
