@@ -14,9 +14,12 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
-option(SAEGT_BUILD_TESTS "Build the GoogleTest suite" ON)
+# BUILD_TESTING (CTest's option, ON by default) builds the GoogleTest suite.
+include(CTest)
 option(SAEGT_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
-option(SAEGT_WERROR "Treat warnings in project code as errors" ON)
+# Off for users (a newer compiler's new warnings must not break their build); on in CI
+# (deploy/test.sh) and in the presets.
+option(SAEGT_WERROR "Treat warnings in project code as errors" OFF)
 
 # Warnings for the project's own targets only (third-party headers are system includes).
 add_library(saegt_warnings INTERFACE)
@@ -62,7 +65,6 @@ install(DIRECTORY config/examples/ DESTINATION ${SAEGT_DATA_INSTALL_DIR}/example
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
-if(SAEGT_BUILD_TESTS OR SAEGT_BUILD_BENCHMARKS)
-  enable_testing()
+if(BUILD_TESTING OR SAEGT_BUILD_BENCHMARKS)
   add_subdirectory(tests)
 endif()

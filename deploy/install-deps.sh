@@ -15,8 +15,7 @@ packages=(
   libompl-dev libboost-dev
   libcgal-dev libgmp-dev libmpfr-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
-  libnanoflann-dev
+  libgtest-dev libbenchmark-dev
   libpng-dev libcairo2-dev zlib1g-dev
   openssl iproute2 tcpdump
 )

@@ -9,6 +9,7 @@ if [[ "${1:-}" == "--all" ]]; then
   filter=()
   shift
 fi
-"$root/deploy/build.sh"
+# Warnings are errors here (CI), not in a user's build.
+"$root/deploy/build.sh" -DSAEGT_WERROR=ON -DBUILD_TESTING=ON
 jobs="$(nproc 2>/dev/null || echo 2)"
 ctest --test-dir "$build_dir" --output-on-failure --parallel "$jobs" "${filter[@]}" "$@"

@@ -1,5 +1,5 @@
 set(SAEGT_TEST_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
-if(SAEGT_BUILD_TESTS)
+if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(support)
