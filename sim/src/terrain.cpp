@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "saegt/core/error.hpp"
@@ -216,19 +217,89 @@ std::vector<double> read_pgm(const std::string& path, int& w, int& h, double& ma
   return px;
 }
 
+// A grayscale PNG's raw samples, decoded with libpng's full API: what setjmp may skip holds no
+// C++ object (libpng reports errors by longjmp), and the rows belong to libpng.
+struct PngSamples {
+  std::vector<double> values;  // row 0 at the top
+  int width = 0, height = 0;
+  double maxval = 0;
+  bool gray = false;  // false: a colour or palette image (not decoded here)
+  char error[256] = {0};
+};
+
+void png_error_to(png_structp png, png_const_charp message) {
+  auto* out = static_cast<PngSamples*>(png_get_error_ptr(png));
+  std::snprintf(out->error, sizeof(out->error), "%s", message);
+  png_longjmp(png, 1);
+}
+
+void png_warning_ignored(png_structp, png_const_charp) {}
+
+// Fills `out` from `fp`; false with out->error on a libpng error.
+bool decode_gray_png(std::FILE* fp, PngSamples* out) {
+  png_structp png =
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, out, png_error_to, png_warning_ignored);
+  if (png == nullptr) return false;
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr || setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_init_io(png, fp);
+  // Bits below 8 are unpacked to one byte each (values unchanged); alpha is dropped; no gamma,
+  // sRGB or colour transform is applied: a terrain image holds numbers, not light.
+  png_read_png(png, info, PNG_TRANSFORM_PACKING | PNG_TRANSFORM_STRIP_ALPHA, nullptr);
+  const int colour = png_get_color_type(png, info);
+  const int depth = png_get_bit_depth(png, info);
+  out->gray = colour == PNG_COLOR_TYPE_GRAY || colour == PNG_COLOR_TYPE_GRAY_ALPHA;
+  if (out->gray) {
+    out->width = static_cast<int>(png_get_image_width(png, info));
+    out->height = static_cast<int>(png_get_image_height(png, info));
+    out->maxval = static_cast<double>((1u << depth) - 1u);
+    png_bytepp rows = png_get_rows(png, info);
+    out->values.resize(static_cast<std::size_t>(out->width) * out->height);
+    for (int j = 0; j < out->height; ++j) {
+      const png_bytep row = rows[j];
+      for (int i = 0; i < out->width; ++i) {
+        const std::size_t k = static_cast<std::size_t>(j) * out->width + i;
+        // 16-bit samples are big-endian (network order) in the rows.
+        out->values[k] = depth == 16 ? row[2 * i] * 256.0 + row[2 * i + 1] : row[i];
+      }
+    }
+  }
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+// Reads a PNG. Grayscale images (1 to 16 bits, alpha ignored) give their samples exactly, with
+// maxval 2^depth - 1 (a 16-bit DEM keeps all 65536 levels, linear); colour and palette images
+// are converted to 8-bit gray by libpng's simplified API, as before.
 std::vector<double> read_png(const std::string& path, int& w, int& h, double& maxval) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> fp(std::fopen(path.c_str(), "rb"), std::fclose);
+  if (!fp) throw ConfigError(path, "an unreadable file", "a readable PNG image");
+  auto samples = std::make_unique<PngSamples>();
+  if (!decode_gray_png(fp.get(), samples.get())) {
+    throw ConfigError(path, std::string("an undecodable PNG (") + samples->error + ")",
+                      "a PNG image");
+  }
+  if (samples->gray) {
+    w = samples->width;
+    h = samples->height;
+    maxval = samples->maxval;
+    return std::move(samples->values);
+  }
   png_image image{};
   image.version = PNG_IMAGE_VERSION;
   if (!png_image_begin_read_from_file(&image, path.c_str())) {
     throw ConfigError(path, std::string("an unreadable PNG (") + image.message + ")",
-                      "a grayscale PNG image");
+                      "a PNG image");
   }
   image.format = PNG_FORMAT_GRAY;
   std::vector<png_byte> buf(PNG_IMAGE_SIZE(image));
   if (!png_image_finish_read(&image, nullptr, buf.data(), 0, nullptr)) {
     png_image_free(&image);
     throw ConfigError(path, std::string("an undecodable PNG (") + image.message + ")",
-                      "a grayscale PNG image");
+                      "a PNG image");
   }
   w = static_cast<int>(image.width);
   h = static_cast<int>(image.height);

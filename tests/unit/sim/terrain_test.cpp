@@ -124,6 +124,30 @@ TEST(RasterField, LoadsAnEightBitPngThroughLibpng) {
   EXPECT_GT(r->lipschitz_bound(), 0.0);
 }
 
+// A 16-bit grayscale PNG keeps all 65536 levels, linear (an 8-bit conversion would merge 0 and 1
+// and bend the rest through sRGB).
+TEST(RasterField, SixteenBitPngRoundTripsExactly) {
+  const fs::path dir = fs::temp_directory_path() / "saegt_png16_test";
+  fs::create_directories(dir);
+  const std::vector<png_uint_16> px{0, 1, 2, 257, 1000, 32767, 32768, 65534, 65535};
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  image.width = 3;
+  image.height = 3;
+  image.format = PNG_FORMAT_LINEAR_Y;
+  ASSERT_TRUE(png_image_write_to_file(&image, (dir / "dem.png").c_str(), 0, px.data(), 0, nullptr));
+  std::ofstream(dir / "dem.yaml") << "image: dem.png\nresolution: 1.0\n"
+                                     "value_min: 0\nvalue_max: 65535\n";
+  const auto r = load_terrain_image((dir / "dem.yaml").string());
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 3; ++col) {
+      // Image row 0 is the top (highest y).
+      const double v = r->value({col + 0.5, 2 - row + 0.5});
+      EXPECT_DOUBLE_EQ(v, px[static_cast<std::size_t>(row) * 3 + col]) << row << "," << col;
+    }
+  }
+}
+
 TEST(Sensor, SeededNoiseIsReproducibleAndHasTheConfiguredSpread) {
   auto field =
       std::make_shared<FeatureField>(1000.0, std::vector<FeatureField::Bump>{},
