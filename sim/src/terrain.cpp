@@ -329,12 +329,36 @@ std::unique_ptr<RasterField> load_terrain_image(const std::string& yaml_path) {
   if (!doc.IsMap()) throw ConfigError(yaml_path, "not a mapping", "a map_server-style YAML file");
   for (const auto& kv : doc) {
     const std::string k = kv.first.as<std::string>();
-    static const char* known[] = {"image",           "resolution",  "origin",
-                                  "negate",          "value_min",   "value_max",
-                                  "occupied_thresh", "free_thresh", "mode"};
+    static const char* known[] = {"image",     "resolution", "origin", "negate",
+                                  "value_min", "value_max",  "mode"};
+    if (k == "occupied_thresh" || k == "free_thresh") {
+      // map_server's occupancy thresholds: a traversability map has no occupied/free cut.
+      throw ConfigError(yaml_path + ": " + k,
+                        "an occupancy threshold (a traversability map does not use one)",
+                        "value_min and value_max, between which samples map linearly");
+    }
     if (std::find(std::begin(known), std::end(known), k) == std::end(known)) {
       throw ConfigError(yaml_path + ": " + k, "an unknown key",
-                        "image, resolution, origin, negate, value_min, value_max");
+                        "image, resolution, origin, negate, value_min, value_max, mode");
+    }
+  }
+  // map_server's `mode`: `scale` (the default) maps samples linearly onto [value_min,
+  // value_max]; `raw` takes the sample values themselves; `trinary` is occupancy only.
+  std::string mode = "scale";
+  if (doc["mode"]) {
+    mode = doc["mode"].IsScalar() ? doc["mode"].as<std::string>() : std::string("a non-scalar");
+    if (mode != "scale" && mode != "raw") {
+      throw ConfigError(yaml_path + ": mode", "'" + mode + "'",
+                        "scale (samples mapped onto [value_min, value_max], the default) or raw "
+                        "(the sample values themselves)");
+    }
+  }
+  if (mode == "raw") {
+    for (const char* k : {"value_min", "value_max", "negate"}) {
+      if (doc[k]) {
+        throw ConfigError(yaml_path + ": " + k, "a value with mode raw",
+                          "no value_min, value_max or negate (raw takes the samples as they are)");
+      }
     }
   }
   if (!doc["image"]) throw ConfigError(yaml_path + ": image", "nothing", "an image path");
@@ -355,8 +379,9 @@ std::unique_ptr<RasterField> load_terrain_image(const std::string& yaml_path) {
       throw ConfigError(yaml_path + ": origin[2]", o[2].as<std::string>(), "yaw 0");
     }
   }
-  const double vmin = yaml_number(doc["value_min"], "value_min", yaml_path);
-  const double vmax = yaml_number(doc["value_max"], "value_max", yaml_path);
+  const bool raw = mode == "raw";
+  const double vmin = raw ? 0.0 : yaml_number(doc["value_min"], "value_min", yaml_path);
+  const double vmax = raw ? 0.0 : yaml_number(doc["value_max"], "value_max", yaml_path);
   const bool negate = doc["negate"] && doc["negate"].as<int>() != 0;
   int w = 0, h = 0;
   double maxval = 255;
@@ -365,9 +390,10 @@ std::unique_ptr<RasterField> load_terrain_image(const std::string& yaml_path) {
   std::vector<double> values(px.size());
   for (int j = 0; j < h; ++j) {
     for (int i = 0; i < w; ++i) {
-      double s = px[static_cast<std::size_t>(h - 1 - j) * w + i] / maxval;  // flip: row 0 = low y
+      const double sample = px[static_cast<std::size_t>(h - 1 - j) * w + i];  // row 0 = low y
+      double s = sample / maxval;
       if (negate) s = 1.0 - s;
-      values[static_cast<std::size_t>(j) * w + i] = vmin + s * (vmax - vmin);
+      values[static_cast<std::size_t>(j) * w + i] = raw ? sample : vmin + s * (vmax - vmin);
     }
   }
   return std::make_unique<RasterField>(std::move(values), w, h, res, origin, image);

@@ -148,6 +148,43 @@ TEST(RasterField, SixteenBitPngRoundTripsExactly) {
   }
 }
 
+// map_server's `mode`: raw takes the samples themselves; occupancy keys are refused by name.
+TEST(RasterField, MapServerModesAndOccupancyKeys) {
+  const fs::path dir = fs::temp_directory_path() / "saegt_png_mode_test";
+  fs::create_directories(dir);
+  const std::vector<png_uint_16> px{7, 40000};
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  image.width = 2;
+  image.height = 1;
+  image.format = PNG_FORMAT_LINEAR_Y;
+  ASSERT_TRUE(png_image_write_to_file(&image, (dir / "m.png").c_str(), 0, px.data(), 0, nullptr));
+  std::ofstream(dir / "raw.yaml") << "image: m.png\nresolution: 1.0\nmode: raw\n";
+  const auto r = load_terrain_image((dir / "raw.yaml").string());
+  EXPECT_DOUBLE_EQ(r->value({0.5, 0.5}), 7.0);
+  EXPECT_DOUBLE_EQ(r->value({1.5, 0.5}), 40000.0);
+  const auto refusal = [&](const std::string& yaml) {
+    std::ofstream(dir / "bad.yaml") << yaml;
+    try {
+      load_terrain_image((dir / "bad.yaml").string());
+    } catch (const core::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string base = "image: m.png\nresolution: 1.0\n";
+  EXPECT_NE(refusal(base + "value_min: 0\nvalue_max: 1\noccupied_thresh: 0.65\n")
+                .find("bad.yaml: occupied_thresh"),
+            std::string::npos);
+  EXPECT_NE(
+      refusal(base + "value_min: 0\nvalue_max: 1\nfree_thresh: 0.2\n").find("occupancy threshold"),
+      std::string::npos);
+  EXPECT_NE(refusal(base + "value_min: 0\nvalue_max: 1\nmode: trinary\n").find("'trinary'"),
+            std::string::npos);
+  EXPECT_NE(refusal(base + "mode: raw\nvalue_min: 0\n").find("bad.yaml: value_min"),
+            std::string::npos);
+}
+
 TEST(Sensor, SeededNoiseIsReproducibleAndHasTheConfiguredSpread) {
   auto field =
       std::make_shared<FeatureField>(1000.0, std::vector<FeatureField::Bump>{},

@@ -110,8 +110,12 @@ class RasterField final : public TerrainField {
 
 /// Loads a grayscale image (binary/ASCII PGM, or 8/16-bit PNG through libpng) described by a
 /// YAML file in Nav2 map_server style: `image` (path relative to the YAML), `resolution`,
-/// `origin: [x, y, yaw]` (yaw must be 0), plus `value_min` and `value_max`: pixel 0 maps to
-/// value_min and the largest pixel value to value_max (`negate: 1` swaps them).
+/// `origin: [x, y, yaw]` (yaw must be 0), and `mode`: `scale` (the default) with `value_min` and
+/// `value_max`: sample 0 maps to value_min and the largest sample (2^bits - 1, or the PGM maxval)
+/// to value_max, linearly (`negate: 1` swaps them); or `raw`: the sample values themselves.
+/// Grayscale samples of 8 and 16 bits are read exactly (no gamma); colour PNGs are converted to
+/// 8-bit gray. map_server's occupancy keys (`occupied_thresh`, `free_thresh`, `mode: trinary`)
+/// are refused: a traversability map has no occupied/free cut.
 /// @throws core::ConfigError naming the file and key.
 std::unique_ptr<RasterField> load_terrain_image(const std::string& yaml_path);
 
