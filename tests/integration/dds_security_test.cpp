@@ -482,13 +482,6 @@ TEST(Dds, SecureMissionEqualsInsecureMission) {
 namespace saegt::test {
 namespace {
 
-std::string file_bytes(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 // A network namespace of this test (removed on destruction): its own loopback, nothing else.
 struct Netns {
   Netns() : name("saegt-cap-" + std::to_string(::getpid())) {

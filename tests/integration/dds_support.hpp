@@ -56,6 +56,14 @@ inline nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(f);
 }
 
+// The whole file as bytes ("" when it cannot be read).
+inline std::string file_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
 // Fresh DDS Security credentials for a test's processes in DIR/security (`saegt security init`).
 inline std::string make_credentials(const std::string& dir,
                                     const std::vector<std::string>& extra = {}) {

@@ -1,20 +1,10 @@
 // An installed tree is relocatable: `cmake --install` into a prefix, move the prefix, and from `/`
 // the installed executables run the installed default scenario, in process and over DDS, with
 // data found relative to themselves (no source or build path compiled in).
-#include <fstream>
-#include <sstream>
-
 #include "dds_support.hpp"
 
 namespace saegt::test {
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 TEST(Dds, InstalledTreeRunsAnywhere) {
   const std::string dir = work_dir("install");
@@ -29,7 +19,7 @@ TEST(Dds, InstalledTreeRunsAnywhere) {
     const fs::path exe = moved / "bin" / e;
     ASSERT_TRUE(fs::exists(exe)) << exe;
     // Nothing points back to the checkout or the build tree.
-    const std::string bytes = slurp(exe);
+    const std::string bytes = file_bytes(exe.string());
     EXPECT_EQ(bytes.find(SAEGT_SOURCE_DIR), std::string::npos) << e;
     EXPECT_EQ(bytes.find(SAEGT_BUILD_DIR), std::string::npos) << e;
     // --version: the project's version (plus git describe when built from git).

@@ -124,18 +124,23 @@ TEST(RasterField, LoadsAnEightBitPngThroughLibpng) {
   EXPECT_GT(r->lipschitz_bound(), 0.0);
 }
 
+// Writes a width x height 16-bit grayscale PNG (top row first) with libpng.
+void write_png16(const fs::path& file, int width, int height, const std::vector<png_uint_16>& px) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  image.width = static_cast<png_uint_32>(width);
+  image.height = static_cast<png_uint_32>(height);
+  image.format = PNG_FORMAT_LINEAR_Y;
+  ASSERT_TRUE(png_image_write_to_file(&image, file.c_str(), 0, px.data(), 0, nullptr));
+}
+
 // A 16-bit grayscale PNG keeps all 65536 levels, linear (an 8-bit conversion would merge 0 and 1
 // and bend the rest through sRGB).
 TEST(RasterField, SixteenBitPngRoundTripsExactly) {
   const fs::path dir = fs::temp_directory_path() / "saegt_png16_test";
   fs::create_directories(dir);
   const std::vector<png_uint_16> px{0, 1, 2, 257, 1000, 32767, 32768, 65534, 65535};
-  png_image image{};
-  image.version = PNG_IMAGE_VERSION;
-  image.width = 3;
-  image.height = 3;
-  image.format = PNG_FORMAT_LINEAR_Y;
-  ASSERT_TRUE(png_image_write_to_file(&image, (dir / "dem.png").c_str(), 0, px.data(), 0, nullptr));
+  write_png16(dir / "dem.png", 3, 3, px);
   std::ofstream(dir / "dem.yaml") << "image: dem.png\nresolution: 1.0\n"
                                      "value_min: 0\nvalue_max: 65535\n";
   const auto r = load_terrain_image((dir / "dem.yaml").string());
@@ -153,12 +158,7 @@ TEST(RasterField, MapServerModesAndOccupancyKeys) {
   const fs::path dir = fs::temp_directory_path() / "saegt_png_mode_test";
   fs::create_directories(dir);
   const std::vector<png_uint_16> px{7, 40000};
-  png_image image{};
-  image.version = PNG_IMAGE_VERSION;
-  image.width = 2;
-  image.height = 1;
-  image.format = PNG_FORMAT_LINEAR_Y;
-  ASSERT_TRUE(png_image_write_to_file(&image, (dir / "m.png").c_str(), 0, px.data(), 0, nullptr));
+  write_png16(dir / "m.png", 2, 1, px);
   std::ofstream(dir / "raw.yaml") << "image: m.png\nresolution: 1.0\nmode: raw\n";
   const auto r = load_terrain_image((dir / "raw.yaml").string());
   EXPECT_DOUBLE_EQ(r->value({0.5, 0.5}), 7.0);
