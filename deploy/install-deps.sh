@@ -16,7 +16,8 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
-  libpng-dev libcairo2-dev zlib1g-dev
+  libpng-dev libcairo2-dev zlib1g-dev libzstd-dev
+  libwebsocketpp-dev libboost-system-dev
   openssl iproute2 tcpdump
 )
 
@@ -25,6 +26,11 @@ for p in "${packages[@]}"; do
   status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
   [[ "$status" == "install ok installed" ]] || missing+=("$p")
 done
+# Node.js and npm run the third-party Foxglove and MCAP clients in the tests. A machine may have
+# them from elsewhere (NodeSource, nvm); Debian's packages only when there is no npm at all.
+if ! command -v npm >/dev/null 2>&1; then
+  missing+=(nodejs npm)
+fi
 
 if [[ "${1:-}" == "--check" ]]; then
   if ((${#missing[@]})); then

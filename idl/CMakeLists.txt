@@ -21,3 +21,14 @@ add_custom_command(
 add_library(saegt_msgs STATIC ${SAEGT_IDL_OUT}/saegt_msgs.cxx ${SAEGT_IDL_OUT}/saegt_msgsPubSubTypes.cxx)
 target_include_directories(saegt_msgs SYSTEM PUBLIC ${SAEGT_IDL_OUT})
 target_link_libraries(saegt_msgs PUBLIC fastcdr fastrtps)
+
+# The IDL text itself (schemas for Foxglove and MCAP), without Fast DDS.
+add_custom_command(
+  OUTPUT ${SAEGT_IDL_OUT}/idl_text.cpp
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/saegt_msgs.idl
+          -DOUT=${SAEGT_IDL_OUT}/idl_text.cpp -P ${PROJECT_SOURCE_DIR}/cmake/embed_idl.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/saegt_msgs.idl ${PROJECT_SOURCE_DIR}/cmake/embed_idl.cmake
+  COMMENT "embed saegt_msgs.idl"
+  VERBATIM)
+add_library(saegt_idl_text STATIC ${SAEGT_IDL_OUT}/idl_text.cpp)
+target_include_directories(saegt_idl_text PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -156,5 +156,22 @@
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
+    <!-- Recorders and gateways (saegt-gs record / serve): deep enough that a recorder taking
+         every 50 ms loses nothing of a lockstep mission (writers keep at most 64 per instance,
+         so a reader that keeps up with its take() never drops). Any writer QoS of ours matches. -->
+    <data_reader profile_name="record_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <times>
+        <initialAcknackDelay><sec>0</sec><nanosec>1000000</nanosec></initialAcknackDelay>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>1000000</nanosec></heartbeatResponseDelay>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
   </profiles>
 </dds>

@@ -20,6 +20,8 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
+#include <limits>
 #include <ctime>
 #include <map>
 #include <mutex>
@@ -204,6 +206,8 @@ const char* role_name(Role role) {
       return "stream";
     case Role::kEvent:
       return "event";
+    case Role::kRecord:
+      return "record";
   }
   return "stream";
 }
@@ -526,10 +530,37 @@ std::size_t serialized_size(const T& sample) {
   return T::getCdrSerializedSize(sample) + 4;  // + encapsulation header
 }
 
+template <typename T>
+std::string to_cdr(const T& sample) {
+  typename PubSubOf<T>::type support;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(
+      support.getSerializedSizeProvider(const_cast<T*>(&sample))());
+  if (!support.serialize(const_cast<T*>(&sample), &payload)) {
+    throw std::runtime_error(std::string("cannot serialize a ") + support.getName());
+  }
+  return std::string(reinterpret_cast<const char*>(payload.data), payload.length);
+}
+
+template <typename T>
+bool from_cdr(const std::string& cdr, T& sample) {
+  if (cdr.size() < 4 || cdr.size() > std::numeric_limits<std::uint32_t>::max()) return false;
+  typename PubSubOf<T>::type support;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(cdr.size()));
+  std::memcpy(payload.data, cdr.data(), cdr.size());
+  payload.length = static_cast<std::uint32_t>(cdr.size());
+  try {
+    return support.deserialize(&payload, &sample);
+  } catch (const std::exception&) {
+    return false;  // Fast CDR throws NotEnoughMemoryException on a short buffer
+  }
+}
+
 #define SAEGT_INSTANTIATE(Name)     \
   template class Writer<msg::Name>; \
   template class Reader<msg::Name>; \
-  template std::size_t serialized_size<msg::Name>(const msg::Name& sample);
+  template std::size_t serialized_size<msg::Name>(const msg::Name& sample); \
+  template std::string to_cdr<msg::Name>(const msg::Name& sample);          \
+  template bool from_cdr<msg::Name>(const std::string& cdr, msg::Name& sample);
 SAEGT_MSG_TYPES(SAEGT_INSTANTIATE)
 #undef SAEGT_INSTANTIATE
 

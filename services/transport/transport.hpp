@@ -95,6 +95,9 @@ enum class Role {
   kCertificate,  ///< RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, liveliness lease 1 s
   kStream,       ///< RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 8, liveliness lease 1 s
   kEvent,        ///< RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 64
+  /// Readers only (recorders, gateways): RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 4096; matches
+  /// every writer role.
+  kRecord,
 };
 
 /// A typed data writer. T is one of the saegt::msg topic types.
@@ -175,5 +178,14 @@ class WaitSet {
 /// Serialized CDR size of a sample, bytes (what goes on the wire, encapsulation included).
 template <typename T>
 std::size_t serialized_size(const T& sample);
+
+/// The CDR bytes of a sample exactly as Fast DDS puts them on the wire (the 4-byte encapsulation
+/// header, e.g. 00 01 00 00 for little-endian CDR, then the XCDR1 body). O(sample size).
+template <typename T>
+std::string to_cdr(const T& sample);
+/// Decodes wire bytes; false (and `sample` unspecified) when they do not decode as a T.
+/// O(size). Never throws on bad bytes: a replayed or relayed buffer is untrusted input.
+template <typename T>
+bool from_cdr(const std::string& cdr, T& sample);
 
 }  // namespace saegt::transport

@@ -1,0 +1,3 @@
+add_library(saegt_recording STATIC recording.cpp)
+target_include_directories(saegt_recording PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(saegt_recording PUBLIC saegt_mcap saegt_transport PRIVATE saegt_version saegt_warnings)

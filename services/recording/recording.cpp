@@ -1,0 +1,221 @@
+// MCAP mission recordings (see recording.hpp).
+#include "recording.hpp"
+
+#include <algorithm>
+#include <iomanip>
+#include <sstream>
+
+#include "idl_text.hpp"
+#include "version.hpp"
+
+namespace saegt::recording {
+
+namespace {
+
+void count(TopicStats& t, std::uint64_t seq, std::uint64_t previous, bool first,
+           std::uint64_t log_time, std::size_t bytes, std::uint64_t& missing) {
+  missing = 0;
+  if (!first && seq > previous + 1) {
+    ++t.gaps;
+    missing = seq - previous - 1;
+    t.missing += missing;
+  }
+  if (t.count == 0) {
+    t.first_seq = t.last_seq = seq;
+    t.first_time_ns = t.last_time_ns = log_time;
+  }
+  t.first_seq = std::min(t.first_seq, seq);
+  t.last_seq = std::max(t.last_seq, seq);
+  t.first_time_ns = std::min(t.first_time_ns, log_time);
+  t.last_time_ns = std::max(t.last_time_ns, log_time);
+  t.bytes += bytes;
+  ++t.count;
+}
+
+// header.seq and agent_id of a CDR sample without knowing its type: every saegt::msg type
+// begins with `string agent_id` then MsgHeader { string mission_id; string frame_id; u64 seq }.
+bool peek_header(const std::string& cdr, std::string& agent, std::uint64_t& seq) {
+  if (cdr.size() < 4 || cdr[0] != 0 || (cdr[1] != 1 && cdr[1] != 0)) return false;
+  const bool le = cdr[1] == 1;
+  std::size_t at = 4;
+  auto align = [&](std::size_t n) { at = 4 + ((at - 4 + n - 1) / n) * n; };
+  auto u32 = [&](std::uint32_t& v) {
+    align(4);
+    if (at + 4 > cdr.size()) return false;
+    v = 0;
+    for (int i = 0; i < 4; ++i) {
+      const auto b = static_cast<std::uint32_t>(static_cast<unsigned char>(cdr[at + i]));
+      v |= le ? b << (8 * i) : b << (8 * (3 - i));
+    }
+    at += 4;
+    return true;
+  };
+  auto str = [&](std::string* out) {
+    std::uint32_t n = 0;
+    if (!u32(n) || n > cdr.size() - at) return false;
+    if (out) *out = cdr.substr(at, n == 0 ? 0 : n - 1);  // CDR strings carry their NUL
+    at += n;
+    return true;
+  };
+  if (!str(&agent) || !str(nullptr) || !str(nullptr)) return false;
+  align(8);
+  if (at + 8 > cdr.size()) return false;
+  seq = 0;
+  for (int i = 0; i < 8; ++i) {
+    const auto b = static_cast<std::uint64_t>(static_cast<unsigned char>(cdr[at + i]));
+    seq |= le ? b << (8 * i) : b << (8 * (7 - i));
+  }
+  return true;
+}
+
+}  // namespace
+
+Recorder::Recorder(const std::string& path, const MissionInfo& info,
+                   const mcap::WriterOptions& options)
+    : writer_(path,
+              [&] {
+                mcap::WriterOptions o = options;
+                o.library = version::line("saegt");
+                return o;
+              }()),
+      info_(info) {
+  writer_.add_metadata({"saegt.mission",
+                        {{"mission_id", info.mission_id},
+                         {"scenario", info.scenario_text},
+                         {"seed", info.seed},
+                         {"source", info.source},
+                         {"version", version::line("saegt")}}});
+}
+
+std::uint64_t Recorder::add(const std::string& topic, const std::string& type_name,
+                            const transport::RawSample& sample, std::uint64_t log_time_ns) {
+  auto ch = channel_of_topic_.find(topic);
+  if (ch == channel_of_topic_.end()) {
+    auto sc = schema_of_type_.find(type_name);
+    if (sc == schema_of_type_.end()) {
+      sc = schema_of_type_
+               .emplace(type_name, writer_.add_schema(type_name, "omgidl", msg::idl_text()))
+               .first;
+    }
+    ch = channel_of_topic_.emplace(topic, writer_.add_channel(sc->second, topic, "cdr")).first;
+  }
+  mcap::Message m;
+  m.channel_id = ch->second;
+  m.sequence = static_cast<std::uint32_t>(sample.seq);
+  m.log_time = log_time_ns;
+  m.publish_time = sample.stamp_utc_ns != 0 ? sample.stamp_utc_ns : log_time_ns;
+  m.data = sample.cdr;
+  writer_.write(m);
+  TopicStats& t = topics_[topic];
+  t.type = type_name;
+  auto& last = last_seq_[{topic, sample.agent_id}];
+  std::uint64_t missing = 0;
+  count(t, sample.seq, last, last == 0, log_time_ns, sample.cdr.size(), missing);
+  last = std::max(last, sample.seq);
+  return missing;
+}
+
+void Recorder::finish() {
+  if (finished_) return;
+  finished_ = true;
+  std::map<std::string, std::string> entries;
+  std::uint64_t gaps = 0, missing = 0;
+  for (const auto& [topic, t] : topics_) {
+    entries["count:" + topic] = std::to_string(t.count);
+    entries["missing:" + topic] = std::to_string(t.missing);
+    gaps += t.gaps;
+    missing += t.missing;
+  }
+  entries["gaps"] = std::to_string(gaps);
+  entries["missing"] = std::to_string(missing);
+  entries["messages"] = std::to_string(writer_.message_count());
+  writer_.add_metadata({"saegt.recording", entries});
+  writer_.close();
+}
+
+FileInfo inspect(const std::string& path) {
+  FileInfo info;
+  mcap::Reader reader(path);
+  std::map<std::pair<std::string, std::string>, std::uint64_t> last;
+  info.report =
+      reader.read([&](const mcap::Channel& c, const mcap::Schema* s, const mcap::Message& m) {
+        TopicStats& t = info.topics[c.topic];
+        if (s) t.type = s->name;
+        std::string agent;
+        std::uint64_t seq = m.sequence;
+        peek_header(m.data, agent, seq);
+        auto& prev = last[{c.topic, agent}];
+        std::uint64_t missing = 0;
+        count(t, seq, prev, prev == 0, m.log_time, m.data.size(), missing);
+        prev = std::max(prev, seq);
+        info.payload_bytes += m.data.size();
+        if (info.start_ns == 0 || m.log_time < info.start_ns) info.start_ns = m.log_time;
+        info.end_ns = std::max(info.end_ns, m.log_time);
+      });
+  for (const auto& md : reader.metadata()) info.metadata[md.name] = md.entries;
+  info.file_bytes = reader.file_size();
+  return info;
+}
+
+std::string describe(const FileInfo& info) {
+  std::ostringstream o;
+  std::uint64_t messages = 0, gaps = 0, missing = 0;
+  for (const auto& [topic, t] : info.topics) {
+    messages += t.count;
+    gaps += t.gaps;
+    missing += t.missing;
+  }
+  const auto mission = info.metadata.find("saegt.mission");
+  auto field = [&](const char* key) {
+    if (mission == info.metadata.end()) return std::string("?");
+    const auto it = mission->second.find(key);
+    return it == mission->second.end() || it->second.empty() ? std::string("?") : it->second;
+  };
+  o << "mission:   " << field("mission_id") << "  (seed " << field("seed") << ", "
+    << field("source") << ")\n";
+  o << "recorded:  " << field("version") << "\n";
+  o << std::fixed << std::setprecision(3);
+  o << "duration:  "
+    << (info.end_ns > info.start_ns ? static_cast<double>(info.end_ns - info.start_ns) * 1e-9 : 0.0)
+    << " s\n";
+  o << "messages:  " << messages << " on " << info.topics.size() << " topics, " << gaps << " gaps ("
+    << missing << " samples missing)\n";
+  o << std::setprecision(2);
+  o << "size:      " << info.file_bytes << " bytes for " << info.payload_bytes
+    << " bytes of CDR payload ("
+    << (info.payload_bytes
+            ? static_cast<double>(info.file_bytes) / static_cast<double>(info.payload_bytes)
+            : 0.0)
+    << "x)\n";
+  o << "file:      "
+    << (info.report.complete ? std::string("complete (summary and CRCs verified)")
+                             : "incomplete: " + info.report.stopped_because)
+    << "\n";
+  std::size_t width = 5;
+  for (const auto& [topic, t] : info.topics) width = std::max(width, topic.size());
+  o << "\n"
+    << std::left << std::setw(static_cast<int>(width)) << "topic"
+    << "  " << std::setw(30) << "type" << std::right << std::setw(8) << "count" << std::setw(16)
+    << "seq" << std::setw(7) << "gaps"
+    << "\n";
+  for (const auto& [topic, t] : info.topics) {
+    o << std::left << std::setw(static_cast<int>(width)) << topic << "  " << std::setw(30) << t.type
+      << std::right << std::setw(8) << t.count << std::setw(16)
+      << (std::to_string(t.first_seq) + "-" + std::to_string(t.last_seq)) << std::setw(7) << t.gaps
+      << "\n";
+  }
+  return o.str();
+}
+
+std::vector<Entry> read_entries(const std::string& path, mcap::ReadReport* report) {
+  mcap::Reader reader(path);
+  std::vector<Entry> out;
+  const mcap::ReadReport r =
+      reader.read([&](const mcap::Channel& c, const mcap::Schema* s, const mcap::Message& m) {
+        out.push_back({c.topic, s ? s->name : std::string(), m.log_time, m.data});
+      });
+  if (report) *report = r;
+  return out;
+}
+
+}  // namespace saegt::recording

@@ -1,0 +1,2 @@
+saegt_unit_test(mcap_test mcap_test.cpp)
+target_link_libraries(mcap_test PRIVATE saegt_mcap saegt_test_support)
