@@ -36,8 +36,10 @@ Clock::time_point after(double seconds) {
          std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
 }
 
+}  // namespace
+
 // The type of a project topic from its name's last segment (used before discovery has seen it).
-std::string type_from_name(const std::string& topic) {
+std::string type_of_topic(const std::string& topic) {
   static const std::map<std::string, std::string> by_suffix = {
       {"state", "AgentState"},       {"measurement", "Measurement"}, {"cmd_vel", "VelocityCommand"},
       {"safe_region", "SafeRegion"}, {"map", "TraversabilityMap"},   {"frontier", "Frontier"},
@@ -47,8 +49,6 @@ std::string type_from_name(const std::string& topic) {
   const auto it = by_suffix.find(slash == std::string::npos ? topic : topic.substr(slash + 1));
   return it == by_suffix.end() ? std::string() : "saegt::msg::" + it->second;
 }
-
-}  // namespace
 
 int list(const transport::ParticipantOptions& participant, double wait_s) {
   transport::Participant p(participant);
@@ -62,7 +62,7 @@ int list(const transport::ParticipantOptions& participant, double wait_s) {
 int echo(const transport::ParticipantOptions& participant, const std::string& topic, long count,
          bool as_json, double timeout_s) {
   transport::Participant p(participant);
-  std::string type = type_from_name(topic);
+  std::string type = type_of_topic(topic);
   if (type.empty()) {
     // Not one of our names: wait for discovery to tell the type.
     const auto deadline = after(std::min(timeout_s, 5.0));

@@ -1,7 +1,9 @@
 // saegt-gs: ground-station tools over DDS.
 //   list                      topics and types seen in discovery
 //   echo TOPIC [--count N] [--json]   samples of one topic (one JSON object per line with --json)
-//   record FILE [--duration S]        every topic, one JSON line per sample (format in README)
+//   record --out FILE.mcap [--topics T...] [--duration S]   MCAP recording (raw CDR, indexed)
+//   info FILE                         topics, counts, gaps of a recording
+//   play FILE [--rate X] [--domain D] republish a recording
 //   render --out DIR                  PNG of the current certificate and agents
 // Readers are RELIABLE + TRANSIENT_LOCAL, so a late joiner gets the current certificate at once.
 #include <CLI/CLI.hpp>
@@ -16,7 +18,8 @@
 using namespace saegt;
 
 int main(int argc, char** argv) {
-  CLI::App app{"saegt-gs: ground-station tools (list, echo, record, render) over DDS"};
+  CLI::App app{
+      "saegt-gs: ground-station tools (list, echo, record, info, play, serve, render) over DDS"};
   app.set_version_flag("--version", saegt::version::line("saegt-gs"));
   app.require_subcommand(1);
   double wait_s = 2.0;
@@ -34,12 +37,38 @@ int main(int argc, char** argv) {
   echo->add_flag("--json", as_json, "one JSON object per line");
   echo->add_option("--timeout", timeout_s, "seconds before giving up")->check(CLI::PositiveNumber);
 
-  std::string file;
-  double duration_s = 0.0;
-  auto* rec = app.add_subcommand("record", "record every topic to a JSON-lines file");
-  rec->add_option("FILE", file, "output file")->required();
-  rec->add_option("--duration", duration_s, "seconds to record (default: until SIGINT)")
+  gs::RecordOptions rec_opts;
+  auto* rec = app.add_subcommand("record", "record a mission to an MCAP file (or JSON lines)");
+  rec->add_option("--out", rec_opts.out,
+                  "FILE.mcap: raw CDR with omgidl schemas, zstd chunks, indexed; FILE.jsonl: "
+                  "one decoded JSON object per line")
+      ->required();
+  rec->add_option("--topics", rec_opts.topics, "only these topics (default: every saegt topic)");
+  rec->add_option("--duration", rec_opts.duration_s, "seconds to record (default: until SIGINT)")
       ->check(CLI::NonNegativeNumber);
+  rec->add_option("--scenario", rec_opts.scenario_file,
+                  "scenario file to store in the recording's metadata")
+      ->check(CLI::ExistingFile);
+
+  std::string info_file;
+  auto* inf = app.add_subcommand("info", "topics, types, counts, gaps and duration of a recording");
+  inf->add_option("FILE", info_file, "an MCAP recording")->required()->check(CLI::ExistingFile);
+
+  gs::PlayOptions play_opts;
+  std::string play_identity = security::kGroundStationIdentity;
+  auto* ply = app.add_subcommand("play", "republish a recording with its original timing");
+  ply->add_option("FILE", play_opts.file, "an MCAP recording")
+      ->required()
+      ->check(CLI::ExistingFile);
+  ply->add_option("--rate", play_opts.rate, "speed factor (default 1; 0: as fast as possible)")
+      ->check(CLI::NonNegativeNumber);
+  ply->add_option("--domain", play_opts.domain,
+                  "DDS domain to play into (default: SAEGT_DDS_DOMAIN)")
+      ->check(CLI::Range(0, 232));
+  ply->add_flag("--force", play_opts.force, "play even into a domain where a mission runs");
+  ply->add_option("--identity", play_identity,
+                  "credentials identity to publish with on a secure domain (default gs, which "
+                  "may publish nothing: give one whose permissions cover the recorded topics)");
 
   std::string dir, scout = "scout";
   double render_timeout = 10.0;
@@ -53,17 +82,28 @@ int main(int argc, char** argv) {
                   "largest grid (cells) a received certificate may have (default 4000000)")
       ->check(CLI::Range(1LL, core::GridParams::kMaxCells));
   service_cli::SecurityOption security;
-  for (CLI::App* sub : {list, echo, rec, ren}) security.add_to(*sub);
+  for (CLI::App* sub : {list, echo, rec, ren, ply}) security.add_to(*sub);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-gs")) return *code;
 
   transport::install_stop_handlers();
+  if (*inf) return service_cli::guarded("saegt-gs", [&] { return gs::info(info_file); });
   return service_cli::guarded("saegt-gs", [&] {
     // The ground station's identity may read every topic and write none.
     const auto p =
         transport::Node::options("saegt-gs", security.resolve(security::kGroundStationIdentity));
     if (*list) return gs::list(p, wait_s);
     if (*echo) return gs::echo(p, topic, count, as_json, timeout_s);
-    if (*rec) return gs::record(p, file, duration_s);
+    if (*rec) {
+      const std::string& f = rec_opts.out;
+      if (f.size() > 6 && f.compare(f.size() - 6, 6, ".jsonl") == 0) {
+        return gs::record(p, f, rec_opts.duration_s);
+      }
+      return gs::record_mcap(p, rec_opts);
+    }
+    if (*ply) {
+      const auto pp = transport::Node::options("saegt-gs-play", security.resolve(play_identity));
+      return gs::play(pp, play_opts);
+    }
     if (*ren) return gs::render(p, dir, scout, render_timeout, max_cells);
     return 0;
   });

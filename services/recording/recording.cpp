@@ -15,7 +15,7 @@ namespace {
 void count(TopicStats& t, std::uint64_t seq, std::uint64_t previous, bool first,
            std::uint64_t log_time, std::size_t bytes, std::uint64_t& missing) {
   missing = 0;
-  if (!first && seq > previous + 1) {
+  if (!first && t.seq_counts_samples && seq > previous + 1) {
     ++t.gaps;
     missing = seq - previous - 1;
     t.missing += missing;
@@ -32,43 +32,12 @@ void count(TopicStats& t, std::uint64_t seq, std::uint64_t previous, bool first,
   ++t.count;
 }
 
-// header.seq and agent_id of a CDR sample without knowing its type: every saegt::msg type
-// begins with `string agent_id` then MsgHeader { string mission_id; string frame_id; u64 seq }.
-bool peek_header(const std::string& cdr, std::string& agent, std::uint64_t& seq) {
-  if (cdr.size() < 4 || cdr[0] != 0 || (cdr[1] != 1 && cdr[1] != 0)) return false;
-  const bool le = cdr[1] == 1;
-  std::size_t at = 4;
-  auto align = [&](std::size_t n) { at = 4 + ((at - 4 + n - 1) / n) * n; };
-  auto u32 = [&](std::uint32_t& v) {
-    align(4);
-    if (at + 4 > cdr.size()) return false;
-    v = 0;
-    for (int i = 0; i < 4; ++i) {
-      const auto b = static_cast<std::uint32_t>(static_cast<unsigned char>(cdr[at + i]));
-      v |= le ? b << (8 * i) : b << (8 * (3 - i));
-    }
-    at += 4;
-    return true;
-  };
-  auto str = [&](std::string* out) {
-    std::uint32_t n = 0;
-    if (!u32(n) || n > cdr.size() - at) return false;
-    if (out) *out = cdr.substr(at, n == 0 ? 0 : n - 1);  // CDR strings carry their NUL
-    at += n;
-    return true;
-  };
-  if (!str(&agent) || !str(nullptr) || !str(nullptr)) return false;
-  align(8);
-  if (at + 8 > cdr.size()) return false;
-  seq = 0;
-  for (int i = 0; i < 8; ++i) {
-    const auto b = static_cast<std::uint64_t>(static_cast<unsigned char>(cdr[at + i]));
-    seq |= le ? b << (8 * i) : b << (8 * (7 - i));
-  }
-  return true;
-}
-
 }  // namespace
+
+bool seq_counts_samples(const std::string& type_name) {
+  return type_name != "saegt::msg::Measurement" && type_name != "saegt::msg::TraversabilityMap" &&
+         type_name != "saegt::msg::ScoutHistory";
+}
 
 Recorder::Recorder(const std::string& path, const MissionInfo& info,
                    const mcap::WriterOptions& options)
@@ -79,16 +48,30 @@ Recorder::Recorder(const std::string& path, const MissionInfo& info,
                 return o;
               }()),
       info_(info) {
+  if (!info_.mission_id.empty()) write_mission();
+}
+
+void Recorder::write_mission() {
+  if (info_.seed.empty()) {
+    // Mission ids are "<scenario>/seed=<n>".
+    const auto at = info_.mission_id.rfind("seed=");
+    if (at != std::string::npos) info_.seed = info_.mission_id.substr(at + 5);
+  }
   writer_.add_metadata({"saegt.mission",
-                        {{"mission_id", info.mission_id},
-                         {"scenario", info.scenario_text},
-                         {"seed", info.seed},
-                         {"source", info.source},
+                        {{"mission_id", info_.mission_id},
+                         {"scenario", info_.scenario_text},
+                         {"seed", info_.seed},
+                         {"source", info_.source},
                          {"version", version::line("saegt")}}});
+  mission_written_ = true;
 }
 
 std::uint64_t Recorder::add(const std::string& topic, const std::string& type_name,
                             const transport::RawSample& sample, std::uint64_t log_time_ns) {
+  if (!mission_written_) {
+    info_.mission_id = sample.mission_id;
+    write_mission();
+  }
   auto ch = channel_of_topic_.find(topic);
   if (ch == channel_of_topic_.end()) {
     auto sc = schema_of_type_.find(type_name);
@@ -108,6 +91,7 @@ std::uint64_t Recorder::add(const std::string& topic, const std::string& type_na
   writer_.write(m);
   TopicStats& t = topics_[topic];
   t.type = type_name;
+  t.seq_counts_samples = seq_counts_samples(type_name);
   auto& last = last_seq_[{topic, sample.agent_id}];
   std::uint64_t missing = 0;
   count(t, sample.seq, last, last == 0, log_time_ns, sample.cdr.size(), missing);
@@ -118,6 +102,7 @@ std::uint64_t Recorder::add(const std::string& topic, const std::string& type_na
 void Recorder::finish() {
   if (finished_) return;
   finished_ = true;
+  if (!mission_written_) write_mission();
   std::map<std::string, std::string> entries;
   std::uint64_t gaps = 0, missing = 0;
   for (const auto& [topic, t] : topics_) {
@@ -141,10 +126,9 @@ FileInfo inspect(const std::string& path) {
       reader.read([&](const mcap::Channel& c, const mcap::Schema* s, const mcap::Message& m) {
         TopicStats& t = info.topics[c.topic];
         if (s) t.type = s->name;
-        std::string agent;
-        std::uint64_t seq = m.sequence;
-        peek_header(m.data, agent, seq);
-        auto& prev = last[{c.topic, agent}];
+        t.seq_counts_samples = seq_counts_samples(t.type);
+        const std::uint64_t seq = m.sequence;  // header.seq (low 32 bits)
+        auto& prev = last[{c.topic, std::string()}];
         std::uint64_t missing = 0;
         count(t, seq, prev, prev == 0, m.log_time, m.data.size(), missing);
         prev = std::max(prev, seq);

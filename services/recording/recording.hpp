@@ -6,8 +6,9 @@
 /// gaps per topic). `saegt-gs record`, `saegt mission --record` and `saegt launch --record` write
 /// them; `saegt-gs info` and `play` and `saegt render --record` read them.
 ///
-/// Gaps: each writer numbers its samples on a topic 1, 2, ... (`header.seq`), so a sample whose
-/// seq is more than one past the previous one of its topic and agent means samples were lost.
+/// Gaps: most writers number their samples on a topic 1, 2, ... (`header.seq`), so a sample whose
+/// seq is more than one past the previous one of its topic and agent means samples were lost
+/// (seq_counts_samples() names the exceptions).
 /// The MCAP `sequence` of a message is the low 32 bits of its header.seq.
 
 #include <cstdint>
@@ -38,12 +39,19 @@ struct TopicStats {
   std::uint64_t missing = 0;                          ///< samples those jumps skipped
   std::uint64_t first_time_ns = 0, last_time_ns = 0;  ///< log times
   std::uint64_t bytes = 0;                            ///< CDR payload bytes
+  bool seq_counts_samples = true;                     ///< see seq_counts_samples()
 };
+
+/// Whether header.seq of `type_name` goes up by exactly one per sample of a writer, so that a
+/// jump is a lost sample. Not for Measurement (seq = the tick, only ticks with readings),
+/// TraversabilityMap (seq = the time step, several tiles or none per step) and ScoutHistory.
+bool seq_counts_samples(const std::string& type_name);
 
 /// Writes one recording. Not thread-safe.
 class Recorder {
  public:
-  /// Creates `path` and writes the header and the mission metadata.
+  /// Creates `path` and writes the header; the mission metadata follows at once when
+  /// `info.mission_id` is set, else just before the first sample (whose header names it).
   /// @throws std::runtime_error naming the path when it cannot.
   Recorder(const std::string& path, const MissionInfo& info,
            const mcap::WriterOptions& options = {});
@@ -60,8 +68,9 @@ class Recorder {
 
  private:
   mcap::Writer writer_;
+  void write_mission();
   MissionInfo info_;
-  bool finished_ = false;
+  bool finished_ = false, mission_written_ = false;
   std::map<std::string, std::uint16_t> schema_of_type_, channel_of_topic_;
   std::map<std::string, TopicStats> topics_;
   std::map<std::pair<std::string, std::string>, std::uint64_t> last_seq_;  // (topic, agent)
