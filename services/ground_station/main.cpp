@@ -70,6 +70,18 @@ int main(int argc, char** argv) {
                   "credentials identity to publish with on a secure domain (default gs, which "
                   "may publish nothing: give one whose permissions cover the recorded topics)");
 
+  gs::ServeOptions serve_opts;
+  auto* srv = app.add_subcommand("serve", "Foxglove WebSocket server (ws://127.0.0.1:8765)");
+  srv->add_option("--address", serve_opts.address, "address to listen on (default 127.0.0.1)");
+  srv->add_option("--port", serve_opts.port, "TCP port (default 8765; 0: any free port)")
+      ->check(CLI::Range(0, 65535));
+  srv->add_option("--scout", serve_opts.scout, "scout agent id whose map the views show");
+  srv->add_option("--duration", serve_opts.duration_s, "seconds to serve (default: until SIGINT)")
+      ->check(CLI::NonNegativeNumber);
+  srv->add_option("--footprint", serve_opts.footprint_radius_m,
+                  "radius of the agent footprints drawn, m (default 0.25)")
+      ->check(CLI::PositiveNumber);
+
   std::string dir, scout = "scout";
   double render_timeout = 10.0;
   auto* ren = app.add_subcommand("render", "PNG of the current certificate and agents");
@@ -82,7 +94,7 @@ int main(int argc, char** argv) {
                   "largest grid (cells) a received certificate may have (default 4000000)")
       ->check(CLI::Range(1LL, core::GridParams::kMaxCells));
   service_cli::SecurityOption security;
-  for (CLI::App* sub : {list, echo, rec, ren, ply}) security.add_to(*sub);
+  for (CLI::App* sub : {list, echo, rec, ren, ply, srv}) security.add_to(*sub);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-gs")) return *code;
 
   transport::install_stop_handlers();
@@ -104,6 +116,7 @@ int main(int argc, char** argv) {
       const auto pp = transport::Node::options("saegt-gs-play", security.resolve(play_identity));
       return gs::play(pp, play_opts);
     }
+    if (*srv) return gs::serve(p, serve_opts);
     if (*ren) return gs::render(p, dir, scout, render_timeout, max_cells);
     return 0;
   });

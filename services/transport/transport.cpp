@@ -532,7 +532,8 @@ std::size_t serialized_size(const T& sample) {
 
 template <typename T>
 std::string to_cdr(const T& sample) {
-  typename PubSubOf<T>::type support;
+  // One type support per thread: constructing one costs milliseconds for the large types.
+  static thread_local typename PubSubOf<T>::type support;
   eprosima::fastrtps::rtps::SerializedPayload_t payload(
       support.getSerializedSizeProvider(const_cast<T*>(&sample))());
   if (!support.serialize(const_cast<T*>(&sample), &payload)) {
@@ -544,7 +545,7 @@ std::string to_cdr(const T& sample) {
 template <typename T>
 bool from_cdr(const std::string& cdr, T& sample) {
   if (cdr.size() < 4 || cdr.size() > std::numeric_limits<std::uint32_t>::max()) return false;
-  typename PubSubOf<T>::type support;
+  static thread_local typename PubSubOf<T>::type support;
   eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(cdr.size()));
   std::memcpy(payload.data, cdr.data(), cdr.size());
   payload.length = static_cast<std::uint32_t>(cdr.size());

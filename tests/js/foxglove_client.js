@@ -1,0 +1,85 @@
+// A Foxglove WebSocket client (@foxglove/ws-protocol, the library Foxglove's own app uses) that
+// connects to `saegt-gs serve`, subscribes to one CDR topic and to the derived foxglove.Grid and
+// foxglove.SceneUpdate channels, decodes what arrives with the advertised schemas, and prints one
+// JSON object. Exits 1 when it has not got everything within the timeout.
+//
+//   node foxglove_client.js URL TOPIC [--timeout S] [--samples N]
+"use strict";
+const { FoxgloveClient } = require("@foxglove/ws-protocol");
+const { WebSocket } = require("ws");
+const { parseIDL } = require("@foxglove/omgidl-parser");
+const { MessageReader } = require("@foxglove/omgidl-serialization");
+
+const url = process.argv[2];
+const topic = process.argv[3];
+const arg = (name, d) => {
+  const i = process.argv.indexOf(name);
+  return i > 0 ? Number(process.argv[i + 1]) : d;
+};
+const timeoutS = arg("--timeout", 10);
+const wanted = arg("--samples", 1);
+
+const t0 = process.hrtime.bigint();
+const ms = () => Number(process.hrtime.bigint() - t0) / 1e6;
+const out = { url, topic, subprotocol: null, server: null, channels: [], samples: [],
+              grid: null, scene: null, statuses: [] };
+const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+const client = new FoxgloveClient({ ws });
+const subs = new Map();  // subscription id -> {kind, channel, reader}
+
+function done(code) {
+  out.elapsed_ms = ms();
+  process.stdout.write(JSON.stringify(out) + "\n");
+  try { client.close(); } catch (e) { /* closing anyway */ }
+  process.exit(code);
+}
+const timer = setTimeout(() => done(1), timeoutS * 1000);
+
+ws.on("open", () => { out.subprotocol = ws.protocol; out.connected_ms = ms(); });
+client.on("error", (e) => { out.error = String(e && e.message || e); });
+client.on("serverInfo", (info) => { out.server = info.name; });
+client.on("status", (s) => out.statuses.push(s));
+client.on("advertise", (channels) => {
+  for (const c of channels) {
+    out.channels.push({ topic: c.topic, encoding: c.encoding, schemaName: c.schemaName,
+                        schemaEncoding: c.schemaEncoding });
+    if (c.topic === topic) {
+      if (c.encoding !== "cdr" || c.schemaEncoding !== "omgidl") throw new Error("not CDR");
+      const reader = new MessageReader(c.schemaName, parseIDL(c.schema));
+      subs.set(client.subscribe(c.id), { kind: "cdr", channel: c, reader });
+    } else if (c.schemaName === "foxglove.Grid" || c.schemaName === "foxglove.SceneUpdate") {
+      JSON.parse(c.schema);  // the advertised JSON schema parses
+      subs.set(client.subscribe(c.id), { kind: c.schemaName, channel: c });
+    }
+  }
+});
+client.on("message", ({ subscriptionId, timestamp, data }) => {
+  const s = subs.get(subscriptionId);
+  if (!s) return;
+  const bytes = new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
+  if (s.kind === "cdr") {
+    const v = s.reader.readMessage(bytes);
+    // header.stamp_ns is the sender's CLOCK_MONOTONIC; Node's hrtime is CLOCK_MONOTONIC too.
+    const latencyUs = Number(process.hrtime.bigint() - BigInt(v.header.stamp_ns)) / 1e3;
+    out.samples.push({ at_ms: ms(), seq: Number(v.header.seq), mission_id: v.header.mission_id,
+                       epoch: v.epoch, iteration: v.iteration, latency_us: latencyUs,
+                       first_bytes: Array.from(bytes.subarray(0, 4)) });
+  } else if (s.kind === "foxglove.Grid" && !out.grid) {
+    const g = JSON.parse(new TextDecoder().decode(bytes));
+    const raw = Buffer.from(g.data, "base64");
+    let certified = 0;
+    const cells = raw.length / g.cell_stride;
+    const off = g.fields.find((f) => f.name === "certified").offset;
+    for (let k = 0; k < cells; k++) if (raw.readFloatLE(k * g.cell_stride + off) === 1) certified++;
+    out.grid = { at_ms: ms(), column_count: g.column_count, cells,
+                 fields: g.fields.map((f) => f.name), certified_cells: certified };
+  } else if (s.kind === "foxglove.SceneUpdate" && !out.scene) {
+    const u = JSON.parse(new TextDecoder().decode(bytes));
+    out.scene = { at_ms: ms(), entities: u.entities.map((e) => e.id),
+                  lines: u.entities.reduce((n, e) => n + e.lines.length, 0) };
+  }
+  if (out.samples.length >= wanted && out.grid && out.scene) {
+    clearTimeout(timer);
+    done(0);
+  }
+});
