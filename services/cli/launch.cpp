@@ -202,12 +202,47 @@ LaunchResult run_launch(const LaunchOptions& o) {
     c.running = true;
     children.push_back(c);
   };
+  auto child = [&](const std::string& name) -> const Child& {
+    for (const Child& c : children) {
+      if (c.name == name) return c;
+    }
+    throw std::logic_error("launch: no child " + name);
+  };
   LaunchResult result;
   try {
     // The simulator first, then the agents: with DDS Security a participant that joins later
     // should hold the lower GUID prefix and so begin the handshake (docs/security.md), and the
     // prefixes sort rover < scout < sim.
-    start("saegt-sim", args({"--out", out.string()}));
+    if (!o.record_file.empty()) {
+      // The recorder first, so that its readers exist before anything is written.
+      std::vector<std::string> a = {"record", "--out", fs::absolute(o.record_file).string(),
+                                    "--scenario", fs::absolute(o.scenario_file).string()};
+      if (o.insecure) {
+        a.push_back("--insecure");
+      } else {
+        a.insert(a.end(), {"--security", security_dir});
+      }
+      start("saegt-gs", a);
+      const std::string log = (out / "logs" / "saegt-gs.log").string();
+      const auto until = Clock::now() + std::chrono::seconds(10);
+      bool ready = false;
+      while (!ready && Clock::now() < until) {
+        std::ifstream l(log);
+        const std::string text((std::istreambuf_iterator<char>(l)),
+                               std::istreambuf_iterator<char>());
+        ready = text.find("saegt-gs: recording") != std::string::npos;
+        reap(children);
+        if (!children.back().running) break;
+        if (!ready) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (!ready) {
+        throw std::runtime_error("saegt-gs record did not start (see logs/saegt-gs.log)");
+      }
+    }
+    std::vector<std::string> sim_args = {"--out", out.string()};
+    if (o.rate > 0) sim_args.insert(sim_args.end(), {"--rate", std::to_string(o.rate)});
+    if (o.realtime) sim_args.push_back("--realtime");
+    start("saegt-sim", args(sim_args));
     start("saegt-scout", args({}));
     start("saegt-rover", args({}));
   } catch (...) {
@@ -222,6 +257,7 @@ LaunchResult run_launch(const LaunchOptions& o) {
                 << (o.insecure ? "INSECURE: no authentication, no encryption"
                                : "DDS Security, credentials in " + security_dir)
                 << "); logs in " << (out / "logs").string() << "\n";
+    if (!o.record_file.empty()) *o.progress << "recording to " << o.record_file << "\n";
     *o.progress << "attach a ground station: SAEGT_DDS_DOMAIN=" << domain
                 << " SAEGT_DDS_PROFILE=" << fs::absolute(profile).string() << " "
                 << (fs::path(bin) / "saegt-gs").string() << " echo saegt/scout/status "
@@ -242,11 +278,10 @@ LaunchResult run_launch(const LaunchOptions& o) {
       failure = "wall-clock limit of " + std::to_string(o.timeout_s) + " s reached";
       break;
     }
-    const Child& sim = children[2];
-    if (!sim.running) break;
+    if (!child("saegt-sim").running) break;
     bool died = false;
     for (const auto& c : children) {
-      if (!c.running && c.name != "saegt-sim" && c.status != 0) {
+      if (!c.running && c.name != "saegt-sim" && c.name != "saegt-gs" && c.status != 0) {
         failure = c.name + " exited with status " + std::to_string(c.status) + " (see logs/" +
                   c.name + ".log)";
         died = true;
@@ -257,16 +292,23 @@ LaunchResult run_launch(const LaunchOptions& o) {
   if (failure.empty()) {
     // The mission ended: the agents leave on the sim's DONE status; give them a moment.
     const auto deadline = Clock::now() + std::chrono::seconds(5);
-    while (any_running(children) && Clock::now() < deadline && !g_launch_stop) {
+    auto agents_running = [&] {
+      for (const auto& c : children) {
+        if (c.running && c.name != "saegt-gs") return true;
+      }
+      return false;
+    };
+    while (agents_running() && Clock::now() < deadline && !g_launch_stop) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       reap(children);
     }
   }
+  // The recorder last: SIGTERM makes it take what is left and finish the file.
   stop_all(children, std::chrono::milliseconds(3000));
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
 
-  const int sim_status = children[2].status;
+  const int sim_status = child("saegt-sim").status;
   std::ifstream mf(out / "metrics.json");
   nlohmann::json m;
   if (mf) m = nlohmann::json::parse(mf, nullptr, false);
@@ -302,7 +344,7 @@ LaunchResult run_launch(const LaunchOptions& o) {
     result.exit_code = sim_status == 0 && passed ? 0 : 1;
   }
   for (const auto& c : children) {
-    if (c.status != 0 && c.name != "saegt-sim" && failure.empty()) {
+    if (c.status != 0 && c.name != "saegt-sim" && failure.empty()) {  // incl. the recorder
       result.summary += "\nnote: " + c.name + " exited with status " + std::to_string(c.status);
     }
   }

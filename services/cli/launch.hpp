@@ -30,6 +30,11 @@ struct LaunchOptions {
   /// per-run credentials in OUT/security/).
   std::string security_dir;
   bool insecure = false;  ///< the plain profile (third-party DDS tools without credentials)
+  double rate = 0.0;      ///< lockstep pacing, sim seconds per wall second (0: as fast as it goes)
+  bool realtime = false;  ///< the sim steps every control period of wall time instead
+  /// Records the mission to this MCAP file with `saegt-gs record` (the ground-station identity),
+  /// started and subscribed before the simulator; empty: no recording.
+  std::string record_file;
   std::ostream* progress = nullptr;
 };
 

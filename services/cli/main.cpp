@@ -205,6 +205,15 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   bool launch_quiet = false;
   launch->add_flag("--quiet", launch_quiet, "no progress line");
+  launch
+      ->add_option("--rate", launch_opt.rate,
+                   "pace the lockstep simulator: sim seconds per wall second (1: real time, "
+                   "to watch it in Foxglove; default 0: as fast as the agents answer)")
+      ->check(CLI::NonNegativeNumber);
+  launch->add_flag("--realtime", launch_opt.realtime,
+                   "the simulator steps every control period of wall time (not lockstep)");
+  launch->add_option("--record", launch_opt.record_file,
+                     "record the mission to FILE.mcap (saegt-gs record, ground-station identity)");
   launch->add_option("--security", launch_opt.security_dir,
                      "DDS Security credentials (saegt security init; default: SAEGT_SECURITY, "
                      "else fresh ones in OUT/security/)");

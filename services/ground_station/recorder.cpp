@@ -77,6 +77,8 @@ int record_mcap(const transport::ParticipantOptions& participant, const RecordOp
     }
   }
   subscribe("saegt/mission/goal", type_of_topic("saegt/mission/goal"));
+  std::cerr << "saegt-gs: recording " << readers.size() << " topics (and any other saegt topic "
+            << "discovered) on domain " << p.domain() << " to " << o.out << std::endl;
   auto next_scan = Clock::now();
   auto next_flush = Clock::now() + std::chrono::seconds(1);
   std::uint64_t gaps = 0;
