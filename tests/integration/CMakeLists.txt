@@ -3,11 +3,12 @@
 find_program(FASTDDS_TOOL fastdds REQUIRED)
 # By capability: whole missions, certificates across the wire, faults.
 add_executable(dds_integration_test dds_mission_test.cpp dds_certificate_test.cpp
-               dds_fault_test.cpp dds_security_test.cpp install_test.cpp)
+               dds_fault_test.cpp dds_security_test.cpp install_test.cpp ground_station_test.cpp)
 target_compile_definitions(dds_integration_test PRIVATE SAEGT_CMAKE_COMMAND="${CMAKE_COMMAND}"
                            SAEGT_BUILD_DIR="${CMAKE_BINARY_DIR}"
-                           SAEGT_PROJECT_VERSION="${PROJECT_VERSION}")
-target_link_libraries(dds_integration_test PRIVATE saegt_transport saegt_record saegt_scenario
+                           SAEGT_PROJECT_VERSION="${PROJECT_VERSION}"
+                           SAEGT_NODE_MODULES="${SAEGT_JS_DIR}/node_modules")
+target_link_libraries(dds_integration_test PRIVATE saegt_transport saegt_record saegt_recording saegt_scenario
                       saegt_test_support GTest::gtest GTest::gtest_main saegt_warnings)
 add_dependencies(dds_integration_test saegt saegt-sim saegt-scout saegt-rover saegt-gs)
 
@@ -51,6 +52,14 @@ saegt_dds_test(SecureUdpTrafficCarriesNoPlaintext 53 300 integration)
 saegt_dds_test(SecureIdentitiesSortGroundStationFirst 54 60 integration)
 saegt_dds_test(SecureWriterOutlivesGroundStationsThatLeaveAtOnce 55 200 integration)
 saegt_dds_test(InstalledTreeRunsAnywhere 56 180 integration)
+# Foxglove's npm clients (tests/js, installed by the js_clients fixture). Domain 59 is the second
+# domain of the play test.
+saegt_dds_test(FoxgloveClientWatchesASecureMissionThatIsRecorded 57 300 integration)
+saegt_dds_test(KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain 58 300 integration)
+foreach(t FoxgloveClientWatchesASecureMissionThatIsRecorded
+          KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain)
+  set_property(TEST dds.${t} APPEND PROPERTY FIXTURES_REQUIRED js_clients)
+endforeach()
 
 # The command line as a process (exit status, one-line errors, nothing half-written).
 add_executable(cli_process_test cli_test.cpp)
