@@ -104,8 +104,12 @@ TEST(Dds, FoxgloveClientWatchesASecureMissionThatIsRecorded) {
                  {"launch", "--scenario", kScenario, "--out", dir + "/run", "--security", sec,
                   "--rate", "40", "--record", dir + "/rec.mcap"},
                  dir + "/launch.log");
-  ASSERT_TRUE(
-      eventually([&] { return fs::exists(dir + "/run/logs/saegt-sim.log"); }, milliseconds(20000)));
+  // Once the mission has certified something (an echo exits on the first certificate), a client
+  // that connects must decode one within 1 s.
+  const CommandResult echo = run_command(
+      bin("saegt-gs"),
+      {"echo", "saegt/scout/safe_region", "--count", "1", "--timeout", "30", "--security", sec});
+  ASSERT_EQ(echo.status, 0) << echo.err;
   const CommandResult c =
       node("foxglove_client.js", {"ws://127.0.0.1:" + std::to_string(port),
                                   "saegt/scout/safe_region", "--samples", "5", "--timeout", "30"});
