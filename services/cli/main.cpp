@@ -2,6 +2,7 @@
 // codes (0 success, 1 ran but failed, 2 bad command line or input).
 #include <CLI/CLI.hpp>
 #include <ctime>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <optional>
@@ -83,7 +84,7 @@ int run_security_check(const std::string& dir, std::vector<std::string> names) {
 
 int run_mission_command(const std::string& scenario_path, const std::string& out_dir,
                         std::optional<std::uint64_t> seed, bool frames, int dump_certificates,
-                        bool quiet, const std::string& controller) {
+                        bool quiet, const std::string& controller, const std::string& record_file) {
   using namespace saegt;
   scenario::Scenario s = scenario::load_scenario(scenario_path, seed);
   if (controller == "grid") s.scout.controller = mission::Controller::kGrid;
@@ -95,6 +96,11 @@ int run_mission_command(const std::string& scenario_path, const std::string& out
   opt.dump_certificates = dump_certificates;
   opt.progress = quiet ? nullptr : &std::cout;
   opt.progress_in_place = ::isatty(STDOUT_FILENO) != 0;
+  if (!record_file.empty()) {
+    opt.record_file = record_file;
+    std::ifstream in(scenario_path);
+    opt.scenario_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
   const cli::MissionResult r = cli::run_mission(s, opt);
   const auto& m = r.metrics;
   std::cout << s.name << ": " << m["outcome"].get<std::string>() << " after "
@@ -180,6 +186,10 @@ int main(int argc, char** argv) {
                    "write DIR/certificates/iter_NNNN.json every K iterations and at the end")
       ->check(CLI::NonNegativeNumber);
   mission->add_flag("--quiet", quiet, "no progress lines");
+  std::string mission_record;
+  mission->add_option("--record", mission_record,
+                      "also write the mission as an MCAP recording (the channels saegt-gs record "
+                      "writes over DDS; log times are sim time)");
   std::string controller;
   mission
       ->add_option("--controller", controller,
@@ -273,7 +283,7 @@ int main(int argc, char** argv) {
     if (*replay) return run_replay_command(case_path, out_path, summary);
     if (*mission) {
       return run_mission_command(scenario_path, mission_out, mission_seed, frames,
-                                 dump_certificates, quiet, controller);
+                                 dump_certificates, quiet, controller, mission_record);
     }
     if (*sec_init_cmd || *sec_issue) {
       sec_custom_agents = !sec_scouts.empty() || !sec_rovers.empty();

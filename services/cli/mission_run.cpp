@@ -1,5 +1,7 @@
 #include "mission_run.hpp"
 
+#include "mission_record.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -99,8 +101,12 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
         certificate_json(it, mission.certificate(), grid, h.world().state(0).position).dump() +
             "\n");
   };
+  std::optional<MissionRecording> rec;
+  if (!opt.record_file.empty()) rec.emplace(opt.record_file, s, opt.scenario_text);
+  if (rec) h.on_tick = [&](const harness::MissionHarness& hh) { rec->tick(hh); };
   int last_frame_iter = -1;
   h.on_time_step = [&](const harness::MissionHarness& hh) {
+    if (rec) rec->time_step(hh, scout, rover ? &*rover : nullptr);
     const int it = mission.iterations();
     if (it == last_frame_iter) return;
     last_frame_iter = it;
@@ -115,6 +121,13 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   };
   MissionResult r = h.run(scout, rover ? &*rover : nullptr);
   progress(true);
+  if (rec) {
+    const auto& recorder = rec->finish();
+    if (opt.progress) {
+      *opt.progress << "recorded " << recorder.messages() << " messages on "
+                    << recorder.topics().size() << " topics to " << opt.record_file << "\n";
+    }
+  }
   if (!opt.out_dir.empty() && opt.dump_certificates > 0 &&
       mission.iterations() % opt.dump_certificates != 0) {
     dump(mission.iterations());

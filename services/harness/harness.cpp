@@ -29,8 +29,30 @@ MissionHarness::MissionHarness(const scenario::Scenario& s, HarnessOptions o)
       trace_(!o_.out_dir.empty() && o_.write_trace ? (fs::path(o_.out_dir) / "trace.csv").string()
                                                    : std::string()),
       boot_(scenario::bootstrap_readings(s, sensor_)),
-      truth_safe_(record::truth_safe_mask(s)) {
+      truth_safe_(record::truth_safe_mask(s)),
+      series_(!o_.out_dir.empty() && o_.write_trace ? (fs::path(o_.out_dir) / "series.csv").string()
+                                                    : std::string()) {
   for (const auto& m : boot_) measured_.push_back(m.position);
+  if (!o_.out_dir.empty() && o_.write_picture) {
+    truth_field_.resize(static_cast<std::size_t>(grid_.size()));
+    for (core::CellIndex k = 0; k < grid_.size(); ++k) {
+      truth_field_[k] = static_cast<float>(s.terrain->value(grid_.centre(k)));
+    }
+  }
+}
+
+void MissionHarness::series_row() {
+  const ScoutEndpoint::Progress p = scout_->progress();
+  record::SeriesRow r;
+  r.iteration = p.iteration;
+  r.sim_time_s = world_.now_seconds();
+  r.certified_area_m2 = p.certified_area_m2;
+  r.frontier_cells = p.frontier_cells;
+  if (s_.scout.explorer.goal)
+    r.distance_to_goal_m = (world_.state(0).position - *s_.scout.explorer.goal).norm();
+  r.step_compute_ms = p.step_ms;
+  if (rover_) r.rover_state = rover_->report().state;
+  series_.row(r);
 }
 
 void MissionHarness::trace_row() {
@@ -44,6 +66,7 @@ render::MapPicture MissionHarness::picture(const std::string& title) const {
   render::MapPicture pic;
   pic.title = title;
   pic.truth_safe = truth_safe_;
+  pic.truth_field = truth_field_;
   pic.goal = s_.scout.explorer.goal;
   pic.driven_path = driven_;
   pic.scout = world_.state(0).position;
@@ -116,7 +139,10 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
         velocity = sr.answer.velocity;
         measure = sr.answer.measure;
       }
-      if (sr.answer.time_step && on_time_step) on_time_step(*this);
+      if (sr.answer.time_step) {
+        series_row();
+        if (on_time_step) on_time_step(*this);
+      }
     }
     if (!scout_active && !rover_) {
       end = scout_finished ? "scout_done" : "agent_lost";
@@ -221,6 +247,14 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
                         picture(s_.name + "  " + o_.picture_label + " (" + sc.outcome + ", " +
                                 std::to_string(sc.iterations) + " iterations)"),
                         (fs::path(o_.out_dir) / "final.png").string());
+      std::vector<double> it, area, dist;
+      for (const record::SeriesRow& row : series_.rows()) {
+        it.push_back(static_cast<double>(row.iteration));
+        area.push_back(row.certified_area_m2);
+        if (s_.scout.explorer.goal) dist.push_back(row.distance_to_goal_m);
+      }
+      render::write_series_png(s_.name + "  " + o_.picture_label + ": per time step", it, area,
+                               dist, (fs::path(o_.out_dir) / "series.png").string());
     }
     record::write_file_atomically((fs::path(o_.out_dir) / "metrics.json").string(),
                                   r.metrics.dump(2) + "\n", "--out");

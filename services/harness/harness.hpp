@@ -2,11 +2,13 @@
 /// @file
 /// The one mission harness: it owns the simulated World, steps it at the control period, takes
 /// the scout's readings, judges every period against the ground truth (swept bodies) and against
-/// the certificate valid for it (whole steps, whole footprints), writes trace.csv, metrics.json
-/// and final.png, and summarises. The agents are reached through two small endpoint interfaces
-/// with two implementations each: in process (in_process.hpp, `saegt mission`) and DDS proxies
-/// (services/sim_host, `saegt-sim`). Both run mission::ScoutAgent / mission::RoverAgent on the
-/// same ticks in the same order, so a DDS mission equals the in-process one by construction.
+/// the certificate valid for it (whole steps, whole footprints), writes trace.csv, series.csv and
+/// series.png (one row per time step: iteration, sim time, certified area, frontier size,
+/// distance to goal, step compute time, rover state), metrics.json and final.png, and summarises.
+/// The agents are reached through two small endpoint interfaces with two implementations each: in
+/// process (in_process.hpp, `saegt mission`) and DDS proxies (services/sim_host, `saegt-sim`). Both
+/// run mission::ScoutAgent / mission::RoverAgent on the same ticks in the same order, so a DDS
+/// mission equals the in-process one by construction.
 ///
 /// One tick k (sim time t_k): the scout answers ScoutTick k (its position, the readings it asked
 /// for); then the rover answers RoverTick k, naming the scout's certificate in force; then the
@@ -64,6 +66,14 @@ class ScoutEndpoint {
   virtual void draw(render::MapPicture& picture, core::Vec2 scout_position) const = 0;
   /// The certified polygon(s) of its last certificate.
   virtual std::vector<geometry::PolygonWithHoles> final_polygons(core::Vec2 position) const = 0;
+  /// Its progress for series.csv, read after a time step.
+  struct Progress {
+    long iteration = 0;              ///< Algorithm 1 iterations completed
+    double step_ms = 0.0;            ///< compute time of the last time step, ms
+    double certified_area_m2 = 0.0;  ///< |S_t| * resolution^2
+    long frontier_cells = 0;         ///< |G_t|
+  };
+  virtual Progress progress() const = 0;
 };
 
 struct RoverReply {
@@ -127,6 +137,7 @@ class MissionHarness {
 
  private:
   void trace_row();
+  void series_row();
 
   const scenario::Scenario& s_;
   HarnessOptions o_;
@@ -137,6 +148,8 @@ class MissionHarness {
   record::TraceWriter trace_;
   std::vector<gp::Measurement> boot_;
   std::vector<std::uint8_t> truth_safe_;
+  std::vector<float> truth_field_;
+  record::SeriesWriter series_;
   std::vector<core::Vec2> driven_, rover_driven_, measured_;
   ScoutEndpoint* scout_ = nullptr;
   RoverEndpoint* rover_ = nullptr;

@@ -25,6 +25,18 @@ ScoutReply InProcessScout::step(const mission::ScoutTick& tick) {
   return r;
 }
 
+ScoutEndpoint::Progress InProcessScout::progress() const {
+  const auto& m = agent_.mission();
+  const auto& sm = m.explorer().safety();
+  Progress p;
+  p.iteration = m.iterations();
+  p.step_ms = agent_.last_step_ms();
+  p.certified_area_m2 =
+      static_cast<double>(sm.safe_cells().size()) * grid_.resolution() * grid_.resolution();
+  p.frontier_cells = static_cast<long>(sm.frontier_cells().size());
+  return p;
+}
+
 record::ScoutSummary InProcessScout::summary() {
   const auto& m = agent_.mission();
   record::ScoutSummary sc;

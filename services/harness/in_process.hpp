@@ -20,6 +20,7 @@ class InProcessScout : public ScoutEndpoint {
   record::ScoutSummary summary() override;
   void draw(render::MapPicture& picture, core::Vec2 scout_position) const override;
   std::vector<geometry::PolygonWithHoles> final_polygons(core::Vec2 position) const override;
+  Progress progress() const override;
 
   const mission::ScoutAgent& agent() const { return agent_; }
 
@@ -39,6 +40,7 @@ class InProcessRover : public RoverEndpoint {
   RoverReply step(const mission::RoverTick& tick) override;
   RoverReport report() override;
   std::vector<core::Vec2> plan() const override { return agent_.mission().plan(); }
+  const mission::RoverAgent& agent() const { return agent_; }
 
   /// A new certificate from the scout (ignored once the rover is done).
   void offer(const std::vector<geometry::PolygonWithHoles>& polygons, std::uint64_t seq,

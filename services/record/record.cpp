@@ -176,4 +176,22 @@ void write_file_atomically(const std::string& path, const std::string& text,
   }
 }
 
+SeriesWriter::SeriesWriter(const std::string& path) {
+  if (path.empty()) return;
+  out_.open(path, std::ios::trunc);
+  if (!out_) throw std::runtime_error("cannot write " + path);
+  out_ << "iteration,sim_time_s,certified_area_m2,frontier_cells,distance_to_goal_m,"
+          "step_compute_ms,rover_state\n";
+}
+
+void SeriesWriter::row(const SeriesRow& r) {
+  rows_.push_back(r);
+  if (!out_.is_open()) return;
+  out_ << r.iteration << ',' << r.sim_time_s << ',' << r.certified_area_m2 << ','
+       << r.frontier_cells << ',';
+  if (r.distance_to_goal_m >= 0) out_ << r.distance_to_goal_m;
+  out_ << ',' << r.step_compute_ms << ',' << r.rover_state << '\n';
+  out_.flush();
+}
+
 }  // namespace saegt::record

@@ -92,6 +92,31 @@ class TraceWriter {
   std::ofstream out_;
 };
 
+/// One row of DIR/series.csv: the mission after one SAEGT time step.
+struct SeriesRow {
+  long iteration = 0;
+  double sim_time_s = 0.0;
+  double certified_area_m2 = 0.0;
+  long frontier_cells = 0;
+  double distance_to_goal_m = -1.0;  ///< negative: goal-free exploration
+  double step_compute_ms = 0.0;
+  std::string rover_state;  ///< empty without a rover
+};
+
+/// DIR/series.csv: `iteration,sim_time_s,certified_area_m2,frontier_cells,distance_to_goal_m,
+/// step_compute_ms,rover_state`, one row per time step, flushed as it goes.
+class SeriesWriter {
+ public:
+  /// Opens `path` (empty: writes nothing). @throws std::runtime_error when it cannot.
+  explicit SeriesWriter(const std::string& path);
+  void row(const SeriesRow& row);
+  const std::vector<SeriesRow>& rows() const { return rows_; }
+
+ private:
+  std::ofstream out_;
+  std::vector<SeriesRow> rows_;
+};
+
 /// Creates directory `dir` (and its parents).
 /// @throws core::ConfigError naming `key` when it cannot ("a directory that can be created").
 void make_directory(const std::string& dir, const std::string& key);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iterator>
 #include <stdexcept>
 
@@ -22,6 +23,22 @@ constexpr Rgb kWhite{1, 1, 1}, kGray{0.62, 0.62, 0.62}, kLightBlue{0.62, 0.81, 0
 
 void set(cairo_t* cr, Rgb c) {
   cairo_set_source_rgb(cr, c.r, c.g, c.b);
+}
+
+// A perceptual dark-blue to yellow ramp (viridis' end points and three stops between), t in [0, 1].
+Rgb ramp(double t) {
+  static const Rgb stops[] = {{0.267, 0.005, 0.329},
+                              {0.231, 0.322, 0.545},
+                              {0.129, 0.569, 0.549},
+                              {0.369, 0.788, 0.384},
+                              {0.993, 0.906, 0.144}};
+  t = std::isfinite(t) ? std::clamp(t, 0.0, 1.0) : 0.0;
+  const double u = t * 4.0;
+  const int i = std::min(3, static_cast<int>(u));
+  const double w = u - i;
+  return {stops[i].r + w * (stops[i + 1].r - stops[i].r),
+          stops[i].g + w * (stops[i + 1].g - stops[i].g),
+          stops[i].b + w * (stops[i + 1].b - stops[i].b)};
 }
 
 double nice_length(double target) {
@@ -59,15 +76,66 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
     cairo_fill(cr);
   };
   cairo_set_antialias(cr, CAIRO_ANTIALIAS_NONE);
+  const std::size_t cells = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  const bool field = pic.truth_field.size() == cells;
+  float f_lo = 0.0f, f_hi = 1.0f;
+  if (field) {
+    bool any = false;
+    for (float v : pic.truth_field) {
+      if (!std::isfinite(v)) continue;
+      f_lo = any ? std::min(f_lo, v) : v;
+      f_hi = any ? std::max(f_hi, v) : v;
+      any = true;
+    }
+    if (!(f_hi > f_lo)) f_hi = f_lo + 1.0f;
+  }
+  const bool has_safe = pic.safe.size() == cells &&
+                        std::any_of(pic.safe.begin(), pic.safe.end(), [](auto v) { return v; });
+  const bool has_frontier =
+      pic.frontier.size() == cells &&
+      std::any_of(pic.frontier.begin(), pic.frontier.end(), [](auto v) { return v; });
   for (int iy = 0; iy < ny; ++iy) {
     for (int ix = 0; ix < nx; ++ix) {
       const auto k = static_cast<std::size_t>(grid.index(ix, iy));
-      Rgb c = (!pic.truth_safe.empty() && !pic.truth_safe[k]) ? kGray : kWhite;
-      if (!pic.safe.empty() && pic.safe[k]) c = kLightBlue;
-      if (!pic.frontier.empty() && pic.frontier[k]) c = kRed;
+      Rgb c = kWhite;
+      if (field) {
+        c = ramp((pic.truth_field[k] - f_lo) / (f_hi - f_lo));
+      } else if (pic.truth_safe.size() == cells && !pic.truth_safe[k]) {
+        c = kGray;
+      }
       fill_cell(ix, iy, c);
+      if (has_safe && pic.safe[k]) {
+        cairo_set_source_rgba(cr, kLightBlue.r, kLightBlue.g, kLightBlue.b, field ? 0.7 : 1.0);
+        cairo_rectangle(cr, x0 + ix * cell, y0 + map_h - (iy + 1) * cell, cell, cell);
+        cairo_fill(cr);
+      }
+      if (has_frontier && pic.frontier[k]) fill_cell(ix, iy, kRed);
     }
   }
+  // Boundaries between cells of a mask and the rest: the h contour, the outline of S_t.
+  auto outline = [&](const std::vector<std::uint8_t>& mask, Rgb c, double w) {
+    if (mask.size() != cells) return;
+    set(cr, c);
+    cairo_set_line_width(cr, w);
+    for (int iy = 0; iy < ny; ++iy) {
+      for (int ix = 0; ix < nx; ++ix) {
+        const bool in = mask[static_cast<std::size_t>(grid.index(ix, iy))] != 0;
+        const double cx = x0 + ix * cell, cy = y0 + map_h - (iy + 1) * cell;
+        if (ix + 1 < nx && in != (mask[static_cast<std::size_t>(grid.index(ix + 1, iy))] != 0)) {
+          cairo_move_to(cr, cx + cell, cy);
+          cairo_line_to(cr, cx + cell, cy + cell);
+        }
+        if (iy + 1 < ny && in != (mask[static_cast<std::size_t>(grid.index(ix, iy + 1))] != 0)) {
+          cairo_move_to(cr, cx, cy);
+          cairo_line_to(cr, cx + cell, cy);
+        }
+      }
+    }
+    cairo_stroke(cr);
+  };
+  cairo_set_antialias(cr, CAIRO_ANTIALIAS_DEFAULT);
+  if (has_safe) outline(pic.safe, {0.1, 0.35, 0.75}, 1.2);
+  if (field) outline(pic.truth_safe, kBlack, 2.0);
   cairo_set_antialias(cr, CAIRO_ANTIALIAS_DEFAULT);
   // Map frame.
   set(cr, kPath);
@@ -105,7 +173,21 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
     cairo_close_path(cr);
     cairo_fill(cr);
   };
-  for (const auto& o : pic.obstacles) fill_ring(o, kBlack, 0.55);
+  auto stroke_ring = [&](const std::vector<core::Vec2>& ring, Rgb c, double w) {
+    if (ring.size() < 3) return;
+    set(cr, c);
+    cairo_set_line_width(cr, w);
+    const auto [sx, sy] = px(ring.front());
+    cairo_move_to(cr, sx, sy);
+    for (std::size_t i = 1; i < ring.size(); ++i) {
+      const auto [qx, qy] = px(ring[i]);
+      cairo_line_to(cr, qx, qy);
+    }
+    cairo_close_path(cr);
+    cairo_stroke(cr);
+  };
+  // Only outlined: shading everything uncertified would paint unknown ground as if unsafe.
+  for (const auto& o : pic.obstacles) stroke_ring(o, {0.25, 0.25, 0.25}, 1.0);
   fill_ring(pic.local_free_space, kGreen, 0.45);
   for (const core::Vec2& m : pic.measurements) dot(m, {0.3, 0.3, 0.3}, std::max(1.0, cell * 0.12));
   polyline(pic.planned_path, kPlan, 1.5);
@@ -138,21 +220,39 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
     cairo_move_to(cr, x0, margin + 16);
     cairo_show_text(cr, pic.title.c_str());
   }
-  // Legend box.
+  // Legend box: exactly what is drawn.
   const double lx = x0 + map_w + 15, ly = y0;
+  enum class Mark { kBox, kDot, kLine, kRamp };
   struct Entry {
     Rgb c;
-    const char* label;
-    bool round;
+    std::string label;
+    Mark mark;
   };
-  const Entry entries[] = {
-      {kWhite, "true f >= h", false},      {kGray, "true f < h", false},
-      {kLightBlue, "safe set S_t", false}, {kRed, "frontier G_t", false},
-      {kPurple, "subgoal", true},          {kDarkBlue, "goal", true},
-      {kBlack, "obstacles", false},        {kGreen, pic.local_free_space_label.c_str(), false},
-      {kPath, "scout path", false},        {kPlan, "planned path", false},
-      {kRover, "rover path", false},       {kRoverPlan, "rover plan", false}};
-  const double lh = 22, box_h = lh * static_cast<double>(std::size(entries)) + 14;
+  std::vector<Entry> entries;
+  if (field) {
+    char range[96];
+    std::snprintf(range, sizeof(range), "true f (%.3g to %.3g)", static_cast<double>(f_lo),
+                  static_cast<double>(f_hi));
+    entries.push_back({kWhite, range, Mark::kRamp});
+    entries.push_back({kBlack, "h contour (f = h)", Mark::kLine});
+  } else if (pic.truth_safe.size() == cells) {
+    entries.push_back({kWhite, "true f >= h", Mark::kBox});
+    entries.push_back({kGray, "true f < h", Mark::kBox});
+  }
+  if (has_safe) entries.push_back({kLightBlue, "certified set S_t", Mark::kBox});
+  if (has_frontier) entries.push_back({kRed, "frontier G_t", Mark::kBox});
+  if (pic.subgoal) entries.push_back({kPurple, "subgoal", Mark::kDot});
+  if (pic.goal) entries.push_back({kDarkBlue, "goal", Mark::kDot});
+  if (!pic.obstacles.empty())
+    entries.push_back({{0.25, 0.25, 0.25}, "polygon obstacles", Mark::kLine});
+  if (pic.local_free_space.size() >= 3) {
+    entries.push_back({kGreen, pic.local_free_space_label, Mark::kBox});
+  }
+  if (pic.driven_path.size() >= 2) entries.push_back({kPath, "scout path", Mark::kLine});
+  if (pic.planned_path.size() >= 2) entries.push_back({kPlan, "planned path", Mark::kLine});
+  if (pic.rover) entries.push_back({kRover, "rover (footprint, path)", Mark::kLine});
+  if (pic.rover_plan.size() >= 2) entries.push_back({kRoverPlan, "rover plan", Mark::kLine});
+  const double lh = 22, box_h = lh * static_cast<double>(entries.size()) + 14;
   set(cr, kWhite);
   cairo_rectangle(cr, lx, ly, panel - 25, box_h);
   cairo_fill_preserve(cr);
@@ -160,27 +260,39 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
   cairo_set_line_width(cr, 1.0);
   cairo_stroke(cr);
   cairo_set_font_size(cr, 12);
-  for (std::size_t i = 0; i < sizeof(entries) / sizeof(entries[0]); ++i) {
+  for (std::size_t i = 0; i < entries.size(); ++i) {
     const double ey = ly + 10 + static_cast<double>(i) * lh;
-    set(cr, entries[i].c);
-    if (entries[i].round) {
-      cairo_arc(cr, lx + 17, ey + 7, 6, 0, 2 * M_PI);
-      cairo_fill(cr);
-    } else if (i >= 8) {
-      cairo_set_line_width(cr, 2.0);
-      cairo_move_to(cr, lx + 8, ey + 7);
-      cairo_line_to(cr, lx + 26, ey + 7);
-      cairo_stroke(cr);
-    } else {
-      cairo_rectangle(cr, lx + 9, ey, 16, 14);
-      cairo_fill_preserve(cr);
-      set(cr, kPath);
-      cairo_set_line_width(cr, 0.5);
-      cairo_stroke(cr);
+    const Entry& e = entries[i];
+    set(cr, e.c);
+    switch (e.mark) {
+      case Mark::kDot:
+        cairo_arc(cr, lx + 17, ey + 7, 6, 0, 2 * M_PI);
+        cairo_fill(cr);
+        break;
+      case Mark::kLine:
+        cairo_set_line_width(cr, 2.0);
+        cairo_move_to(cr, lx + 8, ey + 7);
+        cairo_line_to(cr, lx + 26, ey + 7);
+        cairo_stroke(cr);
+        break;
+      case Mark::kRamp:
+        for (int j = 0; j < 16; ++j) {
+          set(cr, ramp(j / 15.0));
+          cairo_rectangle(cr, lx + 9 + j, ey, 1.5, 14);
+          cairo_fill(cr);
+        }
+        break;
+      case Mark::kBox:
+        cairo_rectangle(cr, lx + 9, ey, 16, 14);
+        cairo_fill_preserve(cr);
+        set(cr, kPath);
+        cairo_set_line_width(cr, 0.5);
+        cairo_stroke(cr);
+        break;
     }
     set(cr, kPath);
     cairo_move_to(cr, lx + 34, ey + 11);
-    cairo_show_text(cr, entries[i].label);
+    cairo_show_text(cr, e.label.c_str());
   }
   // Scale bar under the map.
   const double span_m = nx * res;
@@ -198,6 +310,87 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
   cairo_move_to(cr, x0 + bar_px + 8, by + 4);
   cairo_show_text(cr, label);
 
+  cairo_destroy(cr);
+  const cairo_status_t st = cairo_surface_write_to_png(surface, png_path.c_str());
+  cairo_surface_destroy(surface);
+  if (st != CAIRO_STATUS_SUCCESS) {
+    throw std::runtime_error(png_path + ": cannot write PNG (" + cairo_status_to_string(st) + ")");
+  }
+}
+
+void write_series_png(const std::string& title, const std::vector<double>& iteration,
+                      const std::vector<double>& certified_area,
+                      const std::vector<double>& distance_to_goal, const std::string& png_path) {
+  const bool goal = !distance_to_goal.empty();
+  const int width = 900, panel_h = 260, margin_l = 80, margin_r = 30, top = 40, gap = 50;
+  const int panels = goal ? 2 : 1;
+  const int height = top + panels * panel_h + (panels - 1) * gap + 50;
+  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+  cairo_t* cr = cairo_create(surface);
+  set(cr, kWhite);
+  cairo_paint(cr);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  set(cr, kPath);
+  cairo_set_font_size(cr, 15);
+  cairo_move_to(cr, margin_l, 24);
+  cairo_show_text(cr, title.c_str());
+  double x_max = 1.0;
+  for (double x : iteration) x_max = std::max(x_max, x);
+  auto plot = [&](int y0, const std::vector<double>& v, const char* label, Rgb c) {
+    double v_max = 0.0;
+    for (double y : v) v_max = std::max(v_max, y);
+    if (v_max <= 0.0) v_max = 1.0;
+    const double ticks = nice_length(v_max / 3.0);
+    v_max = std::ceil(v_max / ticks) * ticks;
+    const double w = width - margin_l - margin_r, h = panel_h;
+    auto px = [&](double x, double y) {
+      return std::pair<double, double>{margin_l + x / x_max * w, y0 + h - y / v_max * h};
+    };
+    cairo_set_font_size(cr, 11);
+    for (double y = 0; y <= v_max + 1e-9; y += ticks) {
+      const auto [gx, gy] = px(0, y);
+      cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
+      cairo_set_line_width(cr, 1.0);
+      cairo_move_to(cr, gx, gy);
+      cairo_line_to(cr, gx + w, gy);
+      cairo_stroke(cr);
+      char t[32];
+      std::snprintf(t, sizeof(t), "%g", y);
+      set(cr, kPath);
+      cairo_move_to(cr, margin_l - 8 - 6.0 * static_cast<double>(std::strlen(t)), gy + 4);
+      cairo_show_text(cr, t);
+    }
+    set(cr, kPath);
+    cairo_rectangle(cr, margin_l, y0, w, h);
+    cairo_stroke(cr);
+    cairo_set_font_size(cr, 13);
+    cairo_move_to(cr, margin_l + 8, y0 + 18);
+    cairo_show_text(cr, label);
+    if (v.size() >= 2) {
+      set(cr, c);
+      cairo_set_line_width(cr, 2.0);
+      const auto [sx, sy] = px(iteration[0], v[0]);
+      cairo_move_to(cr, sx, sy);
+      for (std::size_t i = 1; i < v.size() && i < iteration.size(); ++i) {
+        const auto [qx, qy] = px(iteration[i], v[i]);
+        cairo_line_to(cr, qx, qy);
+      }
+      cairo_stroke(cr);
+    }
+  };
+  plot(top, certified_area, "certified area |S_t| (m^2)", kDarkBlue);
+  if (goal) plot(top + panel_h + gap, distance_to_goal, "distance to goal (m)", kRed);
+  set(cr, kPath);
+  cairo_set_font_size(cr, 12);
+  const double axis_y = top + panels * panel_h + (panels - 1) * gap + 20;
+  for (int k = 0; k <= 4; ++k) {
+    char t[32];
+    std::snprintf(t, sizeof(t), "%g", std::round(x_max * k / 4.0));
+    cairo_move_to(cr, margin_l + (width - margin_l - margin_r) * k / 4.0 - 8, axis_y);
+    cairo_show_text(cr, t);
+  }
+  cairo_move_to(cr, width / 2.0 - 30, axis_y + 20);
+  cairo_show_text(cr, "iteration");
   cairo_destroy(cr);
   const cairo_status_t st = cairo_surface_write_to_png(surface, png_path.c_str());
   cairo_surface_destroy(surface);

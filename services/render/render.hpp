@@ -1,9 +1,11 @@
 #pragma once
 /// @file
-/// Mission pictures in the paper's legend (white: true f >= h; gray: f < h; light blue: S_t;
-/// red: G_t; purple: current subgoal; dark blue: goal; black: obstacles; green: local free space),
-/// with the scout's path, a legend box and a scale bar, drawn with cairo and written as PNG by
-/// cairo.
+/// Mission pictures: the true field f as a colour map (dark: low, yellow: high) with its h contour
+/// (the boundary of f >= h, black), and on top the certified set S_t (translucent light blue with
+/// its outline), the frontier G_t (red), subgoal (purple), goal (dark blue), the outlines of the
+/// certified polygon's obstacles, the local free space (green) and the paths, with a legend of
+/// exactly what is drawn and a scale bar; drawn with cairo and written as PNG. Without the true
+/// field (a ground station knows only the certificate) the background is white.
 
 #include <optional>
 #include <string>
@@ -17,7 +19,8 @@ namespace saegt::render {
 /// Everything one picture shows. Per-cell vectors are row-major over `grid` (empty: not drawn).
 struct MapPicture {
   std::string title;
-  std::vector<std::uint8_t> truth_safe;  ///< 1 where the true f >= h
+  std::vector<std::uint8_t> truth_safe;  ///< 1 where the true f >= h (draws the h contour)
+  std::vector<float> truth_field;        ///< the true f at cell centres (the colour map)
   std::vector<std::uint8_t> safe;        ///< S_t
   std::vector<std::uint8_t> frontier;    ///< G_t
   std::optional<core::Vec2> subgoal;
@@ -27,7 +30,7 @@ struct MapPicture {
   std::optional<core::Vec2> scout;
   std::vector<core::Vec2> measurements;  ///< measurement positions (small dots)
   std::vector<std::vector<core::Vec2>>
-      obstacles;                             ///< workspace minus the certified polygon (black)
+      obstacles;  ///< workspace minus the certified polygon (outlined, not filled)
   std::vector<core::Vec2> local_free_space;  ///< the reactive controller's LF (green)
   std::string local_free_space_label = "local free space";  ///< legend text (physical or model)
   std::optional<core::Vec2> rover;       ///< the rover's position (drawn as its footprint)
@@ -35,6 +38,13 @@ struct MapPicture {
   std::vector<core::Vec2> rover_plan;    ///< the rover's current global plan
   std::vector<core::Vec2> rover_driven;  ///< where the rover drove
 };
+
+/// DIR/series.png: certified area (m^2) and distance to goal (m) against iteration, two panels
+/// sharing the x axis. `distance_to_goal` may be empty (goal-free exploration: one panel).
+/// @throws std::runtime_error naming the path when cairo cannot write it.
+void write_series_png(const std::string& title, const std::vector<double>& iteration,
+                      const std::vector<double>& certified_area,
+                      const std::vector<double>& distance_to_goal, const std::string& png_path);
 
 /// Writes `picture` to `png_path`. Cell side in whole pixels: floor(900 / max(nx, ny)), clamped to
 /// [1, 24].

@@ -53,6 +53,17 @@ class DdsScout : public harness::ScoutEndpoint {
   record::ScoutSummary summary() override;
   void draw(render::MapPicture& picture, core::Vec2 scout_position) const override;
   std::vector<geometry::PolygonWithHoles> final_polygons(core::Vec2 position) const override;
+  /// From the scout's last status (which may be a step behind the certificate).
+  Progress progress() const override {
+    Progress p;
+    if (status_) {
+      p.iteration = status_->iteration();
+      p.step_ms = status_->step_compute_ms_last();
+      p.certified_area_m2 = status_->certified_area_m2();
+    }
+    if (frontier_) p.frontier_cells = static_cast<long>(frontier_->cells().size());
+    return p;
+  }
 
   /// The scout's iteration as its last status said (0 before one).
   std::uint32_t iteration() const { return status_ ? status_->iteration() : 0; }

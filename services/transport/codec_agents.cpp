@@ -324,6 +324,7 @@ msg::MissionStatus encode_scout_status(const mission::ScoutAgent& agent, msg::Ag
   st.step_compute_ms_median(agent.step_ms(0.5));
   st.step_compute_ms_p95(agent.step_ms(0.95));
   st.step_compute_ms_max(agent.step_ms(1.0));
+  st.step_compute_ms_last(agent.last_step_ms());
   return st;
 }
 

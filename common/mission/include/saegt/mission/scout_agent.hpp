@@ -68,6 +68,8 @@ class ScoutAgent {
   std::uint64_t next_tick() const { return next_tick_; }
   /// Quantile q in [0, 1] of the time steps' compute times so far, ms (0 without any).
   double step_ms(double q) const;
+  /// Compute time of the last time step, ms (0 before the first).
+  double last_step_ms() const { return step_ms_.empty() ? 0.0 : step_ms_.back(); }
 
  private:
   ScoutAnswer run(core::Vec2 position, std::vector<gp::Measurement> readings, bool bootstrap,
