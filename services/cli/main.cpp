@@ -17,6 +17,7 @@
 #include "launch.hpp"
 #include "mission_run.hpp"
 #include "parse.hpp"
+#include "render_record.hpp"
 #include "replay.hpp"
 #include "saegt/core/error.hpp"
 #include "scenario.hpp"
@@ -187,6 +188,17 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   mission->add_flag("--quiet", quiet, "no progress lines");
   std::string mission_record;
+  saegt::cli::RenderRecordOptions render_opt;
+  auto* render_cmd = app.add_subcommand("render", "pictures of a recorded mission (MCAP)");
+  render_cmd->add_option("--record", render_opt.record_file, "an MCAP recording")
+      ->required()
+      ->check(CLI::ExistingFile);
+  render_cmd->add_option("--out", render_opt.out_dir, "output directory (created)")->required();
+  render_cmd
+      ->add_option("--every", render_opt.every,
+                   "a frame every N certificates (default 1; 0: final.png only)")
+      ->check(CLI::NonNegativeNumber);
+  render_cmd->add_option("--scout", render_opt.scout, "scout agent id (default scout)");
   mission->add_option("--record", mission_record,
                       "also write the mission as an MCAP recording (the channels saegt-gs record "
                       "writes over DDS; log times are sim time)");
@@ -281,6 +293,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*replay) return run_replay_command(case_path, out_path, summary);
+    if (*render_cmd) return saegt::cli::render_record(render_opt);
     if (*mission) {
       return run_mission_command(scenario_path, mission_out, mission_seed, frames,
                                  dump_certificates, quiet, controller, mission_record);

@@ -2,9 +2,9 @@
 #include "mission_record.hpp"
 
 #include "codec.hpp"
-#include "setup.hpp"
 #include "saegt/core/error.hpp"
 #include "service.hpp"
+#include "setup.hpp"
 #include "topics.hpp"
 
 namespace saegt::cli {

@@ -364,7 +364,7 @@ void write_series_png(const std::string& title, const std::vector<double>& itera
     cairo_rectangle(cr, margin_l, y0, w, h);
     cairo_stroke(cr);
     cairo_set_font_size(cr, 13);
-    cairo_move_to(cr, margin_l + 8, y0 + 18);
+    cairo_move_to(cr, margin_l + 30, y0 + 20);
     cairo_show_text(cr, label);
     if (v.size() >= 2) {
       set(cr, c);
