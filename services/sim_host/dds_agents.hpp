@@ -65,6 +65,8 @@ class DdsScout : public harness::ScoutEndpoint {
     return p;
   }
 
+  /// Readers matched on this agent's state topic (the agent itself, recorders, gateways).
+  int state_readers() const { return state_out_.matched(); }
   /// The scout's iteration as its last status said (0 before one).
   std::uint32_t iteration() const { return status_ ? status_->iteration() : 0; }
 
@@ -113,6 +115,8 @@ class DdsRover : public harness::RoverEndpoint {
 
   harness::RoverReply step(const mission::RoverTick& tick) override;
   harness::RoverReport report() override;
+  /// Readers matched on this agent's state topic.
+  int state_readers() const { return state_out_.matched(); }
   std::vector<core::Vec2> plan() const override;
 
  private:

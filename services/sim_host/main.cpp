@@ -41,6 +41,7 @@ struct Options {
   double agent_timeout_s = 30.0;
   bool realtime = false;
   double rate = 0.0;  // lockstep pacing, sim seconds per wall second (0: as fast as possible)
+  int observers = 0;  // readers besides the agent to wait for on each state topic
 };
 
 msg::MissionGoal goal_message(const scenario::Scenario& s, const std::string& agent,
@@ -79,6 +80,24 @@ int run(const scenario::Scenario& s, const Options& o,
   sim_host::DdsScout scout(link, o.agent);
   std::optional<sim_host::DdsRover> rover;
   if (s.rover) rover.emplace(link, "rover");
+  if (o.observers > 0) {
+    // Recorders and gateways started before the mission see it from its first tick: wait until
+    // each agent's state topic has them as well as the agent.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    auto ready = [&] {
+      return scout.state_readers() >= 1 + o.observers &&
+             (!rover || rover->state_readers() >= 1 + o.observers);
+    };
+    while (!ready() && std::chrono::steady_clock::now() < until && !transport::stop_requested()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (!ready()) {
+      events.publish(
+          msg::SEVERITY_WARN, msg::EVENT_STARTED,
+          "started without all " + std::to_string(o.observers) + " observer(s) matched after 10 s",
+          0);
+    }
+  }
   const auto wall0 = std::chrono::steady_clock::now();
   // The first completed tick (discovery, handshakes and the agents' first replies are before it).
   std::optional<std::chrono::steady_clock::time_point> first_tick;
@@ -153,6 +172,10 @@ int main(int argc, char** argv) {
   app.add_option("--rate", o.rate,
                  "lockstep pacing: at most this many sim seconds per wall second (default 0: as "
                  "fast as the agents answer)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--observers", o.observers,
+                 "before the first tick, wait (10 s at most) until this many readers besides the "
+                 "agent match each agent's state topic (recorders started first; default 0)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--realtime", o.realtime,
                "step every control period of wall time instead of in lockstep");

@@ -56,8 +56,10 @@ saegt_dds_test(InstalledTreeRunsAnywhere 56 180 integration)
 # domain of the play test.
 saegt_dds_test(FoxgloveClientWatchesASecureMissionThatIsRecorded 57 300 integration)
 saegt_dds_test(KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain 58 300 integration)
+saegt_dds_test(InProcessRecordingReadsWithMcapCoreAndRenders 60 300 integration)
 foreach(t FoxgloveClientWatchesASecureMissionThatIsRecorded
-          KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain)
+          KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain
+          InProcessRecordingReadsWithMcapCoreAndRenders)
   set_property(TEST dds.${t} APPEND PROPERTY FIXTURES_REQUIRED js_clients)
 endforeach()
 

@@ -7,8 +7,11 @@
 #include <regex>
 #include <sstream>
 
+#include "codec.hpp"
 #include "dds_support.hpp"
+#include "raw.hpp"
 #include "recording.hpp"
+#include "scenario.hpp"
 
 namespace saegt::test {
 namespace {
@@ -74,6 +77,8 @@ void expect_lossless_recording(const std::string& file, const nlohmann::json& me
                             "saegt/mission/goal", "saegt/scout/status"}) {
     EXPECT_TRUE(j["indexed"]["topics"].contains(topic)) << topic;
   }
+  // The recorder saw the mission from its first tick (the sim waited for it: --observers).
+  EXPECT_EQ(j["indexed"]["topics"]["saegt/scout/state"]["seq_min"], 0);
   // The last certificate of the mission is in the recording (epoch t has seq t - 1).
   EXPECT_EQ(j["indexed"]["topics"]["saegt/scout/safe_region"]["seq_max"].get<std::uint64_t>() + 1,
             metrics["time_steps"].get<std::uint64_t>());
@@ -199,6 +204,65 @@ TEST(Dds, KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain) {
   ASSERT_EQ(echo.wait(milliseconds(30000)).value_or(-1), 0) << echo.log();
   const auto sample = nlohmann::json::parse(echo.log().substr(0, echo.log().find('\n')));
   EXPECT_EQ(sample["header"]["mission_id"], "default/seed=7");
+}
+
+// `saegt mission --record`: the same channels from an in-process mission, read by @mcap/core,
+// and `saegt render --record` draws frames and the final picture from it.
+TEST(Dds, InProcessRecordingReadsWithMcapCoreAndRenders) {
+  const std::string dir = work_dir("mcap_inproc");
+  const std::string scenario = source("config/scenarios/rover_escort.yaml");
+  const CommandResult m =
+      run_command(bin("saegt"), {"mission", "--scenario", scenario, "--out", dir + "/run",
+                                 "--quiet", "--record", dir + "/rec.mcap"});
+  ASSERT_EQ(m.status, 0) << m.err;
+  const CommandResult r = node("mcap_check.js", {dir + "/rec.mcap"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = last_json_line(r.out);
+  const auto metrics = read_json(dir + "/run/metrics.json");
+  for (const char* reader : {"stream", "indexed"}) {
+    const auto& t = j[reader]["topics"];
+    for (const char* topic : {"saegt/scout/state", "saegt/rover/state", "saegt/scout/safe_region",
+                              "saegt/scout/map", "saegt/rover/plan", "saegt/mission/goal"}) {
+      ASSERT_TRUE(t.contains(topic)) << reader << " " << topic;
+      EXPECT_EQ(t[topic]["count"], t[topic]["decoded"]);
+    }
+    EXPECT_EQ(t["saegt/scout/safe_region"]["count"].get<std::uint64_t>(),
+              metrics["time_steps"].get<std::uint64_t>() - 1);
+    EXPECT_TRUE(t["saegt/scout/state"]["lossless"].get<bool>());
+  }
+  EXPECT_EQ(j["stream"]["metadata"]["saegt.mission"]["source"], "in-process");
+  const CommandResult render = run_command(bin("saegt"), {"render", "--record", dir + "/rec.mcap",
+                                                          "--out", dir + "/pics", "--every", "20"});
+  ASSERT_EQ(render.status, 0) << render.err;
+  EXPECT_GT(fs::file_size(dir + "/pics/final.png"), 10000u);
+  EXPECT_TRUE(fs::exists(dir + "/pics/frames/0001.png"));
+  EXPECT_NE(render.out.find("0 refused"), std::string::npos) << render.out;
+  // Negative control: a recording holding only a forged certificate (the whole grid, CRC
+  // correct) draws nothing: verification refuses it.
+  {
+    const scenario::Scenario sc = scenario::load_scenario(scenario);
+    msg::SafeRegion forged = fake_certificate(sc, 5);
+    forged.polygons({whole_grid_polygon(core::Grid(sc.grid))});
+    transport::seal(forged);
+    recording::Recorder rec(dir + "/forged.mcap", {"rover_escort/seed=7", "", "7", "test"});
+    transport::RawSample raw;
+    raw.cdr = transport::to_cdr(forged);
+    raw.agent_id = "scout";
+    raw.seq = 5;
+    rec.add("saegt/scout/safe_region", "saegt::msg::SafeRegion", raw, 1000);
+    rec.finish();
+  }
+  const CommandResult forged = run_command(
+      bin("saegt"), {"render", "--record", dir + "/forged.mcap", "--out", dir + "/bad"});
+  EXPECT_EQ(forged.status, 1) << forged.out << forged.err;
+  EXPECT_NE(forged.err.find("1 refused"), std::string::npos) << forged.err;
+  EXPECT_NE(forged.err.find("outside the union of the certified discs"), std::string::npos)
+      << forged.err;
+  EXPECT_FALSE(fs::exists(dir + "/bad/final.png"));
+  const CommandResult not_mcap = run_command(
+      bin("saegt"), {"render", "--record", dir + "/run/metrics.json", "--out", dir + "/bad2"});
+  EXPECT_EQ(not_mcap.status, 2) << not_mcap.err;
+  EXPECT_NE(not_mcap.err.find("--record"), std::string::npos) << not_mcap.err;
 }
 
 }  // namespace
