@@ -6,6 +6,8 @@
 // Frames reach a client through its bounded queue, which only the Asio thread drains, sending
 // while the connection buffers less than `buffered_limit` bytes: a slow client fills its queue
 // and loses (and counts) frames, and never holds up DDS or the other clients.
+#include <pthread.h>
+#include <sched.h>
 #include <websocketpp/config/asio_no_tls.hpp>
 #include <websocketpp/server.hpp>
 
@@ -91,6 +93,15 @@ class Gateway {
     server_.set_error_channels(websocketpp::log::elevel::fatal);
     server_.init_asio();
     server_.set_reuse_addr(true);
+    // No Nagle: small frames (statuses, states) would otherwise wait for the peer's delayed ACK
+    // (40 ms on Linux) behind a large one.
+    // (After accept: the socket-init handler runs before the socket is open.)
+    server_.set_tcp_post_init_handler([this](websocketpp::connection_hdl h) {
+      websocketpp::lib::error_code ec;
+      auto con = server_.get_con_from_hdl(h, ec);
+      websocketpp::lib::asio::error_code aec;
+      if (con) con->get_socket().set_option(websocketpp::lib::asio::ip::tcp::no_delay(true), aec);
+    });
     server_.set_validate_handler([this](websocketpp::connection_hdl h) { return validate(h); });
     server_.set_open_handler([this](websocketpp::connection_hdl h) { open(h); });
     server_.set_close_handler([this](websocketpp::connection_hdl h) { close(h); });
@@ -388,6 +399,10 @@ struct PendingView {
 // and building a grid never delay the raw samples.
 void view_loop(Gateway& gw, PendingView& pending, const ServeOptions& o, std::atomic<bool>& stop,
                const std::string& grid_topic, const std::string& scene_topic, long& refused) {
+  // Below the relay: SCHED_IDLE runs the views only on CPU time nothing else wants, so building
+  // them never delays a raw sample (measured: bench_gateway GatewayLatency).
+  sched_param idle{};
+  ::pthread_setschedparam(::pthread_self(), SCHED_IDLE, &idle);
   MissionView view(o.footprint_radius_m);
   const auto period =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.view_period_s));

@@ -17,3 +17,8 @@ saegt_benchmark(bench_planning bench_planning.cpp)
 target_link_libraries(bench_planning PRIVATE saegt_planning saegt_cli_lib)
 target_compile_definitions(bench_planning PRIVATE SAEGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 saegt_benchmark(bench_safety bench_safety.cpp)
+# websocketpp's client (Boost.Asio) is compiled in this file only.
+saegt_benchmark(bench_gateway bench_gateway.cpp)
+find_package(Boost REQUIRED COMPONENTS system)
+target_link_libraries(bench_gateway PRIVATE saegt_transport saegt_recording saegt_sim Boost::system)
+add_dependencies(bench_gateway saegt-gs)
