@@ -242,7 +242,8 @@ LaunchResult run_launch(const LaunchOptions& o) {
     std::vector<std::string> sim_args = {"--out", out.string()};
     if (o.rate > 0) sim_args.insert(sim_args.end(), {"--rate", std::to_string(o.rate)});
     if (o.realtime) sim_args.push_back("--realtime");
-    if (!o.record_file.empty()) sim_args.insert(sim_args.end(), {"--observers", "1"});
+    const int observers = o.observers >= 0 ? o.observers : (o.record_file.empty() ? 0 : 1);
+    if (observers > 0) sim_args.insert(sim_args.end(), {"--observers", std::to_string(observers)});
     start("saegt-sim", args(sim_args));
     start("saegt-scout", args({}));
     start("saegt-rover", args({}));

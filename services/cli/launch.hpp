@@ -35,6 +35,10 @@ struct LaunchOptions {
   /// Records the mission to this MCAP file with `saegt-gs record` (the ground-station identity),
   /// started and subscribed before the simulator; empty: no recording.
   std::string record_file;
+  /// Readers besides each agent that the simulator waits for on the agents' state topics before
+  /// its first tick (recorders and gateways started before the mission); -1: 1 with a
+  /// recording, else 0.
+  int observers = -1;
   std::ostream* progress = nullptr;
 };
 

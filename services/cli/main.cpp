@@ -236,6 +236,11 @@ int main(int argc, char** argv) {
                    "the simulator steps every control period of wall time (not lockstep)");
   launch->add_option("--record", launch_opt.record_file,
                      "record the mission to FILE.mcap (saegt-gs record, ground-station identity)");
+  launch
+      ->add_option("--observers", launch_opt.observers,
+                   "ground-station readers the simulator waits for before its first tick, so "
+                   "they see the mission from the start (default: 1 with --record, else 0)")
+      ->check(CLI::Range(0, 64));
   launch->add_option("--security", launch_opt.security_dir,
                      "DDS Security credentials (saegt security init; default: SAEGT_SECURITY, "
                      "else fresh ones in OUT/security/)");

@@ -52,7 +52,9 @@ struct ServeOptions {
   std::string scout = "scout";            ///< whose map and certificate the views show
   double duration_s = 0.0;                ///< 0: until SIGINT/SIGTERM
   std::size_t queue_limit = 4096;         ///< frames queued per client before new ones are dropped
-  std::size_t buffered_limit = 8u << 20;  ///< bytes a connection may buffer before we wait
+  /// Bytes a connection may buffer before its queue waits (websocketpp's buffer; the kernel's
+  /// send buffer is set to half of it, at most 4 MiB).
+  std::size_t buffered_limit = 8u << 20;
   double view_period_s = 0.2;             ///< at most one Grid and SceneUpdate per period
   double footprint_radius_m = 0.25;       ///< agent footprints drawn in the scene
 };

@@ -100,7 +100,11 @@ class Gateway {
       websocketpp::lib::error_code ec;
       auto con = server_.get_con_from_hdl(h, ec);
       websocketpp::lib::asio::error_code aec;
-      if (con) con->get_socket().set_option(websocketpp::lib::asio::ip::tcp::no_delay(true), aec);
+      if (!con) return;
+      con->get_socket().set_option(websocketpp::lib::asio::ip::tcp::no_delay(true), aec);
+      // The kernel's send buffer counts against the client's bound too (Linux doubles the value).
+      const int sndbuf = static_cast<int>(std::min<std::size_t>(o_.buffered_limit / 2, 4u << 20));
+      con->get_socket().set_option(websocketpp::lib::asio::socket_base::send_buffer_size(sndbuf), aec);
     });
     server_.set_validate_handler([this](websocketpp::connection_hdl h) { return validate(h); });
     server_.set_open_handler([this](websocketpp::connection_hdl h) { open(h); });

@@ -78,6 +78,12 @@ int main(int argc, char** argv) {
   srv->add_option("--scout", serve_opts.scout, "scout agent id whose map the views show");
   srv->add_option("--duration", serve_opts.duration_s, "seconds to serve (default: until SIGINT)")
       ->check(CLI::NonNegativeNumber);
+  srv->add_option("--client-queue", serve_opts.queue_limit,
+                  "frames queued per client before new ones are dropped and counted (default 4096)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 20));
+  srv->add_option("--client-buffer", serve_opts.buffered_limit,
+                  "bytes a client connection may buffer before its queue waits (default 8388608)")
+      ->check(CLI::Range(std::size_t{1024}, std::size_t{1} << 30));
   srv->add_option("--footprint", serve_opts.footprint_radius_m,
                   "radius of the agent footprints drawn, m (default 0.25)")
       ->check(CLI::PositiveNumber);

@@ -100,14 +100,18 @@ void expect_lossless_recording(const std::string& file, const nlohmann::json& me
 TEST(Dds, FoxgloveClientWatchesASecureMissionThatIsRecorded) {
   const std::string dir = work_dir("foxglove");
   const std::string sec = make_credentials(dir);
-  Process serve(bin("saegt-gs"), {"serve", "--port", "0", "--security", sec}, dir + "/serve.log");
+  // Small per-client bounds, so that the stalled companion client overflows within the mission.
+  Process serve(bin("saegt-gs"),
+                {"serve", "--port", "0", "--security", sec, "--client-queue", "16",
+                 "--client-buffer", "16384"},
+                dir + "/serve.log");
   const int port = served_port(serve);
   ASSERT_GT(port, 0) << serve.log();
   // Paced so that the client connects while the mission runs (the default mission is ~220 s of
   // sim time: about 6 s at rate 40).
   Process launch(bin("saegt"),
                  {"launch", "--scenario", kScenario, "--out", dir + "/run", "--security", sec,
-                  "--rate", "40", "--record", dir + "/rec.mcap"},
+                  "--rate", "40", "--record", dir + "/rec.mcap", "--observers", "2"},
                  dir + "/launch.log");
   // Once the mission has certified something (an echo exits on the first certificate), a client
   // that connects must decode one within 1 s.
@@ -115,13 +119,14 @@ TEST(Dds, FoxgloveClientWatchesASecureMissionThatIsRecorded) {
       bin("saegt-gs"),
       {"echo", "saegt/scout/safe_region", "--count", "1", "--timeout", "30", "--security", sec});
   ASSERT_EQ(echo.status, 0) << echo.err;
-  const CommandResult c =
-      node("foxglove_client.js", {"ws://127.0.0.1:" + std::to_string(port),
-                                  "saegt/scout/safe_region", "--samples", "5", "--timeout", "30"});
+  const CommandResult c = node("foxglove_client.js",
+                               {"ws://127.0.0.1:" + std::to_string(port), "saegt/scout/safe_region",
+                                "--samples", "20", "--timeout", "30", "--slow-companion"});
   ASSERT_EQ(c.status, 0) << c.out << c.err;
   const auto j = last_json_line(c.out);
   EXPECT_EQ(j["subprotocol"], "foxglove.websocket.v1");
-  ASSERT_GE(j["samples"].size(), 5u);
+  EXPECT_EQ(j["after_unsubscribe"], 0);
+  ASSERT_GE(j["samples"].size(), 20u);
   const auto& first = j["samples"][0];
   EXPECT_EQ(first["mission_id"], "default/seed=7");
   EXPECT_EQ(first["first_bytes"], nlohmann::json({0, 1, 0, 0}));  // CDR little-endian header
@@ -147,7 +152,12 @@ TEST(Dds, FoxgloveClientWatchesASecureMissionThatIsRecorded) {
 
   ASSERT_EQ(launch.wait(milliseconds(120000)).value_or(-1), 0) << launch.log();
   serve.stop();
-  EXPECT_NE(serve.log().find("0 dropped"), std::string::npos) << serve.log();
+  // The stalled client lost frames (counted); the live one got everything it asked for above,
+  // and the recording below has no gap: nothing upstream waited for the slow client.
+  std::smatch dropped;
+  const std::string slog = serve.log();
+  ASSERT_TRUE(std::regex_search(slog, dropped, std::regex("([0-9]+) dropped"))) << slog;
+  EXPECT_GT(std::stol(dropped[1]), 0) << slog;
   expect_lossless_recording(dir + "/rec.mcap", read_json(dir + "/run/metrics.json"));
 }
 

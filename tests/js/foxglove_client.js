@@ -3,7 +3,12 @@
 // foxglove.SceneUpdate channels, decodes what arrives with the advertised schemas, and prints one
 // JSON object. Exits 1 when it has not got everything within the timeout.
 //
-//   node foxglove_client.js URL TOPIC [--timeout S] [--samples N]
+//   node foxglove_client.js URL TOPIC [--timeout S] [--samples N] [--slow-companion]
+//
+// Once it has what it wants it unsubscribes from TOPIC and counts what still arrives on that
+// subscription for 500 ms (after_unsubscribe, expected 0). --slow-companion opens a second
+// connection that subscribes to every channel and never reads its socket (a stalled client):
+// the gateway must drop that client's frames, not stall this one.
 "use strict";
 const { FoxgloveClient } = require("@foxglove/ws-protocol");
 const { WebSocket } = require("ws");
@@ -18,6 +23,7 @@ const arg = (name, d) => {
 };
 const timeoutS = arg("--timeout", 10);
 const wanted = arg("--samples", 1);
+const slowCompanion = process.argv.includes("--slow-companion");
 
 const t0 = process.hrtime.bigint();
 const ms = () => Number(process.hrtime.bigint() - t0) / 1e6;
@@ -27,6 +33,14 @@ const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
 const client = new FoxgloveClient({ ws });
 const subs = new Map();  // subscription id -> {kind, channel, reader}
 
+let topicSub = null, unsubscribed = false;
+out.after_unsubscribe = 0;
+function finish() {
+  // Unsubscribe, then listen a little longer: nothing more may arrive on that subscription.
+  unsubscribed = true;
+  client.unsubscribe(topicSub);
+  setTimeout(() => done(0), 500);
+}
 function done(code) {
   out.elapsed_ms = ms();
   process.stdout.write(JSON.stringify(out) + "\n");
@@ -46,7 +60,8 @@ client.on("advertise", (channels) => {
     if (c.topic === topic) {
       if (c.encoding !== "cdr" || c.schemaEncoding !== "omgidl") throw new Error("not CDR");
       const reader = new MessageReader(c.schemaName, parseIDL(c.schema));
-      subs.set(client.subscribe(c.id), { kind: "cdr", channel: c, reader });
+      topicSub = client.subscribe(c.id);
+      subs.set(topicSub, { kind: "cdr", channel: c, reader });
     } else if (c.schemaName === "foxglove.Grid" || c.schemaName === "foxglove.SceneUpdate") {
       JSON.parse(c.schema);  // the advertised JSON schema parses
       subs.set(client.subscribe(c.id), { kind: c.schemaName, channel: c });
@@ -58,6 +73,7 @@ client.on("message", ({ subscriptionId, timestamp, data }) => {
   if (!s) return;
   const bytes = new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
   if (s.kind === "cdr") {
+    if (unsubscribed) { out.after_unsubscribe += 1; return; }
     const v = s.reader.readMessage(bytes);
     // header.stamp_ns is the sender's CLOCK_MONOTONIC; Node's hrtime is CLOCK_MONOTONIC too.
     const latencyUs = Number(process.hrtime.bigint() - BigInt(v.header.stamp_ns)) / 1e3;
@@ -78,8 +94,19 @@ client.on("message", ({ subscriptionId, timestamp, data }) => {
     out.scene = { at_ms: ms(), entities: u.entities.map((e) => e.id),
                   lines: u.entities.reduce((n, e) => n + e.lines.length, 0) };
   }
-  if (out.samples.length >= wanted && out.grid && out.scene) {
+  if (!unsubscribed && out.samples.length >= wanted && out.grid && out.scene) {
     clearTimeout(timer);
-    done(0);
+    finish();
   }
 });
+
+if (slowCompanion) {
+  // A client that subscribes to everything and then stops reading: its TCP window fills, the
+  // gateway's buffer for it fills, and its queue overflows.
+  const slowWs = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+  const slow = new FoxgloveClient({ ws: slowWs });
+  slow.on("advertise", (channels) => {
+    for (const c of channels) slow.subscribe(c.id);
+    slowWs._socket.pause();
+  });
+}
