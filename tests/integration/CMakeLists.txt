@@ -57,6 +57,7 @@ saegt_dds_test(InstalledTreeRunsAnywhere 56 180 integration)
 saegt_dds_test(FoxgloveClientWatchesASecureMissionThatIsRecorded 57 300 integration)
 saegt_dds_test(KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain 58 300 integration)
 saegt_dds_test(InProcessRecordingReadsWithMcapCoreAndRenders 60 300 integration)
+saegt_dds_test(RecorderKeepsUpWithPaperNavigationB 61 600 integration slow)
 foreach(t FoxgloveClientWatchesASecureMissionThatIsRecorded
           KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain
           InProcessRecordingReadsWithMcapCoreAndRenders)

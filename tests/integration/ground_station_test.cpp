@@ -275,5 +275,32 @@ TEST(Dds, InProcessRecordingReadsWithMcapCoreAndRenders) {
   EXPECT_NE(not_mcap.err.find("--record"), std::string::npos) << not_mcap.err;
 }
 
+// The recorder keeps up with a long mission over DDS: paper_navigation_b, secure, full speed
+// (about 40 000 lockstep ticks): no gap on any topic, from tick 0 to the last certificate.
+TEST(Dds, RecorderKeepsUpWithPaperNavigationB) {
+  const std::string dir = work_dir("mcap_nav_b");
+  const std::string sec = make_credentials(dir);
+  const CommandResult launch = run_command(
+      bin("saegt"),
+      {"launch", "--scenario", source("config/scenarios/paper_navigation_b.yaml"), "--out",
+       dir + "/run", "--security", sec, "--record", dir + "/rec.mcap", "--quiet"});
+  ASSERT_EQ(launch.status, 0) << launch.out << launch.err;
+  const recording::FileInfo info = recording::inspect(dir + "/rec.mcap");
+  ASSERT_TRUE(info.report.complete) << info.report.stopped_because;
+  std::uint64_t messages = 0;
+  for (const auto& [topic, t] : info.topics) {
+    EXPECT_EQ(t.gaps, 0u) << topic;
+    messages += t.count;
+  }
+  const auto metrics = read_json(dir + "/run/metrics.json");
+  EXPECT_EQ(info.topics.at("saegt/scout/state").first_seq, 0u);
+  EXPECT_EQ(info.topics.at("saegt/scout/state").count, metrics["ticks"].get<std::uint64_t>() + 1);
+  EXPECT_EQ(info.topics.at("saegt/scout/safe_region").last_seq + 1,
+            metrics["time_steps"].get<std::uint64_t>());
+  EXPECT_LT(info.file_bytes, info.payload_bytes / 2);
+  std::cout << "paper_navigation_b: " << messages << " messages, " << info.file_bytes
+            << " bytes for " << info.payload_bytes << " bytes of CDR\n";
+}
+
 }  // namespace
 }  // namespace saegt::test

@@ -1,0 +1,2 @@
+saegt_unit_test(ground_station_test foxglove_views_test.cpp)
+target_link_libraries(ground_station_test PRIVATE saegt_gs_views)
