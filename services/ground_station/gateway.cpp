@@ -104,7 +104,8 @@ class Gateway {
       con->get_socket().set_option(websocketpp::lib::asio::ip::tcp::no_delay(true), aec);
       // The kernel's send buffer counts against the client's bound too (Linux doubles the value).
       const int sndbuf = static_cast<int>(std::min<std::size_t>(o_.buffered_limit / 2, 4u << 20));
-      con->get_socket().set_option(websocketpp::lib::asio::socket_base::send_buffer_size(sndbuf), aec);
+      con->get_socket().set_option(websocketpp::lib::asio::socket_base::send_buffer_size(sndbuf),
+                                   aec);
     });
     server_.set_validate_handler([this](websocketpp::connection_hdl h) { return validate(h); });
     server_.set_open_handler([this](websocketpp::connection_hdl h) { open(h); });
@@ -119,14 +120,13 @@ class Gateway {
     websocketpp::lib::asio::error_code aec;
     websocketpp::lib::error_code ec;
     const auto address = websocketpp::lib::asio::ip::make_address(o_.address, aec);
-    if (ec)
-      throw core::ConfigError("--address: got \"" + o_.address + "\", expected an IP address");
+    if (aec) throw core::ConfigError("--address", "\"" + o_.address + "\"", "an IP address");
     server_.listen(
         websocketpp::lib::asio::ip::tcp::endpoint(address, static_cast<unsigned short>(o_.port)),
         ec);
     if (ec) {
-      throw core::ConfigError("--port: got " + std::to_string(o_.port) +
-                              ", expected a free port on " + o_.address + " (" + ec.message() +
+      throw core::ConfigError("--port", std::to_string(o_.port),
+                              "a free port on " + o_.address + " (" + ec.message() +
                               ")");
     }
     server_.start_accept();
@@ -389,10 +389,11 @@ class Gateway {
   std::vector<double> latency_us_;
 };
 
-// What the view thread has still to look at: every map tile, the latest of everything else.
+// What the view thread has still to look at: the latest of each map tile and of everything else
+// (bounded by the number of tiles and agents however long the view thread waits for CPU).
 struct PendingView {
   std::mutex m;
-  std::vector<msg::TraversabilityMap> tiles;
+  std::map<std::uint32_t, msg::TraversabilityMap> tiles;
   std::optional<transport::RawSample> region, frontier, subgoal;
   std::map<std::string, transport::RawSample> states, plans;
   bool any = false;
@@ -412,7 +413,7 @@ void view_loop(Gateway& gw, PendingView& pending, const ServeOptions& o, std::at
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.view_period_s));
   while (!stop) {
     std::this_thread::sleep_for(period);
-    std::vector<msg::TraversabilityMap> tiles;
+    std::map<std::uint32_t, msg::TraversabilityMap> tiles;
     std::optional<transport::RawSample> region, frontier, subgoal;
     std::map<std::string, transport::RawSample> states, plans;
     {
@@ -426,7 +427,7 @@ void view_loop(Gateway& gw, PendingView& pending, const ServeOptions& o, std::at
       plans.swap(pending.plans);
       pending.any = false;
     }
-    for (const auto& t : tiles) view.add(t);
+    for (const auto& [id, t] : tiles) view.add(t);
     if (region) {
       msg::SafeRegion m;
       std::string why = "does not decode";
@@ -529,7 +530,8 @@ int serve(const transport::ParticipantOptions& participant, const ServeOptions& 
         std::lock_guard<std::mutex> lock(pending.m);
         const bool scouts = s.agent_id == o.scout;
         if (tile) {
-          pending.tiles.push_back(std::move(*tile));
+          const std::uint32_t id = tile->tile_id();
+          pending.tiles[id] = std::move(*tile);
         } else if (type == "saegt::msg::SafeRegion" && scouts) {
           pending.region = std::move(s);
         } else if (type == "saegt::msg::Frontier" && scouts) {

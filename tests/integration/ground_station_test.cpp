@@ -107,6 +107,14 @@ TEST(Dds, FoxgloveClientWatchesASecureMissionThatIsRecorded) {
                 dir + "/serve.log");
   const int port = served_port(serve);
   ASSERT_GT(port, 0) << serve.log();
+  // Loopback only: the WebSocket listener and the DDS sockets alike.
+  for (const std::string& a : socket_addresses(serve.pid())) {
+    EXPECT_EQ(a.rfind("0100007F:", 0), 0u) << "serve bound to " << a;
+  }
+  const CommandResult bad_address =
+      run_command(bin("saegt-gs"), {"serve", "--address", "nope", "--security", sec});
+  EXPECT_EQ(bad_address.status, 2);
+  EXPECT_NE(bad_address.err.find("--address"), std::string::npos) << bad_address.err;
   // Paced so that the client connects while the mission runs (the default mission is ~220 s of
   // sim time: about 6 s at rate 40).
   Process launch(bin("saegt"),
