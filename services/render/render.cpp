@@ -142,17 +142,22 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
   cairo_set_line_width(cr, 1.0);
   cairo_rectangle(cr, x0, y0, map_w, map_h);
   cairo_stroke(cr);
-  auto polyline = [&](const std::vector<core::Vec2>& pts, Rgb c, double w) {
-    if (pts.size() < 2) return;
-    set(cr, c);
-    cairo_set_line_width(cr, w);
-    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  // The cairo path through `pts` (closed for rings).
+  auto trace = [&](const std::vector<core::Vec2>& pts, bool closed) {
     const auto [sx, sy] = px(pts.front());
     cairo_move_to(cr, sx, sy);
     for (std::size_t i = 1; i < pts.size(); ++i) {
       const auto [qx, qy] = px(pts[i]);
       cairo_line_to(cr, qx, qy);
     }
+    if (closed) cairo_close_path(cr);
+  };
+  auto polyline = [&](const std::vector<core::Vec2>& pts, Rgb c, double w) {
+    if (pts.size() < 2) return;
+    set(cr, c);
+    cairo_set_line_width(cr, w);
+    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+    trace(pts, false);
     cairo_stroke(cr);
   };
   auto dot = [&](core::Vec2 p, Rgb c, double r) {
@@ -164,26 +169,14 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
   auto fill_ring = [&](const std::vector<core::Vec2>& ring, Rgb c, double alpha) {
     if (ring.size() < 3) return;
     cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha);
-    const auto [sx, sy] = px(ring.front());
-    cairo_move_to(cr, sx, sy);
-    for (std::size_t i = 1; i < ring.size(); ++i) {
-      const auto [qx, qy] = px(ring[i]);
-      cairo_line_to(cr, qx, qy);
-    }
-    cairo_close_path(cr);
+    trace(ring, true);
     cairo_fill(cr);
   };
   auto stroke_ring = [&](const std::vector<core::Vec2>& ring, Rgb c, double w) {
     if (ring.size() < 3) return;
     set(cr, c);
     cairo_set_line_width(cr, w);
-    const auto [sx, sy] = px(ring.front());
-    cairo_move_to(cr, sx, sy);
-    for (std::size_t i = 1; i < ring.size(); ++i) {
-      const auto [qx, qy] = px(ring[i]);
-      cairo_line_to(cr, qx, qy);
-    }
-    cairo_close_path(cr);
+    trace(ring, true);
     cairo_stroke(cr);
   };
   // Only outlined: shading everything uncertified would paint unknown ground as if unsafe.
