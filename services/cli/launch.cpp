@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -47,12 +48,17 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const 
             const std::vector<std::pair<std::string, std::string>>& env) {
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error(log + ": cannot write (" + std::strerror(errno) + ")");
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fd);
     throw std::runtime_error("fork failed: " + std::string(std::strerror(errno)));
   }
   if (pid == 0) {
+    // A launch killed with SIGKILL cannot stop its children: the kernel sends them SIGTERM when
+    // it dies (and a child whose parent is already gone exits at once).
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(128 + SIGTERM);
     ::dup2(fd, STDOUT_FILENO);
     ::dup2(fd, STDERR_FILENO);
     for (const auto& [k, v] : env) {

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <random>
+#include <set>
 #include <utility>
 
 #include "saegt/core/error.hpp"
@@ -137,6 +139,36 @@ class Node {
   const std::string* file_;
 };
 
+// Every mapping of the document, recursively: a key given twice is an error (yaml-cpp keeps both
+// pairs and lookups see only the first, so the second would be ignored silently).
+// Nesting is bounded (a scenario is at most a few levels deep; an alias that contains itself
+// would be infinite).
+void reject_duplicate_keys(const YAML::Node& n, const std::string& path, const std::string& file,
+                           int depth = 0) {
+  constexpr int kMaxDepth = 32;
+  if (depth > kMaxDepth) {
+    throw ConfigError(file + ": " + (path.empty() ? std::string("document") : path),
+                      "nesting deeper than " + std::to_string(kMaxDepth) + " levels",
+                      "a scenario mapping a few levels deep");
+  }
+  if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      reject_duplicate_keys(n[i], path + "[" + std::to_string(i) + "]", file, depth + 1);
+    }
+    return;
+  }
+  if (!n.IsMap()) return;
+  std::set<std::string> seen;
+  for (const auto& kv : n) {
+    const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+    const std::string at = path.empty() ? k : path + "." + k;
+    if (!seen.insert(k).second) {
+      throw ConfigError(file + ": " + at, "a second value", "each key once (duplicate key)");
+    }
+    reject_duplicate_keys(kv.second, at, file, depth + 1);
+  }
+}
+
 std::string dir_of(const std::string& path) {
   const auto slash = path.find_last_of('/');
   return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
@@ -260,6 +292,12 @@ void Scenario::validate() const {
 
 Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> seed) {
   YAML::Node doc;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw ConfigError(path,
+                      std::filesystem::exists(path, ec) ? "not a regular file" : "no such file",
+                      "a readable scenario YAML file");
+  }
   try {
     doc = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
@@ -268,6 +306,7 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
     throw ConfigError(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " +
                       e.msg);
   }
+  reject_duplicate_keys(doc, "", path);
   Scenario s;
   s.source = path;
   const Node root(doc, "", &s.source);
@@ -369,7 +408,11 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   const Node sa = root.at("saegt");
   sa.expect_map({"beta", "beta_convention", "L", "lipschitz_margin", "h", "n_frontier",
                  "safe_update", "kernel", "truncation_tolerance"});
-  ep.safety.beta = sa.at("beta").number();
+  const Node beta = sa.at("beta");
+  ep.safety.beta = beta.number();
+  if (!(ep.safety.beta > 0.0)) {
+    beta.fail("a confidence scaling > 0 (beta = 0 would certify on the GP mean alone)");
+  }
   if (auto bc = sa.find("beta_convention")) {
     ep.safety.beta_convention = bc->choice({"sqrt", "linear"}) == "sqrt"
                                     ? safety::BetaConvention::kSqrt
@@ -377,13 +420,26 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   }
   ep.safety.h = sa.at("h").number();
   const Node Lnode = sa.at("L");
-  if (auto m = sa.find("lipschitz_margin")) s.lipschitz_margin = m->number();
-  if (Lnode.present() && Lnode.describe() == "\"auto\"") {
+  const bool auto_L = Lnode.present() && Lnode.describe() == "\"auto\"";
+  if (auto m = sa.find("lipschitz_margin")) {
+    s.lipschitz_margin = m->number();
+    if (auto_L && !(s.lipschitz_margin >= 1.0)) {
+      m->fail(
+          "a factor >= 1 with L: auto (below 1, L would be smaller than the terrain's proven "
+          "bound and the certificate unsound)");
+    }
+  }
+  if (auto_L) {
     ep.safety.lipschitz = s.lipschitz_margin * s.terrain->lipschitz_bound();
   } else {
     ep.safety.lipschitz = Lnode.number() * s.lipschitz_margin;
   }
-  ep.n_frontier = sa.at("n_frontier").int32();
+  const Node nf = sa.at("n_frontier");
+  ep.n_frontier = nf.int32();
+  if (ep.goal && ep.n_frontier < 1) {
+    // The subgoal is chosen among the n_frontier frontier cells nearest the goal: none, ever.
+    nf.fail("an integer >= 1 with a goal (0 leaves no frontier cell to choose a subgoal from)");
+  }
   if (auto su = sa.find("safe_update")) {
     ep.safety.safe_update = su->choice({"one_hop", "closure"}) == "one_hop"
                                 ? safety::SafeUpdate::kOneHop

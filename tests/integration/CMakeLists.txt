@@ -58,6 +58,7 @@ saegt_dds_test(FoxgloveClientWatchesASecureMissionThatIsRecorded 57 300 integrat
 saegt_dds_test(KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain 58 300 integration)
 saegt_dds_test(InProcessRecordingReadsWithMcapCoreAndRenders 60 300 integration)
 saegt_dds_test(RecorderKeepsUpWithPaperNavigationB 61 600 integration slow)
+saegt_dds_test(LaunchKilledWithSigkillTakesItsChildrenAlong 62 120 integration)
 foreach(t FoxgloveClientWatchesASecureMissionThatIsRecorded
           KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain
           InProcessRecordingReadsWithMcapCoreAndRenders)
@@ -70,3 +71,10 @@ target_link_libraries(cli_process_test PRIVATE saegt_test_support nlohmann_json:
                       GTest::gtest GTest::gtest_main saegt_warnings)
 add_dependencies(cli_process_test saegt)
 gtest_discover_tests(cli_process_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)
+
+# The bad-input corpus (malformed scenarios and files): exit 2, one line, nothing written.
+add_executable(bad_input_test bad_input_test.cpp)
+target_link_libraries(bad_input_test PRIVATE saegt_test_support GTest::gtest GTest::gtest_main
+                      saegt_warnings)
+add_dependencies(bad_input_test saegt)
+gtest_discover_tests(bad_input_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)

@@ -141,6 +141,11 @@ TEST(MissionCli, ExitCodesAndBadScenarios) {
       {"width: 1.1", "width: 0", "terrain.ridges[0].width"},
       {"width: 1.2}", "width: -1}", "terrain.bumps[0].width"},
       {"max_iterations: 400", "max_iterations: 2.5", "mission.max_iterations"},
+      // Values that used to run (and fail) instead of being refused, and duplicate keys that
+      // used to be ignored silently (yaml-cpp keeps the first).
+      {"n_frontier: 10", "n_frontier: 0", "saegt.n_frontier"},
+      {"beta: 9", "beta: 9\n  beta: 4", "saegt.beta"},
+      {"name: default", "name: default\nseed: 3\nseed: 4", "seed"},
   };
   for (const Case& c : cases) {
     const std::string path = write_variant(c.from, c.to);

@@ -304,5 +304,69 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
   EXPECT_GT(moved, 0.3) << rover.log();
 }
 
+// The children of a process, from /proc (pid, with its parent pid in field 4 of /proc/PID/stat).
+std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || !std::all_of(name.begin(), name.end(), ::isdigit)) continue;
+    std::ifstream f(e.path() / "stat");
+    std::string stat;
+    std::getline(f, stat);
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    char state = 0;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent) out.push_back(static_cast<pid_t>(std::stol(name)));
+  }
+  return out;
+}
+
+bool alive(pid_t pid) {
+  return ::kill(pid, 0) == 0;
+}
+
+// `saegt launch` killed with SIGKILL cannot stop its children itself: they get SIGTERM from the
+// kernel (PR_SET_PDEATHSIG) and leave. Negative control: before the fix they kept running.
+TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
+  const std::string dir = work_dir("launch_kill9");
+  Process launch(bin("saegt"),
+                 {"launch", "--scenario", kScenario, "--out", dir + "/run", "--insecure", "--rate",
+                  "5", "--quiet"},
+                 dir + "/launch.log");
+  std::vector<pid_t> kids;
+  ASSERT_TRUE(eventually(
+      [&] {
+        kids = children_of(launch.pid());
+        return kids.size() == 3;
+      },
+      milliseconds(20000)))
+      << "launch started " << kids.size() << " children";
+  const auto t0 = Clock::now();
+  ::kill(launch.pid(), SIGKILL);
+  ASSERT_TRUE(launch.wait(milliseconds(5000)).has_value());
+  const bool gone = eventually(
+      [&] {
+        return std::none_of(kids.begin(), kids.end(), [](pid_t p) {
+          // A child that exited is reaped by init (it was re-parented): gone or a zombie.
+          if (!alive(p)) return false;
+          std::ifstream f("/proc/" + std::to_string(p) + "/stat");
+          std::string stat;
+          std::getline(f, stat);
+          const auto close = stat.rfind(')');
+          return close == std::string::npos || stat[close + 2] != 'Z';
+        });
+      },
+      milliseconds(10000));
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  EXPECT_TRUE(gone) << "children of a SIGKILLed launch still run";
+  std::cout << "children of a SIGKILLed launch gone after " << ms << " ms\n";
+  for (pid_t p : kids) {
+    if (alive(p)) ::kill(p, SIGKILL);  // never leave them behind, whatever the result
+  }
+}
+
 }  // namespace
 }  // namespace saegt::test

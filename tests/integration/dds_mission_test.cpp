@@ -127,7 +127,8 @@ TEST(Dds, ProcessesBindOnlyLoopback) {
   Process scout(bin("saegt-scout"), {"--scenario", kScenario, "--linger", "30", "--security", sec},
                 dir + "/scout.log");
   Process sim(bin("saegt-sim"), {"--scenario", kScenario, "--security", sec}, dir + "/sim.log");
-  Process gs(bin("saegt-gs"), {"record", "--out", dir + "/rec.jsonl", "--duration", "30", "--security", sec},
+  Process gs(bin("saegt-gs"),
+             {"record", "--out", dir + "/rec.jsonl", "--duration", "30", "--security", sec},
              dir + "/gs.log");
   int sockets = 0;
   // The sim's participant is up once it has its sockets (or it already finished).

@@ -402,7 +402,8 @@ TEST(Dds, GroundStationIdentityReadsButCannotWrite) {
   ASSERT_EQ(echo.wait(milliseconds(10000)).value_or(-1), 0) << echo.log();
   const auto line = nlohmann::json::parse(echo.log().substr(0, echo.log().find('\n')));
   EXPECT_EQ(line["epoch"].get<std::uint64_t>(), mission.final_epoch);
-  Process rec(bin("saegt-gs"), {"record", "--out", dir + "/rec.jsonl", "--duration", "2", "--security", sec},
+  Process rec(bin("saegt-gs"),
+              {"record", "--out", dir + "/rec.jsonl", "--duration", "2", "--security", sec},
               dir + "/rec.log");
   ASSERT_EQ(rec.wait(milliseconds(10000)).value_or(-1), 0) << rec.log();
   std::ifstream f(dir + "/rec.jsonl");
