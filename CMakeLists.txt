@@ -50,6 +50,17 @@ endforeach()
 # back to where it was built.
 add_compile_options(-ffile-prefix-map=${PROJECT_SOURCE_DIR}/=)
 
+# libFuzzer targets under ASan and UBSan (clang): every project file is instrumented for coverage.
+option(SAEGT_FUZZ "Build the libFuzzer targets (tests/fuzz; needs clang)" OFF)
+if(SAEGT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SAEGT_FUZZ: got compiler ${CMAKE_CXX_COMPILER_ID}, expected Clang "
+                        "(cmake --preset fuzz)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -67,4 +78,7 @@ install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 if(BUILD_TESTING OR SAEGT_BUILD_BENCHMARKS)
   add_subdirectory(tests)
+endif()
+if(SAEGT_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -459,12 +459,19 @@ void Writer::close() {
 // ---------------------------------------------------------------------------------------------
 // Reader.
 
-Reader::Reader(const std::string& path) {
+namespace {
+std::string file_contents(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open " + path);
   std::ostringstream ss;
   ss << in.rdbuf();
-  bytes_ = ss.str();
+  return ss.str();
+}
+}  // namespace
+
+Reader::Reader(const std::string& path) : Reader(file_contents(path), path) {}
+
+Reader::Reader(std::string bytes, const std::string& path) : bytes_(std::move(bytes)) {
   if (bytes_.size() < 8 + 9 || std::memcmp(bytes_.data(), kMagic, 8) != 0) {
     throw std::runtime_error(path + ": not an MCAP file (no magic)");
   }
@@ -545,11 +552,16 @@ bool Reader::records(const std::string& data, std::size_t begin, std::size_t end
           const std::string compression = r.str();
           const std::uint64_t stored = r.u64();
           r.need(stored);
-          if (size > (std::uint64_t{1} << 32)) throw Malformed("chunk larger than 4 GiB");
+          // Our chunks are 1 MiB; 512 MiB bounds what a forged size can make us allocate.
+          if (size > (std::uint64_t{512} << 20)) throw Malformed("chunk larger than 512 MiB");
           std::string plain;
           if (compression.empty()) {
+            if (size != stored) throw Malformed("stored chunk whose sizes differ");
             plain = data.substr(r.at, stored);
           } else if (compression == "zstd") {
+            if (ZSTD_getFrameContentSize(data.data() + r.at, stored) != size) {
+              throw Malformed("zstd frame size differs from the chunk's uncompressed_size");
+            }
             plain.resize(size);
             const std::size_t n = ZSTD_decompress(plain.data(), size, data.data() + r.at, stored);
             if (ZSTD_isError(n) || n != size) throw Malformed("zstd chunk does not decompress");

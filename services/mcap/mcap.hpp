@@ -157,6 +157,8 @@ class Reader {
   /// Reads the whole file into memory. @throws std::runtime_error when it cannot be opened or
   /// does not begin with the MCAP magic and a Header.
   explicit Reader(const std::string& path);
+  /// The same for a file already in memory (`name` appears in errors).
+  Reader(std::string bytes, const std::string& name);
 
   using OnMessage = std::function<void(const Channel&, const Schema*, const Message&)>;
   /// Calls `on_message` for every message in file order. Never throws on a damaged file: it

@@ -272,7 +272,10 @@ std::optional<mission::CertificateClaim> decode_safe_region(const msg::SafeRegio
     return std::nullopt;
   }
   const long long cap = std::min<long long>(max_cells, core::GridParams::kMaxCells);
-  if (gm.nx() < 1 || gm.ny() < 1 || static_cast<long long>(gm.nx()) * gm.ny() > cap) {
+  // In 64-bit unsigned arithmetic: two 32-bit factors cannot overflow it (in long long they could,
+  // and a wrapped product would pass the cap: found by fuzz_certificate).
+  if (gm.nx() < 1 || gm.ny() < 1 ||
+      static_cast<unsigned long long>(gm.nx()) * gm.ny() > static_cast<unsigned long long>(cap)) {
     why = "grid.nx, grid.ny: got " + str(gm.nx()) + " x " + str(gm.ny()) +
           ", expected >= 1 each and at most " + str(cap) + " cells";
     return std::nullopt;

@@ -184,6 +184,26 @@ TEST(SafeRegion, ValidationNamesTheField) {
   EXPECT_TRUE(decode_safe_region(m, &f.gp, why).has_value()) << why;
 }
 
+// Regression (fuzz_certificate, tests/fuzz): nx * ny overflowed a signed 64-bit product, so a
+// wrapped cell count could pass the cap. Without an expected grid, as `saegt-gs render` and the
+// Foxglove views decode.
+TEST(SafeRegion, CellCountThatOverflowsIsRefused) {
+  const Fixture f;
+  const core::Grid grid(f.gp);
+  const safety::Certificate cert(grid, f.discs);
+  for (const auto& [nx, ny] : {std::pair<std::uint32_t, std::uint32_t>{3285267628u, 3254779935u},
+                               {4294967295u, 4294967295u},
+                               {4294967295u, 2u}}) {
+    msg::SafeRegion m = f.encode(cert);
+    m.grid().nx(nx);
+    m.grid().ny(ny);
+    seal(m);
+    std::string why;
+    EXPECT_FALSE(decode_safe_region(m, nullptr, why, 4'000'000).has_value()) << nx << " x " << ny;
+    EXPECT_EQ(why.rfind("grid.nx, grid.ny", 0), 0u) << why;
+  }
+}
+
 // The decoded discs are exactly safety::quantise_down of the scout's: what the scout builds its
 // polygons from is what every receiver verifies.
 TEST(SafeRegion, DecodedDiscsAreTheQuantisedCertificate) {
