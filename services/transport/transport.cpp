@@ -2,6 +2,7 @@
 #include "transport.hpp"
 
 #include <fastrtps/rtps/common/SerializedPayload.h>
+#include <tinyxml2.h>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -21,8 +22,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
-#include <limits>
 #include <ctime>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <set>
@@ -284,6 +285,28 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
   // load_profiles() first (Fast DDS otherwise never reads the XML for the default QoS), then our
   // file, which must parse.
   factory->load_profiles();
+  // Checked first with tinyxml2 (the parser Fast DDS itself uses), so that a missing or
+  // malformed file is one line naming it and the line at fault (exit 2), without Fast DDS's log.
+  {
+    tinyxml2::XMLDocument doc;
+    const tinyxml2::XMLError e = doc.LoadFile(file.c_str());
+    if (e == tinyxml2::XML_ERROR_FILE_NOT_FOUND ||
+        e == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED ||
+        e == tinyxml2::XML_ERROR_FILE_READ_ERROR) {
+      throw core::ConfigError("SAEGT_DDS_PROFILE", "'" + file + "' (" + doc.ErrorName() + ")",
+                              "a readable Fast DDS XML profile file");
+    }
+    if (e != tinyxml2::XML_SUCCESS) {
+      throw core::ConfigError("SAEGT_DDS_PROFILE",
+                              "'" + file + "', malformed at line " +
+                                  std::to_string(doc.ErrorLineNum()) + " (" + doc.ErrorName() + ")",
+                              "a well-formed Fast DDS XML profile file");
+    }
+    if (doc.FirstChildElement("dds") == nullptr && doc.FirstChildElement("profiles") == nullptr) {
+      throw core::ConfigError("SAEGT_DDS_PROFILE", "'" + file + "' without <dds> or <profiles>",
+                              "a Fast DDS XML profile file");
+    }
+  }
   if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("DDS profile file " + file +
                              ": cannot be loaded (missing or invalid; SAEGT_DDS_PROFILE names "
@@ -556,9 +579,9 @@ bool from_cdr(const std::string& cdr, T& sample) {
   }
 }
 
-#define SAEGT_INSTANTIATE(Name)     \
-  template class Writer<msg::Name>; \
-  template class Reader<msg::Name>; \
+#define SAEGT_INSTANTIATE(Name)                                             \
+  template class Writer<msg::Name>;                                         \
+  template class Reader<msg::Name>;                                         \
   template std::size_t serialized_size<msg::Name>(const msg::Name& sample); \
   template std::string to_cdr<msg::Name>(const msg::Name& sample);          \
   template bool from_cdr<msg::Name>(const std::string& cdr, msg::Name& sample);

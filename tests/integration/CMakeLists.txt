@@ -76,5 +76,5 @@ gtest_discover_tests(cli_process_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS int
 add_executable(bad_input_test bad_input_test.cpp)
 target_link_libraries(bad_input_test PRIVATE saegt_test_support GTest::gtest GTest::gtest_main
                       saegt_warnings)
-add_dependencies(bad_input_test saegt)
+add_dependencies(bad_input_test saegt saegt-gs)
 gtest_discover_tests(bad_input_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)

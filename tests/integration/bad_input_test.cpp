@@ -154,7 +154,7 @@ TEST_F(Corpus, MalformedScenariosAreRefusedWithOneLine) {
       {"comment.yaml", "# nothing here\n"},
       {"scalar.yaml", "42\n"},
       {"list.yaml", "- a\n- b\n"},
-      {"garbage.yaml", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\xff\xfe", 20)},
+      {"garbage.yaml", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\xff\xfe", 18)},
       {"tabs.yaml", "name:\tdefault\n\tseed: 7\n"},
       {"unclosed.yaml", "grid: {nx: 60, ny: 40\n"},
       {"anchors.yaml", "a: &x [*x]\n"},
@@ -175,6 +175,39 @@ TEST_F(Corpus, MalformedScenariosAreRefusedWithOneLine) {
   fs::create_directories(directory);
   expect_refused({"mission", "--quiet", "--scenario", directory, "--out", out}, directory, "", out);
   EXPECT_GE(cases_, 60);
+}
+
+// Malformed DDS profiles (SAEGT_DDS_PROFILE): exit 2 and one line naming the variable and the
+// file, before any participant exists.
+TEST_F(Corpus, MalformedDdsProfilesAreRefusedWithOneLine) {
+  const std::string good = read(source("deploy/dds/loopback.xml"));
+  const std::vector<std::pair<std::string, std::string>> profiles = {
+      {"empty.xml", ""},
+      {"text.xml", "not xml at all"},
+      {"unclosed.xml", good.substr(0, good.size() / 2)},
+      {"mismatched.xml", "<dds><profiles></dds>"},
+      {"foreign.xml", "<?xml version=\"1.0\"?><html><body/></html>"},
+      {"binary.xml", std::string("\0\x01\x02<dds>\xff", 9)},
+  };
+  std::vector<std::pair<std::string, std::string>> files = profiles;
+  files.push_back({"missing.xml", ""});
+  for (const auto& [name, body] : files) {
+    const std::string file = (dir_ / name).string();
+    if (name != "missing.xml") std::ofstream(file, std::ios::binary) << body;
+    const auto t0 = std::chrono::steady_clock::now();
+    const CommandResult r =
+        run_command("/usr/bin/env", {"SAEGT_DDS_PROFILE=" + file, "SAEGT_DDS_DOMAIN=63",
+                                     bin("saegt-gs"), "list", "--insecure", "--wait", "0.2"});
+    slowest_ = std::max(
+        slowest_,
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    ++cases_;
+    EXPECT_EQ(r.status, 2) << name << ": " << r.out << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("SAEGT_DDS_PROFILE"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << "nothing printed on stdout: " << r.out;
+  }
 }
 
 }  // namespace
