@@ -55,10 +55,12 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const 
     throw std::runtime_error("fork failed: " + std::string(std::strerror(errno)));
   }
   if (pid == 0) {
-    // A launch killed with SIGKILL cannot stop its children: the kernel sends them SIGTERM when
-    // it dies (and a child whose parent is already gone exits at once).
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::_exit(128 + SIGTERM);
+    // A launch killed with SIGKILL cannot stop its children: the kernel kills them when it dies
+    // (and a child whose parent is already gone exits at once). SIGKILL, not SIGTERM: under load
+    // a SIGTERMed child was seen still running 10 s later in CI, and nobody is left to escalate.
+    // What the children write survives it (a recording reads up to its last second).
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(128 + SIGKILL);
     ::dup2(fd, STDOUT_FILENO);
     ::dup2(fd, STDERR_FILENO);
     for (const auto& [k, v] : env) {

@@ -328,8 +328,8 @@ bool alive(pid_t pid) {
   return ::kill(pid, 0) == 0;
 }
 
-// `saegt launch` killed with SIGKILL cannot stop its children itself: they get SIGTERM from the
-// kernel (PR_SET_PDEATHSIG) and leave. Negative control: before the fix they kept running.
+// `saegt launch` killed with SIGKILL cannot stop its children itself: the kernel kills them
+// (PR_SET_PDEATHSIG). Negative control: before the fix they kept running.
 TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
   const std::string dir = work_dir("launch_kill9");
   Process launch(bin("saegt"),
