@@ -14,6 +14,7 @@
 //                          (zstd chunks); counters MB_per_s of CDR payload and file_to_payload.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -143,28 +144,45 @@ void GatewayLatency(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   msg::SafeRegion cert = bench::typical_certificate(n);
   const std::string log = "/tmp/saegt_bench_gateway_" + std::to_string(::getpid()) + ".log";
+  // The child's stdout is a pipe: the bench blocks on it until `serve` prints its port.
+  int out[2];
+  if (::pipe(out) != 0) {
+    state.SkipWithError("pipe failed");
+    return;
+  }
   const pid_t pid = ::fork();
   if (pid == 0) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
+    ::dup2(out[1], 1);
     ::dup2(fd, 2);
+    ::close(out[0]);
     const std::string gs = self_dir() + "/saegt-gs";
     ::execl(gs.c_str(), gs.c_str(), "serve", "--port", "0", "--insecure", nullptr);
     ::_exit(127);
   }
+  ::close(out[1]);
   auto stop_child = [&] {
     ::kill(pid, SIGTERM);
     int status = 0;
     ::waitpid(pid, &status, 0);
+    ::close(out[0]);
   };
   int port = 0;
-  for (const auto until = Clock::now() + std::chrono::seconds(10);
-       port == 0 && Clock::now() < until;) {
-    std::ifstream in(log);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string printed;
+  const auto port_deadline = Clock::now() + std::chrono::seconds(10);
+  while (port == 0 && Clock::now() < port_deadline) {
+    pollfd pfd{out[0], POLLIN, 0};
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(port_deadline - Clock::now()).count();
+    if (::poll(&pfd, 1, static_cast<int>(std::max<long>(left, 0))) <= 0) break;
+    char buf[256];
+    const ssize_t got = ::read(out[0], buf, sizeof(buf));
+    if (got <= 0) break;  // the child exited
+    printed.append(buf, static_cast<std::size_t>(got));
     std::smatch m;
-    if (std::regex_search(text, m, std::regex("127\\.0\\.0\\.1:([0-9]+)"))) port = std::stoi(m[1]);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (std::regex_search(printed, m, std::regex("127\\.0\\.0\\.1:([0-9]+)"))) {
+      port = std::stoi(m[1]);
+    }
   }
   if (port == 0) {
     stop_child();
@@ -192,7 +210,13 @@ void GatewayLatency(benchmark::State& state) {
       state.SkipWithError("the Foxglove client got no certificate within 20 s");
       return;
     }
+    // A fixed publication schedule, 50 Hz at most (a scout publishes one certificate per time
+    // step; the views rebuild at 5 Hz): the next certificate goes out at its slot, or at once
+    // when the previous one took longer.
+    auto slot = Clock::now();
     for (auto _ : state) {
+      std::this_thread::sleep_until(slot);
+      slot = std::max(slot + std::chrono::milliseconds(20), Clock::now());
       cert.header(transport::make_header("bench/seed=1", seq, 0));
       transport::seal(cert);
       w.write(cert);
@@ -206,8 +230,6 @@ void GatewayLatency(benchmark::State& state) {
       e2e.push_back(got->e2e_ms);
       dds.push_back(got->dds_ms);
       ++seq;
-      // One certificate per 50 ms at most, as a scout publishes them (the views rebuild at 5 Hz).
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
   stop_child();
@@ -215,8 +237,8 @@ void GatewayLatency(benchmark::State& state) {
   state.counters["added_p50_ms"] = quantile(added, 0.5);
   state.counters["added_p99_ms"] = quantile(added, 0.99);
   state.counters["added_max_ms"] = quantile(added, 1.0);
-  state.counters["added_over_1ms"] =
-      static_cast<double>(std::count_if(added.begin(), added.end(), [](double a) { return a > 1.0; }));
+  state.counters["added_over_1ms"] = static_cast<double>(
+      std::count_if(added.begin(), added.end(), [](double a) { return a > 1.0; }));
   // The DDS hop of the same samples (writer to the gateway's take, wall clock): the paired
   // baseline that shows how much of a tail is the machine rather than the gateway.
   state.counters["dds_p50_ms"] = quantile(dds, 0.5);
