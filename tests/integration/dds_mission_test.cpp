@@ -149,17 +149,33 @@ TEST(Dds, ProcessesBindOnlyLoopback) {
     }
   }
   EXPECT_GE(sockets, 6);
+  // The recording holds the mission's topics, one JSON object per line. Every writer is
+  // TRANSIENT_LOCAL and stays up, so the recorder gets them once its secure handshakes with the
+  // scout and the rover are done; under load those may finish after the short mission did. The
+  // recorder flushes every second: wait for the topics to appear, then stop it.
+  const auto topics_seen = [&] {
+    std::ifstream rec(dir + "/rec.jsonl");
+    std::string line;
+    std::set<std::string> seen;
+    if (std::getline(rec, line)) {
+      EXPECT_EQ(nlohmann::json::parse(line)["format"], "saegt-record/1");
+    }
+    while (std::getline(rec, line)) {
+      const auto j = nlohmann::json::parse(line, nullptr, false);  // the last line may be partial
+      if (!j.is_discarded()) seen.insert(j["topic"].get<std::string>());
+    }
+    return seen;
+  };
+  const std::vector<std::string> wanted = {"saegt/scout/safe_region", "saegt/scout/state",
+                                           "saegt/rover/status"};
+  const auto all_seen = [&] {
+    const auto seen = topics_seen();
+    return std::all_of(wanted.begin(), wanted.end(), [&](const auto& t) { return seen.count(t); });
+  };
+  eventually(all_seen, milliseconds(30000));
   gs.stop();
-  // The recording holds the mission's topics, one JSON object per line.
-  std::ifstream rec(dir + "/rec.jsonl");
-  std::string line;
-  std::set<std::string> seen;
-  std::getline(rec, line);
-  EXPECT_EQ(nlohmann::json::parse(line)["format"], "saegt-record/1");
-  while (std::getline(rec, line)) seen.insert(nlohmann::json::parse(line)["topic"]);
-  for (const char* t : {"saegt/scout/safe_region", "saegt/scout/state", "saegt/rover/status"}) {
-    EXPECT_TRUE(seen.count(t)) << t;
-  }
+  const auto seen = topics_seen();
+  for (const auto& t : wanted) EXPECT_TRUE(seen.count(t)) << t;
 }
 
 }  // namespace
