@@ -6,7 +6,9 @@
 // certificate the tick names, it runs one RoverAgent period (OMPL plan inside the certificate,
 // follow, HOLD while the scout is lost or its certificate stale in sim time) and answers with a
 // VelocityCommand of the same seq; it publishes its plan and status. Without one it holds. An
-// internal error stops it safely (event, ERROR status, zero command, exit 1).
+// internal error stops it safely (event, ERROR status, zero command, exit 1); so does the loss of
+// the simulator (event sim_lost, STOPPED status, zero command, exit 3). A rover restarted while a
+// mission runs rejoins at the tick the simulator waits for, from the pose it reports.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <iostream>
@@ -74,7 +76,10 @@ class RoverNode : transport::Node {
         take_certificates();
         std::vector<transport::Sample<msg::MissionStatus>> sim;
         sim_status_in_.take(sim);
-        if (transport::reports_done(sim, mission_id) && o_.exit_with_sim) break;
+        const bool sim_done = transport::reports_done(sim, mission_id);
+        sim_done_ = sim_done_ || sim_done;
+        if (sim_done && o_.exit_with_sim) break;
+        if (sim_lost()) return stop_without_sim();
         watch_scout();
         if (rover_) drive();
         if (Clock::now() >= next_status) {
@@ -123,6 +128,30 @@ class RoverNode : transport::Node {
     }
   }
 
+  // The simulator is lost when its status writer, once alive, loses liveliness (lease 1 s)
+  // before it reported the mission's end: its process is gone or frozen.
+  bool sim_lost() {
+    return sim_.observe(sim_status_in_.writers().alive > 0) ==
+               mission::LivelinessWatch::Change::kLost &&
+           !sim_done_;
+  }
+
+  // Without the simulator no tick comes: stop safely (an event, a STOPPED status and a final zero
+  // command) and exit 3, as the scout does.
+  int stop_without_sim() {
+    event(msg::SEVERITY_ERROR, msg::EVENT_SIM_LOST,
+          "the simulator lost liveliness (lease 1 s) at tick " + std::to_string(pending_.next()) +
+              "; stopping with a zero command");
+    std::cerr << "saegt-rover: simulator lost; stopped\n";
+    sim_lost_ = true;
+    publish_status();
+    last_word(cmd_out_ ? &*cmd_out_ : nullptr,
+              transport::encode_rover_command(agent, mission_id, pending_.next(),
+                                              transport::to_seconds(sim_time_ns), {}, true, 0),
+              status_out_);
+    return transport::kExitSimLost;
+  }
+
   void watch_scout() {
     using Change = mission::LivelinessWatch::Change;
     // Alive: its writer's liveliness is asserted, or it delivered an accepted certificate within
@@ -143,10 +172,14 @@ class RoverNode : transport::Node {
   // Lockstep: one RoverAgent period per AgentState tick, in order, each once the certificate it
   // names has been accepted.
   void drive() {
-    transport::take_into(*state_in_, *this, pending_, "state", [&](const msg::AgentState& st) {
+    std::vector<transport::Sample<msg::AgentState>> got;
+    state_in_->take(got);
+    const auto invalid = [&](const msg::AgentState& st) {
       return st.agent_id() != agent ? std::optional<std::string>("state of agent " + st.agent_id())
                                     : transport::invalid_state(st, grid_);
-    });
+    };
+    if (!answered_) rejoin(got, invalid);
+    transport::put_into(got, *this, pending_, "state", invalid);
     while (const msg::AgentState* st = pending_.find(pending_.next())) {
       const mission::RoverTick t = transport::decode_rover_tick(*st);
       if (!rover_->ready(t)) break;  // its certificate is on the way
@@ -160,6 +193,7 @@ class RoverNode : transport::Node {
       position_ = t.pose.p;
       cmd_out_->write(transport::encode_rover_command(agent, mission_id, t.tick, t.now_s, c,
                                                       m.done(), m.plan_certificate_seq()));
+      answered_ = true;
       if (const auto& tr = rover_->transition()) report(*tr);
       if (rover_->transition() || m.plans() != plans_seen_ || t.tick % 10 == 0) {
         plans_seen_ = m.plans();
@@ -168,8 +202,25 @@ class RoverNode : transport::Node {
     }
   }
 
+  // A rover that has not answered a tick yet serves from the newest valid state it got: the
+  // simulator waits for the answer to that tick, so a rover restarted while a mission runs
+  // rejoins there, from the pose the simulator reports (its state history of 8 holds older
+  // ticks, whose answers it would drop). At a mission's start that state is tick 0.
+  template <typename Invalid>
+  void rejoin(const std::vector<transport::Sample<msg::AgentState>>& got, Invalid&& invalid) {
+    std::optional<std::uint64_t> newest;
+    for (const auto& s : got) {
+      if (s.data.header().mission_id() != mission_id || invalid(s.data)) continue;
+      newest = std::max(newest.value_or(0), s.data.header().seq());
+    }
+    if (!newest || *newest <= pending_.next()) return;
+    pending_.advance(*newest);
+    event(msg::SEVERITY_INFO, msg::EVENT_REJOINED,
+          "rover rejoined the mission at tick " + std::to_string(*newest));
+    std::cerr << "saegt-rover: rejoined the mission at tick " << *newest << "\n";
+  }
+
   // Events for a state change; staleness is RoverMission's (sim time), reported here.
-  // Events for a state change; staleness is RoverMission's (sim time).
   void report(const mission::RoverTransition& tr) {
     event(msg::SEVERITY_INFO, msg::EVENT_ROVER_STATE, tr.text);
     const std::string seq = std::to_string(latest_ ? latest_->claim.seq : 0);
@@ -202,6 +253,9 @@ class RoverNode : transport::Node {
     if (error_) {
       st.state(msg::MODE_ERROR);
       st.detail("internal error; stopped with a zero command");
+    } else if (sim_lost_) {
+      st.state(msg::MODE_STOPPED);
+      st.detail("simulator lost; stopped with a zero command");
     }
     const double cell = grid_.resolution() * grid_.resolution();
     st.agent_id(agent);
@@ -230,7 +284,9 @@ class RoverNode : transport::Node {
   std::optional<mission::RoverAgent> rover_;
   transport::LockstepInbox<msg::AgentState> pending_{
       transport::LockstepInbox<msg::AgentState>::Bound::kWindow};
-  mission::LivelinessWatch scout_;
+  mission::LivelinessWatch scout_, sim_;
+  bool sim_done_ = false, sim_lost_ = false;
+  bool answered_ = false;  // a command for some tick was sent
   int plans_seen_ = 0;
   core::Vec2 position_;
   Clock::time_point started_ = Clock::now();

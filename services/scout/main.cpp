@@ -4,7 +4,8 @@
 // same seq. After every SAEGT time step it publishes the certificate, the frontier, the subgoal,
 // the changed map tiles and its status. A scout started while a mission is under way replays the
 // simulator's history (ScoutHistory) and rejoins. It never crashes on a bad message; an internal
-// error stops it safely (event, ERROR status, zero command, exit 1).
+// error stops it safely (event, ERROR status, zero command, exit 1); so does the loss of the
+// simulator before the end (event sim_lost, STOPPED status, zero command, exit 3).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <iostream>
@@ -13,6 +14,7 @@
 #include "intake.hpp"
 #include "parse.hpp"
 #include "protocol.hpp"
+#include "saegt/mission/agent_link.hpp"
 #include "saegt/mission/scout_agent.hpp"
 #include "scenario.hpp"
 #include "security_option.hpp"
@@ -67,15 +69,27 @@ class ScoutNode : transport::Node {
         linger(linger_s_);  // the final certificate stays available to late joiners
         break;
       }
+      // The simulator's status writer, once alive, lost liveliness (lease 1 s) before it
+      // reported the end: its process is gone or frozen.
+      const bool sim_lost = sim_.observe(sim_status_in_.writers().alive > 0) ==
+                            mission::LivelinessWatch::Change::kLost;
       if (finished) {
         // Stay (the rover may still drive on the final certificate, and needs this process
         // alive) until the sim reports the end or disappears.
-        const transport::WriterStatus sim = sim_status_in_.writers();
-        sim_seen_ = sim_seen_ || sim.alive > 0;
-        if ((sim_seen_ && sim.alive == 0) || Clock::now() - finished_at > std::chrono::hours(1)) {
+        if (sim_lost || (sim_.seen() && !sim_.alive()) ||
+            Clock::now() - finished_at > std::chrono::hours(1)) {
           break;
         }
         continue;
+      }
+      if (sim_lost) {
+        // No tick comes without it: stop safely, as on an internal error, and exit 3.
+        event(msg::SEVERITY_ERROR, msg::EVENT_SIM_LOST,
+              "the simulator lost liveliness (lease 1 s) at tick " +
+                  std::to_string(scout_.next_tick()) + "; stopping with a zero command");
+        std::cerr << "saegt-scout: simulator lost; stopped\n";
+        last_answer(msg::MODE_STOPPED);
+        return transport::kExitSimLost;
       }
       try {
         if (scout_.next_tick() == 0 && states_.first().value_or(0) > 0) {
@@ -88,14 +102,7 @@ class ScoutNode : transport::Node {
       } catch (const std::exception& e) {
         // Stop safely: an error status, an event, and a final zero-velocity command.
         event(msg::SEVERITY_ERROR, msg::EVENT_INTERNAL_ERROR, e.what());
-        publish_status(msg::MODE_ERROR);
-        mission::ScoutAnswer stop;
-        stop.done = true;
-        stop.certificate_seq = scout_.certificate_seq();
-        last_word(&cmd_out_,
-                  transport::encode_answer(agent, mission_id, scout_.next_tick(),
-                                           transport::to_seconds(sim_time_ns), stop),
-                  status_out_);
+        last_answer(msg::MODE_ERROR);
         return 1;
       }
     }
@@ -106,6 +113,18 @@ class ScoutNode : transport::Node {
   }
 
  private:
+  // A stopping scout's last word: the status `mode` and a final zero-velocity command.
+  void last_answer(msg::AgentMode mode) {
+    publish_status(mode);
+    mission::ScoutAnswer stop;
+    stop.done = true;
+    stop.certificate_seq = scout_.certificate_seq();
+    last_word(&cmd_out_,
+              transport::encode_answer(agent, mission_id, scout_.next_tick(),
+                                       transport::to_seconds(sim_time_ns), stop),
+              status_out_);
+  }
+
   template <typename M>
   void buffer(Inbox<M>& inbox, const M& m, const std::string& what) {
     if (const auto why = inbox.put(m.header().seq(), m, what)) {
@@ -234,7 +253,8 @@ class ScoutNode : transport::Node {
   Inbox<msg::AgentState> states_{Inbox<msg::AgentState>::Bound::kSize};
   Inbox<msg::Measurement> readings_{Inbox<msg::Measurement>::Bound::kSize};
   core::Vec2 position_;
-  bool first_map_ = true, sim_done_ = false, sim_seen_ = false;
+  bool first_map_ = true, sim_done_ = false;
+  mission::LivelinessWatch sim_;
 };
 
 }  // namespace

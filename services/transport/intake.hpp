@@ -126,14 +126,12 @@ inline std::optional<std::string> invalid_command(const msg::VelocityCommand& c)
   return std::nullopt;
 }
 
-/// Takes every sample of `reader` for `node`'s mission into `inbox`: a sample for which
+/// Puts every sample of `got` for `node`'s mission into `inbox`: a sample for which
 /// `invalid` returns a reason, or that the inbox's bound refuses, is rejected (counted and
 /// reported as `input_rejected`).
 template <typename M, typename Invalid>
-void take_into(Reader<M>& reader, Node& node, LockstepInbox<M>& inbox, const std::string& what,
-               Invalid&& invalid) {
-  std::vector<Sample<M>> got;
-  reader.take(got);
+void put_into(const std::vector<Sample<M>>& got, Node& node, LockstepInbox<M>& inbox,
+              const std::string& what, Invalid&& invalid) {
   for (const auto& s : got) {
     if (s.data.header().mission_id() != node.mission_id) continue;
     if (const std::optional<std::string> why = invalid(s.data)) {
@@ -142,6 +140,15 @@ void take_into(Reader<M>& reader, Node& node, LockstepInbox<M>& inbox, const std
       node.reject(msg::EVENT_INPUT_REJECTED, *refused);
     }
   }
+}
+
+/// Takes every sample of `reader` and puts it into `inbox` as put_into does.
+template <typename M, typename Invalid>
+void take_into(Reader<M>& reader, Node& node, LockstepInbox<M>& inbox, const std::string& what,
+               Invalid&& invalid) {
+  std::vector<Sample<M>> got;
+  reader.take(got);
+  put_into(got, node, inbox, what, invalid);
 }
 
 /// Takes every sample of `reader` and keeps the newest of this mission in `latest`.

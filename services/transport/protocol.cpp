@@ -16,11 +16,12 @@ constexpr std::array<const char*, 7> kPlans{
     "NONE",          "HOLD",   "SUCCEEDED", "START_OUTSIDE_CERTIFIED", "GOAL_OUTSIDE_CERTIFIED",
     "NO_VALID_PATH", "TIMEOUT"};
 constexpr std::array<const char*, 3> kSeverities{"info", "warn", "error"};
-constexpr std::array<const char*, 16> kEvents{
+constexpr std::array<const char*, 17> kEvents{
     "started",           "mission_end",       "agent_lost",       "agent_back",
     "rejoined",          "scout_lost",        "scout_back",       "certificate_rejected",
     "certificate_stale", "certificate_fresh", "command_rejected", "input_rejected",
-    "goal_rejected",     "rover_state",       "internal_error",   "security_denied"};
+    "goal_rejected",     "rover_state",       "internal_error",   "security_denied",
+    "sim_lost"};
 
 template <typename E, std::size_t N>
 const char* name(const std::array<const char*, N>& names, E v) {

@@ -21,6 +21,10 @@ void install_stop_handlers();
 /// True once SIGINT or SIGTERM arrived.
 bool stop_requested();
 
+/// The services' exit statuses besides 0 (done), 1 (an internal error or a failed mission) and 2
+/// (bad command line or configuration): an agent that lost the simulator stopped safely.
+inline constexpr int kExitSimLost = 3;
+
 /// The frame of every position on the wire (the grid's frame).
 inline constexpr const char* kFrameId = "map";
 

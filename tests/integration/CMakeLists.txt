@@ -59,6 +59,9 @@ saegt_dds_test(KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain 58 300 i
 saegt_dds_test(InProcessRecordingReadsWithMcapCoreAndRenders 60 300 integration)
 saegt_dds_test(RecorderKeepsUpWithPaperNavigationB 61 600 integration slow)
 saegt_dds_test(LaunchKilledWithSigkillTakesItsChildrenAlong 62 120 integration)
+saegt_dds_test(ScoutFrozenForFiveSecondsRoverHoldsThenDrivesOn 64 300 integration)
+saegt_dds_test(RoverKilledWhileDrivingRestartsFromItsPoseAndReachesTheGoal 65 300 integration)
+saegt_dds_test(SimulatorKilledAgentsStopSafely 66 120 integration)
 foreach(t FoxgloveClientWatchesASecureMissionThatIsRecorded
           KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain
           InProcessRecordingReadsWithMcapCoreAndRenders)

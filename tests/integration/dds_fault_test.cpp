@@ -304,6 +304,184 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
   EXPECT_GT(moved, 0.3) << rover.log();
 }
 
+// The rover stands still from a state a few ticks after now (older ones may still be queued)
+// until `until`: the simulator ticks on, and every later state has the same position. Returns
+// the number of ticks seen (0 when the simulator stopped ticking it).
+std::uint64_t rover_stands_still(transport::Reader<msg::AgentState>& states,
+                                 Clock::time_point until) {
+  std::vector<transport::Sample<msg::AgentState>> backlog;
+  states.take(backlog);
+  std::uint64_t seen = 0;
+  for (const auto& st : backlog) seen = std::max(seen, st.data.header().seq());
+  const auto a = wait_sample(
+      states, [&](const msg::AgentState& st) { return st.header().seq() >= seen + 3; },
+      milliseconds(5000));
+  if (!a) return 0;
+  std::uint64_t ticks = 0;
+  while (Clock::now() < until) {
+    const auto b = wait_sample(
+        states, [](const msg::AgentState&) { return true; }, milliseconds(5000));
+    if (!b) return 0;
+    EXPECT_EQ(a->data.x(), b->data.x()) << "tick " << b->data.header().seq();
+    EXPECT_EQ(a->data.y(), b->data.y()) << "tick " << b->data.header().seq();
+    ++ticks;
+  }
+  return ticks;
+}
+
+// Seconds from `since` (monotonic ns) to when `sample` was received.
+template <typename T>
+double seconds_after(std::uint64_t since, const transport::Sample<T>& sample) {
+  return static_cast<double>(sample.receive_monotonic_ns - since) * 1e-9;
+}
+
+bool driving(const msg::MissionStatus& st) {
+  return st.state() == msg::MODE_DRIVE;
+}
+bool holding_scout_lost(const msg::MissionStatus& st) {
+  return st.state() == msg::MODE_HOLD && st.detail() == "scout lost";
+}
+
+// A scout frozen with SIGSTOP for 5 s while the rover drives: its liveliness lapses, the rover
+// holds and stands still while the simulator ticks on; after SIGCONT the scout answers again
+// and the rover drives on to its goal, never on uncertified ground.
+TEST(Dds, ScoutFrozenForFiveSecondsRoverHoldsThenDrivesOn) {
+  const std::string dir = work_dir("scout_frozen");
+  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
+  transport::Reader<msg::AgentState> states(p, topics::state("rover"), Role::kStream);
+  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", sc}, dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", sc}, dir + "/scout.log");
+  Process sim(bin("saegt-sim"),
+              {"--insecure", "--scenario", sc, "--agent-timeout", "30", "--rate", "10", "--out",
+               dir + "/out"},
+              dir + "/sim.log");
+  ASSERT_TRUE(wait_sample(status, driving, milliseconds(120000)).has_value()) << rover.log();
+  const auto t_stop = transport::monotonic_ns();
+  const auto thaw_at = Clock::now() + std::chrono::seconds(5);
+  ASSERT_EQ(::kill(scout.pid(), SIGSTOP), 0);
+  const auto hold = wait_sample(status, holding_scout_lost, milliseconds(5000));
+  ASSERT_TRUE(hold.has_value()) << rover.log();
+  std::cout << "scout SIGSTOPped: rover HOLD after " << seconds_after(t_stop, *hold) << " s\n";
+  // Frozen for 5 s in all: the rover stands still for the rest of it.
+  EXPECT_GT(rover_stands_still(states, thaw_at), 0u) << "the simulator stopped ticking the rover";
+  const auto t_cont = transport::monotonic_ns();
+  ASSERT_EQ(::kill(scout.pid(), SIGCONT), 0);
+  const auto drive = wait_sample(status, driving, milliseconds(10000));
+  ASSERT_TRUE(drive.has_value()) << rover.log();
+  std::cout << "scout SIGCONTinued: rover DRIVE again after " << seconds_after(t_cont, *drive)
+            << " s\n";
+  ASSERT_EQ(sim.wait(milliseconds(120000)).value_or(-1), 0) << sim.log();
+  const auto m = read_json(dir + "/out/metrics.json");
+  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["rover_unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_uncertified_steps"], 0);
+  EXPECT_EQ(m["unsafe_steps"], 0);
+  EXPECT_GE(m["holds"].get<int>(), 1);
+}
+
+// The rover SIGKILLed while it drives, and started again: the simulator waits for it (agent
+// timeout 30 s), the new rover rejoins at the tick the simulator waits for, plans from the pose
+// the simulator reports and reaches the goal.
+TEST(Dds, RoverKilledWhileDrivingRestartsFromItsPoseAndReachesTheGoal) {
+  const std::string dir = work_dir("rover_restart");
+  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
+  transport::Reader<msg::AgentState> states(p, topics::state("rover"), Role::kStream);
+  transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
+  auto rover = std::make_unique<Process>(bin("saegt-rover"),
+                                         std::vector<std::string>{"--insecure", "--scenario", sc},
+                                         dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", sc}, dir + "/scout.log");
+  Process sim(bin("saegt-sim"),
+              {"--insecure", "--scenario", sc, "--agent-timeout", "30", "--rate", "10", "--out",
+               dir + "/out"},
+              dir + "/sim.log");
+  ASSERT_TRUE(wait_sample(status, driving, milliseconds(120000)).has_value()) << rover->log();
+  // Some way along its path: 1 m from the start.
+  const scenario::Scenario s = scenario::load_scenario(sc);
+  const auto along = wait_sample(
+      states,
+      [&](const msg::AgentState& st) {
+        return std::hypot(st.x() - s.rover->start.x, st.y() - s.rover->start.y) > 1.0;
+      },
+      milliseconds(60000));
+  ASSERT_TRUE(along.has_value());
+  rover->kill9();
+  EXPECT_EQ(rover->wait(milliseconds(1000)).value_or(-1), 128 + SIGKILL);
+  // Where the simulator holds it: the newest state it sent.
+  std::vector<transport::Sample<msg::AgentState>> backlog;
+  states.take(backlog);
+  rover = std::make_unique<Process>(bin("saegt-rover"),
+                                    std::vector<std::string>{"--insecure", "--scenario", sc},
+                                    dir + "/rover2.log");
+  const auto rejoined = wait_sample(
+      events, [](const msg::MissionEvent& e) { return e.code() == msg::EVENT_REJOINED; },
+      milliseconds(10000));
+  ASSERT_TRUE(rejoined.has_value()) << rover->log();
+  std::cout << "restarted rover: " << rejoined->data.text() << "\n";
+  // It drives on from where it was killed (within a few ticks at 0.4 m/s), not from its start.
+  const auto drive = wait_sample(status, driving, milliseconds(20000));
+  ASSERT_TRUE(drive.has_value()) << rover->log();
+  const msg::AgentState& last = backlog.empty() ? along->data : backlog.back().data;
+  const msg::MissionStatus& at = drive->data;
+  EXPECT_LT(std::hypot(at.x() - last.x(), at.y() - last.y()), 0.5)
+      << "drives from (" << at.x() << ", " << at.y() << "), was killed at (" << last.x() << ", "
+      << last.y() << ")";
+  ASSERT_EQ(sim.wait(milliseconds(120000)).value_or(-1), 0) << sim.log();
+  EXPECT_EQ(rover->wait(milliseconds(5000)).value_or(-1), 0) << rover->log();
+  const auto m = read_json(dir + "/out/metrics.json");
+  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["rover_unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_uncertified_steps"], 0);
+}
+
+// The simulator SIGKILLed mid-mission: scout and rover notice (liveliness lease 1 s), report a
+// sim_lost event and a STOPPED status, send a final zero command and exit 3.
+TEST(Dds, SimulatorKilledAgentsStopSafely) {
+  const std::string dir = work_dir("sim_killed");
+  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
+  transport::Reader<msg::MissionEvent> rover_events(p, topics::events("rover"), Role::kEvent);
+  transport::Reader<msg::MissionEvent> scout_events(p, topics::events("scout"), Role::kEvent);
+  transport::Reader<msg::VelocityCommand> cmds(p, topics::cmd_vel("rover"), Role::kStream);
+  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", sc}, dir + "/rover.log");
+  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", sc}, dir + "/scout.log");
+  Process sim(bin("saegt-sim"), {"--insecure", "--scenario", sc, "--rate", "10"}, dir + "/sim.log");
+  // Mid-mission: the scout has certified ground and the rover heard it.
+  ASSERT_TRUE(wait_sample(
+                  status, [](const msg::MissionStatus& st) { return st.certified_area_m2() > 0; },
+                  milliseconds(60000))
+                  .has_value())
+      << rover.log();
+  const auto t_kill = transport::monotonic_ns();
+  sim.kill9();
+  const auto lost = [](const msg::MissionEvent& e) { return e.code() == msg::EVENT_SIM_LOST; };
+  const auto re = wait_sample(rover_events, lost, milliseconds(5000));
+  const auto se = wait_sample(scout_events, lost, milliseconds(5000));
+  ASSERT_TRUE(re.has_value()) << rover.log();
+  ASSERT_TRUE(se.has_value()) << scout.log();
+  EXPECT_EQ(re->data.severity(), msg::SEVERITY_ERROR);
+  EXPECT_EQ(rover.wait(milliseconds(5000)).value_or(-1), transport::kExitSimLost) << rover.log();
+  EXPECT_EQ(scout.wait(milliseconds(5000)).value_or(-1), transport::kExitSimLost) << scout.log();
+  std::cout << "simulator SIGKILLed: rover sim_lost after " << seconds_after(t_kill, *re)
+            << " s, scout after " << seconds_after(t_kill, *se) << " s; both exited 3 within "
+            << static_cast<double>(transport::monotonic_ns() - t_kill) * 1e-9 << " s\n";
+  const auto st = wait_sample(
+      status, [](const msg::MissionStatus& x) { return x.state() == msg::MODE_STOPPED; },
+      milliseconds(2000));
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->data.detail(), "simulator lost; stopped with a zero command");
+  const auto c = wait_sample(
+      cmds, [](const msg::VelocityCommand& x) { return x.done(); }, milliseconds(2000));
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->data.vx(), 0.0);
+  EXPECT_EQ(c->data.omega(), 0.0);
+}
+
 // The children of a process, from /proc (pid, with its parent pid in field 4 of /proc/PID/stat).
 std::vector<pid_t> children_of(pid_t parent) {
   std::vector<pid_t> out;

@@ -26,7 +26,7 @@ TEST(Protocol, EveryEnumNameRoundTrips) {
     const auto v = static_cast<msg::Severity>(i);
     EXPECT_EQ(severity_from_string(to_string(v)), v);
   }
-  for (std::uint32_t i = 0; i <= msg::EVENT_INTERNAL_ERROR; ++i) {
+  for (std::uint32_t i = 0; i <= msg::EVENT_SIM_LOST; ++i) {
     const auto v = static_cast<msg::EventCode>(i);
     EXPECT_EQ(event_code_from_string(to_string(v)), v);
   }
