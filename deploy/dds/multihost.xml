@@ -48,7 +48,9 @@
     </participant>
 
     <!-- Certificates (SafeRegion, MissionGoal): a late joiner gets the latest one at once. The
-         scout's liveliness lease lets the rover notice a dead scout within 1 s. -->
+         scout's liveliness lease lets the rover notice a dead scout within 1 s: MANUAL_BY_TOPIC,
+         asserted per writer by the process every 250 ms (Fast DDS 2.9.1 lets any live participant
+         keep every AUTOMATIC writer alive; docs/reliability.md). -->
     <data_writer profile_name="certificate_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -57,9 +59,8 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
-          <kind>AUTOMATIC</kind>
+          <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>1</sec></lease_duration>
-          <announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period>
         </liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
@@ -81,7 +82,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
-          <kind>AUTOMATIC</kind>
+          <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>1</sec></lease_duration>
         </liveliness>
       </qos>
@@ -102,9 +103,8 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
-          <kind>AUTOMATIC</kind>
+          <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>1</sec></lease_duration>
-          <announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period>
         </liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
@@ -123,7 +123,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
-          <kind>AUTOMATIC</kind>
+          <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>1</sec></lease_duration>
         </liveliness>
       </qos>

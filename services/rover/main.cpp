@@ -11,6 +11,7 @@
 // mission runs rejoins at the tick the simulator waits for, from the pose it reports.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -60,6 +61,7 @@ class RoverNode : transport::Node {
     waitset_.attach(sim_status_in_);
     if (s.rover) {
       rover_.emplace(*s.rover, s.control_dt);
+      control_dt_ = s.control_dt;
       state_in_.emplace(participant, topics::state(o.agent), Role::kStream);
       cmd_out_.emplace(participant, topics::cmd_vel(o.agent), Role::kStream);
       waitset_.attach(*state_in_);
@@ -205,13 +207,20 @@ class RoverNode : transport::Node {
   // A rover that has not answered a tick yet serves from the newest valid state it got: the
   // simulator waits for the answer to that tick, so a rover restarted while a mission runs
   // rejoins there, from the pose the simulator reports (its state history of 8 holds older
-  // ticks, whose answers it would drop). At a mission's start that state is tick 0.
+  // ticks, whose answers it would drop). At a mission's start that state is tick 0. Only a state
+  // whose sim time is its tick's (tick * control period, as the World steps) may move it: a state
+  // numbered far ahead with another time is refused by the lockstep window as before.
   template <typename Invalid>
   void rejoin(const std::vector<transport::Sample<msg::AgentState>>& got, Invalid&& invalid) {
     std::optional<std::uint64_t> newest;
+    const auto dt_ns = static_cast<std::uint64_t>(std::llround(control_dt_ * 1e9));
     for (const auto& s : got) {
       if (s.data.header().mission_id() != mission_id || invalid(s.data)) continue;
-      newest = std::max(newest.value_or(0), s.data.header().seq());
+      const std::uint64_t seq = s.data.header().seq(), t_ns = s.data.header().sim_time_ns();
+      if (dt_ns == 0 || seq > t_ns / dt_ns + 1) continue;  // no overflow below
+      const std::uint64_t expected = seq * dt_ns;
+      if ((t_ns > expected ? t_ns - expected : expected - t_ns) > dt_ns / 2) continue;
+      newest = std::max(newest.value_or(0), seq);
     }
     if (!newest || *newest <= pending_.next()) return;
     pending_.advance(*newest);
@@ -287,6 +296,7 @@ class RoverNode : transport::Node {
   mission::LivelinessWatch scout_, sim_;
   bool sim_done_ = false, sim_lost_ = false;
   bool answered_ = false;  // a command for some tick was sent
+  double control_dt_ = 0.0;
   int plans_seen_ = 0;
   core::Vec2 position_;
   Clock::time_point started_ = Clock::now();

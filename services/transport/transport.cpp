@@ -17,9 +17,11 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <condition_variable>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
@@ -226,6 +228,56 @@ struct Participant::Impl {
   int domain = 0;
   std::optional<security::Credentials> security;
 
+  // Writer liveliness. Fast DDS 2.9.1 tracks a remote writer's AUTOMATIC liveliness in one
+  // manager per participant, and any WLP message or sample from *any* remote participant asserts
+  // every AUTOMATIC writer it tracks (WLPListener::onNewCacheChangeAdded,
+  // LivelinessManager::assert_liveliness): while some other participant lives, the writer of a
+  // SIGKILLed or frozen process never expires, and only the participant lease removes it. The
+  // profiles therefore give liveliness-watched writers MANUAL_BY_TOPIC, which is asserted per
+  // writer, and this thread asserts them (a heartbeat each) every quarter of their shortest
+  // lease: a writer is alive while its process runs. Cost: O(writers) per period.
+  std::mutex live_mutex;
+  std::condition_variable live_cv;
+  std::vector<fdds::DataWriter*> manual_writers;
+  std::chrono::nanoseconds live_period = std::chrono::hours(1);
+  bool live_stop = false;
+  std::thread live_thread;
+
+  void watch_liveliness(fdds::DataWriter* w, const fdds::DataWriterQos& qos) {
+    if (qos.liveliness().kind != fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS ||
+        qos.liveliness().lease_duration == eprosima::fastrtps::c_TimeInfinite) {
+      return;
+    }
+    const auto& lease = qos.liveliness().lease_duration;
+    const std::chrono::nanoseconds period(
+        (static_cast<std::int64_t>(lease.seconds) * 1000000000 + lease.nanosec) / 4);
+    std::lock_guard<std::mutex> lock(live_mutex);
+    manual_writers.push_back(w);
+    live_period = std::min(live_period, std::max(period, std::chrono::nanoseconds(1000000)));
+    if (!live_thread.joinable()) {
+      live_thread = std::thread([this] {
+        std::unique_lock<std::mutex> lk(live_mutex);
+        while (!live_stop) {
+          for (fdds::DataWriter* x : manual_writers) x->assert_liveliness();
+          live_cv.wait_for(lk, live_period, [this] { return live_stop; });
+        }
+      });
+    }
+  }
+  void unwatch_liveliness(fdds::DataWriter* w) {
+    std::lock_guard<std::mutex> lock(live_mutex);
+    manual_writers.erase(std::remove(manual_writers.begin(), manual_writers.end(), w),
+                         manual_writers.end());
+  }
+  void stop_liveliness() {
+    {
+      std::lock_guard<std::mutex> lock(live_mutex);
+      live_stop = true;
+    }
+    live_cv.notify_all();
+    if (live_thread.joinable()) live_thread.join();
+  }
+
   // Works around a race in Fast DDS 2.9.1 that aborts a *remote* secure process: a reliable
   // writer hands the history it owes a newly matched reader (a late joiner's first certificate,
   // the discovery data) to its flow-controller thread, which flushes it outside the writer's
@@ -356,6 +408,7 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
 }
 
 Participant::~Participant() {
+  impl_->stop_liveliness();
   if (impl_->participant != nullptr) {
     impl_->settle();
     impl_->participant->delete_contained_entities();
@@ -414,6 +467,7 @@ Writer<T>::Writer(Participant& participant, const std::string& topic, Role role)
   if (impl_->p->security) qos.data_sharing().off();  // incompatible with the security plugins
   impl_->writer = impl_->p->publisher->create_datawriter(t, qos);
   if (impl_->writer == nullptr) impl_->p->refused("writer", topic);
+  impl_->p->watch_liveliness(impl_->writer, qos);
   impl_->p->listener.add({topic, t->get_type_name()});
   impl_->p->listener.touch();
 }
@@ -421,6 +475,7 @@ Writer<T>::Writer(Participant& participant, const std::string& topic, Role role)
 template <typename T>
 Writer<T>::~Writer() {
   if (impl_ && impl_->writer != nullptr) {
+    impl_->p->unwatch_liveliness(impl_->writer);
     impl_->p->settle();
     impl_->p->publisher->delete_datawriter(impl_->writer);
   }

@@ -62,6 +62,8 @@ saegt_dds_test(LaunchKilledWithSigkillTakesItsChildrenAlong 62 120 integration)
 saegt_dds_test(ScoutFrozenForFiveSecondsRoverHoldsThenDrivesOn 64 300 integration)
 saegt_dds_test(RoverKilledWhileDrivingRestartsFromItsPoseAndReachesTheGoal 65 300 integration)
 saegt_dds_test(SimulatorKilledAgentsStopSafely 66 120 integration)
+saegt_dds_test(WriterLivelinessNoticesAFrozenScoutBeforeTheParticipantLease 67 180 integration)
+saegt_dds_test(AutomaticWriterLivelinessMissesAFrozenScout 68 180 integration)
 foreach(t FoxgloveClientWatchesASecureMissionThatIsRecorded
           KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain
           InProcessRecordingReadsWithMcapCoreAndRenders)
