@@ -18,7 +18,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   libpng-dev libcairo2-dev zlib1g-dev libzstd-dev
   libwebsocketpp-dev libboost-system-dev
-  openssl iproute2 tcpdump
+  openssl iproute2 nftables tcpdump
 )
 
 missing=()

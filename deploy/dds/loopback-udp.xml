@@ -4,7 +4,14 @@
   - The same as loopback.xml without the shared-memory transport and with data sharing off, so
     every sample crosses the kernel's UDP stack, where nftables can drop it (loss, partitions in
     a network namespace of the test's own).
-  - UDPv4 pinned to 127.0.0.1; unicast discovery through 127.0.0.1; participant lease 1 s.
+  - UDPv4 pinned to 127.0.0.1; unicast discovery through 127.0.0.1; participant lease 1 s,
+    announced every 100 ms (ten in a row must be lost before a live participant is dropped).
+  - Loss repair for lockstep: a lockstep sample is always its writer's last one, so only a
+    periodic heartbeat reveals that it was lost. Certificate and stream writers send one every
+    200 us while a sample is unacknowledged (none once all are acknowledged), and NACKs and
+    heartbeats are answered at once. Measured at 20 % UDP loss on rover_escort: 2.9x the
+    loss-free wall time (100 ms heartbeats: 250x). Loopback only: on a real network a period
+    this short would only repeat what is in flight (multihost.xml keeps 100 ms).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -28,7 +35,7 @@
         <builtin>
           <discovery_config>
             <leaseDuration><sec>1</sec></leaseDuration>
-            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+            <leaseAnnouncement><sec>0</sec><nanosec>100000000</nanosec></leaseAnnouncement>
             <initialAnnouncements>
               <count>5</count>
               <period><sec>0</sec><nanosec>50000000</nanosec></period>
@@ -49,7 +56,7 @@
 
     <!-- Certificates (SafeRegion, MissionGoal): a late joiner gets the latest one at once. The
          scout's liveliness lease lets the rover notice a dead scout within 1 s: MANUAL_BY_TOPIC,
-         asserted per writer by the process every 250 ms (Fast DDS 2.9.1 lets any live participant
+         asserted per writer by the process every 100 ms (Fast DDS 2.9.1 lets any live participant
          keep every AUTOMATIC writer alive; docs/reliability.md). -->
     <data_writer profile_name="certificate_writer">
       <topic>
@@ -66,9 +73,9 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>200000</nanosec></heartbeatPeriod>
         <initialHeartbeatDelay><sec>0</sec><nanosec>1000000</nanosec></initialHeartbeatDelay>
-        <nackResponseDelay><sec>0</sec><nanosec>1000000</nanosec></nackResponseDelay>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
@@ -90,7 +97,7 @@
       </qos>
       <times>
         <initialAcknackDelay><sec>0</sec><nanosec>1000000</nanosec></initialAcknackDelay>
-        <heartbeatResponseDelay><sec>0</sec><nanosec>1000000</nanosec></heartbeatResponseDelay>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
@@ -112,9 +119,9 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>200000</nanosec></heartbeatPeriod>
         <initialHeartbeatDelay><sec>0</sec><nanosec>1000000</nanosec></initialHeartbeatDelay>
-        <nackResponseDelay><sec>0</sec><nanosec>1000000</nanosec></nackResponseDelay>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
@@ -133,7 +140,7 @@
       </qos>
       <times>
         <initialAcknackDelay><sec>0</sec><nanosec>1000000</nanosec></initialAcknackDelay>
-        <heartbeatResponseDelay><sec>0</sec><nanosec>1000000</nanosec></heartbeatResponseDelay>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
@@ -176,7 +183,7 @@
       </qos>
       <times>
         <initialAcknackDelay><sec>0</sec><nanosec>1000000</nanosec></initialAcknackDelay>
-        <heartbeatResponseDelay><sec>0</sec><nanosec>1000000</nanosec></heartbeatResponseDelay>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>

@@ -3,7 +3,7 @@
   SAEGT Fast DDS 2.9 profiles: loopback only (the default, and what every test uses).
   - UDPv4 pinned to 127.0.0.1 by the interface whitelist, plus shared memory; builtin transports
     off, so Fast DDS opens no socket on any other interface and sends no multicast.
-  - Unicast discovery through 127.0.0.1 (participant announcement every 250 ms, lease 1 s: a
+  - Unicast discovery through 127.0.0.1 (participant announcement every 100 ms, lease 1 s: a
     SIGKILLed process is noticed within about 1 s, also while a mission runs).
   - Endpoint profiles by role; code only names them (services/transport/topics.hpp).
 -->
@@ -34,7 +34,7 @@
         <builtin>
           <discovery_config>
             <leaseDuration><sec>1</sec></leaseDuration>
-            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+            <leaseAnnouncement><sec>0</sec><nanosec>100000000</nanosec></leaseAnnouncement>
             <initialAnnouncements>
               <count>5</count>
               <period><sec>0</sec><nanosec>50000000</nanosec></period>
@@ -55,7 +55,7 @@
 
     <!-- Certificates (SafeRegion, MissionGoal): a late joiner gets the latest one at once. The
          scout's liveliness lease lets the rover notice a dead scout within 1 s: MANUAL_BY_TOPIC,
-         asserted per writer by the process every 250 ms (Fast DDS 2.9.1 lets any live participant
+         asserted per writer by the process every 100 ms (Fast DDS 2.9.1 lets any live participant
          keep every AUTOMATIC writer alive; docs/reliability.md). -->
     <data_writer profile_name="certificate_writer">
       <topic>

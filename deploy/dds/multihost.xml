@@ -49,7 +49,7 @@
 
     <!-- Certificates (SafeRegion, MissionGoal): a late joiner gets the latest one at once. The
          scout's liveliness lease lets the rover notice a dead scout within 1 s: MANUAL_BY_TOPIC,
-         asserted per writer by the process every 250 ms (Fast DDS 2.9.1 lets any live participant
+         asserted per writer by the process every 100 ms (Fast DDS 2.9.1 lets any live participant
          keep every AUTOMATIC writer alive; docs/reliability.md). -->
     <data_writer profile_name="certificate_writer">
       <topic>

@@ -234,8 +234,9 @@ struct Participant::Impl {
   // LivelinessManager::assert_liveliness): while some other participant lives, the writer of a
   // SIGKILLed or frozen process never expires, and only the participant lease removes it. The
   // profiles therefore give liveliness-watched writers MANUAL_BY_TOPIC, which is asserted per
-  // writer, and this thread asserts them (a heartbeat each) every quarter of their shortest
-  // lease: a writer is alive while its process runs. Cost: O(writers) per period.
+  // writer, and this thread asserts them (a heartbeat each) every tenth of their shortest lease:
+  // a writer is alive while its process runs, and a lease expires by loss alone only when ten
+  // heartbeats in a row are lost (at 20 % loss, 1e-7 per period). Cost: O(writers) per period.
   std::mutex live_mutex;
   std::condition_variable live_cv;
   std::vector<fdds::DataWriter*> manual_writers;
@@ -250,7 +251,7 @@ struct Participant::Impl {
     }
     const auto& lease = qos.liveliness().lease_duration;
     const std::chrono::nanoseconds period(
-        (static_cast<std::int64_t>(lease.seconds) * 1000000000 + lease.nanosec) / 4);
+        (static_cast<std::int64_t>(lease.seconds) * 1000000000 + lease.nanosec) / 10);
     std::lock_guard<std::mutex> lock(live_mutex);
     manual_writers.push_back(w);
     live_period = std::min(live_period, std::max(period, std::chrono::nanoseconds(1000000)));

@@ -3,7 +3,8 @@
 find_program(FASTDDS_TOOL fastdds REQUIRED)
 # By capability: whole missions, certificates across the wire, faults.
 add_executable(dds_integration_test dds_mission_test.cpp dds_certificate_test.cpp
-               dds_fault_test.cpp dds_security_test.cpp install_test.cpp ground_station_test.cpp)
+               dds_fault_test.cpp dds_network_test.cpp dds_security_test.cpp install_test.cpp
+               ground_station_test.cpp)
 target_compile_definitions(dds_integration_test PRIVATE SAEGT_CMAKE_COMMAND="${CMAKE_COMMAND}"
                            SAEGT_BUILD_DIR="${CMAKE_BINARY_DIR}"
                            SAEGT_PROJECT_VERSION="${PROJECT_VERSION}"
@@ -64,6 +65,9 @@ saegt_dds_test(RoverKilledWhileDrivingRestartsFromItsPoseAndReachesTheGoal 65 30
 saegt_dds_test(SimulatorKilledAgentsStopSafely 66 120 integration)
 saegt_dds_test(WriterLivelinessNoticesAFrozenScoutBeforeTheParticipantLease 67 180 integration)
 saegt_dds_test(AutomaticWriterLivelinessMissesAFrozenScout 68 180 integration)
+# In a network namespace of the test's own, UDP only, nftables dropping 20 % of the datagrams.
+saegt_dds_test(RoverEscortIsExactUnderTwentyPercentLoss 69 600 integration)
+saegt_dds_test(PaperNavigationAIsExactUnderTwentyPercentLoss 70 1800 integration slow)
 foreach(t FoxgloveClientWatchesASecureMissionThatIsRecorded
           KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain
           InProcessRecordingReadsWithMcapCoreAndRenders)

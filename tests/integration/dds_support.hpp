@@ -135,4 +135,51 @@ inline msg::SafeRegion fake_certificate(const scenario::Scenario& s, std::uint64
   return m;
 }
 
+// Runs `scenario_file` in process (`saegt mission`) and over DDS (`saegt launch`, on the
+// profile in SAEGT_DDS_PROFILE) and expects the same metrics (less wall times and DDS fields),
+// the same trace.csv byte for byte, and every certificate accepted.
+inline void expect_same_mission(const std::string& scenario_file, const std::string& seed,
+                                const std::string& name) {
+  const std::string dir = work_dir(name);
+  std::vector<std::string> seed_args;
+  if (!seed.empty()) seed_args = {"--seed", seed};
+  std::vector<std::string> args_a = {"mission", "--scenario",    scenario_file,
+                                     "--out",   dir + "/inproc", "--quiet"};
+  args_a.insert(args_a.end(), seed_args.begin(), seed_args.end());
+  Process inproc(bin("saegt"), args_a, dir + "/inproc.log");
+  ASSERT_EQ(inproc.wait(milliseconds(120000)).value_or(-1), 0) << inproc.log();
+  std::vector<std::string> args_b = {"launch",     "--scenario", scenario_file, "--out",
+                                     dir + "/dds", "--quiet",    "--timeout",   "600"};
+  args_b.insert(args_b.end(), seed_args.begin(), seed_args.end());
+  Process launch(bin("saegt"), args_b, dir + "/launch.log");
+  ASSERT_EQ(launch.wait(milliseconds(620000)).value_or(-1), 0) << launch.log();
+  const auto a = read_json(dir + "/inproc/metrics.json");
+  const auto b = read_json(dir + "/dds/metrics.json");
+  EXPECT_EQ(b["transport"], "dds");
+  // The same harness runs both: metrics.json is the same less the wall times and the DDS fields.
+  auto same_part = [](nlohmann::json m) {
+    for (const char* k : {"wall_time_s", "iteration_compute_ms", "transport", "lockstep", "ticks",
+                          "rejected_messages", "lockstep_wall_s", "startup_wall_s"}) {
+      m.erase(k);
+    }
+    return m;
+  };
+  EXPECT_EQ(same_part(a), same_part(b));
+  EXPECT_EQ(b["uncertified_steps"], 0);
+  // Every certificate the scout published passed the simulator's verification.
+  EXPECT_EQ(b["rejected_messages"], 0);
+  for (const char* f : {"trace.csv", "final.png"}) {
+    EXPECT_TRUE(fs::exists(dir + "/dds/" + f)) << f;
+  }
+  // The trace is the same file, row for row.
+  std::ifstream ta(dir + "/inproc/trace.csv"), tb(dir + "/dds/trace.csv");
+  std::stringstream sa, sb;
+  sa << ta.rdbuf();
+  sb << tb.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str());
+  for (const char* log : {"saegt-sim.log", "saegt-scout.log", "saegt-rover.log"}) {
+    EXPECT_TRUE(fs::exists(dir + "/dds/logs/" + log)) << log;
+  }
+}
+
 }  // namespace saegt::test
