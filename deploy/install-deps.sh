@@ -19,6 +19,7 @@ packages=(
   libpng-dev libcairo2-dev zlib1g-dev libzstd-dev
   libwebsocketpp-dev libboost-system-dev
   openssl iproute2 nftables tcpdump
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -184,7 +184,12 @@ class RoverNode : transport::Node {
     transport::put_into(got, *this, pending_, "state", invalid);
     while (const msg::AgentState* st = pending_.find(pending_.next())) {
       const mission::RoverTick t = transport::decode_rover_tick(*st);
-      if (!rover_->ready(t)) break;  // its certificate is on the way
+      // The certificate the tick names is on the way; wait for it, unless the scout, once
+      // heard, is lost here (a partition: the simulator still hears it, this rover does not).
+      // Then the period runs at once, and RoverAgent holds with a zero command: waiting would
+      // leave the simulator without an answer.
+      const bool cut_off = scout_.seen() && !scout_.alive();
+      if (!rover_->ready(t) && !cut_off) break;
       pending_.advance(t.tick + 1);
       if (o_.fault_at_tick && t.tick == *o_.fault_at_tick) {
         throw std::runtime_error("injected fault at tick " + std::to_string(t.tick));

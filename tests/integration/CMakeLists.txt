@@ -68,6 +68,9 @@ saegt_dds_test(AutomaticWriterLivelinessMissesAFrozenScout 68 180 integration)
 # In a network namespace of the test's own, UDP only, nftables dropping 20 % of the datagrams.
 saegt_dds_test(RoverEscortIsExactUnderTwentyPercentLoss 69 600 integration)
 saegt_dds_test(PaperNavigationAIsExactUnderTwentyPercentLoss 70 1800 integration slow)
+saegt_dds_test(SameSeedGivesTheSameMissionInProcessOverDdsAndUnderLoss 71 900 integration)
+saegt_dds_test(HundredLaunchStopCyclesLeaveNoProcessBehind 72 1800 integration slow)
+saegt_dds_test(RoverPartitionedFromTheScoutHoldsAndDrivesAgainAfterHealing 73 400 integration)
 foreach(t FoxgloveClientWatchesASecureMissionThatIsRecorded
           KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain
           InProcessRecordingReadsWithMcapCoreAndRenders)

@@ -578,6 +578,18 @@ bool alive(pid_t pid) {
   return ::kill(pid, 0) == 0;
 }
 
+// Whether none of `pids` runs any more (an exited child re-parented to init is gone or a zombie).
+bool all_gone(const std::vector<pid_t>& pids) {
+  return std::none_of(pids.begin(), pids.end(), [](pid_t p) {
+    if (!alive(p)) return false;
+    std::ifstream f("/proc/" + std::to_string(p) + "/stat");
+    std::string stat;
+    std::getline(f, stat);
+    const auto close = stat.rfind(')');
+    return close == std::string::npos || stat[close + 2] != 'Z';
+  });
+}
+
 // `saegt launch` killed with SIGKILL cannot stop its children itself: the kernel kills them
 // (PR_SET_PDEATHSIG). Negative control: before the fix they kept running.
 TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
@@ -597,25 +609,60 @@ TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
   const auto t0 = Clock::now();
   ::kill(launch.pid(), SIGKILL);
   ASSERT_TRUE(launch.wait(milliseconds(5000)).has_value());
-  const bool gone = eventually(
-      [&] {
-        return std::none_of(kids.begin(), kids.end(), [](pid_t p) {
-          // A child that exited is reaped by init (it was re-parented): gone or a zombie.
-          if (!alive(p)) return false;
-          std::ifstream f("/proc/" + std::to_string(p) + "/stat");
-          std::string stat;
-          std::getline(f, stat);
-          const auto close = stat.rfind(')');
-          return close == std::string::npos || stat[close + 2] != 'Z';
-        });
-      },
-      milliseconds(10000));
+  const bool gone = eventually([&] { return all_gone(kids); }, milliseconds(10000));
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   EXPECT_TRUE(gone) << "children of a SIGKILLed launch still run";
   std::cout << "children of a SIGKILLed launch gone after " << ms << " ms\n";
   for (pid_t p : kids) {
     if (alive(p)) ::kill(p, SIGKILL);  // never leave them behind, whatever the result
   }
+}
+
+// 100 launch/stop cycles, by SIGINT, SIGTERM and SIGKILL in turn, each once the three children
+// run: SIGINT and SIGTERM stop the mission cleanly (exit 1, "stopped by a signal", metrics of the
+// stopped mission written); SIGKILL takes the children along. No process is left behind.
+TEST(Dds, HundredLaunchStopCyclesLeaveNoProcessBehind) {
+  const std::string dir = work_dir("cycles");
+  std::vector<pid_t> all;
+  int clean = 0, killed = 0;
+  for (int i = 0; i < 100; ++i) {
+    const int sig = i % 3 == 0 ? SIGINT : i % 3 == 1 ? SIGTERM : SIGKILL;
+    const std::string out = dir + "/run" + std::to_string(i);
+    Process launch(
+        bin("saegt"),
+        {"launch", "--scenario", kScenario, "--out", out, "--insecure", "--rate", "5", "--quiet"},
+        out + ".log");
+    std::vector<pid_t> kids;
+    ASSERT_TRUE(eventually(
+        [&] {
+          kids = children_of(launch.pid());
+          return kids.size() == 3;
+        },
+        milliseconds(20000)))
+        << "cycle " << i << ": launch started " << kids.size() << " children";
+    all.insert(all.end(), kids.begin(), kids.end());
+    ::kill(launch.pid(), sig);
+    const auto code = launch.wait(milliseconds(15000));
+    ASSERT_TRUE(code.has_value()) << "cycle " << i << ": launch did not exit";
+    EXPECT_TRUE(eventually([&] { return all_gone(kids); }, milliseconds(10000)))
+        << "cycle " << i << " (signal " << sig << "): a child still runs";
+    if (sig == SIGKILL) {
+      EXPECT_EQ(*code, 128 + SIGKILL);
+      ++killed;
+    } else {
+      EXPECT_EQ(*code, 1) << launch.log();
+      EXPECT_NE(launch.log().find("stopped by a signal"), std::string::npos) << launch.log();
+      EXPECT_EQ(read_json(out + "/metrics.json")["outcome"], "stopped") << "cycle " << i;
+      ++clean;
+    }
+    for (pid_t p : kids) {
+      if (alive(p)) ::kill(p, SIGKILL);  // never leave them behind, whatever the result
+    }
+    fs::remove_all(out);
+  }
+  EXPECT_TRUE(all_gone(all));
+  std::cout << clean << " clean stops, " << killed << " SIGKILLs, " << all.size()
+            << " children, none left\n";
 }
 
 }  // namespace

@@ -42,6 +42,104 @@ class PrivateNetwork {
   }
 };
 
+// Two more hosts beside this test's namespace: the rover's and the scout's, each a named network
+// namespace joined to this one by a veth pair on a bridge, on the documentation subnet
+// 192.0.2.0/24 (this namespace 192.0.2.1, the rover 192.0.2.2, the scout 192.0.2.3). Their
+// processes run under `ip netns exec`. A profile made from loopback-udp.xml discovers the three
+// addresses. The namespaces go when the object does.
+class ThreeHosts {
+ public:
+  explicit ThreeHosts(const std::string& dir) : prefix_("saegt" + std::to_string(::getpid())) {
+    const auto ip = [](const std::vector<std::string>& args) {
+      const auto r = run_command("/usr/sbin/ip", args, milliseconds(10000));
+      EXPECT_EQ(r.status, 0) << "ip " << ::testing::PrintToString(args) << ": " << r.err;
+    };
+    ip({"link", "add", "br0", "type", "bridge"});
+    ip({"addr", "add", "192.0.2.1/24", "dev", "br0"});
+    ip({"link", "set", "br0", "up"});
+    int host = 2;
+    for (const char* name : {"rover", "scout"}) {
+      const std::string ns = netns(name), here = std::string("v") + name;
+      ip({"netns", "add", ns});
+      ip({"link", "add", here, "type", "veth", "peer", "name", "eth0", "netns", ns});
+      ip({"link", "set", here, "master", "br0"});
+      ip({"link", "set", here, "up"});
+      ip({"-n", ns, "addr", "add", "192.0.2." + std::to_string(host++) + "/24", "dev", "eth0"});
+      ip({"-n", ns, "link", "set", "eth0", "up"});
+      ip({"-n", ns, "link", "set", "lo", "up"});
+    }
+    profile_ = dir + "/three-hosts.xml";
+    std::ofstream(profile_) << three_host_profile();
+    ::setenv("SAEGT_DDS_PROFILE", profile_.c_str(), 1);
+  }
+  ~ThreeHosts() {
+    for (const char* name : {"rover", "scout"}) {
+      run_command("/usr/sbin/ip", {"netns", "del", netns(name)}, milliseconds(10000));
+    }
+  }
+  ThreeHosts(const ThreeHosts&) = delete;
+  ThreeHosts& operator=(const ThreeHosts&) = delete;
+
+  std::string netns(const std::string& host) const { return prefix_ + "_" + host; }
+
+  // loopback-udp.xml without its 127.0.0.1 pinning, discovering the three hosts' addresses.
+  static std::string three_host_profile() {
+    std::string xml = file_bytes(source("deploy/dds/loopback-udp.xml"));
+    const auto cut = [&](const std::string& open, const std::string& close) {
+      const auto a = xml.find(open);
+      const auto b = xml.find(close, a);
+      if (a == std::string::npos || b == std::string::npos) {
+        ADD_FAILURE() << "loopback-udp.xml has no " << open;
+        return;
+      }
+      xml.erase(a, b + close.size() - a);
+    };
+    cut("<interfaceWhiteList>", "</interfaceWhiteList>");
+    cut("<metatrafficUnicastLocatorList>", "</metatrafficUnicastLocatorList>");
+    cut("<defaultUnicastLocatorList>", "</defaultUnicastLocatorList>");
+    const std::string peers = "<initialPeersList>";
+    const auto at = xml.find(peers);
+    const auto end = xml.find("</initialPeersList>", at);
+    if (at == std::string::npos || end == std::string::npos) {
+      ADD_FAILURE() << "loopback-udp.xml has no initialPeersList";
+      return xml;
+    }
+    std::string list;
+    for (int h = 1; h <= 3; ++h) {
+      list +=
+          "<locator><udpv4><address>192.0.2." + std::to_string(h) + "</address></udpv4></locator>";
+    }
+    xml.replace(at + peers.size(), end - at - peers.size(), list);
+    return xml;
+  }
+  // `exe args...` on `host`, as a Process.
+  std::unique_ptr<Process> start(const std::string& host, const std::string& exe,
+                                 std::vector<std::string> args, const std::string& log) const {
+    args.insert(args.begin(), {"netns", "exec", netns(host), exe});
+    return std::make_unique<Process>("/usr/sbin/ip", args, log);
+  }
+  // Cuts the rover's host off from the scout's (both directions, in the rover's namespace), or
+  // heals the cut.
+  void partition_rover_from_scout(bool cut, const std::string& dir) const {
+    const std::string rules = dir + "/partition.nft";
+    std::ofstream f(rules);
+    f << "table inet saegt_partition\ndelete table inet saegt_partition\n";
+    if (cut) {
+      f << "table inet saegt_partition {\n"
+        << "  chain in { type filter hook input priority 0; ip saddr 192.0.2.3 drop; }\n"
+        << "  chain out { type filter hook output priority 0; ip daddr 192.0.2.3 drop; }\n}\n";
+    }
+    f.close();
+    const auto r =
+        run_command("/usr/sbin/ip", {"netns", "exec", netns("rover"), "/usr/sbin/nft", "-f", rules},
+                    milliseconds(10000));
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+
+ private:
+  std::string prefix_, profile_;
+};
+
 double lockstep_wall_s(const std::string& name) {
   return read_json(work_path(name) + "/dds/metrics.json")["lockstep_wall_s"].get<double>();
 }
@@ -70,6 +168,92 @@ TEST(Dds, RoverEscortIsExactUnderTwentyPercentLoss) {
 
 TEST(Dds, PaperNavigationAIsExactUnderTwentyPercentLoss) {
   expect_exact_under_loss(source("config/scenarios/paper_navigation_a.yaml"), "loss_nav_a");
+}
+
+// The rover cut off from the scout for 10 s while it drives (three hosts, nftables in the
+// rover's namespace): it HOLDs (the scout's writer liveliness lapses), stands still, and drives
+// again once the cut heals; the mission ends at the goal with 0 unsafe and 0 uncertified steps.
+TEST(Dds, RoverPartitionedFromTheScoutHoldsAndDrivesAgainAfterHealing) {
+  if (const auto why = PrivateNetwork::enter()) GTEST_FAIL() << *why;
+  const std::string dir = work_dir("partition");
+  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  ThreeHosts hosts(dir);
+  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
+  auto rover = hosts.start("rover", bin("saegt-rover"), {"--insecure", "--scenario", sc},
+                           dir + "/rover.log");
+  auto scout = hosts.start("scout", bin("saegt-scout"), {"--insecure", "--scenario", sc},
+                           dir + "/scout.log");
+  Process sim(bin("saegt-sim"),
+              {"--insecure", "--scenario", sc, "--agent-timeout", "30", "--rate", "10", "--out",
+               dir + "/out"},
+              dir + "/sim.log");
+  const auto driving = [](const msg::MissionStatus& st) { return st.state() == msg::MODE_DRIVE; };
+  ASSERT_TRUE(wait_sample(status, driving, milliseconds(120000)).has_value()) << rover->log();
+  const auto t_cut = transport::monotonic_ns();
+  const auto heal_at = Clock::now() + std::chrono::seconds(10);
+  hosts.partition_rover_from_scout(true, dir);
+  const auto hold = wait_sample(
+      status,
+      [](const msg::MissionStatus& st) {
+        return st.state() == msg::MODE_HOLD && st.detail() == "scout lost";
+      },
+      milliseconds(5000));
+  ASSERT_TRUE(hold.has_value()) << rover->log();
+  std::cout << "partitioned: rover HOLD after "
+            << static_cast<double>(hold->receive_monotonic_ns - t_cut) * 1e-9 << " s\n";
+  // Cut for 10 s in all; no DRIVE while it lasts.
+  EXPECT_FALSE(
+      wait_sample(status, driving, std::chrono::duration_cast<milliseconds>(heal_at - Clock::now()))
+          .has_value())
+      << "the rover drove while cut off from the scout";
+  const auto t_heal = transport::monotonic_ns();
+  hosts.partition_rover_from_scout(false, dir);
+  const auto drive = wait_sample(status, driving, milliseconds(10000));
+  ASSERT_TRUE(drive.has_value()) << rover->log();
+  std::cout << "healed: rover DRIVE again after "
+            << static_cast<double>(drive->receive_monotonic_ns - t_heal) * 1e-9 << " s\n";
+  ASSERT_EQ(sim.wait(milliseconds(180000)).value_or(-1), 0) << sim.log();
+  const auto m = read_json(dir + "/out/metrics.json");
+  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["rover_unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_uncertified_steps"], 0);
+  EXPECT_EQ(m["unsafe_steps"], 0);
+  EXPECT_GE(m["holds"].get<int>(), 1);
+}
+
+// The same seed gives the same mission, byte for byte: five runs in process, five over DDS and
+// five over DDS under 20 % UDP loss give one trace.csv and one metrics.json (less wall times).
+TEST(Dds, SameSeedGivesTheSameMissionInProcessOverDdsAndUnderLoss) {
+  if (const auto why = PrivateNetwork::enter()) GTEST_FAIL() << *why;
+  const std::string dir = work_dir("determinism");
+  std::optional<std::string> trace;
+  std::optional<nlohmann::json> metrics;
+  int runs = 0;
+  const auto run = [&](const std::string& command, const std::string& name) {
+    const std::string out = dir + "/" + name;
+    // (`saegt launch` with its default: a secure mission with credentials made for it.)
+    const auto r = run_command(
+        bin("saegt"), {command, "--scenario", kScenario, "--seed", "5", "--out", out, "--quiet"},
+        milliseconds(300000));
+    ASSERT_EQ(r.status, 0) << name << ": " << r.err;
+    const std::string t = file_bytes(out + "/trace.csv");
+    const nlohmann::json m = comparable_metrics(read_json(out + "/metrics.json"));
+    ASSERT_FALSE(t.empty()) << name;
+    if (!trace) {
+      trace = t;
+      metrics = m;
+    }
+    EXPECT_EQ(t, *trace) << name << ": trace.csv differs from the first run's";
+    EXPECT_EQ(m, *metrics) << name << ": metrics.json differs from the first run's";
+    ++runs;
+  };
+  for (int i = 0; i < 5; ++i) run("mission", "inproc_" + std::to_string(i));
+  for (int i = 0; i < 5; ++i) run("launch", "dds_" + std::to_string(i));
+  PrivateNetwork::drop_udp(20, dir);
+  for (int i = 0; i < 5; ++i) run("launch", "lossy_" + std::to_string(i));
+  EXPECT_EQ(runs, 15);
+  EXPECT_GT(PrivateNetwork::dropped(), 100) << "the loss rule dropped nothing";
 }
 
 }  // namespace

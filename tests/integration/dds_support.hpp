@@ -135,6 +135,16 @@ inline msg::SafeRegion fake_certificate(const scenario::Scenario& s, std::uint64
   return m;
 }
 
+// metrics.json less what differs between equal missions: wall and compute times, and the fields
+// only a DDS mission has.
+inline nlohmann::json comparable_metrics(nlohmann::json m) {
+  for (const char* k : {"wall_time_s", "iteration_compute_ms", "transport", "lockstep", "ticks",
+                        "rejected_messages", "lockstep_wall_s", "startup_wall_s"}) {
+    m.erase(k);
+  }
+  return m;
+}
+
 // Runs `scenario_file` in process (`saegt mission`) and over DDS (`saegt launch`, on the
 // profile in SAEGT_DDS_PROFILE) and expects the same metrics (less wall times and DDS fields),
 // the same trace.csv byte for byte, and every certificate accepted.
@@ -157,14 +167,7 @@ inline void expect_same_mission(const std::string& scenario_file, const std::str
   const auto b = read_json(dir + "/dds/metrics.json");
   EXPECT_EQ(b["transport"], "dds");
   // The same harness runs both: metrics.json is the same less the wall times and the DDS fields.
-  auto same_part = [](nlohmann::json m) {
-    for (const char* k : {"wall_time_s", "iteration_compute_ms", "transport", "lockstep", "ticks",
-                          "rejected_messages", "lockstep_wall_s", "startup_wall_s"}) {
-      m.erase(k);
-    }
-    return m;
-  };
-  EXPECT_EQ(same_part(a), same_part(b));
+  EXPECT_EQ(comparable_metrics(a), comparable_metrics(b));
   EXPECT_EQ(b["uncertified_steps"], 0);
   // Every certificate the scout published passed the simulator's verification.
   EXPECT_EQ(b["rejected_messages"], 0);

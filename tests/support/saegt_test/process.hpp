@@ -79,6 +79,7 @@ class Process {
   void stop() {
     if (!running()) return;
     ::kill(pid_, SIGTERM);
+    ::kill(pid_, SIGCONT);  // a stopped child (a fault test's SIGSTOP) handles SIGTERM only then
     if (!wait(std::chrono::milliseconds(3000))) kill9();
   }
   std::string log() const {

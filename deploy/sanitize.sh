@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# The sanitizer job (CI runs it after deploy/test.sh): the project built with clang under
+# AddressSanitizer and UBSan (`cmake --preset fuzz`, which also instruments every file for
+# libFuzzer) into build-fuzz/, then
+#   1. the unit and scenario tests (ctest labels unit and scenario) under the sanitizers;
+#   2. each libFuzzer target for FUZZ_SECONDS (default 60) from its seed corpus in
+#      tests/fuzz/corpus/<target>/ (new inputs go to a scratch directory, not the checkout).
+# Any sanitizer report or fuzzer crash fails the job; a crashing input is left in build-fuzz/.
+#
+#   deploy/sanitize.sh                 everything
+#   FUZZ_SECONDS=600 deploy/sanitize.sh
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="$root/build-fuzz"
+seconds="${FUZZ_SECONDS:-60}"
+"$root/deploy/install-deps.sh"
+jobs="$(nproc 2>/dev/null || echo 2)"
+(cd "$root" && cmake --preset fuzz -DBUILD_TESTING=ON -DSAEGT_WERROR=ON >/dev/null)
+cmake --build "$build_dir" --parallel "$jobs"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:${ASAN_OPTIONS:-}"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
+ctest --test-dir "$build_dir" --output-on-failure --parallel "$jobs" -L "unit|scenario"
+scratch="$(mktemp -d)"
+trap 'rm -rf "$scratch"' EXIT
+for target in mcap certificate scenario; do
+  mkdir -p "$scratch/$target"
+  # fuzz_certificate: Fast CDR sizes a sequence before reading it (docs/reliability.md); the
+  # bad_alloc that from_cdr refuses is the expected answer to a huge forged length.
+  extra=""
+  [[ "$target" == certificate ]] && extra="allocator_may_return_null=1:"
+  echo "sanitize: fuzz_$target for ${seconds} s"
+  (cd "$build_dir" && ASAN_OPTIONS="${extra}${ASAN_OPTIONS}" "bin/fuzz_$target" \
+    -max_total_time="$seconds" -print_final_stats=1 "$scratch/$target" \
+    "$root/tests/fuzz/corpus/$target")
+done
+echo "sanitize: unit and scenario tests and ${seconds} s of each fuzzer, no finding"
