@@ -57,7 +57,10 @@ if(SAEGT_FUZZ)
     message(FATAL_ERROR "SAEGT_FUZZ: got compiler ${CMAKE_CXX_COMPILER_ID}, expected Clang "
                         "(cmake --preset fuzz)")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  # No vptr check: CGAL's arrangement DCEL downcasts face objects that are of its base type
+  # (In_place_list), which UBSan reports on every Boolean operation (third-party code).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize=vptr
+                      -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -6,6 +6,7 @@
 #   2. each libFuzzer target for FUZZ_SECONDS (default 60) from its seed corpus in
 #      tests/fuzz/corpus/<target>/ (new inputs go to a scratch directory, not the checkout).
 # Any sanitizer report or fuzzer crash fails the job; a crashing input is left in build-fuzz/.
+# Leak reports from third-party caches are suppressed in tests/sanitizers/lsan.supp.
 #
 #   deploy/sanitize.sh                 everything
 #   FUZZ_SECONDS=600 deploy/sanitize.sh
@@ -19,10 +20,11 @@ jobs="$(nproc 2>/dev/null || echo 2)"
 cmake --build "$build_dir" --parallel "$jobs"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
+export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
 ctest --test-dir "$build_dir" --output-on-failure --parallel "$jobs" -L "unit|scenario"
 scratch="$(mktemp -d)"
 trap 'rm -rf "$scratch"' EXIT
-for target in mcap certificate scenario; do
+for target in mcap certificate scenario replay; do
   mkdir -p "$scratch/$target"
   # fuzz_certificate: Fast CDR sizes a sequence before reading it (docs/reliability.md); the
   # bad_alloc that from_cdr refuses is the expected answer to a huge forged length.

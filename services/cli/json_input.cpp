@@ -57,6 +57,13 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
     if (pos != std::string::npos) what = what.substr(pos);
     throw core::ConfigError(source + ": malformed JSON at byte " + std::to_string(e.byte) + ": " +
                             what);
+  } catch (const nlohmann::json::exception& e) {
+    // The parser's other refusals, a number too large for a double among them (found by
+    // fuzzing: it was an internal error, exit 1).
+    std::string what = e.what();
+    const auto pos = what.find("] ");
+    if (pos != std::string::npos) what = what.substr(pos + 2);
+    throw core::ConfigError(source + ": malformed JSON: " + what);
   }
 }
 

@@ -29,8 +29,18 @@ int run_replay_command(const std::string& case_path, const std::string& out_path
   using namespace saegt::cli;
   const std::string text = read_file(case_path);
   const nlohmann::json doc = parse_json_text(text, case_path);
-  const ReplayCase rc = parse_replay_case(doc);
-  const nlohmann::json out = run_replay(rc);
+  // Every refusal names the case file, as a scenario's names the scenario file.
+  const auto naming_the_file = [&](auto&& f) {
+    try {
+      return f();
+    } catch (const saegt::core::ConfigError& e) {
+      const std::string what = e.what();
+      if (what.rfind(case_path + ": ", 0) == 0) throw;
+      throw saegt::core::ConfigError(case_path + ": " + what);
+    }
+  };
+  const ReplayCase rc = naming_the_file([&] { return parse_replay_case(doc); });
+  const nlohmann::json out = naming_the_file([&] { return run_replay(rc); });
   write_file_atomically(out_path, out.dump() + "\n");
   if (summary) std::cout << summarize_replay(out, rc.grid.resolution) << "\n";
   return 0;

@@ -3,8 +3,7 @@
 namespace saegt::harness {
 
 InProcessScout::InProcessScout(const scenario::Scenario& s, InProcessRover* rover)
-    : s_(s),
-      grid_(s.grid),
+    : grid_(s.grid),
       agent_(grid_, s.scout, s.initial_safe, s.scout_start, s.control_dt),
       rover_(rover) {}
 

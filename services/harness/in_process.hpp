@@ -25,7 +25,6 @@ class InProcessScout : public ScoutEndpoint {
   const mission::ScoutAgent& agent() const { return agent_; }
 
  private:
-  const scenario::Scenario& s_;
   core::Grid grid_;
   mission::ScoutAgent agent_;
   InProcessRover* rover_;

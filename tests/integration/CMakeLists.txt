@@ -24,6 +24,8 @@ function(saegt_dds_test name domain timeout)
     FIXTURES_REQUIRED dds_shm
     LABELS "${ARGN}"
     TIMEOUT ${timeout}
+    # A name that matches no test would run nothing and pass.
+    FAIL_REGULAR_EXPRESSION "Running 0 tests from 0 test suites"
     ENVIRONMENT "SAEGT_DDS_DOMAIN=${domain};SAEGT_DDS_PROFILE=${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml;ROS_DISCOVERY_SERVER=;SKIP_DEFAULT_XML_FILE=1")
 endfunction()
 saegt_dds_test(LateJoinerGetsTheCurrentCertificate 35 120 integration)

@@ -177,6 +177,70 @@ TEST_F(Corpus, MalformedScenariosAreRefusedWithOneLine) {
   EXPECT_GE(cases_, 60);
 }
 
+// Malformed replay cases (`saegt replay`), mutations of a small valid case: exit 2, one line
+// naming the case file and the JSON path, no output file.
+TEST_F(Corpus, MalformedReplayCasesAreRefusedWithOneLine) {
+  const std::string text = read(source("tests/fuzz/corpus/replay/small_goal.json"));
+  const std::string out = (dir_ / "out.json").string();
+  const std::vector<Mutation> cases = {
+      {"\"nx\": 6", "\"nx\": 0", "grid.nx"},
+      {"\"nx\": 6", "\"nx\": -6", "grid.nx"},
+      {"\"nx\": 6", "\"nx\": 6.5", "grid.nx"},
+      {"\"nx\": 6", "\"nx\": \"6\"", "grid.nx"},
+      {"\"ny\": 5", "\"ny\": 2000000000", "grid"},
+      {"\"resolution\": 0.5", "\"resolution\": 0", "grid.resolution"},
+      {"\"resolution\": 0.5", "\"resolution\": \"nan\"", "grid.resolution"},
+      {"\"origin\": [0.0, 0.0]", "\"origin\": [0.0]", "grid.origin"},
+      {"\"nx\": 6,", "\"nx\": 6, \"nz\": 2,", "grid.nz"},
+      {"\"sigma_f\": 1.0", "\"sigma_f\": -1.0", "kernel.sigma_f"},
+      {"\"lengthscale\": 1.0", "\"lengthscale\": \"inf\"", "kernel.lengthscale"},
+      {"\"sigma_noise\": 0.1", "\"sigma_noise\": -0.1", "kernel.sigma_noise"},
+      {"\"sigma_f\": 1.0,", "", "kernel.sigma_f"},
+      {"\"prior_mean\": 0.4", "\"prior_mean\": 0.4, \"nu\": 2.5", "kernel.nu"},
+      {"\"beta\": 2.0", "\"beta\": -2.0", "beta"},
+      {"\"beta\": 2.0", "\"beta\": [2.0]", "beta"},
+      {"\"L\": 0.5", "\"L\": \"inf\"", "L"},
+      {"\"L\": 0.5", "\"L\": -0.5", "L"},
+      {"\"h\": 0.3", "\"h\": \"nan\"", "h"},
+      {"\"n_frontier\": 2", "\"n_frontier\": -1", "n_frontier"},
+      {"\"goal\": [2.6, 2.1]", "\"goal\": [2.6]", "goal"},
+      {"\"goal\": [2.6, 2.1]", "\"goal\": \"here\"", "goal"},
+      {"\"initial_safe\": [[0.25, 0.25], 1, 6]", "\"initial_safe\": []", "initial_safe"},
+      {"\"initial_safe\": [[0.25, 0.25], 1, 6]", "\"initial_safe\": [1000]", "initial_safe"},
+      {"\"initial_safe\": [[0.25, 0.25], 1, 6]", "\"initial_safe\": [[9.0, 9.0]]", "initial_safe"},
+      {"[0.3, 0.2, 0.9]", "[0.3, 0.2]", "measurements"},
+      {"[0.3, 0.2, 0.9]", "[0.3, 0.2, \"high\"]", "measurements"},
+      {"[0.3, 0.2, 0.9]", "[30.0, 0.2, 0.9]", "measurements"},
+      {"\"record_steps\": true", "\"record_steps\": 1", "options.record_steps"},
+      {"\"record_steps\": true", "\"record_steps\": true, \"fast\": true", "options.fast"},
+  };
+  int n = 0;
+  for (const Mutation& m : cases) {
+    std::string t = text;
+    const auto pos = t.find(m.from);
+    ASSERT_NE(pos, std::string::npos) << m.from;
+    t.replace(pos, m.from.size(), m.to);
+    const std::string file = (dir_ / ("case_" + std::to_string(++n) + ".json")).string();
+    std::ofstream(file) << t;
+    expect_refused({"replay", file, "-o", out}, file, m.key, out);
+  }
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"empty.json", ""},
+      {"array.json", "[1, 2]\n"},
+      {"cut.json", "{\"grid\": {\"nx\": 6"},
+      {"garbage.json", std::string("\x00\xff\xfe{", 4)},
+      {"number.json", "42\n"},
+      // Found by fuzz_replay: a number too large for a double was an internal error (exit 1).
+      {"overflow.json", "{\"grid\": 111e111111110}"},
+  };
+  for (const auto& [name, body] : files) {
+    const std::string file = (dir_ / name).string();
+    std::ofstream(file, std::ios::binary) << body;
+    expect_refused({"replay", file, "-o", out}, file, "", out);
+  }
+  EXPECT_GE(cases_, 35);
+}
+
 // Malformed DDS profiles (SAEGT_DDS_PROFILE): exit 2 and one line naming the variable and the
 // file, before any participant exists.
 TEST_F(Corpus, MalformedDdsProfilesAreRefusedWithOneLine) {

@@ -78,7 +78,7 @@ TEST(ReplayCli, BadInputExitsTwoWithOneLineAndWritesNothing) {
     }
   };
   expect_rejected("replay " + bad.string() + " -o " + out.string(),
-                  "saegt: kernel.lengthscale: got -1, expected a finite number > 0 (metres)",
+                  "bad.json: kernel.lengthscale: got -1, expected a finite number > 0 (metres)",
                   "bad value");
   expect_rejected("replay " + (dir / "broken.json").string() + " -o " + out.string(),
                   "malformed JSON", "malformed JSON");

@@ -619,12 +619,12 @@ TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
 }
 
 // 100 launch/stop cycles, by SIGINT, SIGTERM and SIGKILL in turn, each once the three children
-// run: SIGINT and SIGTERM stop the mission cleanly (exit 1, "stopped by a signal", metrics of the
-// stopped mission written); SIGKILL takes the children along. No process is left behind.
+// run: SIGINT and SIGTERM stop the mission cleanly (exit 1, "stopped by a signal", and no
+// half-written metrics); SIGKILL takes the children along. No process is left behind.
 TEST(Dds, HundredLaunchStopCyclesLeaveNoProcessBehind) {
   const std::string dir = work_dir("cycles");
   std::vector<pid_t> all;
-  int clean = 0, killed = 0;
+  int clean = 0, killed = 0, with_metrics = 0;
   for (int i = 0; i < 100; ++i) {
     const int sig = i % 3 == 0 ? SIGINT : i % 3 == 1 ? SIGTERM : SIGKILL;
     const std::string out = dir + "/run" + std::to_string(i);
@@ -652,7 +652,17 @@ TEST(Dds, HundredLaunchStopCyclesLeaveNoProcessBehind) {
     } else {
       EXPECT_EQ(*code, 1) << launch.log();
       EXPECT_NE(launch.log().find("stopped by a signal"), std::string::npos) << launch.log();
-      EXPECT_EQ(read_json(out + "/metrics.json")["outcome"], "stopped") << "cycle " << i;
+      // Stopped as soon as the children run, the simulator may not have started its mission:
+      // then there is no metrics.json; if there is one, it is whole and says "stopped".
+      if (fs::exists(out + "/metrics.json")) {
+        std::ifstream f(out + "/metrics.json");
+        const auto m = nlohmann::json::parse(f, nullptr, false);
+        EXPECT_FALSE(m.is_discarded()) << "cycle " << i << ": metrics.json is not whole";
+        if (!m.is_discarded()) {
+          EXPECT_EQ(m["outcome"], "stopped") << "cycle " << i;
+        }
+        ++with_metrics;
+      }
       ++clean;
     }
     for (pid_t p : kids) {
@@ -661,8 +671,8 @@ TEST(Dds, HundredLaunchStopCyclesLeaveNoProcessBehind) {
     fs::remove_all(out);
   }
   EXPECT_TRUE(all_gone(all));
-  std::cout << clean << " clean stops, " << killed << " SIGKILLs, " << all.size()
-            << " children, none left\n";
+  std::cout << clean << " clean stops (" << with_metrics << " with the stopped mission's metrics), "
+            << killed << " SIGKILLs, " << all.size() << " children, none left\n";
 }
 
 }  // namespace

@@ -16,8 +16,7 @@ class CellBitset {
  public:
   CellBitset() = default;
   CellBitset(int nx, int ny)
-      : nx_(nx),
-        words_per_row_((nx + 63) / 64),
+      : words_per_row_((nx + 63) / 64),
         words_(static_cast<std::size_t>(ny) * ((nx + 63) / 64), 0) {}
 
   bool test(int ix, int iy) const { return (words_[word_index(ix, iy)] >> (ix & 63)) & 1u; }
@@ -51,7 +50,6 @@ class CellBitset {
     return upper & (~std::uint64_t{0} << a);
   }
 
-  int nx_ = 0;
   int words_per_row_ = 0;
   std::vector<std::uint64_t> words_;
 };
