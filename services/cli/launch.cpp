@@ -94,30 +94,39 @@ void reap(std::vector<Child>& children) {
   }
 }
 
-bool any_running(const std::vector<Child>& children) {
-  for (const auto& c : children) {
-    if (c.running) return true;
-  }
-  return false;
-}
-
-// SIGTERM, wait up to `grace`, then SIGKILL by pid.
-void stop_all(std::vector<Child>& children, std::chrono::milliseconds grace) {
+// SIGTERM to those of `children` that `which` selects, wait up to `grace`, then SIGKILL by pid.
+template <typename Which>
+void stop_some(std::vector<Child>& children, std::chrono::milliseconds grace, Which&& which) {
+  const auto running = [&] {
+    for (const auto& c : children) {
+      if (c.running && which(c)) return true;
+    }
+    return false;
+  };
   for (auto& c : children) {
-    if (c.running) ::kill(c.pid, SIGTERM);
+    if (c.running && which(c)) ::kill(c.pid, SIGTERM);
   }
   const auto deadline = Clock::now() + grace;
-  while (any_running(children) && Clock::now() < deadline) {
+  while (running() && Clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     reap(children);
   }
   for (auto& c : children) {
-    if (c.running) ::kill(c.pid, SIGKILL);
+    if (c.running && which(c)) ::kill(c.pid, SIGKILL);
   }
-  while (any_running(children)) {
+  while (running()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     reap(children);
   }
+}
+
+// The simulator first, then the others: stopped while the agents still answer, it records the
+// mission as "stopped" (stopped together, it could see an agent go first and record
+// "agent_lost"); the agents follow within milliseconds, long before their 1 s lease on the
+// simulator could report it lost.
+void stop_all(std::vector<Child>& children, std::chrono::milliseconds grace) {
+  stop_some(children, grace, [](const Child& c) { return c.name == "saegt-sim"; });
+  stop_some(children, grace, [](const Child&) { return true; });
 }
 
 }  // namespace

@@ -618,16 +618,23 @@ TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
   }
 }
 
-// 100 launch/stop cycles, by SIGINT, SIGTERM and SIGKILL in turn, each once the three children
-// run: SIGINT and SIGTERM stop the mission cleanly (exit 1, "stopped by a signal", and no
-// half-written metrics); SIGKILL takes the children along. No process is left behind.
+// 100 launch/stop cycles, by SIGINT, SIGTERM and SIGKILL in turn, half of them as soon as the
+// three children run and half once the mission runs: SIGINT and SIGTERM stop the mission cleanly
+// (exit 1, "stopped by a signal", and no half-written metrics); SIGKILL takes the children along.
+// No process is left behind.
 TEST(Dds, HundredLaunchStopCyclesLeaveNoProcessBehind) {
   const std::string dir = work_dir("cycles");
   std::vector<pid_t> all;
   int clean = 0, killed = 0, with_metrics = 0;
+  // The scout's status tells when a mission runs (iteration 1 done).
+  transport::Participant observer(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionStatus> scout_status(observer, topics::status("scout"),
+                                                     Role::kStream);
   for (int i = 0; i < 100; ++i) {
     const int sig = i % 3 == 0 ? SIGINT : i % 3 == 1 ? SIGTERM : SIGKILL;
     const std::string out = dir + "/run" + std::to_string(i);
+    std::vector<transport::Sample<msg::MissionStatus>> earlier;
+    scout_status.take(earlier);  // the previous cycle's
     Process launch(
         bin("saegt"),
         {"launch", "--scenario", kScenario, "--out", out, "--insecure", "--rate", "5", "--quiet"},
@@ -641,6 +648,17 @@ TEST(Dds, HundredLaunchStopCyclesLeaveNoProcessBehind) {
         milliseconds(20000)))
         << "cycle " << i << ": launch started " << kids.size() << " children";
     all.insert(all.end(), kids.begin(), kids.end());
+    // Every other cycle, once the mission runs (the simulator has written trace rows); the rest
+    // as soon as the children exist, while they start up.
+    const bool running = (i / 3) % 2 == 1;
+    if (running) {
+      ASSERT_TRUE(wait_sample(
+                      scout_status,
+                      [](const msg::MissionStatus& st) { return st.iteration() >= 1; },
+                      milliseconds(30000))
+                      .has_value())
+          << "cycle " << i << ": the mission did not start";
+    }
     ::kill(launch.pid(), sig);
     const auto code = launch.wait(milliseconds(15000));
     ASSERT_TRUE(code.has_value()) << "cycle " << i << ": launch did not exit";
@@ -654,6 +672,7 @@ TEST(Dds, HundredLaunchStopCyclesLeaveNoProcessBehind) {
       EXPECT_NE(launch.log().find("stopped by a signal"), std::string::npos) << launch.log();
       // Stopped as soon as the children run, the simulator may not have started its mission:
       // then there is no metrics.json; if there is one, it is whole and says "stopped".
+      EXPECT_TRUE(!running || fs::exists(out + "/metrics.json")) << "cycle " << i;
       if (fs::exists(out + "/metrics.json")) {
         std::ifstream f(out + "/metrics.json");
         const auto m = nlohmann::json::parse(f, nullptr, false);
