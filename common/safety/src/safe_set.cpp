@@ -128,8 +128,10 @@ bool SafetyMap::scan_disc(int cx, int cy, double value, Pred&& pred, Visit&& vis
       m = nx;
     } else {
       const double rem = rho_cells * rho_cells - static_cast<double>(dy) * dy;
-      m = rem > 0.0 ? static_cast<int>(std::floor(std::sqrt(rem))) : 0;
-      m = std::min(m, nx);
+      // Clamped before the conversion: rho may be far beyond any int (a huge value over a tiny
+      // L), and converting such a double to int is undefined (found by fuzz_replay).
+      const double r = rem > 0.0 ? std::floor(std::sqrt(rem)) : 0.0;
+      m = r < static_cast<double>(nx) ? static_cast<int>(r) : nx;
       while (m < nx && pred(grid_.offset_distance(m + 1, dy))) ++m;
       while (m >= 0 && !pred(grid_.offset_distance(m, dy))) --m;
     }

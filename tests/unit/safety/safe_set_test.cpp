@@ -109,6 +109,19 @@ TEST(SafeSet, ZeroLipschitzCertifiesTheWholeGrid) {
   EXPECT_EQ(m.frontier_count(), 0u);
 }
 
+// A tiny L makes the certified radius (l - h) / L far larger than any int: the whole grid, and no
+// undefined double-to-int conversion on the way (found by fuzz_replay; the sanitizer job runs
+// this test under UBSan, which reported the conversion before the fix).
+TEST(SafeSet, TinyLipschitzConstantCertifiesTheWholeGridWithoutOverflow) {
+  SafetyMap m(grid_of(7, 5), params(1e-300, 1.0), {17});
+  m.begin_step();
+  m.intersect(17, 2.0, 3.0);
+  m.update_safe_set();
+  EXPECT_EQ(m.safe_count(), 35u);
+  m.update_frontier();
+  EXPECT_EQ(m.frontier_count(), 0u);
+}
+
 TEST(SafeSet, SourceBelowThresholdCertifiesNothing) {
   SafetyMap m(grid_of(5, 5), params(1.0, 1.0), {12});
   m.begin_step();
