@@ -5,7 +5,8 @@
 #   1. the unit and scenario tests (ctest labels unit and scenario) under the sanitizers;
 #   2. each libFuzzer target for FUZZ_SECONDS (default 60) from its seed corpus in
 #      tests/fuzz/corpus/<target>/ (new inputs go to a scratch directory, not the checkout).
-# Any sanitizer report or fuzzer crash fails the job; a crashing input is left in build-fuzz/.
+# Any sanitizer report, fuzzer crash or input slower than 10 s fails the job; the input is left
+# in build-fuzz/.
 # Leak reports from third-party caches are suppressed in tests/sanitizers/lsan.supp.
 #
 #   deploy/sanitize.sh                 everything
@@ -32,7 +33,7 @@ for target in mcap certificate scenario replay; do
   [[ "$target" == certificate ]] && extra="allocator_may_return_null=1:"
   echo "sanitize: fuzz_$target for ${seconds} s"
   (cd "$build_dir" && ASAN_OPTIONS="${extra}${ASAN_OPTIONS}" "bin/fuzz_$target" \
-    -max_total_time="$seconds" -print_final_stats=1 "$scratch/$target" \
+    -max_total_time="$seconds" -timeout=10 -print_final_stats=1 "$scratch/$target" \
     "$root/tests/fuzz/corpus/$target")
 done
 echo "sanitize: unit and scenario tests and ${seconds} s of each fuzzer, no finding"
