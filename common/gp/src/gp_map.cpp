@@ -181,10 +181,15 @@ void GpMap::accumulate_term(Vec2 p, double amplitude) {
   const double a = std::abs(amplitude);
   if (!(a >= thresh)) return;
   const double rho2 = std::log(a / thresh) / inv_two_l2_;
-  const double rho = std::sqrt(rho2);
   const double res = grid_.resolution();
   const double ox = grid_.origin().x, oy = grid_.origin().y;
   const int nx = grid_.nx(), ny = grid_.ny();
+  // A huge lengthscale gives a radius beyond any int index (undefined when converted; found by
+  // fuzz_replay under UBSan): clamp it, before the conversions below, to one that covers the
+  // whole grid from p, which selects the same cells.
+  const double reach = std::abs(p.x - ox) + std::abs(p.y - oy) + (nx + ny + 2) * res;
+  double rho = std::sqrt(rho2);
+  if (!(rho <= reach)) rho = reach;
   const int ix0 = std::max(0, static_cast<int>(std::ceil((p.x - rho - ox) / res - 0.5)));
   const int ix1 = std::min(nx - 1, static_cast<int>(std::floor((p.x + rho - ox) / res - 0.5)));
   const int iy0 = std::max(0, static_cast<int>(std::ceil((p.y - rho - oy) / res - 0.5)));

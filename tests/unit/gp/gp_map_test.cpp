@@ -52,6 +52,22 @@ TEST(GpMap, OneMeasurementClosedForm) {
   }
 }
 
+// A huge lengthscale: every cell is within the kernel's reach, and the radius of the cells a
+// measurement changes is far beyond any int (its conversion was undefined: found by fuzz_replay;
+// the sanitizer job runs this under UBSan). The map matches the closed form.
+TEST(GpMap, HugeLengthscaleCoversTheGridWithoutOverflow) {
+  const Grid grid = make_grid(3, 5, 0.5);
+  const GpMapParams p = make_params(2.0, 1.5e107, 0.1, 0.4);
+  GpMap gp(grid, p);
+  const Measurement m{{0.3, 0.2}, 0.9};
+  ASSERT_EQ(gp.add(m), AddStatus::kOk);
+  const double s = p.kernel.signal_variance() + p.kernel.diagonal_term();
+  for (core::CellIndex k = 0; k < grid.size(); ++k) {
+    const double kx = p.kernel(grid.centre(k), m.position);
+    EXPECT_NEAR(gp.mean()[k], 0.4 + kx * (0.9 - 0.4) / s, 1e-12) << k;
+  }
+}
+
 TEST(GpMap, TwoMeasurementsClosedForm) {
   const Grid grid = make_grid(7, 7, 0.3);
   GpMapParams p = make_params(0.9, 0.5, 0.05, -0.2);
