@@ -590,6 +590,19 @@ bool all_gone(const std::vector<pid_t>& pids) {
   });
 }
 
+// The children of a `saegt launch` once all three (simulator, scout, rover) run; fewer when
+// they do not within 20 s.
+std::vector<pid_t> launched_children(Process& launch) {
+  std::vector<pid_t> kids;
+  eventually(
+      [&] {
+        kids = children_of(launch.pid());
+        return kids.size() == 3;
+      },
+      milliseconds(20000));
+  return kids;
+}
+
 // `saegt launch` killed with SIGKILL cannot stop its children itself: the kernel kills them
 // (PR_SET_PDEATHSIG). Negative control: before the fix they kept running.
 TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
@@ -598,14 +611,8 @@ TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
                  {"launch", "--scenario", kScenario, "--out", dir + "/run", "--insecure", "--rate",
                   "5", "--quiet"},
                  dir + "/launch.log");
-  std::vector<pid_t> kids;
-  ASSERT_TRUE(eventually(
-      [&] {
-        kids = children_of(launch.pid());
-        return kids.size() == 3;
-      },
-      milliseconds(20000)))
-      << "launch started " << kids.size() << " children";
+  const std::vector<pid_t> kids = launched_children(launch);
+  ASSERT_EQ(kids.size(), 3u) << "launch started " << kids.size() << " children";
   const auto t0 = Clock::now();
   ::kill(launch.pid(), SIGKILL);
   ASSERT_TRUE(launch.wait(milliseconds(5000)).has_value());
@@ -639,14 +646,9 @@ TEST(Dds, HundredLaunchStopCyclesLeaveNoProcessBehind) {
         bin("saegt"),
         {"launch", "--scenario", kScenario, "--out", out, "--insecure", "--rate", "5", "--quiet"},
         out + ".log");
-    std::vector<pid_t> kids;
-    ASSERT_TRUE(eventually(
-        [&] {
-          kids = children_of(launch.pid());
-          return kids.size() == 3;
-        },
-        milliseconds(20000)))
-        << "cycle " << i << ": launch started " << kids.size() << " children";
+    const std::vector<pid_t> kids = launched_children(launch);
+    ASSERT_EQ(kids.size(), 3u) << "cycle " << i << ": launch started " << kids.size()
+                               << " children";
     all.insert(all.end(), kids.begin(), kids.end());
     // Every other cycle, once the mission runs (the simulator has written trace rows); the rest
     // as soon as the children exist, while they start up.
