@@ -163,9 +163,38 @@ void SafetyMap::paint_from(CellIndex source, std::vector<CellIndex>& added) {
     if (!(rc * rc < cap)) {
       painted = kAll;  // the disc covers the whole grid
     } else {
+      // The largest q with pred(res sqrt(q)), from the estimate rc^2. pred is monotone in the
+      // distance, so the search upwards gallops and then bisects: with a tiny L, l - L d rounds
+      // to l far beyond rc, and stepping q by one took ~1e12 steps (found by fuzz_replay). A q
+      // beyond `cap` covers the whole grid. O(log cap) evaluations of pred.
+      const auto passes = [&](std::int64_t x) {
+        return pred(res * std::sqrt(static_cast<double>(x)));
+      };
+      const auto cap_q = static_cast<std::int64_t>(cap);
       std::int64_t q = static_cast<std::int64_t>(std::floor(rc * rc));
-      while (pred(res * std::sqrt(static_cast<double>(q + 1)))) ++q;
-      while (q > 0 && !pred(res * std::sqrt(static_cast<double>(q)))) --q;
+      if (passes(q + 1)) {
+        std::int64_t lo = q + 1, hi = lo, step = 1;  // passes(lo); find a failing hi
+        while (true) {
+          hi = lo + step;
+          if (hi > cap_q) {
+            hi = cap_q + 1;
+            break;
+          }
+          if (!passes(hi)) break;
+          lo = hi;
+          step *= 2;
+        }
+        if (hi == cap_q + 1 && passes(cap_q)) {
+          lo = kAll;  // the disc covers the whole grid
+        } else {
+          while (hi - lo > 1) {
+            const std::int64_t mid = lo + (hi - lo) / 2;
+            (passes(mid) ? lo : hi) = mid;
+          }
+        }
+        q = lo;
+      }
+      while (q != kAll && q > 0 && !passes(q)) --q;
       painted = q;
     }
   }

@@ -4,6 +4,7 @@
 
 #include "saegt_test/grids.hpp"
 
+#include <cmath>
 #include <limits>
 #include <random>
 
@@ -120,6 +121,19 @@ TEST(SafeSet, TinyLipschitzConstantCertifiesTheWholeGridWithoutOverflow) {
   EXPECT_EQ(m.safe_count(), 35u);
   m.update_frontier();
   EXPECT_EQ(m.frontier_count(), 0u);
+}
+
+// l = h exactly and a tiny L: the estimate (l - h) / L is 0, but l - L d rounds to l = h up to
+// d of about 5e6, so pred holds far beyond it. The radius search stepped one q at a time, about
+// 1e13 steps (found by fuzz_replay as a hang; a return to it fails this test by its ctest
+// timeout). The painted cells are unchanged by the fix: rows within max_offset_cells (1 here),
+// each as far as pred holds (the whole row): 2 rows of 6.
+TEST(SafeSet, ZeroMarginOverATinyLipschitzConstantEndsAtOnce) {
+  SafetyMap m(grid_of(6, 5, 1.5), params(5e-24, 0.3), {0});
+  m.begin_step();
+  m.intersect(0, 0.3, 1.0);
+  m.update_safe_set();
+  EXPECT_EQ(m.safe_count(), 12u);
 }
 
 TEST(SafeSet, SourceBelowThresholdCertifiesNothing) {
