@@ -8,10 +8,12 @@
     announced every 100 ms (ten in a row must be lost before a live participant is dropped).
   - Loss repair for lockstep: a lockstep sample is always its writer's last one, so only a
     periodic heartbeat reveals that it was lost. Certificate and stream writers send one every
-    200 us while a sample is unacknowledged (none once all are acknowledged), and NACKs and
-    heartbeats are answered at once. Measured at 20 % UDP loss on rover_escort: 2.9x the
-    loss-free wall time (100 ms heartbeats: 250x). Loopback only: on a real network a period
-    this short would only repeat what is in flight (multihost.xml keeps 100 ms).
+    100 us while a sample is unacknowledged (none once all are acknowledged), and NACKs and
+    heartbeats are answered at once. Measured at 20 % UDP loss on rover_escort (lockstep wall
+    time, lossy / loss-free): secure 1.7-2.4x, insecure 3.2-3.7x (200 us: 2.1-2.9x and
+    3.7-4.1x; 50 us floods the link; 100 ms heartbeats: 250x). docs/reliability.md has the
+    table. Loopback only: on a real network a period this short would only repeat what is in
+    flight (multihost.xml keeps 100 ms).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -73,7 +75,7 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>200000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000</nanosec></heartbeatPeriod>
         <initialHeartbeatDelay><sec>0</sec><nanosec>1000000</nanosec></initialHeartbeatDelay>
         <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
       </times>
@@ -119,7 +121,7 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>200000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000</nanosec></heartbeatPeriod>
         <initialHeartbeatDelay><sec>0</sec><nanosec>1000000</nanosec></initialHeartbeatDelay>
         <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
       </times>

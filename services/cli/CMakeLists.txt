@@ -3,7 +3,7 @@
 add_library(saegt_cli_lib STATIC replay.cpp json_input.cpp mission_run.cpp mission_record.cpp render_record.cpp bench_safety.cpp
             launch.cpp)
 target_include_directories(saegt_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(saegt_cli_lib PUBLIC saegt_recording saegt_common saegt_sim saegt_scenario saegt_record saegt_render saegt_harness saegt_security
+target_link_libraries(saegt_cli_lib PUBLIC saegt_recording saegt_common saegt_sim saegt_scenario saegt_record saegt_render saegt_harness saegt_security saegt_transport
                       nlohmann_json::nlohmann_json PRIVATE saegt_paths saegt_warnings)
 
 add_executable(saegt main.cpp)

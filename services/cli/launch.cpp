@@ -24,6 +24,7 @@
 #include "record.hpp"
 #include "saegt/core/error.hpp"
 #include "scenario.hpp"
+#include "transport.hpp"
 
 namespace saegt::cli {
 
@@ -147,12 +148,14 @@ LaunchResult run_launch(const LaunchOptions& o) {
   SAEGT_THROW_UNLESS(domain >= 0 && domain <= 232, "--domain", std::to_string(domain),
                      "an integer in [0, 232]");
   std::string profile = o.profile_file;
+  const char* env_profile = std::getenv("SAEGT_DDS_PROFILE");
   if (profile.empty()) {
-    const char* v = std::getenv("SAEGT_DDS_PROFILE");
-    profile = v != nullptr && *v != '\0' ? v : paths::data_file("dds/loopback.xml");
+    profile = env_profile != nullptr && *env_profile != '\0' ? env_profile
+                                                             : paths::data_file("dds/loopback.xml");
   }
-  SAEGT_THROW_UNLESS(fs::exists(profile), "--profile", "\"" + profile + "\"",
-                     "an existing Fast DDS XML profile file");
+  // Every process would refuse a bad profile: refuse it once, before anything starts.
+  transport::load_profile_file(profile, "saegt_participant",
+                               o.profile_file.empty() ? "SAEGT_DDS_PROFILE" : "--profile");
   const std::string bin = o.bin_dir.empty() ? paths::executable_dir() : o.bin_dir;
   for (const char* exe : {"saegt-sim", "saegt-scout", "saegt-rover"}) {
     SAEGT_THROW_UNLESS(::access((fs::path(bin) / exe).c_str(), X_OK) == 0, "bin_dir",

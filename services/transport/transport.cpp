@@ -2,6 +2,7 @@
 #include "transport.hpp"
 
 #include <fastrtps/rtps/common/SerializedPayload.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <tinyxml2.h>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
@@ -109,28 +110,53 @@ namespace {
 std::mutex g_refusal_mutex;
 std::vector<std::string> g_logged_refusals;
 
-class SecurityLogConsumer : public eprosima::fastdds::dds::LogConsumer {
+// Fast DDS's log, taken over once per process: by default it prints to stdout, where the tools
+// write their output. Security errors go to the refusal queue (and stderr); the parser's errors
+// while a profile file loads are kept for its one-line refusal, not printed; every other entry
+// goes to stderr, one line each.
+std::mutex g_parse_mutex;
+bool g_parsing = false;
+std::vector<std::string> g_parse_errors;
+
+class ProcessLogConsumer : public eprosima::fastdds::dds::LogConsumer {
  public:
   void Consume(const eprosima::fastdds::dds::Log::Entry& entry) override {
     using Log = eprosima::fastdds::dds::Log;
-    if (entry.kind != Log::Kind::Error) return;
     const std::string category = entry.context.category ? entry.context.category : "";
+    const bool loading = entry.message.rfind("Problem loading XML file", 0) == 0;
+    if (category.rfind("XML", 0) == 0 || loading) {
+      std::lock_guard<std::mutex> lock(g_parse_mutex);
+      if (g_parsing) {
+        if (g_parse_errors.size() < 64 && !loading) g_parse_errors.push_back(entry.message);
+        return;
+      }
+    }
+    const bool error = entry.kind == Log::Kind::Error;
     const bool security =
         category.rfind("SECURITY", 0) == 0 ||
         entry.message.find("Security manager returns an error") != std::string::npos;
-    if (!security) return;
-    std::lock_guard<std::mutex> lock(g_refusal_mutex);
-    if (g_logged_refusals.size() < 1024) {
-      g_logged_refusals.push_back("refused by DDS Security (" + category + "): " + entry.message);
+    if (error && security) {
+      std::lock_guard<std::mutex> lock(g_refusal_mutex);
+      if (g_logged_refusals.size() < 1024) {
+        g_logged_refusals.push_back("refused by DDS Security (" + category + "): " + entry.message);
+      }
     }
+    std::string line = "Fast DDS " + category + (error ? " error: " : " warning: ") + entry.message;
+    std::replace(line.begin(), line.end(), '\n', ' ');
+    std::fprintf(stderr, "%s\n", line.c_str());
   }
 };
 
-void watch_security_log() {
+void take_over_log() {
   static std::once_flag once;
   std::call_once(once, [] {
-    eprosima::fastdds::dds::Log::RegisterConsumer(std::make_unique<SecurityLogConsumer>());
+    eprosima::fastdds::dds::Log::ClearConsumers();
+    eprosima::fastdds::dds::Log::RegisterConsumer(std::make_unique<ProcessLogConsumer>());
   });
+}
+
+void watch_security_log() {
+  take_over_log();
 }
 
 // How long a secure participant keeps its endpoints after the last discovery activity before it
@@ -331,45 +357,133 @@ struct Participant::Impl {
   }
 };
 
-Participant::Participant(const ParticipantOptions& options) : impl_(std::make_unique<Impl>()) {
+namespace {
+
+// What Fast DDS's parser said, in one line: its first error (the innermost: the element at fault)
+// and the profile tag that error was in.
+std::string parser_said(const std::vector<std::string>& errors) {
+  if (errors.empty()) return "refused by Fast DDS's parser, which gave no reason";
+  std::string out = "Fast DDS's parser: " + errors.front();
+  for (const std::string& e : errors) {
+    if (e.rfind("Error parsing profile's tag", 0) == 0) return out + " (" + e + ")";
+  }
+  return out;
+}
+
+}  // namespace
+
+void load_profile_file(const std::string& file, const std::string& participant_profile,
+                       const std::string& key) {
+  take_over_log();
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  const std::string file =
-      options.profile_file.empty() ? default_profile_file() : options.profile_file;
   // load_profiles() first (Fast DDS otherwise never reads the XML for the default QoS), then our
   // file, which must parse.
   factory->load_profiles();
   // Checked first with tinyxml2 (the parser Fast DDS itself uses), so that a missing or
-  // malformed file is one line naming it and the line at fault (exit 2), without Fast DDS's log.
+  // malformed file is one line naming it and the line at fault.
   {
     tinyxml2::XMLDocument doc;
     const tinyxml2::XMLError e = doc.LoadFile(file.c_str());
     if (e == tinyxml2::XML_ERROR_FILE_NOT_FOUND ||
         e == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED ||
         e == tinyxml2::XML_ERROR_FILE_READ_ERROR) {
-      throw core::ConfigError("SAEGT_DDS_PROFILE", "'" + file + "' (" + doc.ErrorName() + ")",
+      throw core::ConfigError(key, "'" + file + "' (" + doc.ErrorName() + ")",
                               "a readable Fast DDS XML profile file");
     }
     if (e != tinyxml2::XML_SUCCESS) {
-      throw core::ConfigError("SAEGT_DDS_PROFILE",
+      throw core::ConfigError(key,
                               "'" + file + "', malformed at line " +
                                   std::to_string(doc.ErrorLineNum()) + " (" + doc.ErrorName() + ")",
                               "a well-formed Fast DDS XML profile file");
     }
     if (doc.FirstChildElement("dds") == nullptr && doc.FirstChildElement("profiles") == nullptr) {
-      throw core::ConfigError("SAEGT_DDS_PROFILE", "'" + file + "' without <dds> or <profiles>",
+      throw core::ConfigError(key, "'" + file + "' without <dds> or <profiles>",
                               "a Fast DDS XML profile file");
     }
   }
-  if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error("DDS profile file " + file +
-                             ": cannot be loaded (missing or invalid; SAEGT_DDS_PROFILE names "
-                             "another, SAEGT_DATA_DIR another data directory)");
+  {
+    std::lock_guard<std::mutex> lock(g_parse_mutex);
+    g_parse_errors.clear();
+    g_parsing = true;
   }
+  const ReturnCode_t rc = factory->load_XML_profiles_file(file);
+  eprosima::fastdds::dds::Log::Flush();  // the parser's errors are consumed on the log thread
+  std::vector<std::string> errors;
+  {
+    std::lock_guard<std::mutex> lock(g_parse_mutex);
+    g_parsing = false;
+    errors.swap(g_parse_errors);
+  }
+  if (rc != ReturnCode_t::RETCODE_OK) {
+    throw core::ConfigError(key, "'" + file + "', " + parser_said(errors),
+                            "a Fast DDS 2.9 XML profile file");
+  }
+  const auto missing = [&](const std::string& what) {
+    return core::ConfigError(key, "'" + file + "' without " + what,
+                             "a profile file with the participant profile '" + participant_profile +
+                                 "', <role>_writer and <role>_reader profiles for the roles "
+                                 "certificate, stream and event, and record_reader");
+  };
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(participant_profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw missing("the participant profile '" + participant_profile + "'");
+  }
+  // What Fast DDS's parser lets through but refuses (or misbehaves on) later, when a participant
+  // or an endpoint is created mid-mission.
+  const auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  if (!(discovery.leaseDuration_announcementperiod < discovery.leaseDuration)) {
+    throw core::ConfigError(
+        key,
+        "'" + file + "' with participant leaseDuration " +
+            std::to_string(static_cast<double>(discovery.leaseDuration.to_ns()) * 1e-9) +
+            " s and leaseAnnouncement " +
+            std::to_string(static_cast<double>(discovery.leaseDuration_announcementperiod.to_ns()) *
+                           1e-9) +
+            " s",
+        "a participant leaseDuration longer than its leaseAnnouncement");
+  }
+  const auto check_history = [&](const std::string& profile,
+                                 const eprosima::fastrtps::HistoryQosPolicy& h) {
+    if (h.kind == eprosima::fastrtps::KEEP_LAST_HISTORY_QOS && h.depth < 1) {
+      throw core::ConfigError(key,
+                              "'" + file + "' with historyQos depth " + std::to_string(h.depth) +
+                                  " in profile '" + profile + "'",
+                              "a KEEP_LAST depth of at least 1");
+    }
+  };
+  namespace xml = eprosima::fastrtps::xmlparser;
+  for (const Role role : {Role::kCertificate, Role::kStream, Role::kEvent, Role::kRecord}) {
+    const std::string name = role_name(role);
+    eprosima::fastrtps::PublisherAttributes w;
+    if (role != Role::kRecord &&  // (readers only)
+        xml::XMLProfileManager::fillPublisherAttributes(name + "_writer", w, false) !=
+            xml::XMLP_ret::XML_OK) {
+      throw missing("a data_writer profile '" + name + "_writer'");
+    }
+    if (role != Role::kRecord) check_history(name + "_writer", w.topic.historyQos);
+    eprosima::fastrtps::SubscriberAttributes r;
+    if (xml::XMLProfileManager::fillSubscriberAttributes(name + "_reader", r, false) !=
+        xml::XMLP_ret::XML_OK) {
+      throw missing("a data_reader profile '" + name + "_reader'");
+    }
+    check_history(name + "_reader", r.topic.historyQos);
+  }
+}
+
+void forget_profiles() {
+  eprosima::fastrtps::xmlparser::XMLProfileManager::DeleteInstance();
+}
+
+Participant::Participant(const ParticipantOptions& options) : impl_(std::make_unique<Impl>()) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  const std::string file =
+      options.profile_file.empty() ? default_profile_file() : options.profile_file;
+  load_profile_file(file, options.profile);
   impl_->domain = options.domain >= 0 ? options.domain : domain_from_env();
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error("DDS profile file " + file + ": no participant profile '" +
-                             options.profile + "'");
+    throw std::runtime_error("DDS profile " + options.profile + " vanished from " + file);
   }
   qos.name(options.name);
   impl_->security = options.security;

@@ -27,6 +27,22 @@ int domain_from_env();
 /// source tree this binary was built from.
 std::string default_profile_file();
 
+/// Loads the Fast DDS XML profile file `file` (once per process and file: Fast DDS keeps what it
+/// parsed) and checks that it holds every profile a participant needs: the participant profile
+/// `participant_profile`, a data_writer and a data_reader profile for each role (certificate,
+/// stream, event) and record_reader. Fast DDS's parser errors are not printed: the first
+/// one, and the profile tag it was in, make the message.
+/// @throws core::ConfigError "<key>: got '<file>' <what is wrong>, expected ...", `key` naming
+/// where the file name came from.
+/// Linear in the file's size.
+void load_profile_file(const std::string& file,
+                       const std::string& participant_profile = "saegt_participant",
+                       const std::string& key = "SAEGT_DDS_PROFILE");
+
+/// Forgets every profile Fast DDS loaded (for the fuzzer: each input starts from nothing). No
+/// participant may exist.
+void forget_profiles();
+
 /// Monotonic clock of this host (CLOCK_MONOTONIC), ns: comparable between processes of one host.
 std::uint64_t monotonic_ns();
 /// Wall clock (CLOCK_REALTIME), ns since the Unix epoch.
@@ -63,8 +79,8 @@ struct TopicInfo {
 /// A domain participant with one publisher and one subscriber.
 class Participant {
  public:
-  /// Loads the XML profiles and creates the participant.
-  /// @throws std::runtime_error naming the file or profile when Fast DDS refuses them.
+  /// Loads the XML profiles (load_profile_file) and creates the participant.
+  /// @throws core::ConfigError naming the file and the fault when Fast DDS refuses it.
   explicit Participant(const ParticipantOptions& options = {});
   ~Participant();
   Participant(const Participant&) = delete;

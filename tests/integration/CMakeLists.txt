@@ -73,6 +73,9 @@ saegt_dds_test(PaperNavigationAIsExactUnderTwentyPercentLoss 70 1800 integration
 saegt_dds_test(SameSeedGivesTheSameMissionInProcessOverDdsAndUnderLoss 71 900 integration)
 saegt_dds_test(HundredLaunchStopCyclesLeaveNoProcessBehind 72 1800 integration slow)
 saegt_dds_test(RoverPartitionedFromTheScoutHoldsAndDrivesAgainAfterHealing 73 400 integration)
+saegt_dds_test(SecureRoverPartitionedFromTheScoutHoldsAndDrivesAgainAfterHealing 74 400 integration)
+saegt_dds_test(InsecureRoverEscortIsExactUnderTwentyPercentLoss 75 600 integration)
+saegt_dds_test(InsecurePaperNavigationAIsExactUnderTwentyPercentLoss 76 1800 integration slow)
 foreach(t FoxgloveClientWatchesASecureMissionThatIsRecorded
           KilledRecorderFileReadsAndPlayReachesEchoOnAnotherDomain
           InProcessRecordingReadsWithMcapCoreAndRenders)

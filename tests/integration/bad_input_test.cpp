@@ -24,6 +24,20 @@ std::string read(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
+// `text` with its first `from` replaced by `to` (`from` must occur).
+std::string edit(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+std::string repeat(const std::string& s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += s;
+  return out;
+}
+
 struct Mutation {
   std::string from, to;  ///< the first occurrence of `from` in default.yaml becomes `to`
   std::string key;       ///< what the error line must name ("" : the file alone)
@@ -252,12 +266,36 @@ TEST_F(Corpus, MalformedDdsProfilesAreRefusedWithOneLine) {
       {"mismatched.xml", "<dds><profiles></dds>"},
       {"foreign.xml", "<?xml version=\"1.0\"?><html><body/></html>"},
       {"binary.xml", std::string("\0\x01\x02<dds>\xff", 9)},
+      // Well-formed, but Fast DDS's parser refuses it (it used to print its own log on stdout
+      // and exit 1).
+      {"bad_number.xml",
+       edit(good, "<leaseDuration><sec>1</sec>", "<leaseDuration><sec>soon</sec>")},
+      {"bad_enum.xml", edit(good, "<kind>RELIABLE</kind>", "<kind>MOSTLY</kind>")},
+      {"unknown_element.xml",
+       edit(good, "<useBuiltinTransports>", "<frobnicate/><useBuiltinTransports>")},
+      {"huge_number.xml",
+       edit(good, "<leaseDuration><sec>1</sec>", "<leaseDuration><sec>99999999999999999999</sec>")},
+      {"negative_depth.xml", edit(good, "<depth>8</depth>", "<depth>-8</depth>")},
+      {"empty_profiles.xml", "<dds><profiles/></dds>"},
+      // Parsed, but a profile a participant needs is missing (a writer was refused only once
+      // it was created, mid-mission).
+      {"no_participant.xml",
+       edit(good, "profile_name=\"saegt_participant\"", "profile_name=\"other\"")},
+      {"no_writer.xml",
+       edit(good, "profile_name=\"certificate_writer\"", "profile_name=\"other_writer\"")},
+      {"no_reader.xml",
+       edit(good, "profile_name=\"record_reader\"", "profile_name=\"other_reader\"")},
+      {"deep.xml", "<dds><profiles>" + repeat("<a>", 100000) + "</profiles></dds>"},
   };
   std::vector<std::pair<std::string, std::string>> files = profiles;
   files.push_back({"missing.xml", ""});
+  files.push_back({"directory.xml", ""});
+  fs::create_directories(dir_ / "directory.xml");
   for (const auto& [name, body] : files) {
     const std::string file = (dir_ / name).string();
-    if (name != "missing.xml") std::ofstream(file, std::ios::binary) << body;
+    if (name != "missing.xml" && name != "directory.xml") {
+      std::ofstream(file, std::ios::binary) << body;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const CommandResult r =
         run_command("/usr/bin/env", {"SAEGT_DDS_PROFILE=" + file, "SAEGT_DDS_DOMAIN=63",
@@ -272,6 +310,14 @@ TEST_F(Corpus, MalformedDdsProfilesAreRefusedWithOneLine) {
     EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty()) << "nothing printed on stdout: " << r.out;
   }
+  // `saegt launch` refuses them before it starts anything: nothing at --out.
+  for (const char* name : {"bad_enum.xml", "no_writer.xml", "missing.xml"}) {
+    const std::string file = (dir_ / name).string(), out = (dir_ / "launch_out").string();
+    expect_refused({"launch", "--scenario", source("config/scenarios/default.yaml"), "--insecure",
+                    "--profile", file, "--out", out},
+                   file, "--profile", out);
+  }
+  EXPECT_GE(cases_, 20);
 }
 
 }  // namespace

@@ -4,13 +4,24 @@
 namespace saegt::test {
 namespace {
 
+const std::string kEscort = source("config/scenarios/rover_escort.yaml");
+
+// rover_escort paced at 10x real time, insecure, logging to `dir`.
+MissionSetup paced_escort(const std::string& dir) {
+  MissionSetup setup;
+  setup.scenario = kEscort;
+  setup.dir = dir;
+  setup.paced = true;
+  return setup;
+}
+
 TEST(Dds, RoverNoticesAKilledScoutWithinTheLivelinessLease) {
-  const std::string dir = work_dir("killed");
-  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", kScenario, "--stay"},
-                dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", kScenario, "--linger", "60"},
-                dir + "/scout.log");
-  Process sim(bin("saegt-sim"), {"--insecure", "--scenario", kScenario}, dir + "/sim.log");
+  MissionSetup setup;
+  setup.dir = work_dir("killed");
+  setup.rover_args = {"--stay"};
+  setup.scout_args = {"--linger", "60"};
+  MissionProcesses mission(setup);
+  Process &rover = mission.rover(), &scout = mission.scout(), &sim = mission.sim();
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
@@ -49,16 +60,17 @@ TEST(Dds, RoverNoticesAKilledScoutWithinTheLivelinessLease) {
 // without it and the rover never moved unsafely.
 TEST(Dds, RoverStopsSafelyOnAnInternalError) {
   const std::string dir = work_dir("rover_fault");
-  const std::string sc = source("config/scenarios/rover_escort.yaml");
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
   transport::Reader<msg::VelocityCommand> cmds(p, topics::cmd_vel("rover"), Role::kStream);
-  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", sc, "--fault-at-tick", "300"},
-                dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", sc}, dir + "/scout.log");
-  Process sim(bin("saegt-sim"), {"--insecure", "--scenario", sc, "--out", dir + "/out"},
-              dir + "/sim.log");
+  MissionSetup setup;
+  setup.scenario = kEscort;
+  setup.dir = dir;
+  setup.rover_args = {"--fault-at-tick", "300"};
+  setup.sim_args = {"--out", dir + "/out"};
+  MissionProcesses mission(setup);
+  Process &rover = mission.rover(), &sim = mission.sim();
   const auto e = wait_sample(
       events, [](const msg::MissionEvent& ev) { return ev.code() == msg::EVENT_INTERNAL_ERROR; },
       milliseconds(60000));
@@ -89,62 +101,27 @@ TEST(Dds, RoverStopsSafelyOnAnInternalError) {
 nlohmann::json kill_and_restart_scout(const std::string& name,
                                       const std::function<bool(const msg::MissionStatus&)>& ready,
                                       bool check_still) {
-  const std::string dir = work_dir(name);
-  const std::string sc = source("config/scenarios/rover_escort.yaml");
-  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", sc}, dir + "/rover.log");
-  auto scout = std::make_unique<Process>(bin("saegt-scout"),
-                                         std::vector<std::string>{"--insecure", "--scenario", sc},
-                                         dir + "/scout.log");
-  // Paced at 10x real time: the liveliness lease is wall time, and an unpaced lockstep runs a
-  // few hundred times faster than real time.
-  Process sim(bin("saegt-sim"),
-              {"--insecure", "--scenario", sc, "--agent-timeout", "30", "--rate", "10", "--out",
-               dir + "/out"},
-              dir + "/sim.log");
+  MissionProcesses mission(paced_escort(work_dir(name)));
+  Process &rover = mission.rover(), &sim = mission.sim();
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
   transport::Reader<msg::AgentState> states(p, topics::state("rover"), Role::kStream);
   transport::Reader<msg::MissionEvent> scout_events(p, topics::events("scout"), Role::kEvent);
   EXPECT_TRUE(wait_sample(status, ready, milliseconds(120000)).has_value()) << rover.log();
   const auto t_kill = transport::monotonic_ns();
-  scout->kill9();
-  const auto hold = wait_sample(
-      status,
-      [](const msg::MissionStatus& st) {
-        return st.state() == msg::MODE_HOLD && st.detail() == "scout lost";
-      },
-      milliseconds(5000));
+  mission.scout().kill9();
+  const auto hold = wait_sample(status, holding_scout_lost, milliseconds(5000));
   EXPECT_TRUE(hold.has_value()) << rover.log();
   if (hold) {
-    const double latency = static_cast<double>(hold->receive_monotonic_ns - t_kill) * 1e-9;
-    std::cout << name << ": rover HOLD " << latency << " s after the scout was killed\n";
+    std::cout << name << ": rover HOLD " << seconds_after(t_kill, *hold)
+              << " s after the scout was killed\n";
   }
   if (check_still) {  // while holding, the rover stands still although the sim ticks on
-    // A state a few ticks after the HOLD was reported (older ones may still be queued).
-    std::vector<transport::Sample<msg::AgentState>> backlog;
-    states.take(backlog);
-    std::uint64_t seen = 0;
-    for (const auto& st : backlog) seen = std::max(seen, st.data.header().seq());
-    const auto a = wait_sample(
-        states, [&](const msg::AgentState& st) { return st.header().seq() >= seen + 3; },
-        milliseconds(5000));
-    EXPECT_TRUE(a.has_value());
-    if (a) {
-      const std::uint64_t later = a->data.header().seq() + 20;  // 20 ticks on
-      const auto b = wait_sample(
-          states, [&](const msg::AgentState& st) { return st.header().seq() >= later; },
-          milliseconds(10000));
-      EXPECT_TRUE(b.has_value()) << "the simulator stopped ticking the rover";
-      if (b) {
-        EXPECT_EQ(a->data.x(), b->data.x());
-        EXPECT_EQ(a->data.y(), b->data.y());
-      }
-    }
+    EXPECT_GT(rover_stands_still(states, Clock::now() + std::chrono::seconds(2)), 0u)
+        << "the simulator stopped ticking the rover";
   }
   // Restart: the new scout replays the simulator's history and rejoins; the rover resumes.
-  scout = std::make_unique<Process>(bin("saegt-scout"),
-                                    std::vector<std::string>{"--insecure", "--scenario", sc},
-                                    dir + "/scout2.log");
+  mission.restart("scout");
   // (Its `rejoined` event is informative only; the proof is below: the mission can only end
   // with exit status 0 once the scout answers again.)
   if (const auto e = wait_sample(
@@ -159,7 +136,7 @@ nlohmann::json kill_and_restart_scout(const std::string& name,
                   .has_value())
       << rover.log();
   EXPECT_EQ(sim.wait(milliseconds(120000)).value_or(-1), 0) << sim.log();
-  return read_json(dir + "/out/metrics.json");
+  return mission.metrics();
 }
 
 // The rover holds when the scout is SIGKILLed while it drives, and drives on when a restarted
@@ -304,59 +281,15 @@ TEST(Dds, RoverResumesWhenTheScoutReturns) {
   EXPECT_GT(moved, 0.3) << rover.log();
 }
 
-// The rover stands still from a state a few ticks after now (older ones may still be queued)
-// until `until`: the simulator ticks on, and every later state has the same position. Returns
-// the number of ticks seen (0 when the simulator stopped ticking it).
-std::uint64_t rover_stands_still(transport::Reader<msg::AgentState>& states,
-                                 Clock::time_point until) {
-  std::vector<transport::Sample<msg::AgentState>> backlog;
-  states.take(backlog);
-  std::uint64_t seen = 0;
-  for (const auto& st : backlog) seen = std::max(seen, st.data.header().seq());
-  const auto a = wait_sample(
-      states, [&](const msg::AgentState& st) { return st.header().seq() >= seen + 3; },
-      milliseconds(5000));
-  if (!a) return 0;
-  std::uint64_t ticks = 0;
-  while (Clock::now() < until) {
-    const auto b = wait_sample(
-        states, [](const msg::AgentState&) { return true; }, milliseconds(5000));
-    if (!b) return 0;
-    EXPECT_EQ(a->data.x(), b->data.x()) << "tick " << b->data.header().seq();
-    EXPECT_EQ(a->data.y(), b->data.y()) << "tick " << b->data.header().seq();
-    ++ticks;
-  }
-  return ticks;
-}
-
-// Seconds from `since` (monotonic ns) to when `sample` was received.
-template <typename T>
-double seconds_after(std::uint64_t since, const transport::Sample<T>& sample) {
-  return static_cast<double>(sample.receive_monotonic_ns - since) * 1e-9;
-}
-
-bool driving(const msg::MissionStatus& st) {
-  return st.state() == msg::MODE_DRIVE;
-}
-bool holding_scout_lost(const msg::MissionStatus& st) {
-  return st.state() == msg::MODE_HOLD && st.detail() == "scout lost";
-}
-
 // A scout frozen with SIGSTOP for 5 s while the rover drives: its liveliness lapses, the rover
 // holds and stands still while the simulator ticks on; after SIGCONT the scout answers again
 // and the rover drives on to its goal, never on uncertified ground.
 TEST(Dds, ScoutFrozenForFiveSecondsRoverHoldsThenDrivesOn) {
-  const std::string dir = work_dir("scout_frozen");
-  const std::string sc = source("config/scenarios/rover_escort.yaml");
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
   transport::Reader<msg::AgentState> states(p, topics::state("rover"), Role::kStream);
-  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", sc}, dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", sc}, dir + "/scout.log");
-  Process sim(bin("saegt-sim"),
-              {"--insecure", "--scenario", sc, "--agent-timeout", "30", "--rate", "10", "--out",
-               dir + "/out"},
-              dir + "/sim.log");
+  MissionProcesses mission(paced_escort(work_dir("scout_frozen")));
+  Process &rover = mission.rover(), &scout = mission.scout(), &sim = mission.sim();
   ASSERT_TRUE(wait_sample(status, driving, milliseconds(120000)).has_value()) << rover.log();
   const auto t_stop = transport::monotonic_ns();
   const auto thaw_at = Clock::now() + std::chrono::seconds(5);
@@ -373,11 +306,8 @@ TEST(Dds, ScoutFrozenForFiveSecondsRoverHoldsThenDrivesOn) {
   std::cout << "scout SIGCONTinued: rover DRIVE again after " << seconds_after(t_cont, *drive)
             << " s\n";
   ASSERT_EQ(sim.wait(milliseconds(120000)).value_or(-1), 0) << sim.log();
-  const auto m = read_json(dir + "/out/metrics.json");
-  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
-  EXPECT_EQ(m["rover_unsafe_steps"], 0);
-  EXPECT_EQ(m["rover_uncertified_steps"], 0);
-  EXPECT_EQ(m["unsafe_steps"], 0);
+  const auto m = mission.metrics();
+  expect_safe_at_goal(m);
   EXPECT_GE(m["holds"].get<int>(), 1);
 }
 
@@ -386,22 +316,16 @@ TEST(Dds, ScoutFrozenForFiveSecondsRoverHoldsThenDrivesOn) {
 // the simulator reports and reaches the goal.
 TEST(Dds, RoverKilledWhileDrivingRestartsFromItsPoseAndReachesTheGoal) {
   const std::string dir = work_dir("rover_restart");
-  const std::string sc = source("config/scenarios/rover_escort.yaml");
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
   transport::Reader<msg::AgentState> states(p, topics::state("rover"), Role::kStream);
   transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
-  auto rover = std::make_unique<Process>(bin("saegt-rover"),
-                                         std::vector<std::string>{"--insecure", "--scenario", sc},
-                                         dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", sc}, dir + "/scout.log");
-  Process sim(bin("saegt-sim"),
-              {"--insecure", "--scenario", sc, "--agent-timeout", "30", "--rate", "10", "--out",
-               dir + "/out"},
-              dir + "/sim.log");
-  ASSERT_TRUE(wait_sample(status, driving, milliseconds(120000)).has_value()) << rover->log();
+  MissionProcesses mission(paced_escort(dir));
+  Process& sim = mission.sim();
+  ASSERT_TRUE(wait_sample(status, driving, milliseconds(120000)).has_value())
+      << mission.rover().log();
   // Some way along its path: 1 m from the start.
-  const scenario::Scenario s = scenario::load_scenario(sc);
+  const scenario::Scenario s = scenario::load_scenario(kEscort);
   const auto along = wait_sample(
       states,
       [&](const msg::AgentState& st) {
@@ -409,52 +333,49 @@ TEST(Dds, RoverKilledWhileDrivingRestartsFromItsPoseAndReachesTheGoal) {
       },
       milliseconds(60000));
   ASSERT_TRUE(along.has_value());
-  rover->kill9();
-  EXPECT_EQ(rover->wait(milliseconds(1000)).value_or(-1), 128 + SIGKILL);
+  mission.rover().kill9();
+  EXPECT_EQ(mission.rover().wait(milliseconds(1000)).value_or(-1), 128 + SIGKILL);
   // Where the simulator holds it: the newest state it sent. (The killed rover's statuses are
   // dropped too: the DRIVE awaited below is the new rover's.)
   std::vector<transport::Sample<msg::AgentState>> backlog;
   states.take(backlog);
   std::vector<transport::Sample<msg::MissionStatus>> old_status;
   status.take(old_status);
-  rover = std::make_unique<Process>(bin("saegt-rover"),
-                                    std::vector<std::string>{"--insecure", "--scenario", sc},
-                                    dir + "/rover2.log");
+  mission.restart("rover");
+  Process& rover = mission.rover();
   const auto rejoined = wait_sample(
       events, [](const msg::MissionEvent& e) { return e.code() == msg::EVENT_REJOINED; },
       milliseconds(10000));
-  ASSERT_TRUE(rejoined.has_value()) << rover->log();
+  ASSERT_TRUE(rejoined.has_value()) << rover.log();
   std::cout << "restarted rover: " << rejoined->data.text() << "\n";
   // It drives on from where it was killed (within a few ticks at 0.4 m/s), not from its start.
   const auto drive = wait_sample(status, driving, milliseconds(20000));
-  ASSERT_TRUE(drive.has_value()) << rover->log();
+  ASSERT_TRUE(drive.has_value()) << rover.log();
   const msg::AgentState& last = backlog.empty() ? along->data : backlog.back().data;
   const msg::MissionStatus& at = drive->data;
   EXPECT_LT(std::hypot(at.x() - last.x(), at.y() - last.y()), 0.5)
       << "drives from (" << at.x() << ", " << at.y() << "), was killed at (" << last.x() << ", "
       << last.y() << ")";
   ASSERT_EQ(sim.wait(milliseconds(120000)).value_or(-1), 0)
-      << sim.log() << file_bytes(dir + "/out/metrics.json") << rover->log();
-  EXPECT_EQ(rover->wait(milliseconds(5000)).value_or(-1), 0) << rover->log();
-  const auto m = read_json(dir + "/out/metrics.json");
-  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
-  EXPECT_EQ(m["rover_unsafe_steps"], 0);
-  EXPECT_EQ(m["rover_uncertified_steps"], 0);
+      << sim.log() << file_bytes(dir + "/out/metrics.json") << rover.log();
+  EXPECT_EQ(rover.wait(milliseconds(5000)).value_or(-1), 0) << rover.log();
+  expect_safe_at_goal(mission.metrics());
 }
 
 // The simulator SIGKILLed mid-mission: scout and rover notice (liveliness lease 1 s), report a
 // sim_lost event and a STOPPED status, send a final zero command and exit 3.
 TEST(Dds, SimulatorKilledAgentsStopSafely) {
-  const std::string dir = work_dir("sim_killed");
-  const std::string sc = source("config/scenarios/rover_escort.yaml");
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
   transport::Reader<msg::MissionEvent> rover_events(p, topics::events("rover"), Role::kEvent);
   transport::Reader<msg::MissionEvent> scout_events(p, topics::events("scout"), Role::kEvent);
   transport::Reader<msg::VelocityCommand> cmds(p, topics::cmd_vel("rover"), Role::kStream);
-  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", sc}, dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", sc}, dir + "/scout.log");
-  Process sim(bin("saegt-sim"), {"--insecure", "--scenario", sc, "--rate", "10"}, dir + "/sim.log");
+  MissionSetup setup;
+  setup.scenario = kEscort;
+  setup.dir = work_dir("sim_killed");
+  setup.sim_args = {"--rate", "10"};
+  MissionProcesses mission(setup);
+  Process &rover = mission.rover(), &scout = mission.scout(), &sim = mission.sim();
   // Mid-mission: the scout has certified ground and the rover heard it.
   ASSERT_TRUE(wait_sample(
                   status, [](const msg::MissionStatus& st) { return st.certified_area_m2() > 0; },
@@ -520,11 +441,12 @@ std::optional<double> frozen_scout_reported_after(const std::string& name,
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
-  Process rover(bin("saegt-rover"), {"--insecure", "--scenario", kScenario, "--stay"},
-                dir + "/rover.log");
-  Process scout(bin("saegt-scout"), {"--insecure", "--scenario", kScenario}, dir + "/scout.log");
-  Process sim(bin("saegt-sim"), {"--insecure", "--scenario", kScenario, "--rate", "5"},
-              dir + "/sim.log");
+  MissionSetup setup;
+  setup.dir = dir;
+  setup.rover_args = {"--stay"};
+  setup.sim_args = {"--rate", "5"};
+  MissionProcesses mission(setup);
+  Process &rover = mission.rover(), &scout = mission.scout();
   EXPECT_TRUE(wait_sample(
                   status, [](const msg::MissionStatus& st) { return st.certified_area_m2() > 0; },
                   milliseconds(60000))

@@ -140,90 +140,111 @@ class ThreeHosts {
   std::string prefix_, profile_;
 };
 
-double lockstep_wall_s(const std::string& name) {
-  return read_json(work_path(name) + "/dds/metrics.json")["lockstep_wall_s"].get<double>();
+double wall_s(const std::string& name, const char* key) {
+  return read_json(work_path(name) + "/dds/metrics.json")[key].get<double>();
 }
 
 // Under 20 % UDP loss a lockstep mission over reliable QoS gives the in-process result exactly:
-// the same metrics and trace, byte for byte. The wall times (loss-free and lossy, in the same
-// namespace) are reported; docs/reliability.md has the figures. Negative control: the loss rule
-// really drops datagrams (its counter).
-void expect_exact_under_loss(const std::string& scenario, const std::string& name) {
+// the same metrics and trace, byte for byte, secure (saegt launch's default) or insecure. The
+// wall times (loss-free and lossy, in the same namespace) are reported; docs/reliability.md has
+// the figures. Negative control: the loss rule really drops datagrams (its counter).
+void expect_exact_under_loss(const std::string& scenario, const std::string& name, bool secure) {
   if (const auto why = PrivateNetwork::enter()) GTEST_FAIL() << *why;
   const std::string dir = work_dir(name);
-  expect_same_mission(scenario, "", name + "_clean");
+  const std::vector<std::string> mode =
+      secure ? std::vector<std::string>{} : std::vector<std::string>{"--insecure"};
+  expect_same_mission(scenario, "", name + "_clean", mode);
   PrivateNetwork::drop_udp(20, dir);
-  expect_same_mission(scenario, "", name + "_lossy");
+  expect_same_mission(scenario, "", name + "_lossy", mode);
   const long dropped = PrivateNetwork::dropped();
   EXPECT_GT(dropped, 100) << "the loss rule dropped nothing";
-  const double clean = lockstep_wall_s(name + "_clean"), lossy = lockstep_wall_s(name + "_lossy");
-  std::cout << name << ": lockstep wall " << clean << " s loss-free, " << lossy
-            << " s under 20 % UDP loss (" << lossy / clean << "x), " << dropped
-            << " datagrams dropped\n";
+  // The lockstep (ticks only) and the whole run (with discovery and handshakes).
+  for (const char* key : {"lockstep_wall_s", "wall_time_s"}) {
+    const double clean = wall_s(name + "_clean", key), lossy = wall_s(name + "_lossy", key);
+    std::cout << name << (secure ? " (secure) " : " (insecure) ") << key << ": " << clean
+              << " s loss-free, " << lossy << " s under 20 % UDP loss (" << lossy / clean << "x)\n";
+  }
+  std::cout << name << ": " << dropped << " datagrams dropped\n";
 }
 
+const std::string kEscort = source("config/scenarios/rover_escort.yaml");
+const std::string kNavA = source("config/scenarios/paper_navigation_a.yaml");
+
 TEST(Dds, RoverEscortIsExactUnderTwentyPercentLoss) {
-  expect_exact_under_loss(source("config/scenarios/rover_escort.yaml"), "loss_escort");
+  expect_exact_under_loss(kEscort, "loss_escort", true);
+}
+
+TEST(Dds, InsecureRoverEscortIsExactUnderTwentyPercentLoss) {
+  expect_exact_under_loss(kEscort, "loss_escort_insecure", false);
 }
 
 TEST(Dds, PaperNavigationAIsExactUnderTwentyPercentLoss) {
-  expect_exact_under_loss(source("config/scenarios/paper_navigation_a.yaml"), "loss_nav_a");
+  expect_exact_under_loss(kNavA, "loss_nav_a", true);
+}
+
+TEST(Dds, InsecurePaperNavigationAIsExactUnderTwentyPercentLoss) {
+  expect_exact_under_loss(kNavA, "loss_nav_a_insecure", false);
 }
 
 // The rover cut off from the scout for 10 s while it drives (three hosts, nftables in the
 // rover's namespace): it HOLDs (the scout's writer liveliness lapses), stands still, and drives
 // again once the cut heals; the mission ends at the goal with 0 unsafe and 0 uncertified steps.
-TEST(Dds, RoverPartitionedFromTheScoutHoldsAndDrivesAgainAfterHealing) {
+// Secure (credentials made for the test: the handshakes must survive the cut) or insecure.
+void partition_rover_from_scout(bool secure) {
   if (const auto why = PrivateNetwork::enter()) GTEST_FAIL() << *why;
-  const std::string dir = work_dir("partition");
-  const std::string sc = source("config/scenarios/rover_escort.yaml");
+  const std::string dir = work_dir(secure ? "partition_secure" : "partition");
   ThreeHosts hosts(dir);
-  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  MissionSetup setup;
+  setup.scenario = source("config/scenarios/rover_escort.yaml");
+  setup.dir = dir;
+  setup.paced = true;
+  if (secure) setup.security = make_credentials(dir);
+  setup.start = [&](const std::string& agent, const std::string& exe, std::vector<std::string> args,
+                    const std::string& log) {
+    // The simulator on this test's host, the agents on theirs.
+    return agent == "sim" ? start_here(agent, exe, std::move(args), log)
+                          : hosts.start(agent, exe, std::move(args), log);
+  };
+  transport::ParticipantOptions watcher = transport::ParticipantOptions::named("observer");
+  if (secure) watcher.security = security::credentials_of(setup.security, "gs");
+  transport::Participant p(watcher);
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
-  auto rover = hosts.start("rover", bin("saegt-rover"), {"--insecure", "--scenario", sc},
-                           dir + "/rover.log");
-  auto scout = hosts.start("scout", bin("saegt-scout"), {"--insecure", "--scenario", sc},
-                           dir + "/scout.log");
-  Process sim(bin("saegt-sim"),
-              {"--insecure", "--scenario", sc, "--agent-timeout", "30", "--rate", "10", "--out",
-               dir + "/out"},
-              dir + "/sim.log");
-  const auto driving = [](const msg::MissionStatus& st) { return st.state() == msg::MODE_DRIVE; };
-  ASSERT_TRUE(wait_sample(status, driving, milliseconds(120000)).has_value()) << rover->log();
+  transport::Reader<msg::AgentState> states(p, topics::state("rover"), Role::kStream);
+  MissionProcesses mission(setup);
+  Process &rover = mission.rover(), &sim = mission.sim();
+  ASSERT_TRUE(wait_sample(status, driving, milliseconds(120000)).has_value()) << rover.log();
   const auto t_cut = transport::monotonic_ns();
   const auto heal_at = Clock::now() + std::chrono::seconds(10);
   hosts.partition_rover_from_scout(true, dir);
-  const auto hold = wait_sample(
-      status,
-      [](const msg::MissionStatus& st) {
-        return st.state() == msg::MODE_HOLD && st.detail() == "scout lost";
-      },
-      milliseconds(5000));
-  ASSERT_TRUE(hold.has_value()) << rover->log();
-  std::cout << "partitioned: rover HOLD after "
-            << static_cast<double>(hold->receive_monotonic_ns - t_cut) * 1e-9 << " s\n";
-  // Cut for 10 s in all; no DRIVE while it lasts.
-  EXPECT_FALSE(
-      wait_sample(status, driving, std::chrono::duration_cast<milliseconds>(heal_at - Clock::now()))
-          .has_value())
-      << "the rover drove while cut off from the scout";
+  const auto hold = wait_sample(status, holding_scout_lost, milliseconds(5000));
+  ASSERT_TRUE(hold.has_value()) << rover.log();
+  std::cout << (secure ? "secure" : "insecure") << ", partitioned: rover HOLD after "
+            << seconds_after(t_cut, *hold) << " s\n";
+  // Cut for 10 s in all: the rover stands still while the simulator ticks it.
+  EXPECT_GT(rover_stands_still(states, heal_at), 0u) << "the simulator stopped ticking the rover";
   const auto t_heal = transport::monotonic_ns();
   hosts.partition_rover_from_scout(false, dir);
   const auto drive = wait_sample(status, driving, milliseconds(10000));
-  ASSERT_TRUE(drive.has_value()) << rover->log();
-  std::cout << "healed: rover DRIVE again after "
-            << static_cast<double>(drive->receive_monotonic_ns - t_heal) * 1e-9 << " s\n";
+  ASSERT_TRUE(drive.has_value()) << rover.log();
+  std::cout << (secure ? "secure" : "insecure") << ", healed: rover DRIVE again after "
+            << seconds_after(t_heal, *drive) << " s\n";
   ASSERT_EQ(sim.wait(milliseconds(180000)).value_or(-1), 0) << sim.log();
-  const auto m = read_json(dir + "/out/metrics.json");
-  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
-  EXPECT_EQ(m["rover_unsafe_steps"], 0);
-  EXPECT_EQ(m["rover_uncertified_steps"], 0);
-  EXPECT_EQ(m["unsafe_steps"], 0);
+  const auto m = mission.metrics();
+  expect_safe_at_goal(m);
   EXPECT_GE(m["holds"].get<int>(), 1);
 }
 
+TEST(Dds, RoverPartitionedFromTheScoutHoldsAndDrivesAgainAfterHealing) {
+  partition_rover_from_scout(false);
+}
+
+TEST(Dds, SecureRoverPartitionedFromTheScoutHoldsAndDrivesAgainAfterHealing) {
+  partition_rover_from_scout(true);
+}
+
 // The same seed gives the same mission, byte for byte: five runs in process, five over DDS and
-// five over DDS under 20 % UDP loss give one trace.csv and one metrics.json (less wall times).
+// five over DDS under 20 % UDP loss, secure, and five more under that loss insecure give one
+// trace.csv and one metrics.json (less wall times).
 TEST(Dds, SameSeedGivesTheSameMissionInProcessOverDdsAndUnderLoss) {
   if (const auto why = PrivateNetwork::enter()) GTEST_FAIL() << *why;
   const std::string dir = work_dir("determinism");
@@ -233,9 +254,13 @@ TEST(Dds, SameSeedGivesTheSameMissionInProcessOverDdsAndUnderLoss) {
   const auto run = [&](const std::string& command, const std::string& name) {
     const std::string out = dir + "/" + name;
     // (`saegt launch` with its default: a secure mission with credentials made for it.)
-    const auto r = run_command(
-        bin("saegt"), {command, "--scenario", kScenario, "--seed", "5", "--out", out, "--quiet"},
-        milliseconds(300000));
+    std::vector<std::string> args = {command, "--scenario", kScenario, "--seed",
+                                     "5",     "--out",      out,       "--quiet"};
+    if (command == "launch --insecure") {
+      args[0] = "launch";
+      args.push_back("--insecure");
+    }
+    const auto r = run_command(bin("saegt"), args, milliseconds(300000));
     ASSERT_EQ(r.status, 0) << name << ": " << r.err;
     const std::string t = file_bytes(out + "/trace.csv");
     const nlohmann::json m = comparable_metrics(read_json(out + "/metrics.json"));
@@ -252,7 +277,8 @@ TEST(Dds, SameSeedGivesTheSameMissionInProcessOverDdsAndUnderLoss) {
   for (int i = 0; i < 5; ++i) run("launch", "dds_" + std::to_string(i));
   PrivateNetwork::drop_udp(20, dir);
   for (int i = 0; i < 5; ++i) run("launch", "lossy_" + std::to_string(i));
-  EXPECT_EQ(runs, 15);
+  for (int i = 0; i < 5; ++i) run("launch --insecure", "lossy_insecure_" + std::to_string(i));
+  EXPECT_EQ(runs, 20);
   EXPECT_GT(PrivateNetwork::dropped(), 100) << "the loss rule dropped nothing";
 }
 

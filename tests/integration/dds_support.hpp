@@ -11,6 +11,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -145,11 +146,13 @@ inline nlohmann::json comparable_metrics(nlohmann::json m) {
   return m;
 }
 
-// Runs `scenario_file` in process (`saegt mission`) and over DDS (`saegt launch`, on the
-// profile in SAEGT_DDS_PROFILE) and expects the same metrics (less wall times and DDS fields),
-// the same trace.csv byte for byte, and every certificate accepted.
+// Runs `scenario_file` in process (`saegt mission`) and over DDS (`saegt launch`, secure unless
+// `launch_extra` says --insecure, on the profile in SAEGT_DDS_PROFILE) and expects the same
+// metrics (less wall times and DDS fields), the same trace.csv byte for byte, and every
+// certificate accepted.
 inline void expect_same_mission(const std::string& scenario_file, const std::string& seed,
-                                const std::string& name) {
+                                const std::string& name,
+                                const std::vector<std::string>& launch_extra = {}) {
   const std::string dir = work_dir(name);
   std::vector<std::string> seed_args;
   if (!seed.empty()) seed_args = {"--seed", seed};
@@ -161,6 +164,7 @@ inline void expect_same_mission(const std::string& scenario_file, const std::str
   std::vector<std::string> args_b = {"launch",     "--scenario", scenario_file, "--out",
                                      dir + "/dds", "--quiet",    "--timeout",   "600"};
   args_b.insert(args_b.end(), seed_args.begin(), seed_args.end());
+  args_b.insert(args_b.end(), launch_extra.begin(), launch_extra.end());
   Process launch(bin("saegt"), args_b, dir + "/launch.log");
   ASSERT_EQ(launch.wait(milliseconds(620000)).value_or(-1), 0) << launch.log();
   const auto a = read_json(dir + "/inproc/metrics.json");
@@ -183,6 +187,117 @@ inline void expect_same_mission(const std::string& scenario_file, const std::str
   for (const char* log : {"saegt-sim.log", "saegt-scout.log", "saegt-rover.log"}) {
     EXPECT_TRUE(fs::exists(dir + "/dds/logs/" + log)) << log;
   }
+}
+
+// How a test starts one of a mission's processes: `exe args` logging to `log`, for `agent`
+// ("rover", "scout" or "sim"). By default here; ThreeHosts starts each on its own host.
+using Starter =
+    std::function<std::unique_ptr<Process>(const std::string& agent, const std::string& exe,
+                                           std::vector<std::string> args, const std::string& log)>;
+
+inline std::unique_ptr<Process> start_here(const std::string&, const std::string& exe,
+                                           std::vector<std::string> args, const std::string& log) {
+  return std::make_unique<Process>(exe, std::move(args), log);
+}
+
+// What the three processes of a DDS mission run on.
+struct MissionSetup {
+  std::string scenario = kScenario;
+  std::string dir;       ///< logs go here (<agent>.log, <agent>2.log after a restart, ...)
+  std::string security;  ///< credentials directory (make_credentials); "" runs --insecure
+  bool paced = false;    ///< the simulator at 10x real time, agent timeout 30 s, out DIR/out
+  std::vector<std::string> rover_args, scout_args, sim_args;  ///< more arguments for each
+  Starter start = start_here;
+};
+
+// The rover, the scout and the simulator of one DDS mission, started in this order (the
+// simulator waits for the agents). Paced missions run at 10x real time: the liveliness leases are
+// wall time, and an unpaced lockstep runs a few hundred times faster than real time.
+class MissionProcesses {
+ public:
+  explicit MissionProcesses(MissionSetup setup) : s_(std::move(setup)) {
+    rover_ = start("rover");
+    scout_ = start("scout");
+    sim_ = start("sim");
+  }
+  Process& rover() { return *rover_; }
+  Process& scout() { return *scout_; }
+  Process& sim() { return *sim_; }
+  // Starts `agent` ("rover" or "scout") again, after it was killed.
+  void restart(const std::string& agent) { (agent == "rover" ? rover_ : scout_) = start(agent); }
+  // The finished mission's metrics (paced missions).
+  nlohmann::json metrics() const { return read_json(s_.dir + "/out/metrics.json"); }
+
+ private:
+  std::unique_ptr<Process> start(const std::string& agent) {
+    std::vector<std::string> args = {"--scenario", s_.scenario};
+    if (s_.security.empty()) {
+      args.push_back("--insecure");
+    } else {
+      args.insert(args.end(), {"--security", s_.security});
+    }
+    const auto& extra = agent == "rover"   ? s_.rover_args
+                        : agent == "scout" ? s_.scout_args
+                                           : s_.sim_args;
+    if (agent == "sim" && s_.paced) {
+      args.insert(args.end(), {"--agent-timeout", "30", "--rate", "10", "--out", s_.dir + "/out"});
+    }
+    args.insert(args.end(), extra.begin(), extra.end());
+    const int n = ++started_[agent];
+    const std::string log =
+        s_.dir + "/" + agent + (n == 1 ? std::string() : std::to_string(n)) + ".log";
+    return s_.start(agent, bin("saegt-" + agent), std::move(args), log);
+  }
+
+  MissionSetup s_;
+  std::map<std::string, int> started_;
+  std::unique_ptr<Process> rover_, scout_, sim_;
+};
+
+// A rover mission that ended at the goal and never left safe or certified ground.
+inline void expect_safe_at_goal(const nlohmann::json& m) {
+  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["rover_unsafe_steps"], 0);
+  EXPECT_EQ(m["rover_uncertified_steps"], 0);
+  EXPECT_EQ(m["unsafe_steps"], 0);
+}
+
+// Seconds from `since` (monotonic ns) to when `sample` was received.
+template <typename T>
+double seconds_after(std::uint64_t since, const transport::Sample<T>& sample) {
+  return static_cast<double>(sample.receive_monotonic_ns - since) * 1e-9;
+}
+
+inline bool driving(const msg::MissionStatus& st) {
+  return st.state() == msg::MODE_DRIVE;
+}
+inline bool holding_scout_lost(const msg::MissionStatus& st) {
+  return st.state() == msg::MODE_HOLD && st.detail() == "scout lost";
+}
+
+// The rover stands still from a state a few ticks after now (older ones may still be queued)
+// until `until`: the simulator ticks on, and every later state has the same position. Returns
+// the number of ticks seen (0 when the simulator stopped ticking it).
+inline std::uint64_t rover_stands_still(transport::Reader<msg::AgentState>& states,
+                                        Clock::time_point until) {
+  std::vector<transport::Sample<msg::AgentState>> backlog;
+  states.take(backlog);
+  std::uint64_t seen = 0;
+  for (const auto& st : backlog) seen = std::max(seen, st.data.header().seq());
+  const auto a = wait_sample(
+      states, [&](const msg::AgentState& st) { return st.header().seq() >= seen + 3; },
+      milliseconds(5000));
+  if (!a) return 0;
+  std::uint64_t ticks = 0;
+  while (Clock::now() < until) {
+    const auto b = wait_sample(
+        states, [](const msg::AgentState&) { return true; }, milliseconds(5000));
+    if (!b) return 0;
+    EXPECT_EQ(a->data.x(), b->data.x()) << "tick " << b->data.header().seq();
+    EXPECT_EQ(a->data.y(), b->data.y()) << "tick " << b->data.header().seq();
+    ++ticks;
+  }
+  return ticks;
 }
 
 }  // namespace saegt::test

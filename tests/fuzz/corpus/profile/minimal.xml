@@ -1,0 +1,1 @@
+<dds><profiles><participant profile_name="saegt_participant"><rtps/></participant></profiles></dds>
