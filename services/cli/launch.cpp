@@ -24,6 +24,7 @@
 #include "record.hpp"
 #include "saegt/core/error.hpp"
 #include "scenario.hpp"
+#include "shared_memory.hpp"
 #include "transport.hpp"
 
 namespace saegt::cli {
@@ -213,6 +214,12 @@ LaunchResult run_launch(const LaunchOptions& o) {
   sigaction(SIGINT, &sa, &old_int);
   sigaction(SIGTERM, &sa, &old_term);
 
+  // Segments in /dev/shm that processes killed with SIGKILL left (a launch killed so, say).
+  const transport::ShmReclaim reclaimed = transport::reclaim_shared_memory();
+  if (reclaimed.zombies > 0 && o.progress) {
+    *o.progress << "reclaimed " << reclaimed.zombies
+                << " shared-memory segments of killed processes in /dev/shm\n";
+  }
   std::vector<Child> children;
   auto start = [&](const std::string& name, const std::vector<std::string>& a) {
     Child c;
@@ -327,6 +334,7 @@ LaunchResult run_launch(const LaunchOptions& o) {
   }
   // The recorder last: SIGTERM makes it take what is left and finish the file.
   stop_all(children, std::chrono::milliseconds(3000));
+  transport::reclaim_shared_memory();  // a child stop_all had to SIGKILL
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
 

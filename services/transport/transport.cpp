@@ -37,6 +37,7 @@
 #include "paths.hpp"
 #include "saegt/core/error.hpp"
 #include "saegt_msgsPubSubTypes.h"
+#include "shared_memory.hpp"
 
 namespace saegt::transport {
 
@@ -480,6 +481,10 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
   const std::string file =
       options.profile_file.empty() ? default_profile_file() : options.profile_file;
   load_profile_file(file, options.profile);
+  {  // what killed participants left in /dev/shm (once per process)
+    static std::once_flag reclaim;
+    std::call_once(reclaim, [] { reclaim_shared_memory(); });
+  }
   impl_->domain = options.domain >= 0 ? options.domain : domain_from_env();
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {

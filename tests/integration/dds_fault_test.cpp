@@ -1,4 +1,9 @@
 // Faults: killed, restarted and failing processes; HOLD and resume.
+#include <fcntl.h>
+#include <sched.h>
+#include <sys/file.h>
+#include <sys/mount.h>
+
 #include "dds_support.hpp"
 
 namespace saegt::test {
@@ -525,9 +530,63 @@ std::vector<pid_t> launched_children(Process& launch) {
   return kids;
 }
 
+// A private /dev/shm for this test process and what it starts (a mount namespace of its own, as
+// root), so that the segments counted are this test's alone.
+std::optional<std::string> private_dev_shm() {
+  if (::geteuid() != 0) return "needs root (a mount namespace)";
+  if (::unshare(CLONE_NEWNS) != 0) return std::string("unshare: ") + std::strerror(errno);
+  if (::mount("none", "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0 ||
+      ::mount("tmpfs", "/dev/shm", "tmpfs", 0, "size=512m") != 0) {
+    return std::string("mount: ") + std::strerror(errno);
+  }
+  return std::nullopt;
+}
+
+// The entries of /dev/shm that no live process holds: a segment or port whose lock file
+// ("<name>_el", flock) is free, with its files.
+std::set<std::string> dev_shm_orphans() {
+  std::set<std::string> out;
+  for (const auto& e : fs::directory_iterator("/dev/shm")) {
+    std::string name = e.path().filename();
+    std::string lock = name;
+    if (lock.rfind("sem.", 0) == 0 && lock.size() > 10) lock = lock.substr(4, lock.size() - 10);
+    if (lock.size() < 3 || lock.compare(lock.size() - 3, 3, "_el") != 0) lock += "_el";
+    const int fd = ::open(("/dev/shm/" + lock).c_str(), O_RDWR);
+    const bool free = fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+    if (fd >= 0) ::close(fd);
+    if (free) out.insert(name);
+  }
+  return out;
+}
+
+// The UDP ports of this test's DDS domain (RTPS: 7400 + 250 * domain and the 250 after) that a
+// process other than this one has open.
+std::vector<std::string> domain_sockets_of_others() {
+  const int base = 7400 + 250 * transport::domain_from_env();
+  std::set<std::string> mine;
+  for (const auto& a : socket_addresses(::getpid())) mine.insert(a);
+  std::vector<std::string> out;
+  for (const char* table : {"/proc/net/udp", "/proc/net/udp6"}) {
+    std::ifstream f(table);
+    std::string line;
+    std::getline(f, line);  // header
+    while (std::getline(f, line)) {
+      std::istringstream ls(line);
+      std::string slot, local;
+      ls >> slot >> local;
+      const auto colon = local.rfind(':');
+      if (colon == std::string::npos) continue;
+      const int port = std::stoi(local.substr(colon + 1), nullptr, 16);
+      if (port >= base && port < base + 250 && mine.count(local) == 0) out.push_back(local);
+    }
+  }
+  return out;
+}
+
 // `saegt launch` killed with SIGKILL cannot stop its children itself: the kernel kills them
 // (PR_SET_PDEATHSIG). Negative control: before the fix they kept running.
 TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
+  if (const auto why = private_dev_shm()) GTEST_FAIL() << *why;
   const std::string dir = work_dir("launch_kill9");
   Process launch(bin("saegt"),
                  {"launch", "--scenario", kScenario, "--out", dir + "/run", "--insecure", "--rate",
@@ -535,6 +594,17 @@ TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
                  dir + "/launch.log");
   const std::vector<pid_t> kids = launched_children(launch);
   ASSERT_EQ(kids.size(), 3u) << "launch started " << kids.size() << " children";
+  // Their participants are up: three segments in the (private) /dev/shm, held.
+  const auto segments = [] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator("/dev/shm")) {
+      const std::string name = e.path().filename();
+      n += name.rfind("fastrtps_", 0) == 0 && name.rfind("fastrtps_port", 0) != 0 &&
+           name.size() == 28 && name.compare(25, 3, "_el") == 0;
+    }
+    return n;
+  };
+  EXPECT_TRUE(eventually([&] { return segments() >= 3; }, milliseconds(20000)));
   const auto t0 = Clock::now();
   ::kill(launch.pid(), SIGKILL);
   ASSERT_TRUE(launch.wait(milliseconds(5000)).has_value());
@@ -545,14 +615,28 @@ TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
   for (pid_t p : kids) {
     if (alive(p)) ::kill(p, SIGKILL);  // never leave them behind, whatever the result
   }
+  // SIGKILLed, they could not remove their segments (the negative control); the next participant
+  // to start reclaims them (here a ground station's, started until they are 0.5 s old).
+  EXPECT_GE(dev_shm_orphans().size(), 6u) << "the killed children left no segment";
+  const bool reclaimed = eventually(
+      [&] {
+        run_command(bin("saegt-gs"), {"list", "--insecure", "--wait", "0.1"});
+        return dev_shm_orphans().empty();
+      },
+      milliseconds(10000));
+  EXPECT_TRUE(reclaimed) << ::testing::PrintToString(dev_shm_orphans());
 }
 
 // 100 launch/stop cycles, by SIGINT, SIGTERM and SIGKILL in turn, half of them as soon as the
 // three children run and half once the mission runs: SIGINT and SIGTERM stop the mission cleanly
 // (exit 1, "stopped by a signal", and no half-written metrics); SIGKILL takes the children along.
-// No process is left behind.
+// No process is left behind, no socket on the test's domain, and no /dev/shm segment once the
+// next launch has started (it reclaims what SIGKILLed processes left; a private /dev/shm counts
+// them exactly).
 TEST(Dds, HundredLaunchStopCyclesLeaveNoProcessBehind) {
+  if (const auto why = private_dev_shm()) GTEST_FAIL() << *why;
   const std::string dir = work_dir("cycles");
+  std::map<std::string, int> first_seen;  // orphan in /dev/shm -> the cycle it appeared in
   std::vector<pid_t> all;
   int clean = 0, killed = 0, with_metrics = 0;
   // The scout's status tells when a mission runs (iteration 1 done).
@@ -611,8 +695,28 @@ TEST(Dds, HundredLaunchStopCyclesLeaveNoProcessBehind) {
     for (pid_t p : kids) {
       if (alive(p)) ::kill(p, SIGKILL);  // never leave them behind, whatever the result
     }
+    EXPECT_TRUE(eventually([] { return domain_sockets_of_others().empty(); }, milliseconds(5000)))
+        << "cycle " << i
+        << ": sockets left on the domain: " << ::testing::PrintToString(domain_sockets_of_others());
+    // Left in /dev/shm: only what this cycle's or the previous cycle's SIGKILLed processes left
+    // (a launch reclaims the segments of processes that are gone, once they are 0.5 s old).
+    for (const std::string& e : dev_shm_orphans()) {
+      const int born = first_seen.emplace(e, i).first->second;
+      EXPECT_GE(born, i - 1) << "cycle " << i << ": " << e << " of cycle " << born << " is left";
+    }
     fs::remove_all(out);
   }
+  // One more mission, run to its end, reclaims the last cycles' segments: nothing is left.
+  const std::string last = dir + "/last";
+  const auto r = run_command(
+      bin("saegt"), {"launch", "--scenario", kScenario, "--out", last, "--insecure", "--quiet"},
+      milliseconds(120000));
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(dev_shm_orphans(), std::set<std::string>{});
+  // The negative control: SIGKILLed processes did leave segments, which were reclaimed.
+  EXPECT_GT(first_seen.size(), 0u) << "no SIGKILLed process left a segment to reclaim";
+  std::cout << first_seen.size()
+            << " /dev/shm files of SIGKILLed processes seen between cycles, none left at the end\n";
   EXPECT_TRUE(all_gone(all));
   std::cout << clean << " clean stops (" << with_metrics << " with the stopped mission's metrics), "
             << killed << " SIGKILLs, " << all.size() << " children, none left\n";
