@@ -40,8 +40,8 @@
               </RemoteServer>
             </discoveryServersList>
             <clientAnnouncementPeriod><sec>0</sec><nanosec>250000000</nanosec></clientAnnouncementPeriod>
-            <leaseDuration><sec>3</sec></leaseDuration>
-            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+            <leaseDuration><sec>20</sec></leaseDuration>
+            <leaseAnnouncement><sec>2</sec></leaseAnnouncement>
           </discovery_config>
         </builtin>
       </rtps>

@@ -84,6 +84,7 @@ class RoverNode : transport::Node {
         if (sim_lost()) return stop_without_sim();
         watch_scout();
         if (rover_) drive();
+        if (cmd_out_) answers_.repeat(*cmd_out_);  // while no next tick comes
         if (Clock::now() >= next_status) {
           publish_status();
           next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -198,8 +199,9 @@ class RoverNode : transport::Node {
       const auto& m = rover_->mission();
       const mission::RoverCommand c = rover_->step(t, scout_.alive());
       position_ = t.pose.p;
-      cmd_out_->write(transport::encode_rover_command(agent, mission_id, t.tick, t.now_s, c,
-                                                      m.done(), m.plan_certificate_seq()));
+      answers_.write(*cmd_out_,
+                     transport::encode_rover_command(agent, mission_id, t.tick, t.now_s, c,
+                                                     m.done(), m.plan_certificate_seq()));
       answered_ = true;
       if (const auto& tr = rover_->transition()) report(*tr);
       if (rover_->transition() || m.plans() != plans_seen_ || t.tick % 10 == 0) {
@@ -293,6 +295,7 @@ class RoverNode : transport::Node {
   transport::Writer<msg::RoverPlan> plan_out_;
   std::optional<transport::Reader<msg::AgentState>> state_in_;
   std::optional<transport::Writer<msg::VelocityCommand>> cmd_out_;
+  transport::AnswerRepeater answers_;
   transport::WaitSet waitset_;
   std::shared_ptr<const mission::AcceptedCertificate> latest_;
   std::optional<mission::RoverAgent> rover_;

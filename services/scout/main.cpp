@@ -99,6 +99,7 @@ class ScoutNode : transport::Node {
           finished = step();
           if (finished) finished_at = Clock::now();
         }
+        answers_.repeat(cmd_out_);  // while no next tick comes (see AnswerRepeater)
       } catch (const std::exception& e) {
         // Stop safely: an error status, an event, and a final zero-velocity command.
         event(msg::SEVERITY_ERROR, msg::EVENT_INTERNAL_ERROR, e.what());
@@ -195,7 +196,7 @@ class ScoutNode : transport::Node {
             std::string("scout finished: ") + mission::to_string(mission.outcome()) + " after " +
                 std::to_string(mission.iterations()) + " iterations");
     }
-    cmd_out_.write(transport::encode_answer(agent, mission_id, k, tick.now_s, a));
+    answers_.write(cmd_out_, transport::encode_answer(agent, mission_id, k, tick.now_s, a));
     if (!a.done && k % 20 == 0) publish_status(msg::MODE_EXPLORE);  // for the tools
     return a.done;
   }
@@ -243,6 +244,7 @@ class ScoutNode : transport::Node {
   transport::Reader<msg::ScoutHistory> history_in_;
   transport::Reader<msg::MissionStatus> sim_status_in_;
   transport::Writer<msg::VelocityCommand> cmd_out_;
+  transport::AnswerRepeater answers_;
   transport::Writer<msg::SafeRegion> region_out_;
   transport::Writer<msg::TraversabilityMap> map_out_;
   transport::Writer<msg::Frontier> frontier_out_;

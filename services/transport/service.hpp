@@ -42,6 +42,40 @@ inline bool in_lockstep_window(std::uint64_t seq, std::uint64_t tick) {
   return seq >= tick && seq - tick < kLockstepWindow;
 }
 
+/// An agent's latest lockstep answer, written again every `period` while no newer one is
+/// written. An answer can be lost for good at the edge of a lease: when the simulator drops a
+/// briefly frozen or cut-off agent's participant just as the agent answers, the answer reaches
+/// no matched reader, and the simulator waits for it until its agent timeout. Repeating it is
+/// harmless: the simulator takes an answer to a tick it already has, or to an older tick, as
+/// nothing. O(1) per call.
+class AnswerRepeater {
+ public:
+  explicit AnswerRepeater(std::chrono::milliseconds period = std::chrono::milliseconds(250))
+      : period_(period) {}
+  /// Writes `answer` and keeps it.
+  void write(Writer<msg::VelocityCommand>& writer, const msg::VelocityCommand& answer) {
+    writer.write(answer);
+    last_ = answer;
+    written_at_ = std::chrono::steady_clock::now();
+  }
+  /// Writes the kept answer again once `period` has passed since it was last written; whether
+  /// it did.
+  bool repeat(Writer<msg::VelocityCommand>& writer) {
+    if (!last_ || std::chrono::steady_clock::now() - written_at_ < period_) return false;
+    writer.write(*last_);
+    written_at_ = std::chrono::steady_clock::now();
+    ++repeats_;
+    return true;
+  }
+  std::uint64_t repeats() const { return repeats_; }
+
+ private:
+  std::chrono::milliseconds period_;
+  std::optional<msg::VelocityCommand> last_;
+  std::chrono::steady_clock::time_point written_at_{};
+  std::uint64_t repeats_ = 0;
+};
+
 /// Publishes MissionEvents on saegt/<agent>/events and counts them per code.
 class EventPublisher {
  public:

@@ -116,7 +116,9 @@ std::vector<std::string> g_logged_refusals;
 // while a profile file loads are kept for its one-line refusal, not printed; every other entry
 // goes to stderr, one line each.
 std::mutex g_parse_mutex;
+std::condition_variable g_parse_cv;
 bool g_parsing = false;
+bool g_parse_failed = false;  // Fast DDS's last word on a file it refused was consumed
 std::vector<std::string> g_parse_errors;
 
 class ProcessLogConsumer : public eprosima::fastdds::dds::LogConsumer {
@@ -129,6 +131,10 @@ class ProcessLogConsumer : public eprosima::fastdds::dds::LogConsumer {
       std::lock_guard<std::mutex> lock(g_parse_mutex);
       if (g_parsing) {
         if (g_parse_errors.size() < 64 && !loading) g_parse_errors.push_back(entry.message);
+        if (loading) {
+          g_parse_failed = true;
+          g_parse_cv.notify_all();
+        }
         return;
       }
     }
@@ -406,12 +412,19 @@ void load_profile_file(const std::string& file, const std::string& participant_p
     std::lock_guard<std::mutex> lock(g_parse_mutex);
     g_parse_errors.clear();
     g_parsing = true;
+    g_parse_failed = false;
   }
   const ReturnCode_t rc = factory->load_XML_profiles_file(file);
-  eprosima::fastdds::dds::Log::Flush();  // the parser's errors are consumed on the log thread
+  // The parser's errors are consumed on Fast DDS's log thread; a refused file's last one is
+  // "Problem loading XML file": wait for it (Log::Flush can return while the thread is still
+  // consuming), so that nothing of it is printed.
+  eprosima::fastdds::dds::Log::Flush();
   std::vector<std::string> errors;
   {
-    std::lock_guard<std::mutex> lock(g_parse_mutex);
+    std::unique_lock<std::mutex> lock(g_parse_mutex);
+    if (rc != ReturnCode_t::RETCODE_OK) {
+      g_parse_cv.wait_for(lock, std::chrono::seconds(2), [] { return g_parse_failed; });
+    }
     g_parsing = false;
     errors.swap(g_parse_errors);
   }

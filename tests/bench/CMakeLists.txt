@@ -22,3 +22,10 @@ saegt_benchmark(bench_gateway bench_gateway.cpp)
 find_package(Boost REQUIRED COMPONENTS system)
 target_link_libraries(bench_gateway PRIVATE saegt_transport saegt_recording saegt_sim Boost::system)
 add_dependencies(bench_gateway saegt-gs)
+# Fault reactions (docs/reliability.md): starts the services, as the integration tests do.
+saegt_benchmark(bench_faults bench_faults.cpp)
+target_link_libraries(bench_faults PRIVATE saegt_transport nlohmann_json::nlohmann_json)
+target_include_directories(bench_faults PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(bench_faults PRIVATE SAEGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           SAEGT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(bench_faults saegt saegt-sim saegt-scout saegt-rover)

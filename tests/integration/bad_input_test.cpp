@@ -269,12 +269,12 @@ TEST_F(Corpus, MalformedDdsProfilesAreRefusedWithOneLine) {
       // Well-formed, but Fast DDS's parser refuses it (it used to print its own log on stdout
       // and exit 1).
       {"bad_number.xml",
-       edit(good, "<leaseDuration><sec>1</sec>", "<leaseDuration><sec>soon</sec>")},
+       edit(good, "<leaseDuration><sec>20</sec>", "<leaseDuration><sec>soon</sec>")},
       {"bad_enum.xml", edit(good, "<kind>RELIABLE</kind>", "<kind>MOSTLY</kind>")},
       {"unknown_element.xml",
        edit(good, "<useBuiltinTransports>", "<frobnicate/><useBuiltinTransports>")},
-      {"huge_number.xml",
-       edit(good, "<leaseDuration><sec>1</sec>", "<leaseDuration><sec>99999999999999999999</sec>")},
+      {"huge_number.xml", edit(good, "<leaseDuration><sec>20</sec>",
+                               "<leaseDuration><sec>99999999999999999999</sec>")},
       {"negative_depth.xml", edit(good, "<depth>8</depth>", "<depth>-8</depth>")},
       {"empty_profiles.xml", "<dds><profiles/></dds>"},
       // Parsed, but a profile a participant needs is missing (a writer was refused only once

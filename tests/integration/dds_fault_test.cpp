@@ -412,11 +412,10 @@ TEST(Dds, SimulatorKilledAgentsStopSafely) {
   EXPECT_EQ(c->data.omega(), 0.0);
 }
 
-// The writer liveliness lease (1 s), not the participant lease, tells the rover that the scout
-// froze: with the participant lease raised to 10 s, a SIGSTOPped scout is still reported lost
-// within 5 s. Negative control: with AUTOMATIC writer liveliness (the profiles before) Fast DDS
-// 2.9.1 keeps the frozen scout's writer alive while the simulator's participant lives, and
-// nothing is reported within those 5 s.
+// The writer liveliness lease (1 s), not the participant lease (20 s), tells the rover that the
+// scout froze: a SIGSTOPped scout is reported lost within 5 s. Negative control: with AUTOMATIC
+// writer liveliness (the profiles before) Fast DDS 2.9.1 keeps the frozen scout's writer alive
+// while the simulator's participant lives, and nothing is reported within those 5 s.
 std::optional<double> frozen_scout_reported_after(const std::string& name,
                                                   const std::string& liveliness_kind) {
   const std::string dir = work_dir(name);
@@ -429,9 +428,8 @@ std::optional<double> frozen_scout_reported_after(const std::string& name,
     }
     return n;
   };
-  EXPECT_EQ(replace_all("<leaseDuration><sec>1</sec></leaseDuration>",
-                        "<leaseDuration><sec>10</sec></leaseDuration>"),
-            1u);
+  // (The profiles' participant lease is 20 s: only the writers' 1 s lease can notice in time.)
+  EXPECT_NE(xml.find("<leaseDuration><sec>20</sec></leaseDuration>"), std::string::npos);
   // (AUTOMATIC as the profiles had it: asserted by the participant every 250 ms.)
   const std::string announce =
       liveliness_kind == "AUTOMATIC"
@@ -470,7 +468,7 @@ std::optional<double> frozen_scout_reported_after(const std::string& name,
 TEST(Dds, WriterLivelinessNoticesAFrozenScoutBeforeTheParticipantLease) {
   const auto manual = frozen_scout_reported_after("live_manual", "MANUAL_BY_TOPIC");
   ASSERT_TRUE(manual.has_value()) << "MANUAL_BY_TOPIC: no scout_lost within 5 s";
-  std::cout << "MANUAL_BY_TOPIC, participant lease 10 s: scout_lost after " << *manual << " s\n";
+  std::cout << "MANUAL_BY_TOPIC, participant lease 20 s: scout_lost after " << *manual << " s\n";
 }
 
 // The negative control, in a process of its own (Fast DDS loads a profile file once).

@@ -2,45 +2,11 @@
 // (unshare(CLONE_NEWNET), as root) that holds only `lo`; it and every process it starts use the
 // UDP-only profile deploy/dds/loopback-udp.xml (shared memory would bypass the kernel), and
 // nftables in that namespace drops a share of the UDP datagrams. Nothing leaves the namespace.
-#include <sched.h>
-
 #include "dds_support.hpp"
+#include "saegt_test/network.hpp"
 
 namespace saegt::test {
 namespace {
-
-// The namespace of this test process: entered once, with lo up and the UDP-only profile.
-class PrivateNetwork {
- public:
-  // Enters it; the reason when this process may not (not root, no namespaces).
-  static std::optional<std::string> enter() {
-    if (::geteuid() != 0) return "needs root (unshare(CLONE_NEWNET), nftables)";
-    if (::unshare(CLONE_NEWNET) != 0) return std::string("unshare: ") + std::strerror(errno);
-    const auto up = run_command("/usr/sbin/ip", {"link", "set", "lo", "up"}, milliseconds(10000));
-    if (up.status != 0) return "ip link set lo up: " + up.err;
-    ::setenv("SAEGT_DDS_PROFILE", source("deploy/dds/loopback-udp.xml").c_str(), 1);
-    return std::nullopt;
-  }
-  // Drops `percent` % of the UDP datagrams sent in this namespace (each one once, on output:
-  // every datagram between two processes here crosses lo once), replacing any earlier rule.
-  static void drop_udp(int percent, const std::string& dir) {
-    const std::string rules = dir + "/loss.nft";
-    std::ofstream(rules) << "table inet saegt_loss\ndelete table inet saegt_loss\n"
-                         << "table inet saegt_loss {\n  chain out {\n"
-                         << "    type filter hook output priority 0; policy accept;\n"
-                         << "    meta l4proto udp numgen random mod 100 < " << percent
-                         << " counter drop\n  }\n}\n";
-    const auto r = run_command("/usr/sbin/nft", {"-f", rules}, milliseconds(10000));
-    ASSERT_EQ(r.status, 0) << r.err;
-  }
-  // The datagrams the rule dropped so far.
-  static long dropped() {
-    const auto r =
-        run_command("/usr/sbin/nft", {"list", "table", "inet", "saegt_loss"}, milliseconds(10000));
-    const auto at = r.out.find("packets ");
-    return at == std::string::npos ? -1 : std::stol(r.out.substr(at + 8));
-  }
-};
 
 // Two more hosts beside this test's namespace: the rover's and the scout's, each a named network
 // namespace joined to this one by a veth pair on a bridge, on the documentation subnet
@@ -154,7 +120,7 @@ void expect_exact_under_loss(const std::string& scenario, const std::string& nam
   const std::vector<std::string> mode =
       secure ? std::vector<std::string>{} : std::vector<std::string>{"--insecure"};
   expect_same_mission(scenario, "", name + "_clean", mode);
-  PrivateNetwork::drop_udp(20, dir);
+  if (const auto why = PrivateNetwork::drop_udp(20, dir)) GTEST_FAIL() << *why;
   expect_same_mission(scenario, "", name + "_lossy", mode);
   const long dropped = PrivateNetwork::dropped();
   EXPECT_GT(dropped, 100) << "the loss rule dropped nothing";
@@ -275,7 +241,7 @@ TEST(Dds, SameSeedGivesTheSameMissionInProcessOverDdsAndUnderLoss) {
   };
   for (int i = 0; i < 5; ++i) run("mission", "inproc_" + std::to_string(i));
   for (int i = 0; i < 5; ++i) run("launch", "dds_" + std::to_string(i));
-  PrivateNetwork::drop_udp(20, dir);
+  if (const auto why = PrivateNetwork::drop_udp(20, dir)) GTEST_FAIL() << *why;
   for (int i = 0; i < 5; ++i) run("launch", "lossy_" + std::to_string(i));
   for (int i = 0; i < 5; ++i) run("launch --insecure", "lossy_insecure_" + std::to_string(i));
   EXPECT_EQ(runs, 20);

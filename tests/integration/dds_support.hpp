@@ -22,6 +22,7 @@
 #include "record.hpp"
 #include "saegt/control/path_tracker.hpp"
 #include "saegt/geometry/cell_region.hpp"
+#include "saegt_test/dds_wait.hpp"
 #include "saegt_test/process.hpp"
 #include "scenario.hpp"
 #include "service.hpp"
@@ -74,24 +75,6 @@ inline std::string make_credentials(const std::string& dir,
   const CommandResult r = run_command(bin("saegt"), args);
   EXPECT_EQ(r.status, 0) << r.err;
   return sec;
-}
-
-template <typename T, typename Pred>
-std::optional<transport::Sample<T>> wait_sample(transport::Reader<T>& r, Pred&& pred,
-                                                milliseconds timeout) {
-  transport::WaitSet ws;
-  ws.attach(r);
-  const auto deadline = Clock::now() + timeout;
-  std::vector<transport::Sample<T>> got;
-  while (Clock::now() < deadline) {
-    ws.wait(milliseconds(20));
-    got.clear();
-    r.take(got);
-    for (const auto& s : got) {
-      if (pred(s.data)) return s;
-    }
-  }
-  return std::nullopt;
 }
 
 // The polygon of a forger who claims the whole grid.
