@@ -41,7 +41,7 @@
             </discoveryServersList>
             <clientAnnouncementPeriod><sec>0</sec><nanosec>250000000</nanosec></clientAnnouncementPeriod>
             <leaseDuration><sec>20</sec></leaseDuration>
-            <leaseAnnouncement><sec>2</sec></leaseAnnouncement>
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
           </discovery_config>
         </builtin>
       </rtps>

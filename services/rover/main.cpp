@@ -131,12 +131,13 @@ class RoverNode : transport::Node {
     }
   }
 
-  // The simulator is lost when its status writer, once alive, loses liveliness (lease 1 s)
-  // before it reported the mission's end: its process is gone or frozen.
+  // The simulator is lost when its writers this rover reads (status; state, with a rover), once
+  // alive, lose liveliness (lease 1 s) before it reported the mission's end: its process is
+  // gone or frozen. Both writers, because Fast DDS may never count one of them alive.
   bool sim_lost() {
-    return sim_.observe(sim_status_in_.writers().alive > 0) ==
-               mission::LivelinessWatch::Change::kLost &&
-           !sim_done_;
+    const bool alive = state_in_ ? transport::any_writer_alive(sim_status_in_, *state_in_)
+                                 : transport::any_writer_alive(sim_status_in_);
+    return sim_.observe(alive) == mission::LivelinessWatch::Change::kLost && !sim_done_;
   }
 
   // Without the simulator no tick comes: stop safely (an event, a STOPPED status and a final zero
@@ -151,7 +152,7 @@ class RoverNode : transport::Node {
     last_word(cmd_out_ ? &*cmd_out_ : nullptr,
               transport::encode_rover_command(agent, mission_id, pending_.next(),
                                               transport::to_seconds(sim_time_ns), {}, true, 0),
-              status_out_);
+              status_out_, kAckWaitSimLost);
     return transport::kExitSimLost;
   }
 

@@ -69,10 +69,12 @@ class ScoutNode : transport::Node {
         linger(linger_s_);  // the final certificate stays available to late joiners
         break;
       }
-      // The simulator's status writer, once alive, lost liveliness (lease 1 s) before it
-      // reported the end: its process is gone or frozen.
-      const bool sim_lost = sim_.observe(sim_status_in_.writers().alive > 0) ==
-                            mission::LivelinessWatch::Change::kLost;
+      // The simulator's writers (status, state, measurements), once alive, lost liveliness
+      // (lease 1 s) before it reported the end: its process is gone or frozen. All three,
+      // because Fast DDS may never count one of them alive (transport::any_writer_alive).
+      const bool sim_lost =
+          sim_.observe(transport::any_writer_alive(sim_status_in_, state_in_, meas_in_)) ==
+          mission::LivelinessWatch::Change::kLost;
       if (finished) {
         // Stay (the rover may still drive on the final certificate, and needs this process
         // alive) until the sim reports the end or disappears.
@@ -88,7 +90,7 @@ class ScoutNode : transport::Node {
               "the simulator lost liveliness (lease 1 s) at tick " +
                   std::to_string(scout_.next_tick()) + "; stopping with a zero command");
         std::cerr << "saegt-scout: simulator lost; stopped\n";
-        last_answer(msg::MODE_STOPPED);
+        last_answer(msg::MODE_STOPPED, kAckWaitSimLost);
         return transport::kExitSimLost;
       }
       try {
@@ -115,7 +117,8 @@ class ScoutNode : transport::Node {
 
  private:
   // A stopping scout's last word: the status `mode` and a final zero-velocity command.
-  void last_answer(msg::AgentMode mode) {
+  void last_answer(msg::AgentMode mode,
+                   std::chrono::milliseconds ack_wait = std::chrono::milliseconds(1000)) {
     publish_status(mode);
     mission::ScoutAnswer stop;
     stop.done = true;
@@ -123,7 +126,7 @@ class ScoutNode : transport::Node {
     last_word(&cmd_out_,
               transport::encode_answer(agent, mission_id, scout_.next_tick(),
                                        transport::to_seconds(sim_time_ns), stop),
-              status_out_);
+              status_out_, ack_wait);
   }
 
   template <typename M>

@@ -42,6 +42,17 @@ inline bool in_lockstep_window(std::uint64_t seq, std::uint64_t tick) {
   return seq >= tick && seq - tick < kLockstepWindow;
 }
 
+/// Whether any of a peer process's writers that `readers` read is alive (MANUAL_BY_TOPIC
+/// liveliness). Judge a peer by several of its writers, not one: Fast DDS 2.9.1 sometimes never
+/// counts a live writer in a reader's liveliness status (seen for about 3 % of missions in
+/// bench_faults: the simulator's status writer stayed "not alive" in the rover for the whole
+/// run while its state writer, asserted by the same thread, was alive), and a peer judged by
+/// that one writer alone would never be found lost. O(number of readers).
+template <typename... Readers>
+bool any_writer_alive(const Readers&... readers) {
+  return ((readers.writers().alive > 0) || ...);
+}
+
 /// An agent's latest lockstep answer, written again every `period` while no newer one is
 /// written. An answer can be lost for good at the edge of a lease: when the simulator drops a
 /// briefly frozen or cut-off agent's participant just as the agent answers, the answer reaches
@@ -132,16 +143,22 @@ class Node {
   msg::MsgHeader header(std::uint64_t seq) const {
     return make_header(mission_id, seq, sim_time_ns);
   }
-  /// A process's last word before it exits on an internal error: the final command and the
-  /// status are written and acknowledged (1 s at most each), so they arrive before it is gone.
+  /// A process's last word before it exits: the final command and the status are written and
+  /// acknowledged (`ack_wait` at most each), so they arrive before it is gone. After the simulator
+  /// was lost, pass a short `ack_wait` (kAckWaitSimLost): the dead simulator's readers stay matched
+  /// for the participant lease (20 s) and never acknowledge, so a long wait only delays the exit.
   static void last_word(Writer<msg::VelocityCommand>* commands, const msg::VelocityCommand& command,
-                        Writer<msg::MissionStatus>& status) {
+                        Writer<msg::MissionStatus>& status,
+                        std::chrono::milliseconds ack_wait = std::chrono::milliseconds(1000)) {
     if (commands) {
       commands->write(command);
-      commands->wait_for_acknowledgments(std::chrono::milliseconds(1000));
+      commands->wait_for_acknowledgments(ack_wait);
     }
-    status.wait_for_acknowledgments(std::chrono::milliseconds(1000));
+    status.wait_for_acknowledgments(ack_wait);
   }
+  /// The acknowledgement wait of last_word once the simulator is lost: live readers on one host
+  /// acknowledge within milliseconds; the dead simulator's never do.
+  static constexpr std::chrono::milliseconds kAckWaitSimLost{150};
   /// Sleeps `seconds` of wall time, or until SIGINT/SIGTERM, reporting refused participants.
   void linger(double seconds) {
     const auto until = std::chrono::steady_clock::now() +
