@@ -132,6 +132,10 @@ void DdsScout::publish_tick(const mission::ScoutTick& t) {
   m.state.vy(last_velocity_.y);
   if (m.readings) meas_out_.write(*m.readings);
   state_out_.write(m.state);
+  if (l_.ack_first_state && !first_state_acked_) {
+    first_state_acked_ = true;
+    state_out_.wait_for_acknowledgments(std::chrono::milliseconds(10000));
+  }
 }
 
 void DdsScout::publish_history() {
@@ -345,6 +349,10 @@ harness::RoverReply DdsRover::step(const mission::RoverTick& t) {
     st.trapped(r.trapped);
   }
   state_out_.write(st);
+  if (l_.ack_first_state && !first_state_acked_) {
+    first_state_acked_ = true;
+    state_out_.wait_for_acknowledgments(std::chrono::milliseconds(10000));
+  }
   const auto deadline =
       std::chrono::steady_clock::now() + std::chrono::duration<double>(l_.agent_timeout_s);
   harness::RoverReply r;

@@ -32,6 +32,11 @@ struct Link {
   std::uint64_t rejected = 0;
   double agent_timeout_s = 30.0;
   bool realtime = false;
+  /// Observers (recorders, gateways) were awaited: each agent's first state is acknowledged by
+  /// every matched reader before the mission goes on (10 s at most). A matched secure reader
+  /// may not read the first samples yet (its keys are still on the way); a KEEP_LAST writer
+  /// would drop them before a resend, and the recording would start after tick 0.
+  bool ack_first_state = false;
   const sim::World* world = nullptr;  ///< the harness's world (ground truth on the state topic)
   std::uint64_t now_ns() const { return world ? world->now() : 0; }
   void reject(msg::EventCode code, const std::string& text);
@@ -87,6 +92,7 @@ class DdsScout : public harness::ScoutEndpoint {
   std::string agent_;
   core::GridParams grid_;
   transport::Writer<msg::AgentState> state_out_;
+  bool first_state_acked_ = false;  ///< Link::ack_first_state done
   transport::Writer<msg::Measurement> meas_out_;
   transport::Writer<msg::ScoutHistory> history_out_;
   transport::Reader<msg::VelocityCommand> cmd_in_;
@@ -125,6 +131,7 @@ class DdsRover : public harness::RoverEndpoint {
   Link& l_;
   std::string agent_;
   transport::Writer<msg::AgentState> state_out_;
+  bool first_state_acked_ = false;  ///< Link::ack_first_state done
   transport::Reader<msg::VelocityCommand> cmd_in_;
   transport::Reader<msg::MissionStatus> status_in_;
   transport::Reader<msg::RoverPlan> plan_in_;

@@ -76,6 +76,7 @@ int run(const scenario::Scenario& s, const Options& o,
   sim_host::Link link{s, mission_id, participant, events};
   link.agent_timeout_s = o.agent_timeout_s;
   link.realtime = o.realtime;
+  link.ack_first_state = o.observers > 0;
   link.world = &h.world();
   sim_host::DdsScout scout(link, o.agent);
   std::optional<sim_host::DdsRover> rover;

@@ -100,6 +100,26 @@ struct PubSubOf;
 SAEGT_MSG_TYPES(SAEGT_PUBSUB)
 #undef SAEGT_PUBSUB
 
+// The registered type of a participant, with getKey() serialised. fastddsgen 2.3's getKey()
+// serialises the key into a buffer and an MD5 object that are members of the type object, and
+// Fast DDS shares that object between every writer and reader of the type in the participant:
+// a write on one thread and a sample received on a reception thread raced on them
+// (ThreadSanitizer, the simulator writing its status while it received an agent's), which can
+// give a sample the key hash of another, i.e. put it in the wrong instance. The lock costs
+// O(1) per write or received sample of a keyed type.
+template <typename Generated>
+class KeyLockedType final : public Generated {
+ public:
+  bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle,
+              bool force_md5) override {
+    std::lock_guard<std::mutex> lock(key_mutex_);
+    return Generated::getKey(data, handle, force_md5);
+  }
+
+ private:
+  std::mutex key_mutex_;
+};
+
 // ---------------------------------------------------------------------------------------------
 // Participant.
 
@@ -342,7 +362,7 @@ struct Participant::Impl {
   template <typename T>
   fdds::Topic* topic(const std::string& name) {
     std::lock_guard<std::mutex> lock(mutex);
-    fdds::TypeSupport type(new typename PubSubOf<T>::type());
+    fdds::TypeSupport type(new KeyLockedType<typename PubSubOf<T>::type>());
     const std::string type_name = type.get_type_name();
     if (registered.insert(type_name).second) {
       if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {

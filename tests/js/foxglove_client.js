@@ -5,8 +5,13 @@
 //
 //   node foxglove_client.js URL TOPIC [--timeout S] [--samples N] [--slow-companion]
 //
-// Once it has what it wants it unsubscribes from TOPIC and counts what still arrives on that
-// subscription for 500 ms (after_unsubscribe, expected 0). --slow-companion opens a second
+// Once it has what it wants it unsubscribes from TOPIC, then subscribes to the mission goal
+// (transient-local: the gateway sends its latest sample at once) as a fence. The gateway handles
+// a client's requests in order and sends its frames in order, so frames of TOPIC that arrive
+// before the fence were queued before the unsubscribe (in_flight_after_unsubscribe, allowed);
+// any that arrives after the fence, within 500 ms, is counted in after_unsubscribe (expected 0).
+// A fence frame that the gateway dropped (a full queue) is asked for again every 2 s.
+// --slow-companion opens a second
 // connection that subscribes to every channel and never reads its socket (a stalled client):
 // the gateway must drop that client's frames, not stall this one.
 "use strict";
@@ -33,12 +38,29 @@ const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
 const client = new FoxgloveClient({ ws });
 const subs = new Map();  // subscription id -> {kind, channel, reader}
 
-let topicSub = null, unsubscribed = false;
+let topicSub = null, unsubscribed = false, goalChannel = null;
+let fenceSub = null, fenced = false, fenceTimer = null;
 out.after_unsubscribe = 0;
+out.in_flight_after_unsubscribe = 0;
+out.fence_requests = 0;
 function finish() {
-  // Unsubscribe, then listen a little longer: nothing more may arrive on that subscription.
   unsubscribed = true;
   client.unsubscribe(topicSub);
+  fence();
+}
+function fence() {
+  if (goalChannel === null) { out.error = "no saegt/mission/goal channel for the fence"; done(1); }
+  if (fenceSub !== null) client.unsubscribe(fenceSub);
+  fenceSub = client.subscribe(goalChannel.id);
+  subs.set(fenceSub, { kind: "fence" });
+  out.fence_requests += 1;
+  fenceTimer = setTimeout(fence, 2000);
+}
+function fenceArrived() {
+  if (fenced) return;
+  fenced = true;
+  clearTimeout(fenceTimer);
+  // Listen a little longer: nothing more may arrive on the old subscription.
   setTimeout(() => done(0), 500);
 }
 function done(code) {
@@ -57,6 +79,7 @@ client.on("advertise", (channels) => {
   for (const c of channels) {
     out.channels.push({ topic: c.topic, encoding: c.encoding, schemaName: c.schemaName,
                         schemaEncoding: c.schemaEncoding });
+    if (c.topic === "saegt/mission/goal") goalChannel = c;
     if (c.topic === topic) {
       if (c.encoding !== "cdr" || c.schemaEncoding !== "omgidl") throw new Error("not CDR");
       const reader = new MessageReader(c.schemaName, parseIDL(c.schema));
@@ -71,9 +94,14 @@ client.on("advertise", (channels) => {
 client.on("message", ({ subscriptionId, timestamp, data }) => {
   const s = subs.get(subscriptionId);
   if (!s) return;
+  if (s.kind === "fence") { fenceArrived(); return; }  // any fence frame follows the unsubscribe
   const bytes = new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
   if (s.kind === "cdr") {
-    if (unsubscribed) { out.after_unsubscribe += 1; return; }
+    if (unsubscribed) {
+      if (fenced) out.after_unsubscribe += 1;
+      else out.in_flight_after_unsubscribe += 1;
+      return;
+    }
     const v = s.reader.readMessage(bytes);
     // header.stamp_ns is the sender's CLOCK_MONOTONIC; Node's hrtime is CLOCK_MONOTONIC too.
     const latencyUs = Number(process.hrtime.bigint() - BigInt(v.header.stamp_ns)) / 1e3;
@@ -87,12 +115,17 @@ client.on("message", ({ subscriptionId, timestamp, data }) => {
     const cells = raw.length / g.cell_stride;
     const off = g.fields.find((f) => f.name === "certified").offset;
     for (let k = 0; k < cells; k++) if (raw.readFloatLE(k * g.cell_stride + off) === 1) certified++;
+    // The first grid with a certified cell: the gateway's view may not have verified a
+    // certificate yet when the first grids go out (counted, not kept).
+    if (certified === 0) { out.empty_grids = (out.empty_grids || 0) + 1; return; }
     out.grid = { at_ms: ms(), column_count: g.column_count, cells,
                  fields: g.fields.map((f) => f.name), certified_cells: certified };
   } else if (s.kind === "foxglove.SceneUpdate" && !out.scene) {
     const u = JSON.parse(new TextDecoder().decode(bytes));
-    out.scene = { at_ms: ms(), entities: u.entities.map((e) => e.id),
-                  lines: u.entities.reduce((n, e) => n + e.lines.length, 0) };
+    const lines = u.entities.reduce((n, e) => n + e.lines.length, 0);
+    // The first scene with a line (the certified polygon at least), for the same reason.
+    if (lines === 0) { out.empty_scenes = (out.empty_scenes || 0) + 1; return; }
+    out.scene = { at_ms: ms(), entities: u.entities.map((e) => e.id), lines };
   }
   if (!unsubscribed && out.samples.length >= wanted && out.grid && out.scene) {
     clearTimeout(timer);
