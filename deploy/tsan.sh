@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# ThreadSanitizer on the DDS services (not in CI: the build alone takes about 12 minutes on the
-# 2-core machine, which the 45-minute CI budget cannot hold next to the other two jobs).
+# ThreadSanitizer on the DDS services (not in CI: the build, about 10 minutes, and the tests
+# under TSan, about 17, do not fit in the 45-minute CI budget next to its two jobs' 21).
 # Builds the services and the DDS integration tests with `cmake --preset tsan` into
 # build-tsan/, then runs the DDS tests named below, each process under TSan (the test binary
 # starts the TSan-built services). Every TSan report a process writes lands in a log file; the
