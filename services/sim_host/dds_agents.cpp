@@ -16,12 +16,13 @@ namespace topics = transport::topics;
 using harness::Reply;
 
 namespace {
-// The scout's liveliness as its command and status writers show it together: Fast DDS 2.9.1
-// sometimes never counts one live writer alive in a reader (transport::any_writer_alive), so
-// one writer alone could hide a lost scout. A loss of either counts.
-mission::WriterLiveliness liveliness(const transport::WriterStatus& commands,
-                                     const transport::WriterStatus& status) {
-  return {commands.alive + status.alive, commands.not_alive_total + status.not_alive_total};
+// The scout's liveliness as its command writer shows it. Not combined with its status writer,
+// although Fast DDS 2.9.1 may never count one live writer alive (transport::any_writer_alive):
+// AgentLink counts losses, and two writers' losses a few milliseconds apart would report a
+// rejoined scout lost again. A scout whose command writer is never counted alive is caught by
+// the agent timeout instead.
+mission::WriterLiveliness liveliness(const transport::WriterStatus& w) {
+  return {w.alive, w.not_alive_total};
 }
 }  // namespace
 
@@ -202,8 +203,8 @@ harness::ScoutReply DdsScout::step(const mission::ScoutTick& t) {
     // A restarted scout rejoins by answering the tick it was lost at (after replaying the
     // history published when it was lost).
     drain();
-    if (link_.observe(liveliness(cmd_in_.writers(), status_in_.writers()),
-                      commands_.count(tick_) > 0, wall_s()) == Change::kBack) {
+    if (link_.observe(liveliness(cmd_in_.writers()), commands_.count(tick_) > 0, wall_s()) ==
+        Change::kBack) {
       l_.events.publish(msg::SEVERITY_INFO, msg::EVENT_AGENT_BACK,
                         agent_ + " rejoined at tick " + std::to_string(tick_), l_.now_ns());
       return answer(tick_);
@@ -218,8 +219,7 @@ harness::ScoutReply DdsScout::step(const mission::ScoutTick& t) {
   Change change = Change::kNone;
   const bool got = wait_for(
       [&] {
-        change = link_.observe(liveliness(cmd_in_.writers(), status_in_.writers()),
-                               commands_.count(tick_) > 0, wall_s());
+        change = link_.observe(liveliness(cmd_in_.writers()), commands_.count(tick_) > 0, wall_s());
         return change == Change::kLost || commands_.count(tick_) > 0;
       },
       l_.agent_timeout_s);
@@ -251,8 +251,8 @@ harness::ScoutReply DdsScout::idle(double) {
   drain();
   harness::ScoutReply r;
   // tick_ is the tick it answered `done`: a restarted scout replays up to it and answers it.
-  const Change c = link_.observe(liveliness(cmd_in_.writers(), status_in_.writers()),
-                                 commands_.count(tick_) > 0, wall_s());
+  const Change c =
+      link_.observe(liveliness(cmd_in_.writers()), commands_.count(tick_) > 0, wall_s());
   if (c == Change::kBack) {
     commands_.erase(commands_.begin(), commands_.upper_bound(tick_));
     l_.events.publish(msg::SEVERITY_INFO, msg::EVENT_AGENT_BACK, agent_ + " is back (finished)",
