@@ -78,6 +78,39 @@ install(DIRECTORY config/scenarios/ DESTINATION ${SAEGT_DATA_INSTALL_DIR}/scenar
 install(DIRECTORY config/examples/ DESTINATION ${SAEGT_DATA_INSTALL_DIR}/examples)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# systemd units, sysusers.d and tmpfiles.d entries and /etc/saegt/{saegt.env,scenario.yaml}, with
+# the paths of the prefix installed to (known only at install time: cpack installs to /usr).
+install(CODE "
+  set(SAEGT_SYSTEMD_SOURCE \"${PROJECT_SOURCE_DIR}/deploy/systemd\")
+  set(SAEGT_DEFAULT_SCENARIO \"${PROJECT_SOURCE_DIR}/config/scenarios/default.yaml\")
+  set(SAEGT_STAGE \"${CMAKE_BINARY_DIR}/install-system\")
+  set(SAEGT_REL_BINDIR \"${CMAKE_INSTALL_BINDIR}\")
+  set(SAEGT_REL_DATADIR \"${SAEGT_DATA_INSTALL_DIR}\")
+  set(SAEGT_REL_DOCDIR \"${CMAKE_INSTALL_DOCDIR}\")
+  include(\"${PROJECT_SOURCE_DIR}/cmake/saegt_install_system.cmake\")
+")
+# Man pages: help2man from each executable's --help and --version (so they cannot drift from the
+# options) plus the sections in deploy/man/<name>.h2m (commands, examples, exit status,
+# environment, files).
+find_program(SAEGT_HELP2MAN help2man REQUIRED)
+set(saegt_man_pages)
+foreach(exe saegt saegt-sim saegt-scout saegt-rover saegt-gs)
+  set(page ${CMAKE_BINARY_DIR}/man/man1/${exe}.1)
+  add_custom_command(
+    OUTPUT ${page}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/man/man1
+    COMMAND ${SAEGT_HELP2MAN} --no-info --no-discard-stderr
+            --include=${PROJECT_SOURCE_DIR}/deploy/man/${exe}.h2m --output=${page} $<TARGET_FILE:${exe}>
+    DEPENDS ${exe} ${PROJECT_SOURCE_DIR}/deploy/man/${exe}.h2m
+    COMMENT "man page ${exe}(1)" VERBATIM)
+  list(APPEND saegt_man_pages ${page})
+endforeach()
+add_custom_target(saegt_man ALL DEPENDS ${saegt_man_pages})
+install(FILES ${saegt_man_pages} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES deploy/completion/saegt deploy/completion/saegt-gs
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)
+
+include(cmake/saegt_package.cmake)
 
 if(BUILD_TESTING OR SAEGT_BUILD_BENCHMARKS)
   add_subdirectory(tests)

@@ -18,6 +18,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   libpng-dev libcairo2-dev zlib1g-dev libzstd-dev
   libwebsocketpp-dev libboost-system-dev
+  libsystemd-dev libgdal-dev gdal-bin help2man dpkg-dev fakeroot bash-completion systemd
   openssl iproute2 nftables tcpdump
   clang libclang-rt-14-dev
 )

@@ -1,5 +1,7 @@
 add_subdirectory(paths)
 add_subdirectory(version)
+add_subdirectory(log)
+add_subdirectory(notify)
 add_subdirectory(mcap)
 add_subdirectory(security)
 add_subdirectory(transport)

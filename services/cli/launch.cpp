@@ -34,16 +34,17 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-volatile std::sig_atomic_t g_launch_stop = 0;
-extern "C" void on_launch_signal(int) {
-  g_launch_stop = 1;
+volatile std::sig_atomic_t g_launch_stop = 0;  // the first stop signal's number, 0 before one
+extern "C" void on_launch_signal(int signal) {
+  if (g_launch_stop == 0) g_launch_stop = signal;
 }
 
 struct Child {
   std::string name;
   pid_t pid = -1;
   bool running = false;
-  int status = 0;  // exit code, or 128 + signal
+  int status = 0;        // exit code, or 128 + signal
+  bool stopped = false;  // launch sent it SIGTERM (it then exits 143, as asked)
 };
 
 pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log,
@@ -106,7 +107,10 @@ void stop_some(std::vector<Child>& children, std::chrono::milliseconds grace, Wh
     return false;
   };
   for (auto& c : children) {
-    if (c.running && which(c)) ::kill(c.pid, SIGTERM);
+    if (c.running && which(c)) {
+      ::kill(c.pid, SIGTERM);
+      c.stopped = true;
+    }
   }
   const auto deadline = Clock::now() + grace;
   while (running() && Clock::now() < deadline) {
@@ -195,6 +199,7 @@ LaunchResult run_launch(const LaunchOptions& o) {
   };
   std::vector<std::string> common = {"--scenario", fs::absolute(o.scenario_file).string(), "--seed",
                                      std::to_string(s.seed)};
+  if (o.log_level) common.insert(common.end(), {"--log-level", *o.log_level});
   if (o.insecure) {
     common.push_back("--insecure");
   } else {
@@ -249,6 +254,7 @@ LaunchResult run_launch(const LaunchOptions& o) {
       } else {
         a.insert(a.end(), {"--security", security_dir});
       }
+      if (o.log_level) a.insert(a.begin(), {"--log-level", *o.log_level});
       start("saegt-gs", a);
       const std::string log = (out / "logs" / "saegt-gs.log").string();
       const auto until = Clock::now() + std::chrono::seconds(10);
@@ -257,7 +263,7 @@ LaunchResult run_launch(const LaunchOptions& o) {
         std::ifstream l(log);
         const std::string text((std::istreambuf_iterator<char>(l)),
                                std::istreambuf_iterator<char>());
-        ready = text.find("saegt-gs: recording") != std::string::npos;
+        ready = text.find(" recording ") != std::string::npos;
         reap(children);
         if (!children.back().running) break;
         if (!ready) std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -343,7 +349,8 @@ LaunchResult run_launch(const LaunchOptions& o) {
   nlohmann::json m;
   if (mf) m = nlohmann::json::parse(mf, nullptr, false);
   if (!failure.empty()) {
-    result.exit_code = 1;
+    // Stopped by signal N: 128 + N, as a shell reports a process that signal N ended.
+    result.exit_code = g_launch_stop != 0 ? 128 + g_launch_stop : 1;
     result.summary = "launch failed: " + failure;
   } else if (sim_status == 2) {
     result.exit_code = 2;
@@ -374,7 +381,8 @@ LaunchResult run_launch(const LaunchOptions& o) {
     result.exit_code = sim_status == 0 && passed ? 0 : 1;
   }
   for (const auto& c : children) {
-    if (c.status != 0 && c.name != "saegt-sim" && failure.empty()) {  // incl. the recorder
+    const bool as_asked = c.stopped && c.status == 128 + SIGTERM;
+    if (c.status != 0 && !as_asked && c.name != "saegt-sim" && failure.empty()) {  // incl. gs
       result.summary += "\nnote: " + c.name + " exited with status " + std::to_string(c.status);
     }
   }

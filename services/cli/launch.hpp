@@ -40,11 +40,14 @@ struct LaunchOptions {
   /// recording, else 0.
   int observers = -1;
   std::ostream* progress = nullptr;
+  /// The children's --log-level (default: theirs, SAEGT_LOG_LEVEL else info).
+  std::optional<std::string> log_level;
 };
 
 /// What happened.
 struct LaunchResult {
-  int exit_code = 1;    ///< 0 passed, 1 failed or a process died, 2 bad input
+  /// 0 passed, 1 failed or a process died, 2 bad input, 128 + N stopped by signal N.
+  int exit_code = 1;
   std::string summary;  ///< one line (from metrics.json) or why it failed
 };
 

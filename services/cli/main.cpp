@@ -1,5 +1,6 @@
 // The `saegt` command-line tool. Thin: parses arguments, calls the library, maps errors to exit
-// codes (0 success, 1 ran but failed, 2 bad command line or input).
+// codes (service_cli/exit_codes.hpp: 0 success, 1 ran but failed, 2 bad command line or input,
+// 3 internal error, 128 + N stopped by signal N).
 #include <CLI/CLI.hpp>
 #include <ctime>
 #include <fstream>
@@ -15,6 +16,7 @@
 #include "credentials.hpp"
 #include "json_input.hpp"
 #include "launch.hpp"
+#include "log_option.hpp"
 #include "mission_run.hpp"
 #include "parse.hpp"
 #include "render_record.hpp"
@@ -165,9 +167,29 @@ int run_bench_safety_command(int trials, std::uint64_t seed, double scale, bool 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"saegt: safe active exploration for granular terrain (SAEGT) mission tools"};
+  CLI::App app{
+      "saegt: SAEGT rover-scout mission tools (missions in one process or over DDS, replay, "
+      "credentials, pictures)",
+      "saegt"};
   app.require_subcommand(1);
   app.set_version_flag("--version", saegt::version::line("saegt"));
+  app.option_defaults()->always_capture_default();  // help shows every default
+  app.fallthrough();  // --log-level (and the like) also after the command word
+  app.footer(
+      "Examples:\n"
+      "  saegt mission --scenario /usr/share/saegt/scenarios/default.yaml --out /tmp/m\n"
+      "  saegt launch --scenario /usr/share/saegt/scenarios/rover_escort.yaml --out /tmp/l "
+      "--record /tmp/l.mcap\n"
+      "  saegt replay case.json -o out.json --summary\n"
+      "  saegt security init /etc/saegt/security\n"
+      "  saegt render --record /tmp/l.mcap --out /tmp/pictures\n"
+      "Exit status: 0 passed, 1 criteria failed, 2 bad input, 3 internal error, 128+N stopped by "
+      "signal N.\n"
+      "Environment: SAEGT_LOG_LEVEL, SAEGT_DATA_DIR, SAEGT_DDS_DOMAIN, SAEGT_DDS_PROFILE, "
+      "SAEGT_SECURITY.\n"
+      "See saegt(1) and /usr/share/doc/saegt/cli.md.");
+  saegt::service_cli::LogOption log_option;
+  log_option.add_to(app);
 
   std::string case_path, out_path;
   bool summary = false;
@@ -232,7 +254,8 @@ int main(int argc, char** argv) {
   launch->add_option("--domain", launch_domain, "DDS domain id (default: SAEGT_DDS_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
   launch->add_option("--profile", launch_opt.profile_file,
-                     "Fast DDS XML profile file (default: deploy/dds/loopback.xml)");
+                     "Fast DDS XML profile file (default: SAEGT_DDS_PROFILE, else the installed "
+                     "dds/loopback.xml)");
   launch->add_option("--timeout", launch_opt.timeout_s, "wall-clock limit in seconds (0: none)")
       ->check(CLI::NonNegativeNumber);
   bool launch_quiet = false;
@@ -306,7 +329,10 @@ int main(int argc, char** argv) {
 
   if (const auto code = saegt::service_cli::parse(app, argc, argv, "saegt")) return *code;
 
+  using saegt::service_cli::exit_code::kBadInput;
   try {
+    log_option.start("saegt");
+    launch_opt.log_level = log_option.level;
     if (*replay) return run_replay_command(case_path, out_path, summary);
     if (*render_cmd) return saegt::cli::render_record(render_opt);
     if (*mission) {
@@ -332,11 +358,11 @@ int main(int argc, char** argv) {
     if (*bench_safety)
       return run_bench_safety_command(trials, bench_seed, lipschitz_scale, bench_json);
   } catch (const saegt::core::ConfigError& e) {
-    std::cerr << "saegt: " << e.what() << "\n";
-    return 2;
+    saegt::log::report_error(std::string("saegt: ") + e.what());
+    return kBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "saegt: internal error: " << e.what() << "\n";
-    return 1;
+    saegt::log::report_error(std::string("saegt: internal error: ") + e.what());
+    return saegt::service_cli::exit_code::kInternal;
   }
-  return 2;
+  return kBadInput;
 }

@@ -21,11 +21,14 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "commands.hpp"
 #include "foxglove_views.hpp"
 #include "idl_text.hpp"
+#include "log.hpp"
+#include "notify.hpp"
 #include "raw.hpp"
 #include "saegt/core/error.hpp"
 #include "service.hpp"
@@ -126,8 +129,7 @@ class Gateway {
         ec);
     if (ec) {
       throw core::ConfigError("--port", std::to_string(o_.port),
-                              "a free port on " + o_.address + " (" + ec.message() +
-                              ")");
+                              "a free port on " + o_.address + " (" + ec.message() + ")");
     }
     server_.start_accept();
     const int port = server_.get_local_endpoint(aec).port();
@@ -227,13 +229,15 @@ class Gateway {
     websocketpp::lib::asio::post(server_.get_io_service(), [this] { flush(); });
   }
 
-  void report(std::ostream& out) {
+  std::string report() {
     std::lock_guard<std::mutex> lock(m_);
-    out << "saegt-gs: served " << clients_seen_ << " client(s): " << frames_sent_
-        << " frames sent, " << frames_dropped_ << " dropped (slow clients), " << bad_requests_
+    std::ostringstream out;
+    out << "served " << clients_seen_ << " client(s): " << frames_sent_ << " frames sent, "
+        << frames_dropped_ << " dropped (slow clients), " << bad_requests_
         << " bad requests; gateway latency (DDS take to WebSocket send) p50 "
         << percentile(latency_us_, 0.5) << " us, p99 " << percentile(latency_us_, 0.99)
-        << " us over " << latency_us_.size() << " frames\n";
+        << " us over " << latency_us_.size() << " frames";
+    return out.str();
   }
 
  private:
@@ -433,7 +437,7 @@ void view_loop(Gateway& gw, PendingView& pending, const ServeOptions& o, std::at
       std::string why = "does not decode";
       if (!transport::from_cdr(region->cdr, m) || !view.add(m, why)) {
         ++refused;
-        std::cerr << "saegt-gs: certificate seq " << region->seq << " not drawn: " << why << "\n";
+        log::warn("certificate seq " + std::to_string(region->seq) + " not drawn: " + why);
       }
     }
     msg::Frontier f;
@@ -493,6 +497,8 @@ int serve(const transport::ParticipantOptions& participant, const ServeOptions& 
   const int port = gw.start();
   std::cout << "saegt-gs: Foxglove WebSocket server on ws://" << o.address << ":" << port
             << " (subprotocol foxglove.websocket.v1)" << std::endl;
+  notify::ready("serving Foxglove WebSocket on " + o.address + ":" + std::to_string(port));
+  notify::Watchdog watchdog;
 
   const auto deadline = o.duration_s > 0
                             ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -511,6 +517,7 @@ int serve(const transport::ParticipantOptions& participant, const ServeOptions& 
       next_scan = Clock::now() + std::chrono::milliseconds(200);
     }
     ws.wait(std::chrono::milliseconds(20));
+    watchdog.kick();
     for (auto& [topic, r] : readers) {
       samples.clear();
       r->take(samples);
@@ -552,8 +559,8 @@ int serve(const transport::ParticipantOptions& participant, const ServeOptions& 
   stop_view = true;
   viewer.join();
   gw.stop();
-  gw.report(std::cerr);
-  if (refused) std::cerr << "saegt-gs: " << refused << " certificate(s) refused and not drawn\n";
+  log::info(gw.report());
+  if (refused) log::warn(std::to_string(refused) + " certificate(s) refused and not drawn");
   return 0;
 }
 

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "log_option.hpp"
 #include "parse.hpp"
 #include "saegt/core/grid.hpp"
 #include "security_option.hpp"
@@ -19,8 +20,22 @@ using namespace saegt;
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "saegt-gs: ground-station tools (list, echo, record, info, play, serve, render) over DDS"};
+      "saegt-gs: ground-station tools (list, echo, record, info, play, serve, render) over DDS",
+      "saegt-gs"};
   app.set_version_flag("--version", saegt::version::line("saegt-gs"));
+  app.option_defaults()->always_capture_default();  // help shows every default
+  app.fallthrough();  // --log-level (and the like) also after the command word
+  app.footer(
+      "Examples:\n"
+      "  saegt-gs list --security /etc/saegt/security\n"
+      "  saegt-gs echo saegt/scout/status --count 5 --json --security /etc/saegt/security\n"
+      "  saegt-gs record --out mission.mcap --security /etc/saegt/security\n"
+      "  saegt-gs serve --port 8765 --security /etc/saegt/security   (Foxglove: "
+      "ws://127.0.0.1:8765)\n"
+      "  saegt-gs info mission.mcap\n"
+      "Exit status: 0 done, 1 not found what was asked (samples, a certificate), 2 bad input, 3 "
+      "internal\n"
+      "error, 128+N stopped by signal N (record and serve run until SIGINT). See saegt-gs(1).");
   app.require_subcommand(1);
   double wait_s = 2.0;
   auto* list = app.add_subcommand("list", "topics and types seen in discovery");
@@ -101,11 +116,20 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1LL, core::GridParams::kMaxCells));
   service_cli::SecurityOption security;
   for (CLI::App* sub : {list, echo, rec, ren, ply, srv}) security.add_to(*sub);
+  service_cli::LogOption log_option;
+  log_option.add_to(app);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-gs")) return *code;
 
   transport::install_stop_handlers();
-  if (*inf) return service_cli::guarded("saegt-gs", [&] { return gs::info(info_file); });
-  return service_cli::guarded("saegt-gs", [&] {
+  if (*inf) {
+    return service_cli::guarded("saegt-gs", [&] {
+      log_option.start("saegt-gs");
+      return gs::info(info_file);
+    });
+  }
+  // A command SIGINT or SIGTERM ended (record and serve run until then) exits 128 + N.
+  return transport::exit_status(service_cli::guarded("saegt-gs", [&] {
+    log_option.start("saegt-gs");
     // The ground station's identity may read every topic and write none.
     const auto p =
         transport::Node::options("saegt-gs", security.resolve(security::kGroundStationIdentity));
@@ -125,5 +149,5 @@ int main(int argc, char** argv) {
     if (*srv) return gs::serve(p, serve_opts);
     if (*ren) return gs::render(p, dir, scout, render_timeout, max_cells);
     return 0;
-  });
+  }));
 }

@@ -10,6 +10,8 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "log.hpp"
+#include "notify.hpp"
 #include "raw.hpp"
 #include "recording.hpp"
 #include "service.hpp"
@@ -77,8 +79,11 @@ int record_mcap(const transport::ParticipantOptions& participant, const RecordOp
     }
   }
   subscribe("saegt/mission/goal", type_of_topic("saegt/mission/goal"));
-  std::cerr << "saegt-gs: recording " << readers.size() << " topics (and any other saegt topic "
-            << "discovered) on domain " << p.domain() << " to " << o.out << std::endl;
+  log::info("recording " + std::to_string(readers.size()) +
+            " topics (and any other saegt topic discovered) on domain " +
+            std::to_string(p.domain()) + " to " + o.out);
+  notify::ready("recording to " + o.out);
+  notify::Watchdog watchdog;
   auto next_scan = Clock::now();
   auto next_flush = Clock::now() + std::chrono::seconds(1);
   std::uint64_t gaps = 0;
@@ -89,8 +94,8 @@ int record_mcap(const transport::ParticipantOptions& participant, const RecordOp
       for (const auto& s : samples) {
         if (const auto missing = rec->add(topic, r->type_name(), s, s.receive_wall_ns)) {
           ++gaps;
-          std::cerr << "saegt-gs: gap on " << topic << ": " << missing << " sample(s) before seq "
-                    << s.seq << "\n";
+          log::warn("gap on " + topic + ": " + std::to_string(missing) + " sample(s) before seq " +
+                    std::to_string(s.seq));
         }
       }
     }
@@ -102,6 +107,7 @@ int record_mcap(const transport::ParticipantOptions& participant, const RecordOp
     }
     ws.wait(std::chrono::milliseconds(20));
     drain();
+    watchdog.kick();
     if (Clock::now() >= next_flush) {
       rec->flush();  // a killed recorder loses at most the last second
       next_flush = Clock::now() + std::chrono::seconds(1);
@@ -109,8 +115,9 @@ int record_mcap(const transport::ParticipantOptions& participant, const RecordOp
   }
   drain();
   rec->finish();
-  std::cerr << "saegt-gs: recorded " << rec->messages() << " samples of " << rec->topics().size()
-            << " topics to " << o.out << " (" << gaps << " gaps)\n";
+  log::info("recorded " + std::to_string(rec->messages()) + " samples of " +
+            std::to_string(rec->topics().size()) + " topics to " + o.out + " (" +
+            std::to_string(gaps) + " gaps)");
   return 0;
 }
 

@@ -6,8 +6,8 @@
 // certificate the tick names, it runs one RoverAgent period (OMPL plan inside the certificate,
 // follow, HOLD while the scout is lost or its certificate stale in sim time) and answers with a
 // VelocityCommand of the same seq; it publishes its plan and status. Without one it holds. An
-// internal error stops it safely (event, ERROR status, zero command, exit 1); so does the loss of
-// the simulator (event sim_lost, STOPPED status, zero command, exit 3). A rover restarted while a
+// internal error stops it safely (event, ERROR status, zero command, exit 3); so does the loss of
+// the simulator (event sim_lost, STOPPED status, zero command, exit 4). A rover restarted while a
 // mission runs rejoins at the tick the simulator waits for, from the pose it reports.
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -18,7 +18,9 @@
 #include <stdexcept>
 
 #include "codec.hpp"
+#include "exit_codes.hpp"
 #include "intake.hpp"
+#include "log_option.hpp"
 #include "parse.hpp"
 #include "protocol.hpp"
 #include "saegt/mission/agent_link.hpp"
@@ -70,11 +72,12 @@ class RoverNode : transport::Node {
 
   int run() {
     event(msg::SEVERITY_INFO, msg::EVENT_STARTED, "rover holding; waiting for certificates");
+    notify::ready("rover " + agent + " ready for mission " + mission_id);
     auto next_status = Clock::now();
     while (!transport::stop_requested()) {
       try {
         waitset_.wait(std::chrono::milliseconds(20));
-        report_refusals();
+        poll();
         take_certificates();
         std::vector<transport::Sample<msg::MissionStatus>> sim;
         sim_status_in_.take(sim);
@@ -93,18 +96,18 @@ class RoverNode : transport::Node {
       } catch (const std::exception& e) {
         // Stop safely, as the scout does: an event, an error status and a final zero command.
         event(msg::SEVERITY_ERROR, msg::EVENT_INTERNAL_ERROR, e.what());
-        std::cerr << "saegt-rover: internal error: " << e.what() << "\n";
         error_ = true;
         publish_status();
         last_word(cmd_out_ ? &*cmd_out_ : nullptr,
                   transport::encode_rover_command(agent, mission_id, pending_.next(),
                                                   transport::to_seconds(sim_time_ns), {}, true, 0),
                   status_out_);
-        return 1;
+        return service_cli::exit_code::kInternal;
       }
     }
+    notify::stopping(transport::stop_requested() ? "stopping on a signal" : "mission ended");
     publish_status();
-    return 0;
+    return transport::exit_status(service_cli::exit_code::kOk);
   }
 
  private:
@@ -117,7 +120,6 @@ class RoverNode : transport::Node {
       auto accepted = intake_.offer(r.data, wall_s, why);
       if (!accepted) {
         reject(msg::EVENT_CERTIFICATE_REJECTED, why);
-        std::cerr << "saegt-rover: certificate rejected: " << why << "\n";
         continue;
       }
       latest_ = std::move(accepted);
@@ -141,19 +143,18 @@ class RoverNode : transport::Node {
   }
 
   // Without the simulator no tick comes: stop safely (an event, a STOPPED status and a final zero
-  // command) and exit 3, as the scout does.
+  // command) and exit 4, as the scout does.
   int stop_without_sim() {
     event(msg::SEVERITY_ERROR, msg::EVENT_SIM_LOST,
           "the simulator lost liveliness (lease 1 s) at tick " + std::to_string(pending_.next()) +
               "; stopping with a zero command");
-    std::cerr << "saegt-rover: simulator lost; stopped\n";
     sim_lost_ = true;
     publish_status();
     last_word(cmd_out_ ? &*cmd_out_ : nullptr,
               transport::encode_rover_command(agent, mission_id, pending_.next(),
                                               transport::to_seconds(sim_time_ns), {}, true, 0),
               status_out_, kAckWaitSimLost);
-    return transport::kExitSimLost;
+    return service_cli::exit_code::kPeerLost;
   }
 
   void watch_scout() {
@@ -169,7 +170,6 @@ class RoverNode : transport::Node {
     } else if (c == Change::kLost) {
       event(msg::SEVERITY_ERROR, msg::EVENT_SCOUT_LOST,
             "the scout's certificate writer lost liveliness (lease 1 s); holding");
-      std::cerr << "saegt-rover: scout lost; holding\n";
     }
   }
 
@@ -234,7 +234,7 @@ class RoverNode : transport::Node {
     pending_.advance(*newest);
     event(msg::SEVERITY_INFO, msg::EVENT_REJOINED,
           "rover rejoined the mission at tick " + std::to_string(*newest));
-    std::cerr << "saegt-rover: rejoined the mission at tick " << *newest << "\n";
+    log::info("rejoined the mission at tick " + std::to_string(*newest));
   }
 
   // Events for a state change; staleness is RoverMission's (sim time), reported here.
@@ -318,8 +318,18 @@ class RoverNode : transport::Node {
 int main(int argc, char** argv) {
   CLI::App app{
       "saegt-rover: the rover over DDS (validates certificates; with a rover: section it plans "
-      "with OMPL and drives)"};
+      "with OMPL and drives)",
+      "saegt-rover"};
   app.set_version_flag("--version", saegt::version::line("saegt-rover"));
+  app.option_defaults()->always_capture_default();  // help shows every default
+  app.footer(
+      "Example:\n"
+      "  saegt-rover --scenario /etc/saegt/scenario.yaml --security /etc/saegt/security\n"
+      "Exit status: 0 done, 2 bad input, 3 internal error, 4 the simulator was lost, 128+N stopped "
+      "by\n"
+      "signal N. Environment: SAEGT_LOG_LEVEL, SAEGT_DDS_DOMAIN, SAEGT_DDS_PROFILE, "
+      "SAEGT_SECURITY.\n"
+      "Under systemd: Type=notify and WatchdogSec= (sd_notify).");
   Options o;
   app.add_option("--scenario", o.scenario_file, "scenario YAML")->required();
   app.add_option("--seed", o.seed, "override the scenario's seed");
@@ -332,10 +342,13 @@ int main(int argc, char** argv) {
   app.add_flag("--stay", stay, "keep running after the simulator reports the mission's end");
   service_cli::SecurityOption security;
   security.add_to(app);
+  service_cli::LogOption log_option;
+  log_option.add_to(app);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-rover")) return *code;
   o.exit_with_sim = !stay;
   transport::install_stop_handlers();
   return service_cli::guarded("saegt-rover", [&] {
+    log_option.start("saegt-rover");
     const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);
     return RoverNode(s, o, security.resolve(o.agent)).run();
   });

@@ -178,14 +178,41 @@ std::string resolve(const std::string& base_dir, const std::string& p) {
   return !p.empty() && p[0] == '/' ? p : base_dir + "/" + p;
 }
 
+// `dem_nodata`: a DEM's traversability where its elevation is unknown (checked against h later).
 std::shared_ptr<const sim::TerrainField> load_terrain(const Node& t, const core::GridParams& g,
-                                                      const std::string& file) {
-  const std::string type = t.at("type").choice({"features", "image", "csv"});
+                                                      const std::string& file,
+                                                      std::optional<double>& dem_nodata) {
+  const std::string type = t.at("type").choice({"features", "image", "csv", "dem"});
   const sim::Rect domain{g.origin,
                          {g.origin.x + g.nx * g.resolution, g.origin.y + g.ny * g.resolution}};
   if (type == "image") {
     t.expect_map({"type", "yaml"});
     return sim::load_terrain_image(resolve(dir_of(file), t.at("yaml").text()));
+  }
+  if (type == "dem") {
+    t.expect_map({"type", "file", "band", "origin", "traversability"});
+    sim::DemSource d;
+    d.file = resolve(dir_of(file), t.at("file").text());
+    if (auto b = t.find("band")) d.band = static_cast<int>(b->integer(1, 65535));
+    if (auto o = t.find("origin")) d.origin = o->point();
+    if (auto tr = t.find("traversability")) {
+      tr->expect_map({"base", "per_degree", "per_metre", "floor", "nodata", "max_gradient"});
+      sim::DemTraversability& x = d.traversability;
+      if (auto v = tr->find("base")) x.base = v->number();
+      if (auto v = tr->find("per_degree")) {
+        x.per_degree = v->number(0.0, 1e12, "a number >= 0 (units of f per degree of slope)");
+      }
+      if (auto v = tr->find("per_metre")) {
+        x.per_metre = v->number(0.0, 1e12, "a number >= 0 (units of f per metre of roughness)");
+      }
+      if (auto v = tr->find("floor")) x.floor = v->number();
+      if (auto v = tr->find("nodata")) x.nodata = v->number();
+      if (auto v = tr->find("max_gradient")) {
+        x.max_gradient = v->number(1e-9, 1e12, "a number > 0 (units of f per metre)");
+      }
+    }
+    dem_nodata = d.traversability.nodata;
+    return sim::load_terrain_dem(d);
   }
   if (type == "csv") {
     t.expect_map({"type", "file", "resolution", "origin"});
@@ -330,8 +357,9 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   }
   const core::Grid grid(s.grid);
 
+  std::optional<double> dem_nodata;
   try {
-    s.terrain = load_terrain(root.at("terrain"), s.grid, path);
+    s.terrain = load_terrain(root.at("terrain"), s.grid, path, dem_nodata);
   } catch (const ConfigError& e) {
     // The field's own checks name their key without the file.
     const std::string what = e.what();
@@ -419,6 +447,14 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
                                     : safety::BetaConvention::kLinear;
   }
   ep.safety.h = sa.at("h").number();
+  if (dem_nodata && !(*dem_nodata < ep.safety.h)) {
+    const Node terrain = root.at("terrain");
+    const auto tr = terrain.find("traversability");
+    const auto nd = tr ? tr->find("nodata") : std::nullopt;
+    (nd ? *nd : terrain)
+        .fail("a DEM nodata traversability below saegt.h = " + core::format_number(ep.safety.h) +
+              " (ground of unknown shape must never be certified)");
+  }
   const Node Lnode = sa.at("L");
   const bool auto_L = Lnode.present() && Lnode.describe() == "\"auto\"";
   if (auto m = sa.find("lipschitz_margin")) {

@@ -4,14 +4,17 @@
 // same seq. After every SAEGT time step it publishes the certificate, the frontier, the subgoal,
 // the changed map tiles and its status. A scout started while a mission is under way replays the
 // simulator's history (ScoutHistory) and rejoins. It never crashes on a bad message; an internal
-// error stops it safely (event, ERROR status, zero command, exit 1); so does the loss of the
-// simulator before the end (event sim_lost, STOPPED status, zero command, exit 3).
+// error stops it safely (event, ERROR status, zero command, exit 3); so does the loss of the
+// simulator before the end (event sim_lost, STOPPED status, zero command, exit 4). Every event is
+// also a log line; under systemd it notifies readiness and kicks the watchdog from its loop.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <iostream>
 
 #include "codec.hpp"
+#include "exit_codes.hpp"
 #include "intake.hpp"
+#include "log_option.hpp"
 #include "parse.hpp"
 #include "protocol.hpp"
 #include "saegt/mission/agent_link.hpp"
@@ -59,11 +62,12 @@ class ScoutNode : transport::Node {
   int run() {
     event(msg::SEVERITY_INFO, msg::EVENT_STARTED, "scout ready for mission " + mission_id);
     publish_status(msg::MODE_EXPLORE);
+    notify::ready("scout " + agent + " ready for mission " + mission_id);
     bool finished = false;
     auto finished_at = Clock::now();
     while (!transport::stop_requested()) {
       waitset_.wait(std::chrono::milliseconds(50));
-      report_refusals();
+      poll();
       drain();
       if (sim_done_) {
         linger(linger_s_);  // the final certificate stays available to late joiners
@@ -85,13 +89,12 @@ class ScoutNode : transport::Node {
         continue;
       }
       if (sim_lost) {
-        // No tick comes without it: stop safely, as on an internal error, and exit 3.
+        // No tick comes without it: stop safely, as on an internal error, and exit 4.
         event(msg::SEVERITY_ERROR, msg::EVENT_SIM_LOST,
               "the simulator lost liveliness (lease 1 s) at tick " +
                   std::to_string(scout_.next_tick()) + "; stopping with a zero command");
-        std::cerr << "saegt-scout: simulator lost; stopped\n";
         last_answer(msg::MODE_STOPPED, kAckWaitSimLost);
-        return transport::kExitSimLost;
+        return service_cli::exit_code::kPeerLost;
       }
       try {
         if (scout_.next_tick() == 0 && states_.first().value_or(0) > 0) {
@@ -106,13 +109,14 @@ class ScoutNode : transport::Node {
         // Stop safely: an error status, an event, and a final zero-velocity command.
         event(msg::SEVERITY_ERROR, msg::EVENT_INTERNAL_ERROR, e.what());
         last_answer(msg::MODE_ERROR);
-        return 1;
+        return service_cli::exit_code::kInternal;
       }
     }
+    notify::stopping(transport::stop_requested() ? "stopping on a signal" : "mission ended");
     if (!finished) {
       publish_status(transport::stop_requested() ? msg::MODE_STOPPED : msg::MODE_DONE);
     }
-    return 0;
+    return transport::exit_status(service_cli::exit_code::kOk);
   }
 
  private:
@@ -265,8 +269,17 @@ class ScoutNode : transport::Node {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"saegt-scout: the SAEGT scout over DDS (lockstep with saegt-sim)"};
+  CLI::App app{"saegt-scout: the SAEGT scout over DDS (lockstep with saegt-sim)", "saegt-scout"};
   app.set_version_flag("--version", saegt::version::line("saegt-scout"));
+  app.option_defaults()->always_capture_default();  // help shows every default
+  app.footer(
+      "Example:\n"
+      "  saegt-scout --scenario /etc/saegt/scenario.yaml --security /etc/saegt/security\n"
+      "Exit status: 0 done, 2 bad input, 3 internal error, 4 the simulator was lost, 128+N stopped "
+      "by\n"
+      "signal N. Environment: SAEGT_LOG_LEVEL, SAEGT_DDS_DOMAIN, SAEGT_DDS_PROFILE, "
+      "SAEGT_SECURITY.\n"
+      "Under systemd: Type=notify and WatchdogSec= (sd_notify).");
   std::string scenario_file, agent = "scout";
   std::optional<std::uint64_t> seed;
   double linger_s = 0.0;
@@ -278,9 +291,12 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   service_cli::SecurityOption security;
   security.add_to(app);
+  service_cli::LogOption log_option;
+  log_option.add_to(app);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-scout")) return *code;
   transport::install_stop_handlers();
   return service_cli::guarded("saegt-scout", [&] {
+    log_option.start("saegt-scout");
     const scenario::Scenario s = scenario::load_scenario(scenario_file, seed);
     return ScoutNode(s, agent, linger_s, security.resolve(agent)).run();
   });

@@ -1,3 +1,3 @@
 add_library(saegt_service_cli INTERFACE)
 target_include_directories(saegt_service_cli INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(saegt_service_cli INTERFACE CLI11::CLI11 saegt_core saegt_security)
+target_link_libraries(saegt_service_cli INTERFACE CLI11::CLI11 saegt_core saegt_security saegt_log)

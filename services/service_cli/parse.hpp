@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "exit_codes.hpp"
+#include "log.hpp"
 #include "saegt/core/error.hpp"
 
 namespace saegt::service_cli {
@@ -44,18 +46,19 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv, const std:
   return std::nullopt;
 }
 
-/// Runs a service's body: a core::ConfigError (bad input) prints one line and returns 2, any
-/// other exception prints one line and returns 1, otherwise the body's status.
+/// Runs a service's body: a core::ConfigError (bad input) is reported in one line and returns
+/// exit_code::kBadInput, any other exception in one line and returns exit_code::kInternal,
+/// otherwise the body's status.
 template <typename Body>
 int guarded(const std::string& name, Body&& body) {
   try {
     return body();
   } catch (const core::ConfigError& e) {
-    std::cerr << name << ": " << e.what() << "\n";
-    return 2;
+    log::report_error(name + ": " + e.what());
+    return exit_code::kBadInput;
   } catch (const std::exception& e) {
-    std::cerr << name << ": " << e.what() << "\n";
-    return 1;
+    log::report_error(name + ": internal error: " + e.what());
+    return exit_code::kInternal;
   }
 }
 

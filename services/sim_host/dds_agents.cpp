@@ -85,6 +85,7 @@ double DdsScout::wall_s() const {
 
 // Takes everything available; keeps the newest valid certificate, status, frontier, subgoal.
 void DdsScout::drain() {
+  l_.watchdog.kick();  // every wait for the agents drains: the lockstep loop is alive
   l_.take_commands(cmd_in_, tick_, "scout", commands_);
   std::vector<transport::Sample<msg::SafeRegion>> regions;
   region_in_.take(regions);
@@ -96,7 +97,6 @@ void DdsScout::drain() {
       certificate_ = std::move(accepted);
     } else {
       l_.reject(msg::EVENT_CERTIFICATE_REJECTED, why);
-      std::cerr << "saegt-sim: certificate rejected: " << why << "\n";
     }
   }
   transport::take_latest(status_in_, l_.mission_id, status_);
@@ -334,6 +334,7 @@ DdsRover::DdsRover(Link& l, const std::string& agent)
 }
 
 void DdsRover::drain() {
+  l_.watchdog.kick();
   l_.take_commands(cmd_in_, tick_, "rover", commands_);
   transport::take_latest(status_in_, l_.mission_id, status_);
   transport::take_latest(plan_in_, l_.mission_id, plan_);

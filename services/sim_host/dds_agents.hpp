@@ -17,6 +17,7 @@
 
 #include "harness.hpp"
 #include "intake.hpp"
+#include "notify.hpp"
 #include "saegt/mission/agent_link.hpp"
 #include "service.hpp"
 #include "transport.hpp"
@@ -38,6 +39,7 @@ struct Link {
   /// would drop them before a resend, and the recording would start after tick 0.
   bool ack_first_state = false;
   const sim::World* world = nullptr;  ///< the harness's world (ground truth on the state topic)
+  notify::Watchdog watchdog{};        ///< kicked by every wait for the agents
   std::uint64_t now_ns() const { return world ? world->now() : 0; }
   void reject(msg::EventCode code, const std::string& text);
   /// Takes `who`'s commands: valid ones of this mission inside the lockstep window of `tick`

@@ -17,7 +17,10 @@
 #include <thread>
 
 #include "dds_agents.hpp"
+#include "exit_codes.hpp"
 #include "harness.hpp"
+#include "log_option.hpp"
+#include "notify.hpp"
 #include "parse.hpp"
 #include "protocol.hpp"
 #include "saegt/core/error.hpp"
@@ -91,6 +94,7 @@ int run(const scenario::Scenario& s, const Options& o,
     };
     while (!ready() && std::chrono::steady_clock::now() < until && !transport::stop_requested()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      link.watchdog.kick();
     }
     if (!ready()) {
       events.publish(
@@ -105,7 +109,6 @@ int run(const scenario::Scenario& s, const Options& o,
   h.on_tick = [&](const harness::MissionHarness& hh) {
     if (!first_tick) first_tick = std::chrono::steady_clock::now();
     for (const std::string& r : participant.take_security_refusals()) {
-      std::cerr << "security: " << r << "\n";
       events.publish(msg::SEVERITY_ERROR, msg::EVENT_SECURITY_DENIED, r, hh.world().now());
     }
     if (o.rate > 0.0) {
@@ -140,6 +143,7 @@ int run(const scenario::Scenario& s, const Options& o,
   };
   goal_out.write(goal_message(s, o.agent, mission_id));
   publish_status(msg::MODE_RUNNING, "running");
+  notify::ready("simulating mission " + mission_id);
   const record::MissionResult r = h.run(scout, rover ? &*rover : nullptr);
   const std::string outcome = r.metrics.value("outcome", std::string());
   publish_status(msg::MODE_DONE, outcome);
@@ -154,15 +158,27 @@ int run(const scenario::Scenario& s, const Options& o,
   // Let late samples (DONE status) reach the others before the writers go away.
   status_out.wait_for_acknowledgments(std::chrono::milliseconds(1000));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  if (h.end() == "agent_lost" || h.end() == "stopped") return 1;
-  return r.passed ? 0 : 1;
+  notify::stopping("mission ended (" + outcome + ")");
+  if (h.end() == "agent_lost") return service_cli::exit_code::kFailed;
+  if (h.end() == "stopped") return transport::exit_status(service_cli::exit_code::kFailed);
+  return r.passed ? service_cli::exit_code::kOk : service_cli::exit_code::kFailed;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"saegt-sim: the shared simulator over DDS (lockstep by default)"};
+  CLI::App app{"saegt-sim: the shared simulator over DDS (lockstep by default)", "saegt-sim"};
   app.set_version_flag("--version", saegt::version::line("saegt-sim"));
+  app.option_defaults()->always_capture_default();  // help shows every default
+  app.footer(
+      "Example:\n"
+      "  saegt-sim --scenario /etc/saegt/scenario.yaml --out /var/lib/saegt/mission --security "
+      "/etc/saegt/security\n"
+      "Exit status: 0 passed, 1 criteria failed or an agent was lost, 2 bad input, 3 internal "
+      "error,\n"
+      "128+N stopped by signal N. Environment: SAEGT_LOG_LEVEL, SAEGT_DDS_DOMAIN, "
+      "SAEGT_DDS_PROFILE,\n"
+      "SAEGT_SECURITY. Under systemd: Type=notify and WatchdogSec= (sd_notify).");
   Options o;
   app.add_option("--scenario", o.scenario_file, "scenario YAML")->required();
   app.add_option("--seed", o.seed, "override the scenario's seed");
@@ -182,9 +198,12 @@ int main(int argc, char** argv) {
                "step every control period of wall time instead of in lockstep");
   service_cli::SecurityOption security;
   security.add_to(app);
+  service_cli::LogOption log_option;
+  log_option.add_to(app);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-sim")) return *code;
   transport::install_stop_handlers();
   return service_cli::guarded("saegt-sim", [&] {
+    log_option.start("saegt-sim");
     const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);
     const auto credentials = security.resolve(security::kSimIdentity);
     if (!o.out_dir.empty()) record::make_directory(o.out_dir, "--out");

@@ -3,14 +3,16 @@
 #include <chrono>
 #include <csignal>
 
+#include "log.hpp"
+#include "protocol.hpp"
 #include "topics.hpp"
 
 namespace saegt::transport {
 
 namespace {
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_stop_signal(int) {
-  g_stop = 1;
+volatile std::sig_atomic_t g_stop = 0;  // the first stop signal's number, 0 before one
+extern "C" void on_stop_signal(int signal) {
+  if (g_stop == 0) g_stop = signal;
 }
 }  // namespace
 
@@ -25,6 +27,10 @@ void install_stop_handlers() {
 
 bool stop_requested() {
   return g_stop != 0;
+}
+
+int stop_signal() {
+  return g_stop;
 }
 
 msg::MsgHeader make_header(const std::string& mission_id, std::uint64_t seq,
@@ -57,6 +63,14 @@ std::uint64_t EventPublisher::publish(msg::Severity severity, msg::EventCode cod
   e.text(text);
   e.count(n);
   writer_.write(e);
+  const log::Level level = severity == msg::SEVERITY_ERROR  ? log::Level::kError
+                           : severity == msg::SEVERITY_WARN ? log::Level::kWarn
+                                                            : log::Level::kInfo;
+  if (log::enabled(level)) {
+    log::write(level, std::string("event ") + to_string(code) + " #" + std::to_string(n) + " (" +
+                          agent_ + ", sim " + std::to_string(sim_time_ns / 1000000) +
+                          " ms): " + text);
+  }
   return n;
 }
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 
+#include "notify.hpp"
 #include "transport.hpp"
 
 namespace saegt::transport {
@@ -20,10 +21,14 @@ namespace saegt::transport {
 void install_stop_handlers();
 /// True once SIGINT or SIGTERM arrived.
 bool stop_requested();
-
-/// The services' exit statuses besides 0 (done), 1 (an internal error or a failed mission) and 2
-/// (bad command line or configuration): an agent that lost the simulator stopped safely.
-inline constexpr int kExitSimLost = 3;
+/// The number of the first stop signal that arrived (SIGINT or SIGTERM), 0 before one. A process
+/// stopped so exits 128 + that number (service_cli/exit_codes.hpp).
+int stop_signal();
+/// A service's exit status: 128 + N when stop signal N ended a run that would otherwise exit
+/// `status` 0 (done) or 1 (failed, for a mission stopped early); else `status`.
+inline int exit_status(int status) {
+  return stop_signal() != 0 && (status == 0 || status == 1) ? 128 + stop_signal() : status;
+}
 
 /// The frame of every position on the wire (the grid's frame).
 inline constexpr const char* kFrameId = "map";
@@ -120,11 +125,12 @@ class Node {
     ++rejected;
     events.publish(msg::SEVERITY_WARN, code, why, sim_time_ns);
   }
-  /// Reports the remote participants DDS Security refused since the last call: an error event
-  /// each (SECURITY_DENIED) and a line on stderr. Call it from the service's loop.
-  void report_refusals() {
+  /// Call once per turn of the service's loop: kicks the systemd watchdog (notify::Watchdog) and
+  /// reports the remote participants DDS Security refused since the last call, an error event
+  /// each (SECURITY_DENIED, logged like every event).
+  void poll() {
+    watchdog.kick();
     for (const std::string& r : participant.take_security_refusals()) {
-      std::cerr << "security: " << r << "\n";
       event(msg::SEVERITY_ERROR, msg::EVENT_SECURITY_DENIED, r);
     }
   }
@@ -166,7 +172,7 @@ class Node {
                            std::chrono::duration<double>(seconds));
     while (!stop_requested() && std::chrono::steady_clock::now() < until) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      report_refusals();
+      poll();
     }
   }
   /// The next status seq (1, 2, ...).
@@ -174,6 +180,7 @@ class Node {
 
   Participant participant;
   EventPublisher events;
+  notify::Watchdog watchdog;
   const std::string agent, mission_id;
   std::uint64_t sim_time_ns = 0, rejected = 0;
 

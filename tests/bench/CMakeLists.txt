@@ -24,7 +24,7 @@ target_link_libraries(bench_gateway PRIVATE saegt_transport saegt_recording saeg
 add_dependencies(bench_gateway saegt-gs)
 # Fault reactions (docs/reliability.md): starts the services, as the integration tests do.
 saegt_benchmark(bench_faults bench_faults.cpp)
-target_link_libraries(bench_faults PRIVATE saegt_transport nlohmann_json::nlohmann_json)
+target_link_libraries(bench_faults PRIVATE saegt_transport saegt_service_cli nlohmann_json::nlohmann_json)
 target_include_directories(bench_faults PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(bench_faults PRIVATE SAEGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SAEGT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "exit_codes.hpp"
 #include "saegt_test/dds_wait.hpp"
 #include "saegt_test/network.hpp"
 #include "saegt_test/process.hpp"
@@ -186,8 +187,8 @@ void SimKilledAgentsStop(benchmark::State& state) {
     const bool stopped =
         eventually([&] { return !rover.running() && !scout.running(); }, milliseconds(10000));
     const auto t1 = transport::monotonic_ns();
-    if (!stopped || rover.wait(milliseconds(0)).value_or(-1) != transport::kExitSimLost) {
-      state.SkipWithError("the agents did not exit 3 within 10 s");
+    if (!stopped || rover.wait(milliseconds(0)).value_or(-1) != service_cli::exit_code::kPeerLost) {
+      state.SkipWithError("the agents did not exit 4 within 10 s");
       break;
     }
     stop.push_back(seconds_since(t0, t1));

@@ -4,13 +4,13 @@ find_program(FASTDDS_TOOL fastdds REQUIRED)
 # By capability: whole missions, certificates across the wire, faults.
 add_executable(dds_integration_test dds_mission_test.cpp dds_certificate_test.cpp
                dds_fault_test.cpp dds_network_test.cpp dds_security_test.cpp install_test.cpp
-               ground_station_test.cpp)
+               ground_station_test.cpp operations_test.cpp)
 target_compile_definitions(dds_integration_test PRIVATE SAEGT_CMAKE_COMMAND="${CMAKE_COMMAND}"
                            SAEGT_BUILD_DIR="${CMAKE_BINARY_DIR}"
                            SAEGT_PROJECT_VERSION="${PROJECT_VERSION}"
                            SAEGT_NODE_MODULES="${SAEGT_JS_DIR}/node_modules")
 target_link_libraries(dds_integration_test PRIVATE saegt_transport saegt_record saegt_recording saegt_scenario
-                      saegt_test_support GTest::gtest GTest::gtest_main saegt_warnings)
+                      saegt_test_support saegt_service_cli GTest::gtest GTest::gtest_main saegt_warnings)
 add_dependencies(dds_integration_test saegt saegt-sim saegt-scout saegt-rover saegt-gs)
 
 add_test(NAME dds.shm_clean_before COMMAND ${FASTDDS_TOOL} shm clean)
@@ -95,3 +95,5 @@ target_link_libraries(bad_input_test PRIVATE saegt_test_support GTest::gtest GTe
                       saegt_warnings)
 add_dependencies(bad_input_test saegt saegt-gs)
 gtest_discover_tests(bad_input_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)
+saegt_dds_test(ServicesNotifySystemdAndLogToTheJournal 77 180 integration)
+saegt_dds_test(EveryExecutableRefusesABadLogLevel 78 120 integration)

@@ -5,6 +5,7 @@
 #include <sys/mount.h>
 
 #include "dds_support.hpp"
+#include "exit_codes.hpp"
 
 namespace saegt::test {
 namespace {
@@ -82,8 +83,9 @@ TEST(Dds, RoverStopsSafelyOnAnInternalError) {
   ASSERT_TRUE(e.has_value()) << rover.log();
   EXPECT_EQ(e->data.severity(), msg::SEVERITY_ERROR);
   EXPECT_NE(e->data.text().find("injected fault at tick 300"), std::string::npos);
-  EXPECT_EQ(rover.wait(milliseconds(10000)).value_or(-1), 1) << rover.log();
-  EXPECT_NE(rover.log().find("internal error"), std::string::npos) << rover.log();
+  EXPECT_EQ(rover.wait(milliseconds(10000)).value_or(-1), service_cli::exit_code::kInternal)
+      << rover.log();
+  EXPECT_NE(rover.log().find("error: event internal_error #1"), std::string::npos) << rover.log();
   const auto st = wait_sample(
       status, [](const msg::MissionStatus& x) { return x.state() == msg::MODE_ERROR; },
       milliseconds(5000));
@@ -395,10 +397,12 @@ TEST(Dds, SimulatorKilledAgentsStopSafely) {
   ASSERT_TRUE(re.has_value()) << rover.log();
   ASSERT_TRUE(se.has_value()) << scout.log();
   EXPECT_EQ(re->data.severity(), msg::SEVERITY_ERROR);
-  EXPECT_EQ(rover.wait(milliseconds(5000)).value_or(-1), transport::kExitSimLost) << rover.log();
-  EXPECT_EQ(scout.wait(milliseconds(5000)).value_or(-1), transport::kExitSimLost) << scout.log();
+  EXPECT_EQ(rover.wait(milliseconds(5000)).value_or(-1), service_cli::exit_code::kPeerLost)
+      << rover.log();
+  EXPECT_EQ(scout.wait(milliseconds(5000)).value_or(-1), service_cli::exit_code::kPeerLost)
+      << scout.log();
   std::cout << "simulator SIGKILLed: rover sim_lost after " << seconds_after(t_kill, *re)
-            << " s, scout after " << seconds_after(t_kill, *se) << " s; both exited 3 within "
+            << " s, scout after " << seconds_after(t_kill, *se) << " s; both exited 4 within "
             << static_cast<double>(transport::monotonic_ns() - t_kill) * 1e-9 << " s\n";
   const auto st = wait_sample(
       status, [](const msg::MissionStatus& x) { return x.state() == msg::MODE_STOPPED; },
@@ -627,7 +631,8 @@ TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
 
 // 100 launch/stop cycles, by SIGINT, SIGTERM and SIGKILL in turn, half of them as soon as the
 // three children run and half once the mission runs: SIGINT and SIGTERM stop the mission cleanly
-// (exit 1, "stopped by a signal", and no half-written metrics); SIGKILL takes the children along.
+// (exit 128 + N, "stopped by a signal", and no half-written metrics); SIGKILL takes the children
+// along.
 // No process is left behind, no socket on the test's domain, and no /dev/shm segment once the
 // next launch has started (it reclaims what SIGKILLed processes left; a private /dev/shm counts
 // them exactly).
@@ -674,7 +679,7 @@ TEST(Dds, HundredLaunchStopCyclesLeaveNoProcessBehind) {
       EXPECT_EQ(*code, 128 + SIGKILL);
       ++killed;
     } else {
-      EXPECT_EQ(*code, 1) << launch.log();
+      EXPECT_EQ(*code, 128 + sig) << launch.log();
       EXPECT_NE(launch.log().find("stopped by a signal"), std::string::npos) << launch.log();
       // Stopped as soon as the children run, the simulator may not have started its mission:
       // then there is no metrics.json; if there is one, it is whole and says "stopped".

@@ -48,7 +48,7 @@ TEST(Dds, LaunchStopsEverythingOnSigint) {
   ::kill(launch.pid(), SIGINT);
   const auto code = launch.wait(milliseconds(8000));
   ASSERT_TRUE(code.has_value()) << "launch did not stop";
-  EXPECT_EQ(*code, 1);
+  EXPECT_EQ(*code, 128 + SIGINT);  // the shell's convention for a process signal N stopped
   EXPECT_NE(launch.log().find("stopped by a signal"), std::string::npos) << launch.log();
   // No service of this launch is left.
   const std::string pattern = "saegt-(sim|scout|rover) --scenario " + scenario;

@@ -346,7 +346,10 @@ TEST(Dds, ParticipantsOfAnotherCaAreRefusedAtRuntime) {
   const auto denied = denied_event("permissions");
   ASSERT_TRUE(denied.has_value()) << mission.scout.log();
   EXPECT_EQ(denied->data.severity(), msg::SEVERITY_ERROR);
-  EXPECT_NE(mission.scout.log().find("security: refused by DDS Security"), std::string::npos)
+  // Logged as every event is: "<time> saegt-scout error: event security_denied #n (...): ...".
+  EXPECT_NE(mission.scout.log().find("error: event security_denied"), std::string::npos)
+      << mission.scout.log();
+  EXPECT_NE(mission.scout.log().find("refused by DDS Security"), std::string::npos)
       << mission.scout.log();
 }
 

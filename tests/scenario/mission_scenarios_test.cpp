@@ -12,6 +12,7 @@
 #include "bench_safety.hpp"
 #include "mission_run.hpp"
 #include "saegt/core/error.hpp"
+#include "saegt/sim/terrain.hpp"
 #include "scenario.hpp"
 
 namespace saegt {
@@ -128,6 +129,63 @@ TEST(MissionScenarios, PaperNavigationAAndB) {
 
 TEST(MissionScenarios, PaperExploration) {
   expect_safe_success("paper_exploration");
+}
+
+// The shipped GeoTIFF scenario: a DEM read through GDAL (slope and roughness to traversability)
+// gives a mission that reaches its goal on certified ground only, for several seeds.
+TEST(MissionScenarios, CraterDemReachesItsGoalSafely) {
+  for (std::uint64_t seed : {11, 1, 2, 3}) {
+    const json m = expect_safe_success("crater_dem", seed);
+    // The crater and the no-data corner are in the way: less than the whole grid is reachable.
+    EXPECT_LT(m["true_reachable_safe_area_m2"].get<double>(), 16.0 * 12.0 * 0.8);
+  }
+}
+
+// The DEM in the repository is what its script makes: the script runs (nothing downloaded) and
+// its elevations are the shipped file's, pixel for pixel (the loaded fields agree everywhere).
+TEST(MissionScenarios, CraterDemIsWhatItsScriptMakes) {
+  const fs::path dir = fresh_dir("crater_dem_script");
+  fs::create_directories(dir);
+  const std::string made = (dir / "made.tif").string();
+  const std::string cmd = std::string(SAEGT_SOURCE_DIR) +
+                          "/config/scenarios/terrain/make_crater_dem.sh " + made + " > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  sim::DemSource shipped;
+  shipped.file = std::string(SAEGT_SOURCE_DIR) + "/config/scenarios/terrain/crater_dem.tif";
+  sim::DemSource fresh = shipped;
+  fresh.file = made;
+  const auto a = sim::load_terrain_dem(shipped), b = sim::load_terrain_dem(fresh);
+  ASSERT_EQ(a->domain().max.x, b->domain().max.x);
+  ASSERT_EQ(a->domain().max.y, b->domain().max.y);
+  for (double y = 0.125; y < 12.0; y += 0.25) {
+    for (double x = 0.125; x < 16.0; x += 0.25) {
+      ASSERT_EQ(a->value({x, y}), b->value({x, y})) << x << ", " << y;
+    }
+  }
+}
+
+// A DEM whose unknown ground would count as traversable is refused, naming the key.
+TEST(MissionScenarios, DemNodataMustBeBelowH) {
+  std::ifstream in(scenario_path("crater_dem"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "    nodata: 0 ";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "    nodata: 1200 ");
+  const fs::path dir = fresh_dir("crater_nodata");
+  fs::create_directories(dir / "terrain");
+  fs::copy_file(std::string(SAEGT_SOURCE_DIR) + "/config/scenarios/terrain/crater_dem.tif",
+                dir / "terrain/crater_dem.tif");
+  std::ofstream(dir / "s.yaml") << text;
+  try {
+    scenario::load_scenario((dir / "s.yaml").string());
+    FAIL() << "a nodata traversability above h was accepted";
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("terrain.traversability.nodata: got \"1200\", expected a DEM "
+                                   "nodata traversability below saegt.h = 1000"),
+        std::string::npos)
+        << e.what();
+  }
 }
 
 // A scenario whose terrain is a PGM image with map_server-style metadata.

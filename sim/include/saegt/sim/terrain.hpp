@@ -4,6 +4,7 @@
 /// algorithm never reads them). Values are at the scale the scenario uses (e.g. h = 1000).
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -123,5 +124,53 @@ std::unique_ptr<RasterField> load_terrain_image(const std::string& yaml_path);
 /// image), with the given pixel resolution and origin. @throws core::ConfigError.
 std::unique_ptr<RasterField> load_terrain_csv(const std::string& csv_path, double resolution,
                                               core::Vec2 origin);
+
+/// How a digital elevation model becomes a traversability field: per pixel,
+///
+///     f = max(floor, base - per_degree * slope - per_metre * roughness)
+///
+/// with `slope` in degrees (Horn's 3x3 method, `gdaldem slope`) and `roughness` in metres (the
+/// range, largest minus smallest elevation, of the pixel's 3x3 window: `gdaldem roughness`),
+/// both computed by GDAL (in single precision) at the DEM's own resolution. At the raster's edge
+/// GDAL extrapolates the missing neighbours (`-compute_edges`). A pixel without elevation
+/// (the band's nodata value), and every pixel whose 3x3 window holds one, gets `nodata`: it
+/// must be below the mission's h, so that the scout never certifies ground of unknown shape.
+/// Last, f is lowered where it rises faster than `max_gradient` per metre from a pixel to its
+/// neighbour (including from unknown ground): f becomes the largest function below it with
+///
+///     f(p) <= f(q) + max_gradient * d(p, q)   for all pixels p, q
+///
+/// (d the 3x3 chamfer distance: pixel side along rows and columns, its sqrt 2 diagonally;
+/// two raster passes, O(pixels)). Lowering f is on the safe side; it keeps a DTM's nodata
+/// cliffs and pixel noise from setting the field's Lipschitz bound, which is then at most
+/// sqrt(2) max_gradient.
+struct DemTraversability {
+  double base = 1500.0;         ///< f of flat, smooth ground (units of f)
+  double per_degree = 25.0;     ///< f lost per degree of slope (units of f per degree), >= 0
+  double per_metre = 2000.0;    ///< f lost per metre of roughness (units of f per metre), >= 0
+  double floor = 0.0;           ///< f is never below this (units of f)
+  double nodata = 0.0;          ///< f where the elevation is unknown (units of f)
+  double max_gradient = 400.0;  ///< largest rise of f per metre between pixels, > 0
+};
+
+/// Where a DEM is and how to read it.
+struct DemSource {
+  std::string file;  ///< any raster GDAL reads (a GeoTIFF DTM, say); elevations in metres
+  int band = 1;      ///< the elevation band, 1-based
+  /// The DEM coordinates (its CRS, metres) of the map frame's (0, 0); default: the raster's
+  /// lower-left (south-west) corner, so the map frame starts at the DEM's corner.
+  std::optional<core::Vec2> origin;
+  DemTraversability traversability;
+  /// Largest raster accepted (pixels): the field holds every pixel and its Lipschitz bound is
+  /// computed over all of them.
+  long long max_pixels = 16'000'000;
+};
+
+/// Loads a DEM through GDAL (libgdal): the geotransform gives the pixel size and position, which
+/// must be north-up (no rotation terms) with square pixels; the CRS, when the file has one, must
+/// be projected with metres as its unit (a geographic CRS in degrees is refused: its slopes
+/// would be meaningless). Elevations become traversability by DemTraversability. O(pixels).
+/// @throws core::ConfigError naming the file and what is wrong with it.
+std::unique_ptr<RasterField> load_terrain_dem(const DemSource& source);
 
 }  // namespace saegt::sim

@@ -1,0 +1,2 @@
+saegt_unit_test(notify_test notify_test.cpp)
+target_link_libraries(notify_test PRIVATE saegt_notify)
