@@ -16,6 +16,10 @@ set(SAEGT_BINDIR "${prefix}/${SAEGT_REL_BINDIR}")
 set(SAEGT_DATADIR "${prefix}/${SAEGT_REL_DATADIR}")
 set(SAEGT_DOCDIR "${prefix}/${SAEGT_REL_DOCDIR}")
 
+# A staging directory of this install's own: installs to different prefixes (or DESTDIRs, as
+# cpack's) may run at the same time from one build tree.
+string(MD5 stage_key "$ENV{DESTDIR}|${prefix}")
+set(SAEGT_STAGE "${SAEGT_STAGE}/${stage_key}")
 file(REMOVE_RECURSE "${SAEGT_STAGE}")
 file(GLOB units RELATIVE "${SAEGT_SYSTEMD_SOURCE}" "${SAEGT_SYSTEMD_SOURCE}/*.service.in")
 foreach(unit IN LISTS units)
@@ -36,3 +40,4 @@ file(INSTALL "${SAEGT_STAGE}/sysusers/saegt.conf" DESTINATION "${prefix}/lib/sys
 file(INSTALL "${SAEGT_STAGE}/tmpfiles/saegt.conf" DESTINATION "${prefix}/lib/tmpfiles.d")
 file(INSTALL "${SAEGT_STAGE}/etc/saegt.env" "${SAEGT_STAGE}/etc/scenario.yaml"
      DESTINATION "${SAEGT_CONFDIR}" FILE_PERMISSIONS OWNER_READ OWNER_WRITE GROUP_READ)
+file(REMOVE_RECURSE "${SAEGT_STAGE}")

@@ -4,8 +4,9 @@ find_program(FASTDDS_TOOL fastdds REQUIRED)
 # By capability: whole missions, certificates across the wire, faults.
 add_executable(dds_integration_test dds_mission_test.cpp dds_certificate_test.cpp
                dds_fault_test.cpp dds_network_test.cpp dds_security_test.cpp install_test.cpp
-               ground_station_test.cpp operations_test.cpp)
+               ground_station_test.cpp operations_test.cpp package_test.cpp)
 target_compile_definitions(dds_integration_test PRIVATE SAEGT_CMAKE_COMMAND="${CMAKE_COMMAND}"
+                           SAEGT_CPACK_COMMAND="${CMAKE_CPACK_COMMAND}"
                            SAEGT_BUILD_DIR="${CMAKE_BINARY_DIR}"
                            SAEGT_PROJECT_VERSION="${PROJECT_VERSION}"
                            SAEGT_NODE_MODULES="${SAEGT_JS_DIR}/node_modules")
@@ -97,3 +98,15 @@ add_dependencies(bad_input_test saegt saegt-gs)
 gtest_discover_tests(bad_input_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)
 saegt_dds_test(ServicesNotifySystemdAndLogToTheJournal 77 180 integration)
 saegt_dds_test(EveryExecutableRefusesABadLogLevel 78 120 integration)
+# Installs the Debian package into /usr and removes it (root; skipped where saegt is installed).
+add_test(NAME package.DebInstallsRunsAndRemovesCleanly
+         COMMAND dds_integration_test --gtest_filter=Package.DebInstallsRunsAndRemovesCleanly)
+set_tests_properties(package.DebInstallsRunsAndRemovesCleanly PROPERTIES
+  LABELS "integration;package" TIMEOUT 300 FIXTURES_REQUIRED dds_shm
+  FAIL_REGULAR_EXPRESSION "Running 0 tests from 0 test suites"
+  ENVIRONMENT "SAEGT_DDS_DOMAIN=79;ROS_DISCOVERY_SERVER=;SKIP_DEFAULT_XML_FILE=1")
+add_test(NAME cli.CompletionOffersEveryOptionTheHelpLists
+         COMMAND dds_integration_test --gtest_filter=Completion.OffersEveryOptionTheHelpLists)
+set_tests_properties(cli.CompletionOffersEveryOptionTheHelpLists PROPERTIES
+  LABELS integration TIMEOUT 120
+  FAIL_REGULAR_EXPRESSION "Running 0 tests from 0 test suites")

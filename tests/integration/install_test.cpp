@@ -27,6 +27,30 @@ TEST(Dds, InstalledTreeRunsAnywhere) {
     EXPECT_EQ(v.status, 0) << e;
     EXPECT_EQ(v.out.rfind(e + " " + SAEGT_PROJECT_VERSION, 0), 0u) << v.out;
   }
+  // Man pages, completion, the systemd units with this prefix's paths, sysusers.d and
+  // tmpfiles.d entries, the settings (in <prefix>/etc/saegt for a prefix other than /usr).
+  for (const std::string& e : executables) {
+    EXPECT_TRUE(fs::exists(moved / "share/man/man1" / (e + ".1"))) << e;
+  }
+  EXPECT_TRUE(fs::exists(moved / "share/bash-completion/completions/saegt"));
+  EXPECT_TRUE(fs::exists(moved / "share/bash-completion/completions/saegt-gs"));
+  EXPECT_TRUE(fs::exists(moved / "lib/sysusers.d/saegt.conf"));
+  EXPECT_TRUE(fs::exists(moved / "etc/saegt/saegt.env"));
+  EXPECT_TRUE(fs::exists(moved / "etc/saegt/scenario.yaml"));
+  for (const char* unit : {"saegt-sim.service", "saegt-scout.service", "saegt-rover.service",
+                           "saegt-gs-record.service", "saegt.target"}) {
+    EXPECT_TRUE(fs::exists(moved / "lib/systemd/system" / unit)) << unit;
+  }
+  const std::string sim_unit =
+      file_bytes((moved / "lib/systemd/system/saegt-sim.service").string());
+  EXPECT_NE(sim_unit.find("ExecStart=" + staged.string() + "/bin/saegt-sim --scenario " +
+                          staged.string() + "/etc/saegt/scenario.yaml"),
+            std::string::npos)
+      << sim_unit;
+  EXPECT_NE(sim_unit.find("Type=notify"), std::string::npos);
+  EXPECT_EQ(sim_unit.find("@SAEGT_"), std::string::npos) << sim_unit;  // every path filled in
+  EXPECT_EQ(file_bytes((moved / "lib/tmpfiles.d/saegt.conf").string()).find("@SAEGT_"),
+            std::string::npos);
   const std::string scenario = (moved / "share/saegt/scenarios/default.yaml").string();
   ASSERT_TRUE(fs::exists(moved / "share/saegt/dds/loopback.xml"));
   ASSERT_TRUE(fs::exists(moved / "share/doc/saegt/README.md"));

@@ -7,6 +7,8 @@
 #include <sys/un.h>
 
 #include <map>
+#include <set>
+#include <tuple>
 
 #include "dds_support.hpp"
 
@@ -165,6 +167,87 @@ TEST(Dds, EveryExecutableRefusesABadLogLevel) {
         << exe << ": " << e.err;
   }
   EXPECT_FALSE(fs::exists("/tmp/saegt_ops_never"));
+}
+
+}  // namespace
+}  // namespace saegt::test
+
+namespace saegt::test {
+namespace {
+
+// What bash completion offers after `line` (bash-completion's loader, our completion file).
+std::set<std::string> completions(const std::string& file, const std::string& line) {
+  const std::string script =
+      "source /usr/share/bash-completion/bash_completion; source " + file + "; line='" + line +
+      "'; read -ra COMP_WORDS <<< \"$line\"; COMP_WORDS+=('--');"
+      " COMP_CWORD=$(( ${#COMP_WORDS[@]} - 1 )); COMP_LINE=\"$line --\"; COMP_POINT=${#COMP_LINE};"
+      " f=$(complete -p ${COMP_WORDS[0]} | sed 's/.*-F \\([^ ]*\\) .*/\\1/'); $f;"
+      " printf '%s\\n' \"${COMPREPLY[@]}\"";
+  const CommandResult r = run_command("/bin/bash", {"-c", script});
+  std::set<std::string> out;
+  std::istringstream in(r.out);
+  for (std::string w; in >> w;) out.insert(w);
+  return out;
+}
+
+// The long options `exe args... --help` lists.
+std::set<std::string> help_options(const std::string& exe, std::vector<std::string> args) {
+  args.push_back("--help");
+  const CommandResult r = run_command(bin(exe), args);
+  std::set<std::string> out;
+  std::istringstream in(r.out);
+  for (std::string line; std::getline(in, line);) {
+    // Option lines start with two spaces and a dash: "  -o,--output TEXT ...", "  --seed UINT".
+    if (line.rfind("  -", 0) != 0) continue;
+    std::istringstream words(line);
+    std::string first;
+    words >> first;
+    std::istringstream names(first);
+    for (std::string n; std::getline(names, n, ',');) {
+      if (n.rfind("--", 0) == 0 && n != "--help" && n != "--version") out.insert(n);
+    }
+  }
+  return out;
+}
+
+// The completion offers every long option each command's --help lists (so a new option without
+// completion fails here); negative control: an option that no command has is not offered.
+TEST(Completion, OffersEveryOptionTheHelpLists) {
+  if (!fs::exists("/usr/share/bash-completion/bash_completion")) {
+    GTEST_FAIL() << "bash-completion is not installed (deploy/install-deps.sh)";
+  }
+  const std::string saegt = source("deploy/completion/saegt");
+  const std::string gs = source("deploy/completion/saegt-gs");
+  const std::vector<std::tuple<std::string, std::string, std::vector<std::string>>> cases = {
+      {saegt, "saegt", {"mission"}},
+      {saegt, "saegt", {"launch"}},
+      {saegt, "saegt", {"replay"}},
+      {saegt, "saegt", {"render"}},
+      {saegt, "saegt", {"security", "init"}},
+      {saegt, "saegt", {"security", "issue"}},
+      {saegt, "saegt", {"security", "check"}},
+      {saegt, "saegt", {"bench", "safety"}},
+      {gs, "saegt-gs", {"list"}},
+      {gs, "saegt-gs", {"echo"}},
+      {gs, "saegt-gs", {"record"}},
+      {gs, "saegt-gs", {"play"}},
+      {gs, "saegt-gs", {"serve"}},
+      {gs, "saegt-gs", {"render"}}};
+  for (const auto& [file, exe, args] : cases) {
+    std::string line = exe;
+    for (const auto& a : args) line += " " + a;
+    const std::set<std::string> offered = completions(file, line);
+    const std::set<std::string> listed = help_options(exe, args);
+    EXPECT_GE(listed.size(), 1u) << line;
+    for (const std::string& o : listed) {
+      // --log-level belongs to the top level; the completion offers it there.
+      if (o == "--log-level") continue;
+      EXPECT_TRUE(offered.count(o)) << line << ": " << o << " is not completed";
+    }
+    EXPECT_FALSE(offered.count("--no-such-option")) << line;
+  }
+  EXPECT_TRUE(completions(saegt, "saegt").count("--log-level"));
+  EXPECT_TRUE(completions(gs, "saegt-gs").count("--log-level"));
 }
 
 }  // namespace
