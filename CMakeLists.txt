@@ -76,7 +76,7 @@ add_subdirectory(services)
 install(DIRECTORY deploy/dds/ DESTINATION ${SAEGT_DATA_INSTALL_DIR}/dds)
 install(DIRECTORY config/scenarios/ DESTINATION ${SAEGT_DATA_INSTALL_DIR}/scenarios)
 install(DIRECTORY config/examples/ DESTINATION ${SAEGT_DATA_INSTALL_DIR}/examples)
-install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 # systemd units, sysusers.d and tmpfiles.d entries and /etc/saegt/{saegt.env,scenario.yaml}, with
 # the paths of the prefix installed to (known only at install time: cpack installs to /usr).

@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
       "signal N.\n"
       "Environment: SAEGT_LOG_LEVEL, SAEGT_DATA_DIR, SAEGT_DDS_DOMAIN, SAEGT_DDS_PROFILE, "
       "SAEGT_SECURITY.\n"
-      "See saegt(1) and /usr/share/doc/saegt/cli.md.");
+      "See saegt(1) and /usr/share/doc/saegt/docs/cli.md.");
   saegt::service_cli::LogOption log_option;
   log_option.add_to(app);
 
@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
       "replay", "Replay Algorithm 1 over the measurements of CASE.json and write the final state");
   replay
       ->add_option("CASE", case_path,
-                   "input case (JSON; format in README.md, section saegt replay)")
+                   "input case (JSON; format in docs/records.md, section saegt replay)")
       ->required();
   replay->add_option("-o,--output", out_path, "output file (JSON); written only on success")
       ->required();

@@ -11,7 +11,7 @@
 //                             time to the rover's HOLD "scout lost" (hold_s, promised 1.5 s);
 //                             SIGCONT at once, time to DRIVE again (resume_s).
 //   SimKilledAgentsStop       rover_escort paced at 10x, mid-mission: SIGKILL the simulator, time
-//                             until the rover and the scout have both exited 3 (promised 2 s).
+//                             until the rover and the scout have both exited 4 (promised 2 s).
 //   LaunchKilledChildrenGone  `saegt launch --rate 5`: SIGKILL it once its three children run,
 //                             time until none of them runs (promised 1 s).
 //   LockstepUnderLoss/secure:<0|1>  as root only (a network namespace of the bench's own, the

@@ -62,7 +62,7 @@ TEST(Dds, RoverNoticesAKilledScoutWithinTheLivelinessLease) {
 }
 
 // The rover's loop is guarded like the scout's: an internal error (injected at a tick) gives an
-// event, an ERROR status and a final zero command, and the process exits 1; the simulator goes on
+// event, an ERROR status and a final zero command, and the process exits 3; the simulator goes on
 // without it and the rover never moved unsafely.
 TEST(Dds, RoverStopsSafelyOnAnInternalError) {
   const std::string dir = work_dir("rover_fault");
@@ -370,7 +370,7 @@ TEST(Dds, RoverKilledWhileDrivingRestartsFromItsPoseAndReachesTheGoal) {
 }
 
 // The simulator SIGKILLed mid-mission: scout and rover notice (liveliness lease 1 s), report a
-// sim_lost event and a STOPPED status, send a final zero command and exit 3.
+// sim_lost event and a STOPPED status, send a final zero command and exit 4.
 TEST(Dds, SimulatorKilledAgentsStopSafely) {
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
@@ -561,6 +561,13 @@ std::set<std::string> dev_shm_orphans() {
   return out;
 }
 
+// Every entry of /dev/shm.
+std::vector<std::string> dev_shm_entries() {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator("/dev/shm")) out.push_back(e.path().filename());
+  return out;
+}
+
 // The UDP ports of this test's DDS domain (RTPS: 7400 + 250 * domain and the 250 after) that a
 // process other than this one has open.
 std::vector<std::string> domain_sockets_of_others() {
@@ -618,8 +625,13 @@ TEST(Dds, LaunchKilledWithSigkillTakesItsChildrenAlong) {
     if (alive(p)) ::kill(p, SIGKILL);  // never leave them behind, whatever the result
   }
   // SIGKILLed, they could not remove their segments (the negative control); the next participant
-  // to start reclaims them (here a ground station's, started until they are 0.5 s old).
-  EXPECT_GE(dev_shm_orphans().size(), 6u) << "the killed children left no segment";
+  // to start reclaims them (here a ground station's, started until they are 0.5 s old). A
+  // process counts as gone once its main thread is a zombie; its locks are released when the
+  // kernel has torn the whole process down (its other threads, its mappings: over a hundred
+  // libraries with GDAL), which can be later.
+  EXPECT_TRUE(eventually([] { return dev_shm_orphans().size() >= 6; }, milliseconds(10000)))
+      << "the killed children left no segment: " << ::testing::PrintToString(dev_shm_orphans())
+      << " of " << ::testing::PrintToString(dev_shm_entries());
   const bool reclaimed = eventually(
       [&] {
         run_command(bin("saegt-gs"), {"list", "--insecure", "--wait", "0.1"});
