@@ -219,6 +219,8 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
     sim.undecided_steps += world_.state(a).undecided_steps;
   }
   sim.path_length_m = world_.state(0).distance;
+  sim.heading_reversals = record::heading_reversals(driven_);
+  sim.control_periods = static_cast<long>(tick_);
   sim.sim_time_s = world_.now_seconds();
   sim.wall_time_s = std::chrono::duration<double>(wall1 - wall0).count();
   record::RoverSummary rs;

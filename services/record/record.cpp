@@ -48,6 +48,15 @@ void make_directory(const std::string& dir, const std::string& key) {
   }
 }
 
+long heading_reversals(const std::vector<core::Vec2>& path) {
+  long n = 0;
+  for (std::size_t i = 2; i < path.size(); ++i) {
+    const core::Vec2 a = path[i - 1] - path[i - 2], b = path[i] - path[i - 1];
+    n += a.x * b.x + a.y * b.y < 0.0;
+  }
+  return n;
+}
+
 MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
                        const SimSummary& sim, const RoverSummary* rover) {
   const core::Grid grid(s.grid);
@@ -80,6 +89,11 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
       {"true_reachable_safe_area_m2", reachable},
       {"certified_fraction", reachable > 0 ? certified_area / reachable : 0.0},
       {"path_length_m", sim.path_length_m},
+      {"heading_reversals", sim.heading_reversals},
+      {"heading_reversals_per_m",
+       sim.path_length_m > 0 ? static_cast<double>(sim.heading_reversals) / sim.path_length_m
+                             : 0.0},
+      {"control_periods", sim.control_periods},
       {"controller", controller},
       {"shield_activations", scout.shield_activations},
       {"controller_fallbacks", scout.controller_fallbacks},

@@ -59,7 +59,14 @@ struct SimSummary {
   double path_length_m = 0.0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
+  long heading_reversals = 0;  ///< the scout's turns of more than 90 degrees (heading_reversals())
+  long control_periods = 0;    ///< lockstep ticks (the scout's control periods)
 };
+
+/// Turns of more than 90 degrees along a walked path: consecutive displacements whose dot product
+/// is negative, so an oscillating controller (forward, back, forward) counts one per reversal and
+/// a smooth path none. `path` holds the positions after each period that moved. O(path size).
+long heading_reversals(const std::vector<core::Vec2>& path);
 
 /// The rover's side (scenarios with a rover).
 struct RoverSummary {

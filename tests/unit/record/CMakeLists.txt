@@ -1,0 +1,2 @@
+saegt_unit_test(record_test record_test.cpp)
+target_link_libraries(record_test PRIVATE saegt_record)
