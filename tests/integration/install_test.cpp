@@ -65,6 +65,12 @@ TEST(Dds, InstalledTreeRunsAnywhere) {
       run({"mission", "--scenario", scenario, "--out", dir + "/m", "--quiet"});
   EXPECT_EQ(mission.status, 0) << mission.out << mission.err;
   EXPECT_EQ(read_json(dir + "/m/metrics.json")["passed"], true);
+  // The DEM scenario: GDAL's module is found relative to the moved executable.
+  ASSERT_TRUE(fs::exists(moved / "lib/saegt/libsaegt_dem.so"));
+  const CommandResult dem =
+      run({"mission", "--scenario", (moved / "share/saegt/scenarios/crater_dem.yaml").string(),
+           "--out", dir + "/dem", "--quiet"});
+  EXPECT_EQ(dem.status, 0) << dem.out << dem.err;
   const CommandResult launch =
       run({"launch", "--scenario", scenario, "--out", dir + "/l", "--quiet"});
   EXPECT_EQ(launch.status, 0) << launch.out << launch.err;

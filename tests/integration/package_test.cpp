@@ -73,6 +73,10 @@ TEST(Package, DebInstallsRunsAndRemovesCleanly) {
   const CommandResult mission = as_saegt({"mission", "--scenario", "/etc/saegt/scenario.yaml",
                                           "--out", "/var/lib/saegt/m", "--quiet"});
   EXPECT_EQ(mission.status, 0) << mission.out << mission.err;
+  const CommandResult dem =
+      as_saegt({"mission", "--scenario", "/usr/share/saegt/scenarios/crater_dem.yaml", "--out",
+                "/var/lib/saegt/dem", "--quiet"});
+  EXPECT_EQ(dem.status, 0) << dem.out << dem.err;
   const CommandResult launch =
       as_saegt({"launch", "--scenario", "/usr/share/saegt/scenarios/default.yaml", "--out",
                 "/var/lib/saegt/l", "--quiet"});

@@ -170,6 +170,9 @@ struct DemSource {
 /// must be north-up (no rotation terms) with square pixels; the CRS, when the file has one, must
 /// be projected with metres as its unit (a geographic CRS in degrees is refused: its slopes
 /// would be meaningless). Elevations become traversability by DemTraversability. O(pixels).
+/// GDAL lives in the module `<libdir>/saegt/libsaegt_dem.so` next to the executable's prefix,
+/// opened on the first call (so a process that reads no DEM does not load GDAL's libraries);
+/// a missing module is a ConfigError naming its path.
 /// @throws core::ConfigError naming the file and what is wrong with it.
 std::unique_ptr<RasterField> load_terrain_dem(const DemSource& source);
 

@@ -1,4 +1,8 @@
-// DEM terrain through GDAL (the only translation unit that includes GDAL).
+// DEM terrain through GDAL: the module libsaegt_dem.so (the only code that includes or links
+// GDAL), which sim::load_terrain_dem opens on first use (dem_loader.cpp). GDAL brings about 90
+// shared libraries whose start-up costs every process some 60 ms; only a process that reads a
+// DEM pays it. Nothing but the entry point crosses the module's boundary, and no exception:
+// errors come back as text.
 #include <cpl_conv.h>
 #include <cpl_error.h>
 #include <gdal.h>
@@ -12,9 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "dem_module.hpp"
 #include "saegt/core/error.hpp"
 #include "saegt/core/format.hpp"
-#include "saegt/sim/terrain.hpp"
 
 namespace saegt::sim {
 
@@ -107,7 +111,8 @@ void cap_gradient(std::vector<double>& f, int w, int h, double g, double pixel) 
 
 }  // namespace
 
-std::unique_ptr<RasterField> load_terrain_dem(const DemSource& src) {
+// The DEM's traversability raster (row 0 the lowest y). @throws core::ConfigError.
+DemRaster read_dem(const DemSource& src) {
   quiet_gdal();
   const std::string& file = src.file;
   const DemTraversability& t = src.traversability;
@@ -204,9 +209,26 @@ std::unique_ptr<RasterField> load_terrain_dem(const DemSource& src) {
   cap_gradient(f, w, h, t.max_gradient, res);
   const core::Vec2 lower_left{gt[0], gt[3] + h * gt[5]};
   const core::Vec2 map0 = src.origin.value_or(lower_left);
-  return std::make_unique<RasterField>(std::move(f), w, h, res,
-                                       core::Vec2{lower_left.x - map0.x, lower_left.y - map0.y},
-                                       file + " (DEM)");
+  DemRaster out;
+  out.values = std::move(f);
+  out.width = w;
+  out.height = h;
+  out.resolution = res;
+  out.origin = {lower_left.x - map0.x, lower_left.y - map0.y};
+  return out;
 }
 
 }  // namespace saegt::sim
+
+extern "C" bool saegt_dem_read(const saegt::sim::DemSource& source, saegt::sim::DemRaster& out,
+                               std::string& error) {
+  try {
+    out = saegt::sim::read_dem(source);
+    return true;
+  } catch (const std::exception& e) {
+    error = e.what();
+  } catch (...) {
+    error = source.file + ": unknown error reading the DEM";
+  }
+  return false;
+}
