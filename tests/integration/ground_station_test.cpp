@@ -67,6 +67,10 @@ void expect_lossless_recording(const std::string& file, const nlohmann::json& me
       EXPECT_EQ(t["count"], t["decoded"]) << reader << " " << topic;
       if (t["type"] != "saegt::msg::Measurement" && t["type"] != "saegt::msg::TraversabilityMap") {
         EXPECT_TRUE(t["lossless"].get<bool>()) << reader << " " << topic << ": " << t.dump();
+        // Only lockstep answers are ever written twice (AnswerRepeater, while no tick comes).
+        if (t["type"] != "saegt::msg::VelocityCommand") {
+          EXPECT_EQ(t["duplicates"], 0) << reader << " " << topic << ": " << t.dump();
+        }
       }
       if (std::string(reader) == "indexed") total += t["count"].get<std::uint64_t>();
     }
@@ -249,6 +253,7 @@ TEST(Dds, InProcessRecordingReadsWithMcapCoreAndRenders) {
     EXPECT_EQ(t["saegt/scout/safe_region"]["count"].get<std::uint64_t>(),
               metrics["time_steps"].get<std::uint64_t>() - 1);
     EXPECT_TRUE(t["saegt/scout/state"]["lossless"].get<bool>());
+    EXPECT_EQ(t["saegt/scout/state"]["duplicates"], 0);
   }
   EXPECT_EQ(j["stream"]["metadata"]["saegt.mission"]["source"], "in-process");
   const CommandResult render = run_command(bin("saegt"), {"render", "--record", dir + "/rec.mcap",

@@ -45,10 +45,13 @@ function tally(topics, channel, schema, decoders, message) {
 
 function finish(topics) {
   for (const t of Object.values(topics)) {
-    // Lossless: each writer's seq goes up by one, so the count equals the distinct seq range
-    // (per-agent topics have one writer).
+    // Lossless: each writer's seq goes up by one, so the distinct seqs fill the seq range
+    // (per-agent topics have one writer). A sample written again with its seq (an agent repeats
+    // its latest lockstep answer while no tick comes: transport::AnswerRepeater) is a duplicate,
+    // counted apart.
     const distinct = new Set(t.header_seq).size;
-    t.lossless = distinct === t.count && t.seq_max - t.seq_min + 1 === distinct;
+    t.lossless = t.seq_max - t.seq_min + 1 === distinct;
+    t.duplicates = t.count - distinct;
     delete t.header_seq;
   }
   return topics;
