@@ -42,7 +42,7 @@ saegt_module(control
              USES geometry)
 saegt_module(planning
              SOURCES planning/src/footprint_region.cpp planning/src/global_planner.cpp
-                     planning/src/certified_path.cpp
+                     planning/src/certified_path.cpp planning/src/shortest_path.cpp
              USES geometry safety PRIVATE saegt_ompl CGAL::CGAL)
 saegt_module(mission
              SOURCES mission/src/certificate_acceptance.cpp mission/src/scout_mission.cpp

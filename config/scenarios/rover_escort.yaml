@@ -27,8 +27,8 @@ rover:
   margin: 0.05
   speed: 0.4
   turn_rate: 1.0
-  turning_radius: 0       # turns in place (> 0: Reeds-Shepp plans)
-  planner: informed_rrt_star
+  turning_radius: 0        # turns in place (> 0: Reeds-Shepp plans)
+  planner: exact           # the exact shortest path (OMPL BIT* when turning_radius > 0)
   plan_time: 0.5
   stale_after: 10
 saegt:

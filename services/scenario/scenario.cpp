@@ -414,8 +414,8 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
     if (auto v = rv->find("turn_rate")) r.tracker.turn_rate = v->number();
     if (auto v = rv->find("turning_radius")) r.planner.turning_radius = v->number();
     if (auto v = rv->find("planner")) {
-      r.planner.planner = planning::planner_from_string(
-          v->choice({"rrt_connect", "rrt_star", "informed_rrt_star", "prm_star", "bit_star"}));
+      r.planner.planner = planning::planner_from_string(v->choice(
+          {"exact", "rrt_connect", "rrt_star", "informed_rrt_star", "prm_star", "bit_star"}));
     }
     if (auto v = rv->find("plan_time")) r.planner.time_budget_s = v->number();
     if (auto v = rv->find("plan_iterations")) r.planner.max_iterations = v->int32();

@@ -3,12 +3,14 @@
 //
 //   Planning/<planner>/<vertices>   one plan per iteration within the planner's budget (0.5 s);
 //                                   `default` is the planner the rover uses by default.
-//   ReedsShepp/rover_escort/<radius_cm>  a Reeds-Shepp plan (BIT*, 0.9 s budget, turning radius
-//                                   in cm) for the rover of config/scenarios/rover_escort.yaml on
-//                                   the certified polygon of that mission's final certificate
-//                                   (run in process first); counters: success, solve_s, length_m
-//                                   and r2_ratio = length / the R² optimum estimate (InformedRRT*
-//                                   with 3 s on the same region and footprint).
+//   ShortestPath/<vertices>         the exact planner alone; counters expanded, checks.
+//   ReedsShepp/rover_escort/<planner>/<radius_cm>  a plan with a turning radius (in cm; the exact
+//                                   planner's forward-only tangent path, or BIT* with Reeds-Shepp
+//                                   curves, 0.2 s budget) for the rover of
+//                                   config/scenarios/rover_escort.yaml on the certified polygon of
+//                                   that mission's final certificate (run in process first);
+//                                   counters: success, solve_s, length_m and r2_ratio = length /
+//                                   the R² optimum (the exact planner, same region and footprint).
 //
 // Counters: length_ratio (mean path length / exact shortest path), worst_ratio, success (share
 // of exact solutions), solve_s (mean wall time).
@@ -30,6 +32,7 @@
 
 #include "mission_run.hpp"
 #include "saegt/planning/global_planner.hpp"
+#include "saegt/planning/shortest_path.hpp"
 #include "scenario.hpp"
 
 namespace {
@@ -151,6 +154,25 @@ void Planning(benchmark::State& state, planning::PlannerKind kind) {
   state.counters["edges"] = static_cast<double>(pr.region->edge_count());
 }
 
+// The exact planner alone, with its search counters.
+void ShortestPathBench(benchmark::State& state) {
+  const Problem& pr = problem(static_cast<int>(state.range(0)));
+  planning::ShortestPath sp;
+  for (auto _ : state) {
+    sp = planning::shortest_path(*pr.region, pr.start, pr.goal);
+    benchmark::DoNotOptimize(sp.length);
+  }
+  state.counters["length_ratio"] = sp.found ? sp.length / pr.optimum : 0.0;
+  state.counters["expanded"] = static_cast<double>(sp.expanded);
+  state.counters["checks"] = static_cast<double>(sp.checks);
+}
+BENCHMARK(ShortestPathBench)
+    ->Name("ShortestPath")
+    ->Arg(100)
+    ->Arg(500)
+    ->Arg(2000)
+    ->Unit(benchmark::kMillisecond);
+
 struct Escort {
   std::shared_ptr<const planning::FootprintRegion> region;
   saegt::core::Pose2 start, goal;
@@ -169,8 +191,7 @@ const Escort& escort() {
     x.region = std::make_shared<const planning::FootprintRegion>(r.final_polygons, fp);
     x.start = {s.rover->start, s.rover->start_heading};
     x.goal = {s.rover->goal, 0.0};
-    planning::PlannerParams pp;
-    pp.time_budget_s = 3.0;
+    planning::PlannerParams pp;  // the exact planner: the R² optimum
     const auto best = planning::GlobalPlanner(pp).plan(x.region, {x.start, x.goal});
     x.r2_length = best ? best.length : 0.0;
     return x;
@@ -178,12 +199,12 @@ const Escort& escort() {
   return e;
 }
 
-void ReedsShepp(benchmark::State& state) {
+void ReedsShepp(benchmark::State& state, planning::PlannerKind kind) {
   const Escort& e = escort();
   planning::PlannerParams pp;
-  pp.planner = planning::PlannerKind::kBITstar;
+  pp.planner = kind;
   pp.turning_radius = static_cast<double>(state.range(0)) / 100.0;
-  pp.time_budget_s = 0.9;  // so that the whole call, simplification included, stays under 1 s
+  pp.time_budget_s = 0.2;
   planning::GlobalPlanner planner(pp);
   int ok = 0, runs = 0;
   double len = 0.0, solve = 0.0;
@@ -201,8 +222,15 @@ void ReedsShepp(benchmark::State& state) {
   state.counters["r2_length_m"] = e.r2_length;
   state.counters["r2_ratio"] = ok > 0 && e.r2_length > 0 ? len / ok / e.r2_length : 0.0;
 }
-BENCHMARK(ReedsShepp)
-    ->Name("ReedsShepp/rover_escort")
+BENCHMARK_CAPTURE(ReedsShepp, exact, planning::PlannerKind::kExact)
+    ->Name("ReedsShepp/rover_escort/exact")
+    ->Arg(30)
+    ->Arg(60)
+    ->Iterations(5)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(ReedsShepp, bit_star, planning::PlannerKind::kBITstar)
+    ->Name("ReedsShepp/rover_escort/bit_star")
     ->Arg(30)
     ->Arg(60)
     ->Iterations(5)
@@ -217,7 +245,8 @@ void register_all() {
       {"rrt_star", planning::PlannerKind::kRRTstar},
       {"informed_rrt_star", planning::PlannerKind::kInformedRRTstar},
       {"prm_star", planning::PlannerKind::kPRMstar},
-      {"bit_star", planning::PlannerKind::kBITstar}};
+      {"bit_star", planning::PlannerKind::kBITstar},
+      {"exact", planning::PlannerKind::kExact}};
   for (const auto& [name, kind] : kinds) {
     benchmark::RegisterBenchmark(("Planning/" + name).c_str(), Planning, kind)
         ->Arg(100)

@@ -33,6 +33,7 @@ enum : std::uint8_t { kUnknown = 0, kValid = 1, kInvalid = 2 };
 
 struct FootprintRegion::Impl {
   std::vector<Segment> edges;
+  std::vector<std::uint32_t> edge_polygon;             // polygon index of each edge
   std::vector<std::vector<std::vector<Point>>> rings;  // per polygon: outer, holes...
   // Edge buckets.
   Vec2 origin;
@@ -59,8 +60,85 @@ struct FootprintRegion::Impl {
     }
   }
 
-  // Index of the polygon containing p (strictly inside its outer ring, outside its holes), -1.
+  // Calls f on the edges of the buckets that come within r of segment [a, b], bucket rows in
+  // order from a to b (so that a blocked segment is usually found blocked early), until f says
+  // false. O(buckets the widened segment covers) instead of the segment's whole bounding box.
+  template <typename F>
+  void for_edges_along(Vec2 a, Vec2 b, double r, F&& f) const {
+    auto row_of = [&](double y) {
+      return std::clamp(static_cast<int>(std::floor((y - origin.y) / bucket)), 0, nby - 1);
+    };
+    auto col_of = [&](double x) {
+      return std::clamp(static_cast<int>(std::floor((x - origin.x) / bucket)), 0, nbx - 1);
+    };
+    const int r0 = row_of(std::min(a.y, b.y) - r), r1 = row_of(std::max(a.y, b.y) + r);
+    const bool up = b.y >= a.y, right = b.x >= a.x;
+    const double dy = b.y - a.y;
+    for (int i = 0; i <= r1 - r0; ++i) {
+      const int by = up ? r0 + i : r1 - i;
+      // The part of the segment whose y lies within r of this row, widened by r in x.
+      const double ylo = origin.y + by * bucket - r, yhi = origin.y + (by + 1) * bucket + r;
+      double t0 = 0.0, t1 = 1.0;
+      if (dy != 0.0) {
+        double ta = (ylo - a.y) / dy, tb = (yhi - a.y) / dy;
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(0.0, ta);
+        t1 = std::min(1.0, tb);
+        if (t0 > t1) continue;
+      } else if (a.y < ylo || a.y > yhi) {
+        continue;
+      }
+      const double xa = a.x + (b.x - a.x) * t0, xb = a.x + (b.x - a.x) * t1;
+      const int c0 = col_of(std::min(xa, xb) - r), c1 = col_of(std::max(xa, xb) + r);
+      for (int j = 0; j <= c1 - c0; ++j) {
+        const int bx = right ? c0 + j : c1 - j;
+        for (std::uint32_t e : buckets[static_cast<std::size_t>(by) * nbx + bx]) {
+          if (!f(edges[e])) return;
+        }
+      }
+    }
+  }
+
+  // Index of the polygon containing p (strictly inside its outer ring, outside its holes), -1
+  // (also on the boundary). Exact: a ray from p towards +x, crossings counted per polygon with the
+  // half-open rule and CGAL's exact orientation, over the buckets of p's row right of p only;
+  // an edge is counted in the first of its buckets that the ray visits. O(edges in that part of
+  // the row).
   int polygon_of(Vec2 p) const {
+    if (edges.empty() || p.x < origin.x || p.y < origin.y) return -1;
+    const int by = static_cast<int>(std::floor((p.y - origin.y) / bucket));
+    const int bxp = static_cast<int>(std::floor((p.x - origin.x) / bucket));
+    if (by >= nby || bxp >= nbx) return -1;
+    const Point q(p.x, p.y);
+    std::vector<char> odd(rings.size(), 0);
+    for (int bx = bxp; bx < nbx; ++bx) {
+      for (std::uint32_t e : buckets[static_cast<std::size_t>(by) * nbx + bx]) {
+        const Segment& s = edges[e];
+        const double xmin = std::min(s.source().x(), s.target().x());
+        const int first = std::max(
+            bxp, std::clamp(static_cast<int>(std::floor((xmin - origin.x) / bucket)), 0, nbx - 1));
+        if (first != bx) continue;
+        const double y0 = s.source().y(), y1 = s.target().y();
+        if (y0 == p.y && y1 == p.y) {
+          if (std::min(s.source().x(), s.target().x()) <= p.x &&
+              p.x <= std::max(s.source().x(), s.target().x())) {
+            return -1;  // on a horizontal edge
+          }
+          continue;
+        }
+        if ((y0 > p.y) == (y1 > p.y)) continue;
+        const auto o = CGAL::orientation(s.source(), s.target(), q);
+        if (o == CGAL::COLLINEAR) return -1;  // on the edge
+        if ((y1 > y0) == (o == CGAL::LEFT_TURN)) odd[edge_polygon[e]] ^= 1;
+      }
+    }
+    for (std::size_t i = 0; i < odd.size(); ++i) {
+      if (odd[i]) return static_cast<int>(i);
+    }
+    return -1;
+  }
+  // The old whole-ring test, kept as the reference of polygon_of (unit-tested equal).
+  int polygon_of_by_rings(Vec2 p) const {
     const Point q(p.x, p.y);
     for (std::size_t i = 0; i < rings.size(); ++i) {
       const auto& poly = rings[i];
@@ -113,6 +191,7 @@ FootprintRegion::FootprintRegion(std::vector<geometry::PolygonWithHoles> polygon
                            "a non-finite vertex", "finite metres");
         pts.emplace_back(a.x, a.y);
         m.edges.emplace_back(Point(a.x, a.y), Point(b.x, b.y));
+        m.edge_polygon.push_back(static_cast<std::uint32_t>(i));
         lo_ = {std::min(lo_.x, a.x), std::min(lo_.y, a.y)};
         hi_ = {std::max(hi_.x, a.x), std::max(hi_.y, a.y)};
       }
@@ -206,6 +285,10 @@ int FootprintRegion::polygon_of(Vec2 p) const {
   return impl_->polygon_of(p);
 }
 
+int FootprintRegion::polygon_of_reference(Vec2 p) const {
+  return impl_->polygon_of_by_rings(p);
+}
+
 bool FootprintRegion::contains_disc(Vec2 c) const {
   const Impl& m = *impl_;
   if (!(std::isfinite(c.x) && std::isfinite(c.y)) || m.edges.empty()) return false;
@@ -230,15 +313,14 @@ bool FootprintRegion::contains_capsule(Vec2 a, Vec2 b, double extra) const {
   if (s.is_degenerate()) return true;
   const double r2 = r * r;
   bool ok = true;
-  m.for_edges_near(std::min(a.x, b.x) - r, std::min(a.y, b.y) - r, std::max(a.x, b.x) + r,
-                   std::max(a.y, b.y) + r, [&](const Segment& e) {
-                     if (r == 0.0) {
-                       ok = !CGAL::do_intersect(s, e);
-                     } else {
-                       ok = !(CGAL::squared_distance(s, e) < r2);
-                     }
-                     return ok;
-                   });
+  m.for_edges_along(a, b, r, [&](const Segment& e) {
+    if (r == 0.0) {
+      ok = !CGAL::do_intersect(s, e);
+    } else {
+      ok = !(CGAL::squared_distance(s, e) < r2);
+    }
+    return ok;
+  });
   return ok;
 }
 

@@ -23,6 +23,7 @@
 
 #include "saegt/core/error.hpp"
 #include "saegt/core/format.hpp"
+#include "saegt/planning/shortest_path.hpp"
 
 namespace saegt::planning {
 
@@ -32,6 +33,8 @@ using core::Vec2;
 
 const char* to_string(PlannerKind kind) {
   switch (kind) {
+    case PlannerKind::kExact:
+      return "exact";
     case PlannerKind::kRRTConnect:
       return "rrt_connect";
     case PlannerKind::kRRTstar:
@@ -48,12 +51,13 @@ const char* to_string(PlannerKind kind) {
 
 PlannerKind planner_from_string(const std::string& name, const char* key) {
   for (PlannerKind k :
-       {PlannerKind::kRRTConnect, PlannerKind::kRRTstar, PlannerKind::kInformedRRTstar,
-        PlannerKind::kPRMstar, PlannerKind::kBITstar}) {
+       {PlannerKind::kExact, PlannerKind::kRRTConnect, PlannerKind::kRRTstar,
+        PlannerKind::kInformedRRTstar, PlannerKind::kPRMstar, PlannerKind::kBITstar}) {
     if (name == to_string(k)) return k;
   }
-  throw core::ConfigError(key, "\"" + name + "\"",
-                          "one of rrt_connect, rrt_star, informed_rrt_star, prm_star, bit_star");
+  throw core::ConfigError(
+      key, "\"" + name + "\"",
+      "one of exact, rrt_connect, rrt_star, informed_rrt_star, prm_star, bit_star");
 }
 
 const char* to_string(PlanStatus status) {
@@ -215,9 +219,33 @@ PlanResult GlobalPlanner::plan(const std::shared_ptr<const FootprintRegion>& reg
   if (region->polygon_of(request.start.p) != region->polygon_of(request.goal.p)) {
     return done(PlanStatus::kNoValidPath);
   }
+  const bool se2 = params_.turning_radius > 0.0;
+  PlannerKind kind = params_.planner;
+  if (kind == PlannerKind::kExact) {
+    ShortestPathParams sp_params;
+    sp_params.turning_radius = params_.turning_radius;
+    sp_params.start_heading = request.start.theta;
+    const ShortestPath sp = shortest_path(*region, request.start.p, request.goal.p, sp_params);
+    if (sp.found) {
+      for (std::size_t i = 0; i < sp.path.size(); ++i) {
+        // Headings along the path (the direction of the piece that leaves each point).
+        const Vec2 d =
+            i + 1 < sp.path.size() ? sp.path[i + 1] - sp.path[i] : sp.path[i] - sp.path[i - 1];
+        result.path.push_back({sp.path[i], se2 ? std::atan2(d.y, d.x) : 0.0});
+      }
+      if (se2) result.path.front().theta = request.start.theta;
+      result.length = sp.length;
+      result.used = PlannerKind::kExact;
+      if (path_inside(*region, result.path)) return done(PlanStatus::kSucceeded);
+      result.path.clear();
+    }
+    // The fallback: a neck the tangent graph cannot pass, or (with a turning radius) a start
+    // whose turning circles leave the region, or a goal the forward-only path cannot reach.
+    kind = se2 ? PlannerKind::kBITstar : PlannerKind::kInformedRRTstar;
+  }
+  result.used = kind;
   seed_once(params_.seed);
 
-  const bool se2 = params_.turning_radius > 0.0;
   ob::RealVectorBounds bounds(2);
   bounds.setLow(0, region->lower().x);
   bounds.setLow(1, region->lower().y);
@@ -257,7 +285,8 @@ PlanResult GlobalPlanner::plan(const std::shared_ptr<const FootprintRegion>& reg
   ss.setStartAndGoalStates(start, goal);
 
   ob::PlannerPtr planner;
-  switch (params_.planner) {
+  switch (kind) {
+    case PlannerKind::kExact:  // replaced above
     case PlannerKind::kRRTConnect: {
       auto p = std::make_shared<og::RRTConnect>(si);
       if (params_.range > 0) p->setRange(params_.range);
@@ -297,7 +326,7 @@ PlanResult GlobalPlanner::plan(const std::shared_ptr<const FootprintRegion>& reg
     return done(PlanStatus::kTimeout);  // approximate solutions are failures
   }
   og::PathGeometric path = ss.getSolutionPath();
-  if (params_.simplify || params_.planner == PlannerKind::kRRTConnect) {
+  if (params_.simplify || kind == PlannerKind::kRRTConnect) {
     og::PathSimplifier simplifier(si);
     simplifier.simplifyMax(path);  // shortcuts, vertex reduction and B-spline smoothing, validated
   }

@@ -69,6 +69,25 @@ TEST(GlobalPlanner, EveryPlannerGoesAroundTheHole) {
   }
 }
 
+// The default planner is the exact one, in R² and with a turning radius; OMPL answers only as its
+// fallback (here: never).
+TEST(GlobalPlanner, DefaultIsTheExactPlanner) {
+  const auto region = box_with_hole(0.5);
+  PlannerParams pp;
+  EXPECT_EQ(pp.planner, PlannerKind::kExact);
+  const PlanResult r = GlobalPlanner(pp).plan(region, {{{2, 5}, 0}, {{18, 5}, 0}});
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r.used, PlannerKind::kExact);
+  EXPECT_LT(r.length, 2 * std::sqrt(36.0 + 9.0) + 4.0 + 0.3);
+  pp.turning_radius = 0.8;
+  const PlanResult c = GlobalPlanner(pp).plan(region, {{{2, 5}, M_PI / 2}, {{18, 5}, 0}});
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c.used, PlannerKind::kExact);
+  EXPECT_NEAR(c.path.front().theta, M_PI / 2, 1e-12);
+  EXPECT_GT(c.length, r.length);
+  EXPECT_EQ(planner_from_string("exact"), PlannerKind::kExact);
+}
+
 TEST(GlobalPlanner, ReedsSheppPathIsDenseAndInside) {
   const auto region = box_with_hole(0.4);
   PlannerParams pp;

@@ -46,8 +46,11 @@ class FootprintRegion {
   /// Whether the footprint swept along [a, b] lies inside, with an extra radius `extra` >= 0
   /// (e.g. the sagitta of a chord standing for an arc). O(edges near the segment).
   bool contains_capsule(core::Vec2 a, core::Vec2 b, double extra = 0.0) const;
-  /// Index of the polygon containing p, or -1. O(vertices of the candidate polygons).
+  /// Index of the polygon containing p (strictly: a point on the boundary is in none), or -1.
+  /// Exact; O(edges in the part of p's bucket row right of p).
   int polygon_of(core::Vec2 p) const;
+  /// The same by CGAL's bounded_side_2 on every ring: O(vertices). The reference of tests.
+  int polygon_of_reference(core::Vec2 p) const;
   /// Distance from p to the nearest boundary edge (any polygon), metres. O(edges near p), up to
   /// the whole boundary when p is far from it.
   double clearance(core::Vec2 p) const;

@@ -1,8 +1,15 @@
 #pragma once
 /// @file
-/// The rover's global planner: OMPL 1.5 inside a FootprintRegion (the certified polygons seen by
-/// the rover's disc footprint).
+/// The rover's global planner inside a FootprintRegion (the certified polygons seen by the rover's
+/// disc footprint): the exact tangent-graph planner (shortest_path.hpp) by default, OMPL 1.5 on
+/// request and as its fallback.
 ///
+/// - `exact` (the default): in R² the exact shortest path of the footprint (milliseconds; no
+///   budget). With a turning radius: the shortest forward-only path of tangents and arcs of
+///   curvature <= 1 / turning_radius that leaves the start along a turning circle (a Reeds-Shepp
+///   path without reversals). Should it find none (a neck the tangent graph cannot pass, a start
+///   whose turning circles leave the region), OMPL runs within the budget: InformedRRT* in R²,
+///   BIT* with Reeds-Shepp curves in SE(2). `PlanResult::used` says which one answered.
 /// - State space: R² (a holonomic or turn-in-place rover) or SE(2) with Reeds-Shepp curves of a
 ///   given turning radius. (Not Dubins: Debian's OMPL aborts inside DubinsStateSpace.)
 /// - Validity: the footprint disc at the state lies in the region (raster prefilter, exact test
@@ -32,8 +39,8 @@
 namespace saegt::planning {
 
 /// Which OMPL planner.
-enum class PlannerKind { kRRTConnect, kRRTstar, kInformedRRTstar, kPRMstar, kBITstar };
-/// "rrt_connect", "rrt_star", "informed_rrt_star", "prm_star", "bit_star".
+enum class PlannerKind { kExact, kRRTConnect, kRRTstar, kInformedRRTstar, kPRMstar, kBITstar };
+/// "exact", "rrt_connect", "rrt_star", "informed_rrt_star", "prm_star", "bit_star".
 const char* to_string(PlannerKind kind);
 /// Inverse of to_string. @throws core::ConfigError naming `key`.
 PlannerKind planner_from_string(const std::string& name, const char* key = "rover.planner");
@@ -51,8 +58,8 @@ const char* to_string(PlanStatus status);
 
 /// Parameters of the planner.
 struct PlannerParams {
-  PlannerKind planner = PlannerKind::kInformedRRTstar;
-  double time_budget_s = 0.5;  ///< wall-clock budget of one solve, s, in (0, 60]
+  PlannerKind planner = PlannerKind::kExact;
+  double time_budget_s = 0.5;  ///< wall-clock budget of one OMPL solve, s, in (0, 60]
   /// > 0: also stop after this many checks of the termination condition (about one per planner
   /// iteration). When this bound comes before the time budget, a single-threaded planner's result
   /// depends only on the seed and the inputs (reproducible runs). 0: the time budget only.
@@ -81,6 +88,8 @@ struct PlanResult {
   std::vector<Pose2> path;  ///< dense for Reeds-Shepp (chords <= curve_chord), vertices in R²
   double length = 0.0;      ///< metres (Reeds-Shepp: the curve length)
   double solve_time_s = 0.0;
+  /// Which planner produced the path ("exact", or the OMPL planner's name).
+  PlannerKind used = PlannerKind::kExact;
   explicit operator bool() const { return status == PlanStatus::kSucceeded; }
 };
 
