@@ -78,7 +78,11 @@ TEST(GlobalPlanner, DefaultIsTheExactPlanner) {
   const PlanResult r = GlobalPlanner(pp).plan(region, {{{2, 5}, 0}, {{18, 5}, 0}});
   ASSERT_TRUE(r);
   EXPECT_EQ(r.used, PlannerKind::kExact);
-  EXPECT_LT(r.length, 2 * std::sqrt(36.0 + 9.0) + 4.0 + 0.3);
+  // Closed form around the corners (8, 8) and (12, 8) with arcs of radius 0.5: tangents
+  // sqrt(45 - 0.25), arcs 0.5 (acos(0.5 / sqrt(45)) - atan2(-3, -6) - 3 pi / 2) each, 4 m on top.
+  const double d = std::sqrt(45.0);
+  const double arc = 0.5 * (std::atan2(-3.0, -6.0) - std::acos(0.5 / d) + 2 * M_PI - M_PI / 2);
+  EXPECT_NEAR(r.length, 2 * std::sqrt(d * d - 0.25) + 2 * arc + 4.0, 1e-3);
   pp.turning_radius = 0.8;
   const PlanResult c = GlobalPlanner(pp).plan(region, {{{2, 5}, M_PI / 2}, {{18, 5}, 0}});
   ASSERT_TRUE(c);
