@@ -97,6 +97,7 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
   std::shared_ptr<const safety::Certificate> judged;
   long uncertified = 0, rover_uncertified = 0;
   double rover_time = 0.0;
+  double rover_moved = -1.0;  // sim time of the rover's first motion command
   std::string end = "time_limit";
   tick_ = 0;
   while (true) {
@@ -168,6 +169,8 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
         rover_time = world_.now_seconds();
       } else {
         rc = rr.command;
+        if (rover_moved < 0.0 && (rc.v != 0.0 || rc.omega != 0.0))
+          rover_moved = world_.now_seconds();
       }
     }
     if (rover_ && !scout_active && !rover_active) {
@@ -233,6 +236,8 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
     rs.unsafe_steps = world_.state(1).unsafe_steps;
     rs.uncertified_steps = rover_uncertified;
     rs.time_s = rep.reached_goal && rover_time > 0 ? rover_time : world_.now_seconds();
+    rs.drive_time_s = rover_moved >= 0.0 ? rs.time_s - rover_moved : 0.0;
+    rs.speed = s_.rover ? s_.rover->tracker.speed : 0.0;
     rs.plans = rep.plans;
     rs.replans = rep.replans;
     rs.holds = rep.holds;

@@ -133,6 +133,10 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
     r.metrics["rover_unsafe_steps"] = rover->unsafe_steps;
     r.metrics["rover_uncertified_steps"] = rover->uncertified_steps;
     r.metrics["rover_time_s"] = rover->time_s;
+    r.metrics["rover_drive_time_s"] = rover->drive_time_s;
+    r.metrics["rover_time_ratio"] = rover->path_length_m > 0 && rover->speed > 0
+                                        ? rover->drive_time_s * rover->speed / rover->path_length_m
+                                        : 0.0;
     r.metrics["plans"] = rover->plans;
     r.metrics["replans"] = rover->replans;
     r.metrics["holds"] = rover->holds;

@@ -77,13 +77,17 @@ struct RoverSummary {
   long unsafe_steps = 0;       ///< ground truth: periods whose swept footprint touched f < h
   long uncertified_steps = 0;  ///< periods whose footprint left the scout's certificate
   double time_s = 0.0;         ///< sim time when the goal was reached (or the end)
+  double drive_time_s = 0.0;   ///< from the first motion command to time_s
+  double speed = 0.0;          ///< the rover's speed limit, m/s
   int plans = 0, replans = 0, holds = 0;
   long shielded_periods = 0;
   std::string last_plan_status;
 };
 
 /// Builds the metrics document and applies the scenario's pass criteria. With a rover, adds
-/// rover_reached_goal, rover_path_length_m, rover_unsafe_steps, rover_time_s, replans, holds, ...
+/// rover_reached_goal, rover_path_length_m, rover_unsafe_steps, rover_time_s, rover_drive_time_s,
+/// rover_time_ratio (drive time x speed / driven length: 1 at full speed all the way), replans,
+/// holds, ...
 MissionResult evaluate(const scenario::Scenario& scenario, const ScoutSummary& scout,
                        const SimSummary& sim, const RoverSummary* rover = nullptr);
 

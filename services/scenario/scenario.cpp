@@ -393,7 +393,7 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   if (auto rv = root.find("rover")) {
     rv->expect_map({"start", "heading", "goal", "radius", "margin", "speed", "turn_rate",
                     "turning_radius", "planner", "plan_time", "plan_iterations", "approach_nearest",
-                    "stale_after", "goal_tolerance"});
+                    "stale_after", "goal_tolerance", "lookahead"});
     mission::RoverParams r;
     r.start = rv->at("start").point();
     if (!grid.cell_of(r.start)) rv->at("start").fail("a point inside the grid");
@@ -412,7 +412,10 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
     if (auto v = rv->find("margin")) r.margin = v->number();
     if (auto v = rv->find("speed")) r.tracker.speed = v->number();
     if (auto v = rv->find("turn_rate")) r.tracker.turn_rate = v->number();
-    if (auto v = rv->find("turning_radius")) r.planner.turning_radius = v->number();
+    if (auto v = rv->find("turning_radius")) {
+      r.planner.turning_radius = r.tracker.turning_radius = v->number();
+    }
+    if (auto v = rv->find("lookahead")) r.tracker.lookahead = v->number();
     if (auto v = rv->find("planner")) {
       r.planner.planner = planning::planner_from_string(v->choice(
           {"exact", "rrt_connect", "rrt_star", "informed_rrt_star", "prm_star", "bit_star"}));

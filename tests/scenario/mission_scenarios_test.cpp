@@ -100,6 +100,28 @@ TEST(MissionScenarios, RoverEscortReachesTheGoalSafely) {
   }
 }
 
+// A rover with a turning radius of 0.3 m: curvature-bounded exact plans, followed by the curvature
+// tracker without turning in place; time to goal (from its first motion) at most 1.2 x driven
+// length / speed, and safe, for several seeds.
+TEST(MissionScenarios, TurningRoverFollowsCurvatureToItsGoal) {
+  for (std::uint64_t seed : {7, 1, 2}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    scenario::Scenario s = scenario::load_scenario(scenario_path("rover_escort"), seed);
+    s.rover->planner.turning_radius = s.rover->tracker.turning_radius = 0.3;
+    cli::MissionOptions o;
+    o.out_dir = fresh_dir("rover_turning" + std::to_string(seed)).string();
+    const cli::MissionResult r = cli::run_mission(s, o);
+    const json& m = r.metrics;
+    EXPECT_TRUE(r.passed) << r.failed_because;
+    EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+    EXPECT_EQ(m["rover_unsafe_steps"], 0);
+    EXPECT_EQ(m["rover_uncertified_steps"], 0);
+    EXPECT_LE(m["rover_time_ratio"].get<double>(), 1.2) << m.dump(2);
+    std::cout << "seed " << seed << ": rover_time_ratio " << m["rover_time_ratio"] << ", path "
+              << m["rover_path_length_m"] << " m\n";
+  }
+}
+
 // Negative control: a rover that believes its footprint is much smaller than it is (planner and
 // shield use 0.04 m) is caught by the independent footprint check with a true 0.5 m body.
 TEST(MissionScenarios, RoverNegativeControlIsCaught) {

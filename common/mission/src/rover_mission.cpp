@@ -68,7 +68,12 @@ std::shared_ptr<const RoverCertificate> rover_certificate(
 }
 
 RoverMission::RoverMission(const RoverParams& params)
-    : params_(params), planner_(params.planner), tracker_(params.tracker) {
+    : params_(params), planner_(params.planner), tracker_([&params] {
+        // A rover with a turning radius follows curvature (its plans are curvature-bounded).
+        control::TrackerParams t = params.tracker;
+        t.turning_radius = params.planner.turning_radius;
+        return t;
+      }()) {
   params_.validate();
 }
 

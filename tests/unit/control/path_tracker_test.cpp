@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 
+#include "saegt/core/error.hpp"
 #include "saegt/sim/terrain.hpp"
 #include "saegt/sim/world.hpp"
 
@@ -51,6 +52,77 @@ TEST(PathTracker, ShieldStopsBeforeAWall) {
   }
   EXPECT_TRUE(shielded);
   EXPECT_GT(pose.p.x, 1.9);  // it got close, then stopped
+}
+
+// A path of the exact planner's kind: straight, a quarter circle of radius 0.5 (circumscribed
+// pieces of 0.1 rad), straight. The curvature tracker follows it without turning in place, within
+// 1 cm, with |omega / v| <= 1 / turning_radius, and at full speed except on the arc where the turn
+// rate limits it: the time is within 2 % of the ideal.
+TEST(PathTracker, CurvatureModeFollowsTangentsAndArcsExactly) {
+  TrackerParams p;
+  p.turning_radius = 0.4;
+  p.speed = 0.4;
+  p.turn_rate = 1.0;
+  PathTracker t(p);
+  std::vector<Vec2> path{{0, 0}, {2, 0}};
+  const double rho = 0.5, step = M_PI / 2 / 16;
+  const Vec2 centre{2, rho};
+  for (int i = 0; i < 16; ++i) {
+    const double a = -M_PI / 2 + (i + 0.5) * step;
+    const double r = rho / std::cos(step / 2);
+    path.push_back(centre + Vec2{r * std::cos(a), r * std::sin(a)});
+  }
+  path.push_back({2 + rho, rho});
+  path.push_back({2 + rho, rho + 2});
+  const double length = core::polyline_length(path);
+  t.set_path(path);
+  Pose2 pose{{0, 0}, 0.0};
+  const auto always = [](Vec2, Vec2, double) { return true; };
+  double max_dev = 0.0, time = 0.0, ideal = 0.0;
+  int steps = 0, in_place = 0;
+  for (; steps < 2000; ++steps) {
+    const TrackerCommand c = t.step(pose, 0.1, always);
+    if (c.done) break;
+    max_dev = std::max(max_dev, t.deviation(pose.p));
+    if (c.v == 0.0 && c.omega != 0.0) ++in_place;
+    if (c.v > 0) {
+      EXPECT_LE(std::abs(c.omega / c.v), 1.0 / p.turning_radius + 1e-9);
+    }
+    EXPECT_LE(std::abs(c.omega), p.turn_rate + 1e-9);
+    pose = predict_unicycle(pose, c.v, c.omega, 0.1);
+    time += 0.1;
+  }
+  // Ideal: full speed on the straights, turn_rate x rho on the arc (0.5 m/s > 0.4: full speed).
+  ideal = length / p.speed;
+  EXPECT_LT(steps, 2000);
+  EXPECT_EQ(in_place, 0);
+  EXPECT_LT(max_dev, 0.01);
+  EXPECT_LT((pose.p - path.back()).norm(), p.waypoint_tolerance + 1e-9);
+  EXPECT_LT(time, 1.02 * ideal + 0.1);
+}
+
+// The curvature tracker's shield: it keeps the curvature and halves the speed, then stops; the
+// rover never crosses the wall.
+TEST(PathTracker, CurvatureModeShieldStopsBeforeAWall) {
+  TrackerParams p;
+  p.turning_radius = 0.5;
+  PathTracker t(p);
+  t.set_path({{0, 0}, {5, 0}});
+  const auto wall = [](Vec2 a, Vec2 b, double extra) { return std::max(a.x, b.x) + extra <= 2.0; };
+  Pose2 pose{{0, 0.05}, 0.1};
+  bool shielded = false;
+  for (int i = 0; i < 300; ++i) {
+    const TrackerCommand c = t.step(pose, 0.1, wall);
+    shielded = shielded || c.shielded;
+    const Pose2 next = predict_unicycle(pose, c.v, c.omega, 0.1);
+    ASSERT_LE(next.p.x, 2.0 + 1e-12);
+    pose = next;
+  }
+  EXPECT_TRUE(shielded);
+  EXPECT_GT(pose.p.x, 1.9);
+  TrackerParams bad;
+  bad.turning_radius = -1;
+  EXPECT_THROW(PathTracker{bad}, core::ConfigError);
 }
 
 TEST(PathTracker, PredictMatchesStraightAndArc) {

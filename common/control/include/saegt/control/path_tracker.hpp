@@ -1,11 +1,24 @@
 #pragma once
 /// @file
-/// Path following for a unicycle rover (v, omega) whose footprint is a disc: turn in place towards
-/// the next waypoint, then drive straight at it with a small heading correction. Every period is
-/// shielded: the motion it would produce (the exact unicycle arc over dt, checked as its chord
-/// widened by the arc's sagitta) must keep the footprint inside the certified region, else the
-/// speed is halved (up to 6 times) and finally set to zero. Turning in place never moves a disc
-/// footprint, so the rover can always stop safely. O(1) per period plus the shield's test.
+/// Path following for a unicycle rover (v, omega) whose footprint is a disc, in one of two modes:
+///
+/// - Turn in place (`turning_radius` = 0): turn towards the next waypoint, then drive straight at
+///   it with a small heading correction.
+/// - Curvature following (`turning_radius` > 0, for the curvature-bounded plans): pure pursuit in
+///   the manner of Nav2's regulated pure pursuit. The carrot is the path point `lookahead` metres
+///   of arc length beyond the rover's projection on the path; the commanded curvature is that of
+///   the circle through the rover, tangent to its heading, through the carrot (2 sin(alpha) / l),
+///   clamped to 1 / turning_radius. On a straight line or an arc of the path with the rover on it,
+///   that circle is the path itself, so the rover follows tangents and arcs exactly and never turns
+///   in place; the speed is regulated by the turn-rate limit (v <= turn_rate / |curvature|) and by
+///   the distance left.
+///
+/// Every period is shielded: the motion it would produce (the exact unicycle arc over dt, checked
+/// as its chord widened by the arc's sagitta, i.e. the footprint swept along the arc) must keep the
+/// footprint inside the certified region, else the speed is halved (up to 6 times; the curvature
+/// is kept) and finally set to zero. Stopping never moves a disc footprint, so the rover can always
+/// stop safely. O(1) per period (curvature mode: O(path points within 1 m ahead)) plus the
+/// shield's test.
 
 #include <functional>
 #include <vector>
@@ -21,6 +34,9 @@ struct TrackerParams {
   double heading_tolerance = 0.05;   ///< rad; above it the rover turns in place, > 0
   double heading_gain = 2.0;         ///< 1/s, heading correction while driving, > 0
   double waypoint_tolerance = 0.02;  ///< m; a waypoint counts as reached within it, > 0
+  /// m; > 0: curvature following with curvature at most 1 / turning_radius, >= 0
+  double turning_radius = 0.0;
+  double lookahead = 0.2;  ///< m, the pure-pursuit carrot distance, > 0
   /// @throws core::ConfigError naming `rover.<field>`.
   void validate() const;
 };
@@ -64,9 +80,13 @@ class PathTracker {
   double remaining(core::Vec2 p) const;
 
  private:
+  TrackerCommand step_turn_in_place(const Pose2& pose, double dt, const MotionCheck& check);
+  TrackerCommand step_curvature(const Pose2& pose, double dt, const MotionCheck& check);
+
   TrackerParams params_;
   std::vector<core::Vec2> path_;
-  std::size_t next_ = 0;  // the waypoint being approached
+  std::size_t next_ = 0;  // the waypoint being approached (curvature mode: the end of the piece
+                          // holding the rover's projection)
 };
 
 }  // namespace saegt::control
