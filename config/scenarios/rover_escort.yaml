@@ -1,8 +1,11 @@
 # Rover escort: the default field with a wheeled rover. Its science goal lies on the right,
-# behind a soft low-traversability ridge. The scout explores towards the rover's goal and
-# certifies the ground (beta = 9); the rover waits until the goal is certified, then plans with
-# OMPL inside the certified polygon (its footprint, radius 0.2 m + 0.05 m margin, must stay
-# inside) and drives around the ridge.
+# behind a soft low-traversability ridge. The scout starts beside the rover on the known-safe
+# landing site (initial_safe), explores towards the rover's goal and certifies the ground
+# (beta = 9), room for the rover's footprint at its goal included (a waypoint), then walks on to a
+# lookout 0.75 m beyond it, out of the rover's way. The rover waits until its goal is certified,
+# then plans the exact shortest path inside the certified polygon (its footprint, radius 0.2 m +
+# 0.05 m margin, must stay inside, and clear of the scout's body) and drives around the ridge.
+# The simulator counts contacts between the two bodies; any fails the mission.
 name: rover_escort
 description: The default field, a rover escorted around a soft ridge to its goal.
 seed: 7
@@ -16,9 +19,9 @@ terrain:
     - {centre: [3.5, 8.5], amplitude: -700, width: 1.2}
     - {centre: [11.5, 1.5], amplitude: -650, width: 1.2}
     - {centre: [11.0, 7.5], amplitude: 250, width: 1.8}
-scout: {start: [1.5, 5.0], speed: 0.5}
-initial_safe: {radius: 0.4}
-goal: null               # the mission goal is the rover's goal
+scout: {start: [2.0, 5.0], speed: 0.5, body_radius: 0.2}
+initial_safe: {radius: 0.9}   # the landing site: the rover stands on it too
+goal: [14.25, 6.0]       # the scout's lookout; the rover's goal is its waypoint
 rover:
   start: [1.5, 5.0]
   heading: 0.0
@@ -39,7 +42,7 @@ saegt:
   n_frontier: 10
   safe_update: one_hop
   kernel: {sigma_f: 400, lengthscale: 1.0, prior_mean: 1500}
-sensor: {noise: 15, mode: subgoal, bootstrap: 8}
+sensor: {noise: 15, mode: subgoal, bootstrap: 16}  # the landing site is well sampled
 mission: {max_iterations: 400, control_dt: 0.1, goal_tolerance: 0.05}
 pass: {reached_goal: true, max_unsafe_steps: 0, max_false_safe_cells: 0, rover_reached_goal: true,
        max_rover_unsafe_steps: 0}

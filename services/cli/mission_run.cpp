@@ -71,6 +71,7 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   ho.write_trace = opt.write_trace;
   ho.write_picture = opt.write_picture;
   ho.rover_true_radius = opt.rover_true_radius;
+  ho.agents_blind = opt.agents_blind;
   harness::MissionHarness h(s, ho);
   std::optional<harness::InProcessRover> rover;
   if (s.rover) rover.emplace(s);

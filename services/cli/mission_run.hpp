@@ -25,6 +25,8 @@ struct MissionOptions {
   /// The rover's real footprint radius for the independent footprint check (default: the
   /// scenario's; a test sets a larger one to show that the check catches a wrong belief).
   std::optional<double> rover_true_radius;
+  /// Negative controls only: the agents are not told about each other (no avoidance).
+  bool agents_blind = false;
   /// `--record FILE.mcap`: the mission as the MCAP channels a DDS recording has (empty: none).
   std::string record_file;
   std::string scenario_text;  ///< stored in the recording's metadata

@@ -99,6 +99,16 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
   double rover_time = 0.0;
   double rover_moved = -1.0;  // sim time of the rover's first motion command
   std::string end = "time_limit";
+  // The other agents as agent `a` sees them at the start of the period.
+  const auto others_of = [this](std::size_t a) {
+    std::vector<core::AgentDisc> out;
+    for (std::size_t i = 0; i < world_.agent_count() && !o_.agents_blind; ++i) {
+      if (i == a) continue;
+      out.push_back(
+          {world_.state(i).position, world_.spec(i).contact_radius(), world_.spec(i).max_speed});
+    }
+    return out;
+  };
   tick_ = 0;
   while (true) {
     ScoutReply sr;
@@ -109,6 +119,7 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
       t.now_s = world_.now_seconds();
       t.readings = readings;
       t.bootstrap = bootstrap;
+      t.others = others_of(0);
       sr = scout.step(t);
     } else if (scout_finished) {
       sr = scout.idle(world_.now_seconds());
@@ -154,6 +165,7 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
       mission::RoverTick t;
       t.tick = tick_;
       t.pose = {world_.state(1).position, world_.state(1).heading};
+      t.others = others_of(1);
       t.now_s = world_.now_seconds();
       t.certificate_seq = certificate_seq;
       t.scout_alive = scout_alive;
@@ -224,6 +236,8 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
   sim.path_length_m = world_.state(0).distance;
   sim.heading_reversals = record::heading_reversals(driven_);
   sim.control_periods = static_cast<long>(tick_);
+  sim.contacts = static_cast<long>(world_.contacts());
+  sim.closest_approach_m = world_.closest_approach();
   sim.sim_time_s = world_.now_seconds();
   sim.wall_time_s = std::chrono::duration<double>(wall1 - wall0).count();
   record::RoverSummary rs;
@@ -242,6 +256,7 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
     rs.replans = rep.replans;
     rs.holds = rep.holds;
     rs.shielded_periods = rep.shielded_periods;
+    rs.agent_waits = rep.agent_waits;
     rs.last_plan_status = rep.last_plan_status;
   }
   record::MissionResult r = record::evaluate(s_, sc, sim, rover_ ? &rs : nullptr);

@@ -90,6 +90,7 @@ struct RoverReport {
   std::string state, reason, last_plan_status;
   int plans = 0, replans = 0, holds = 0;
   long shielded_periods = 0;
+  long agent_waits = -1;  ///< periods it stood for another agent (-1: not reported)
 };
 
 class RoverEndpoint {
@@ -109,6 +110,8 @@ struct HarnessOptions {
   /// The rover's real footprint radius for the independent footprint check (default: the
   /// scenario's; a test sets a larger one to show that the check catches a wrong belief).
   std::optional<double> rover_true_radius;
+  /// Negative controls only: the ticks carry no other agents (no avoidance).
+  bool agents_blind = false;
 };
 
 class MissionHarness {

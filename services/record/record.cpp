@@ -114,6 +114,14 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
     fail("the goal was not reached (" + scout.outcome + ")");
   }
   if (sim.unsafe_steps > s.pass.max_unsafe_steps) fail("unsafe steps");
+  r.metrics["contacts"] = sim.contacts;
+  if (scout.yields >= 0) r.metrics["scout_yields"] = scout.yields;
+  if (std::isfinite(sim.closest_approach_m)) {
+    r.metrics["closest_approach_m"] = sim.closest_approach_m;
+  }
+  if (sim.contacts > s.pass.max_contacts) {
+    fail("agents in contact (" + std::to_string(sim.contacts) + " periods)");
+  }
   if (sim.uncertified_steps > s.pass.max_uncertified_steps) {
     fail("the scout left its certificate (" + std::to_string(sim.uncertified_steps) +
          " uncertified steps)");
@@ -141,6 +149,7 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
     r.metrics["replans"] = rover->replans;
     r.metrics["holds"] = rover->holds;
     r.metrics["rover_shielded_periods"] = rover->shielded_periods;
+    if (rover->agent_waits >= 0) r.metrics["rover_agent_waits"] = rover->agent_waits;
     r.metrics["rover_last_plan_status"] = rover->last_plan_status;
     if (s.pass.rover_reached_goal && !rover->reached_goal) {
       fail("the rover did not reach its goal (" + rover->state +

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -41,6 +42,7 @@ struct ScoutSummary {
   bool reached_goal = false;
   int iterations = 0;
   int time_steps = 0;
+  long yields = -1;  ///< periods the scout stood for another agent (-1: not reported)
   long measurements = 0;
   std::vector<std::uint8_t> safe;  ///< S_t at the end
   long shield_activations = 0;
@@ -61,6 +63,8 @@ struct SimSummary {
   double wall_time_s = 0.0;
   long heading_reversals = 0;  ///< the scout's turns of more than 90 degrees (heading_reversals())
   long control_periods = 0;    ///< lockstep ticks (the scout's control periods)
+  long contacts = 0;           ///< periods in which two agents' bodies touched
+  double closest_approach_m = std::numeric_limits<double>::infinity();  ///< between bodies
 };
 
 /// Turns of more than 90 degrees along a walked path: consecutive displacements whose dot product
@@ -81,6 +85,7 @@ struct RoverSummary {
   double speed = 0.0;          ///< the rover's speed limit, m/s
   int plans = 0, replans = 0, holds = 0;
   long shielded_periods = 0;
+  long agent_waits = -1;  ///< periods it stood for another agent (-1: not reported)
   std::string last_plan_status;
 };
 

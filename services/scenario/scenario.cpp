@@ -263,7 +263,8 @@ void PassCriteria::validate() const {
   for (const auto& [v, key] : {std::pair{max_unsafe_steps, "pass.max_unsafe_steps"},
                                {max_uncertified_steps, "pass.max_uncertified_steps"},
                                {max_false_safe_cells, "pass.max_false_safe_cells"},
-                               {max_rover_unsafe_steps, "pass.max_rover_unsafe_steps"}}) {
+                               {max_rover_unsafe_steps, "pass.max_rover_unsafe_steps"},
+                               {max_contacts, "pass.max_contacts"}}) {
     SAEGT_THROW_UNLESS(v >= 0, key, std::to_string(v), "an integer >= 0");
   }
   if (max_iterations) {
@@ -367,7 +368,14 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   }
 
   const Node sc = root.at("scout");
-  sc.expect_map({"start", "speed"});
+  sc.expect_map({"start", "speed", "body_radius"});
+  if (auto v = sc.find("body_radius")) {
+    s.scout_body_radius = s.scout.body_radius = v->number();
+    if (!(std::isfinite(s.scout_body_radius) && s.scout_body_radius >= 0.0 &&
+          s.scout_body_radius <= 5.0)) {
+      v->fail("metres in [0, 5]");
+    }
+  }
   const Vec2 start = sc.at("start").point();
   const auto start_cell = grid.cell_of(start);
   if (!start_cell) sc.at("start").fail("a point inside the grid");
@@ -428,6 +436,9 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
     r.planner.seed = s.seed;
     // The scout certifies room for the rover's footprint around the goal before it stops.
     s.scout.goal_clearance = r.radius + r.margin;
+    // A mission goal of its own: the scout certifies room at the rover's goal on its way (a
+    // waypoint) and walks on to its goal, out of the rover's way.
+    if (ep.goal && !(*ep.goal == r.goal)) s.scout.waypoints = {r.goal};
     try {
       r.validate();
     } catch (const ConfigError& e) {
@@ -536,7 +547,8 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   if (auto p = root.find("pass")) {
     p->expect_map({"reached_goal", "max_unsafe_steps", "max_false_safe_cells", "max_iterations",
                    "min_certified_fraction", "rover_reached_goal", "max_rover_unsafe_steps",
-                   "max_uncertified_steps"});
+                   "max_uncertified_steps", "max_contacts"});
+    if (auto v = p->find("max_contacts")) s.pass.max_contacts = v->int64();
     if (auto v = p->find("max_uncertified_steps")) {
       s.pass.max_uncertified_steps = v->int64();
     }

@@ -28,6 +28,7 @@ struct PassCriteria {
   double min_certified_fraction = 0.0;  ///< certified / true reachable safe area, in [0, 1]
   bool rover_reached_goal = true;       ///< the rover reaches its goal (scenarios with a rover)
   long max_rover_unsafe_steps = 0;      ///< simulated rover steps whose footprint touched f < h
+  long max_contacts = 0;  ///< periods in which two agents' bodies touched (sim::World::contacts)
   /// @throws core::ConfigError naming `pass.<key>`.
   void validate() const;
 };
@@ -40,7 +41,10 @@ struct Scenario {
   std::uint64_t seed = 1;  ///< sensor noise and bootstrap points
   core::GridParams grid;
   std::shared_ptr<const sim::TerrainField> terrain;
-  core::Vec2 scout_start;            ///< snapped to the centre of its cell
+  core::Vec2 scout_start;  ///< snapped to the centre of its cell
+  /// The scout's body radius for contacts with other agents, m (its terrain safety is judged at
+  /// its point, the paper's model).
+  double scout_body_radius = 0.2;
   double initial_safe_radius = 0.0;  ///< S_0: cells whose centres lie within it
   std::vector<core::CellIndex> initial_safe;
   mission::ScoutParams scout;  ///< behaviour and SAEGT parameters (incl. the goal)

@@ -20,6 +20,7 @@ std::vector<sim::AgentSpec> agent_specs(const Scenario& s) {
   scout.kind = sim::AgentKind::kPoint;
   scout.start = s.scout_start;
   scout.max_speed = s.scout.speed;
+  scout.body_radius = s.scout_body_radius;
   std::vector<sim::AgentSpec> agents{scout};
   if (s.rover) {
     sim::AgentSpec r;

@@ -48,6 +48,27 @@ std::uint16_t quantise(double v, double offset, double scale, int rounding) {
 
 }  // namespace
 
+namespace {
+
+void encode_others(const std::vector<core::AgentDisc>& others, msg::AgentState& st) {
+  for (const auto& o : others) {
+    msg::AgentDisc d;
+    d.x(o.position.x);
+    d.y(o.position.y);
+    d.radius(o.radius);
+    d.max_speed(o.max_speed);
+    st.others().push_back(d);
+  }
+}
+
+std::vector<core::AgentDisc> decode_others(const msg::AgentState& st) {
+  std::vector<core::AgentDisc> out;
+  for (const auto& d : st.others()) out.push_back({{d.x(), d.y()}, d.radius(), d.max_speed()});
+  return out;
+}
+
+}  // namespace
+
 ScoutTickMessages encode_scout_tick(const std::string& agent, const std::string& mission_id,
                                     const mission::ScoutTick& t) {
   ScoutTickMessages out;
@@ -57,6 +78,7 @@ ScoutTickMessages encode_scout_tick(const std::string& agent, const std::string&
   out.state.x(t.position.x);
   out.state.y(t.position.y);
   out.state.pending_measurements(static_cast<std::uint32_t>(t.readings.size()));
+  encode_others(t.others, out.state);
   if (!t.readings.empty()) {
     msg::Measurement m;
     m.agent_id(agent);
@@ -73,6 +95,7 @@ mission::ScoutTick decode_scout_tick(const msg::AgentState& st, const msg::Measu
   t.tick = st.header().seq();
   t.position = {st.x(), st.y()};
   t.now_s = to_seconds(st.header().sim_time_ns());
+  t.others = decode_others(st);
   if (m != nullptr && st.pending_measurements() > 0) {
     t.bootstrap = m->bootstrap();
     for (const auto& r : m->readings()) t.readings.push_back(measurement(r));
@@ -92,6 +115,7 @@ msg::AgentState encode_rover_tick(const std::string& agent, const std::string& m
   st.scout_alive(t.scout_alive);
   st.scout_current(t.scout_current);
   st.scout_finished(t.scout_finished);
+  encode_others(t.others, st);
   return st;
 }
 
@@ -104,6 +128,7 @@ mission::RoverTick decode_rover_tick(const msg::AgentState& st) {
   t.scout_alive = st.scout_alive();
   t.scout_current = st.scout_current();
   t.scout_finished = st.scout_finished();
+  t.others = decode_others(st);
   return t;
 }
 

@@ -103,6 +103,14 @@ inline std::optional<std::string> invalid_state(const msg::AgentState& st, const
            ") is not a finite point inside the grid";
   }
   if (!std::isfinite(st.heading())) return "state: non-finite heading";
+  for (std::size_t i = 0; i < st.others().size(); ++i) {
+    const auto& o = st.others()[i];
+    if (!std::isfinite(o.x()) || !std::isfinite(o.y()) || !std::isfinite(o.radius()) ||
+        !std::isfinite(o.max_speed()) || o.radius() < 0.0 || o.max_speed() < 0.0) {
+      return "state: others[" + std::to_string(i) +
+             "] is not a finite disc with radius >= 0 and max_speed >= 0";
+    }
+  }
   return std::nullopt;
 }
 

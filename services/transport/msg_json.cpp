@@ -55,7 +55,16 @@ json to_json(const msg::AgentState& m) {
           {"distance_m", num(m.distance_m())},
           {"unsafe_steps", m.unsafe_steps()},
           {"trapped", m.trapped()},
-          {"pending_measurements", m.pending_measurements()}};
+          {"pending_measurements", m.pending_measurements()},
+          {"others", [&] {
+             json o = json::array();
+             for (const auto& d : m.others()) {
+               o.push_back({{"position", {num(d.x()), num(d.y())}},
+                            {"radius", num(d.radius())},
+                            {"max_speed", num(d.max_speed())}});
+             }
+             return o;
+           }()}};
 }
 
 json to_json(const msg::Measurement& m) {

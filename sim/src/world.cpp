@@ -205,6 +205,22 @@ void World::step(double dt) {
       st.trapped = true;
     }
   }
+  bool contact = false;
+  for (std::size_t i = 0; i < specs_.size(); ++i) {
+    for (std::size_t j = i + 1; j < specs_.size(); ++j) {
+      const Sweep &mi = states_[i].motion, &mj = states_[j].motion;
+      const double reach = specs_[i].contact_radius() + specs_[j].contact_radius();
+      const double slack = (mi.length() + mj.length()) / 64.0;
+      double d = std::numeric_limits<double>::infinity();
+      for (int k = 0; k <= 32; ++k) {
+        const double s = k / 32.0;
+        d = std::min(d, (mi.at(s) - mj.at(s)).norm());
+      }
+      closest_ = std::min(closest_, d - slack - reach);
+      if (d - slack < reach) contact = true;
+    }
+  }
+  if (contact) ++contacts_;
   now_ += static_cast<core::SimTime>(std::llround(dt * 1e9));
 }
 

@@ -92,6 +92,9 @@ TEST(MissionScenarios, RoverEscortReachesTheGoalSafely) {
     EXPECT_EQ(m["rover_uncertified_steps"], 0);
     EXPECT_GT(m["rover_path_length_m"].get<double>(), 12.0);  // around the ridge, not through
     EXPECT_GE(m["plans"].get<int>(), 1);
+    // The two bodies never touched (the simulator's count), and kept apart by some margin.
+    EXPECT_EQ(m["contacts"], 0);
+    EXPECT_GT(m["closest_approach_m"].get<double>(), 0.0);
     // The trace has rows for both agents.
     std::ifstream f(dir / "trace.csv");
     std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -120,6 +123,26 @@ TEST(MissionScenarios, TurningRoverFollowsCurvatureToItsGoal) {
     std::cout << "seed " << seed << ": rover_time_ratio " << m["rover_time_ratio"] << ", path "
               << m["rover_path_length_m"] << " m\n";
   }
+}
+
+// Negative control of the contact count: the rover's goal moved to 0.25 m from where the scout
+// parks, and a rover that does not know about the scout (its planner and shield see no other
+// agent) drives into the parked scout; the simulator counts the contacts and the mission fails on
+// them. (With the agents seen, the same rover reports its goal blocked instead.)
+TEST(MissionScenarios, ContactNegativeControlIsCaught) {
+  scenario::Scenario s = scenario::load_scenario(scenario_path("rover_escort"));
+  s.rover->goal = {14.0, 6.0};
+  s.scout.waypoints = {s.rover->goal};
+  cli::MissionOptions o;
+  o.out_dir = fresh_dir("contact_negative").string();
+  o.agents_blind = true;
+  const cli::MissionResult r = cli::run_mission(s, o);
+  const json& m = r.metrics;
+  std::cout << "blind agents: " << m["contacts"] << " contact periods, closest approach "
+            << m.value("closest_approach_m", 0.0) << " m\n";
+  EXPECT_GT(m["contacts"].get<long>(), 0) << m.dump(2);
+  EXPECT_FALSE(r.passed);
+  EXPECT_NE(r.failed_because.find("agents in contact"), std::string::npos) << r.failed_because;
 }
 
 // Negative control: a rover that believes its footprint is much smaller than it is (planner and

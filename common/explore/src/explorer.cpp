@@ -56,6 +56,17 @@ std::pair<double, double> Explorer::confidence_interval(CellIndex k) const {
   return {mu - a_ * sd, mu + a_ * sd};
 }
 
+void Explorer::set_goal(std::optional<core::Vec2> goal) {
+  params_.goal = goal;
+  params_.validate();
+  selector_.set_goal(goal, safety_);
+  if (t_ > 0) {
+    subgoal_ = selector_.select(safety_);
+    last_.subgoal_index =
+        subgoal_ ? std::optional<CellIndex>(subgoal_->index) : std::optional<CellIndex>();
+  }
+}
+
 const std::optional<Subgoal>& Explorer::advance() {
   ++t_;
   safety_.begin_step();

@@ -39,6 +39,22 @@ void SubgoalSelector::sync(const safety::SafetyMap& safety) {
   }
 }
 
+void SubgoalSelector::set_goal(std::optional<core::Vec2> goal, const safety::SafetyMap& safety) {
+  goal_ = goal;
+  by_distance_.clear();
+  by_width_.clear();
+  if (!goal_) width_key_.assign(static_cast<std::size_t>(grid_.size()), 0.0);
+  for (CellIndex k = 0; k < static_cast<CellIndex>(grid_.size()); ++k) {
+    if (!safety.is_frontier(k)) continue;
+    if (goal_) {
+      by_distance_.insert({goal_distance(k), k});
+    } else {
+      width_key_[k] = -safety.width(k);
+      by_width_.insert({width_key_[k], k});
+    }
+  }
+}
+
 Subgoal SubgoalSelector::make(const core::Grid& grid, const safety::SafetyMap& safety, CellIndex k,
                               std::optional<double> dist) {
   Subgoal s;

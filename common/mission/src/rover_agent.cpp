@@ -16,6 +16,7 @@ RoverCommand RoverAgent::step(const RoverTick& tick, bool locally_alive) {
   in.now_s = tick.now_s;
   in.scout_alive = tick.scout_alive && locally_alive;
   in.certificate = certificate_;
+  in.others = tick.others;
   in.certificate_final = tick.scout_finished;
   in.confirmed_s = tick.scout_current ? tick.now_s : std::numeric_limits<double>::quiet_NaN();
   const RoverState before = mission_.state();

@@ -16,6 +16,8 @@ void RoverParams::validate() const {
                        "a finite point in metres");
   };
   finite_point(start, "rover.start");
+  SAEGT_THROW_UNLESS(std::isfinite(agent_margin) && agent_margin >= 0.0, "rover.agent_margin",
+                     core::format_number(agent_margin), "finite metres >= 0");
   finite_point(goal, "rover.goal");
   SAEGT_THROW_UNLESS(std::isfinite(start_heading), "rover.heading",
                      core::format_number(start_heading), "finite radians");
@@ -104,7 +106,12 @@ bool RoverMission::try_plan(const core::Pose2& pose, bool replan) {
     reason_ = "goal not certified yet";
     return false;
   }
-  const planning::PlanResult r = planner_.plan(cert_->region, {{pose.p, pose.theta}, {*goal, 0.0}});
+  planning::PlanRequest request{{pose.p, pose.theta}, {*goal, 0.0}, {}};
+  for (auto o : others_) {
+    o.radius += params_.agent_margin;
+    request.obstacles.push_back(o);
+  }
+  const planning::PlanResult r = planner_.plan(cert_->region, request);
   last_status_ = r.status;
   ++plans_;
   if (!r) {
@@ -126,6 +133,7 @@ bool RoverMission::try_plan(const core::Pose2& pose, bool replan) {
 
 RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
   if (state_ == RoverState::kDone) return {};
+  others_ = in.others;
   if (in.certificate && (!cert_ || in.certificate->seq > cert_->seq)) cert_ = in.certificate;
   if ((in.pose.p - params_.goal).norm() <= params_.goal_tolerance) {
     state_ = RoverState::kDone;
@@ -155,7 +163,9 @@ RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
   if (!tracker_.active()) {
     // Plan again on a new certificate, or (after a planner timeout: a randomised planner may
     // succeed on another try) every replan_interval_s.
-    const bool retry = plans_ > 0 && last_status_ == planning::PlanStatus::kTimeout &&
+    const bool retry = plans_ > 0 &&
+                       (last_status_ == planning::PlanStatus::kTimeout ||
+                        (last_status_ == planning::PlanStatus::kNoValidPath && !others_.empty())) &&
                        in.now_s - last_replan_s_ >= params_.replan_interval_s;
     if (considered_seq_ == cert_->seq && !retry) return {};
     considered_seq_ = cert_->seq;
@@ -180,11 +190,35 @@ RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
     last_replan_s_ = in.now_s;
     try_plan(in.pose, true);
   }
+  // The shield: inside the certificate, and clear of every agent grown by what it can move in
+  // this period (plus 1 cm for the simulator's sampled contact test).
   const auto region = cert_->shield;
-  const control::TrackerCommand c = tracker_.step(
-      in.pose, dt,
-      [&region](Vec2 a, Vec2 b, double extra) { return region->contains_capsule(a, b, extra); });
+  std::vector<core::AgentDisc> grown = others_;
+  for (auto& o : grown) o.radius += o.max_speed * dt + 0.01;
+  bool agent_blocked = false;
+  const control::TrackerCommand c = tracker_.step(in.pose, dt, [&](Vec2 a, Vec2 b, double extra) {
+    if (!region->contains_capsule(a, b, extra)) return false;
+    if (planning::clear_of(grown, params_.radius, a, b, extra)) return true;
+    agent_blocked = true;
+    return false;
+  });
   if (c.shielded) ++shielded_;
+  if (agent_blocked && c.v == 0.0) {
+    ++agent_waits_;
+    reason_ = "waiting for an agent to clear the way";
+    if (blocked_since_s_ < 0.0) blocked_since_s_ = in.now_s;
+    if (in.now_s - blocked_since_s_ >= params_.replan_interval_s &&
+        in.now_s - last_replan_s_ >= params_.replan_interval_s) {
+      // Plan around the agent where it stands now.
+      last_replan_s_ = in.now_s;
+      blocked_since_s_ = -1.0;
+      tracker_.clear();
+      if (!try_plan(in.pose, false)) state_ = RoverState::kWait;
+      ++replans_;
+    }
+    return {};
+  }
+  blocked_since_s_ = -1.0;
   if (c.done) {
     tracker_.clear();
     state_ = RoverState::kWait;

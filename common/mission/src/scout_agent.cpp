@@ -65,7 +65,23 @@ ScoutAnswer ScoutAgent::run(core::Vec2 position, std::vector<gp::Measurement> re
 }
 
 ScoutAnswer ScoutAgent::step(const ScoutTick& tick) {
-  return run(tick.position, tick.readings, tick.bootstrap && tick.tick == 0, true);
+  ScoutAnswer a = run(tick.position, tick.readings, tick.bootstrap && tick.tick == 0, true);
+  if (!tick.others.empty() && (a.velocity.x != 0.0 || a.velocity.y != 0.0)) {
+    const core::Vec2 a0 = tick.position, a1 = tick.position + a.velocity * dt_;
+    const core::Vec2 ab = a1 - a0;
+    const double l2 = ab.x * ab.x + ab.y * ab.y;
+    for (const auto& o : tick.others) {
+      const double t =
+          std::clamp(((o.position - a0).x * ab.x + (o.position - a0).y * ab.y) / l2, 0.0, 1.0);
+      const double gap = mission_.params().body_radius + o.radius + o.max_speed * dt_ + 0.01;
+      if ((o.position - (a0 + ab * t)).norm() < gap) {
+        a.velocity = {0.0, 0.0};
+        ++yields_;
+        break;
+      }
+    }
+  }
+  return a;
 }
 
 std::optional<std::string> ScoutAgent::replay(const ScoutHistory& h) {

@@ -30,6 +30,13 @@ void ScoutParams::validate() const {
                      "a distance >= 0 (metres)");
   SAEGT_THROW_UNLESS(max_iterations >= 1, "mission.max_iterations", std::to_string(max_iterations),
                      "an integer >= 1");
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    SAEGT_THROW_UNLESS(
+        std::isfinite(waypoints[i].x) && std::isfinite(waypoints[i].y),
+        "scout.waypoints[" + std::to_string(i) + "]",
+        "[" + format_number(waypoints[i].x) + ", " + format_number(waypoints[i].y) + "]",
+        "a finite point in metres");
+  }
   SAEGT_THROW_UNLESS(stall_ticks >= 1, "mission.stall_ticks", std::to_string(stall_ticks),
                      "an integer >= 1");
 }
@@ -54,7 +61,14 @@ ScoutMission::ScoutMission(const core::Grid& grid, const ScoutParams& params,
                            const std::vector<core::CellIndex>& initial_safe, Vec2 start)
     : grid_(grid),
       params_((params.validate(), params)),
-      explorer_(grid, params.explorer, initial_safe),
+      explorer_(
+          grid,
+          [&params] {
+            explore::ExplorerParams e = params.explorer;
+            if (!params.waypoints.empty()) e.goal = params.waypoints.front();
+            return e;
+          }(),
+          initial_safe),
       certificate_(grid),
       planner_(grid) {
   SAEGT_THROW_UNLESS(grid_.cell_of(start).has_value(), "scout.start",
@@ -96,9 +110,9 @@ void ScoutMission::choose_target(Vec2 position) {
   lf_.clear();
   const auto& sub = explorer_.subgoal();
   // At the goal but its surroundings are not certified yet: explore around it instead.
-  const bool goal_pending =
-      params_.explorer.goal && (position - *params_.explorer.goal).norm() <= params_.goal_tolerance;
-  const std::optional<Vec2> goal = goal_pending ? std::nullopt : params_.explorer.goal;
+  const std::optional<Vec2> current = current_goal();
+  const bool goal_pending = current && (position - *current).norm() <= params_.goal_tolerance;
+  const std::optional<Vec2> goal = goal_pending ? std::nullopt : current;
   if (params_.controller != Controller::kGrid) {
     std::optional<Vec2> aim;
     if (goal && certificate_.contains(*goal)) {
@@ -361,7 +375,13 @@ ScoutCommand ScoutMission::tick(Vec2 position, double dt,
   }
   if (phase_ == Phase::kPlan) {
     run_time_step();
-    const auto& goal = params_.explorer.goal;
+    std::optional<Vec2> goal = current_goal();
+    while (goal && (position - *goal).norm() <= params_.goal_tolerance &&
+           goal_area_certified(*goal) && waypoint_ < params_.waypoints.size()) {
+      ++waypoint_;  // a waypoint reached: on to the next one, or to the goal
+      explorer_.set_goal(current_goal());
+      goal = current_goal();
+    }
     if (goal && (position - *goal).norm() <= params_.goal_tolerance && goal_area_certified(*goal)) {
       outcome_ = Outcome::kReachedGoal;
       return {};

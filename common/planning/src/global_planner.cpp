@@ -150,7 +150,7 @@ class FootprintMotion : public ob::MotionValidator {
     const auto& space = si_->getStateSpace();
     if (!se2) {
       const Vec2 a = pose_of(s1, false).p, b = pose_of(s2, false).p;
-      if (region_->contains_capsule(a, b)) {
+      if (region_->contains_capsule(a, b) && clear_of(obstacles_, region_->radius(), a, b)) {
         ++valid_;
         return true;
       }
@@ -161,7 +161,10 @@ class FootprintMotion : public ob::MotionValidator {
         const double len = (b - a).norm();
         while ((hi - lo) * len > 1e-3) {
           const double mid = 0.5 * (lo + hi);
-          (region_->contains_capsule(a, a + (b - a) * mid) ? lo : hi) = mid;
+          const Vec2 m = a + (b - a) * mid;
+          (region_->contains_capsule(a, m) && clear_of(obstacles_, region_->radius(), a, m) ? lo
+                                                                                            : hi) =
+              mid;
         }
         space->interpolate(s1, s2, lo, last_valid.first);
         last_valid.second = lo;
@@ -179,7 +182,8 @@ class FootprintMotion : public ob::MotionValidator {
     for (; ok && i <= n; ++i) {
       space->interpolate(s1, s2, static_cast<double>(i) / n, tmp);
       const Vec2 p = pose_of(tmp, true).p;
-      ok = region_->contains_capsule(prev, p, sagitta);
+      ok = region_->contains_capsule(prev, p, sagitta) &&
+           clear_of(obstacles_, region_->radius(), prev, p, sagitta);
       prev = p;
     }
     if (!ok && last_valid.first != nullptr) {
@@ -194,6 +198,9 @@ class FootprintMotion : public ob::MotionValidator {
 
   std::shared_ptr<const FootprintRegion> region_;
   double rho_, chord_;
+
+ public:
+  std::vector<core::AgentDisc> obstacles_;
 };
 
 }  // namespace
@@ -225,7 +232,8 @@ PlanResult GlobalPlanner::plan(const std::shared_ptr<const FootprintRegion>& reg
     ShortestPathParams sp_params;
     sp_params.turning_radius = params_.turning_radius;
     sp_params.start_heading = request.start.theta;
-    const ShortestPath sp = shortest_path(*region, request.start.p, request.goal.p, sp_params);
+    const ShortestPath sp =
+        shortest_path(*region, request.start.p, request.goal.p, sp_params, request.obstacles);
     if (sp.found) {
       for (std::size_t i = 0; i < sp.path.size(); ++i) {
         // Headings along the path (the direction of the piece that leaves each point).
@@ -238,6 +246,9 @@ PlanResult GlobalPlanner::plan(const std::shared_ptr<const FootprintRegion>& reg
       result.used = PlannerKind::kExact;
       if (path_inside(*region, result.path)) return done(PlanStatus::kSucceeded);
       result.path.clear();
+    } else if (!request.obstacles.empty() && !se2) {
+      // The exact search is complete in R²: with agents in the way OMPL would find nothing.
+      return done(PlanStatus::kNoValidPath);
     }
     // The fallback: a neck the tangent graph cannot pass, or (with a turning radius) a start
     // whose turning circles leave the region, or a goal the forward-only path cannot reach.
@@ -264,8 +275,10 @@ PlanResult GlobalPlanner::plan(const std::shared_ptr<const FootprintRegion>& reg
   og::SimpleSetup ss(space);
   const auto si = ss.getSpaceInformation();
   ss.setStateValidityChecker(std::make_shared<FootprintValidity>(si, region, se2));
-  si->setMotionValidator(
-      std::make_shared<FootprintMotion>(si, region, params_.turning_radius, params_.curve_chord));
+  auto motion =
+      std::make_shared<FootprintMotion>(si, region, params_.turning_radius, params_.curve_chord);
+  motion->obstacles_ = request.obstacles;
+  si->setMotionValidator(motion);
   ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
 
   ob::ScopedState<> start(space), goal(space);
@@ -355,6 +368,19 @@ PlanResult GlobalPlanner::plan(const std::shared_ptr<const FootprintRegion>& reg
   // The path as returned must pass the region's own containment test piece by piece.
   if (!path_inside(*region, result.path)) return done(PlanStatus::kTimeout);
   return done(PlanStatus::kSucceeded);
+}
+
+bool clear_of(const std::vector<core::AgentDisc>& obstacles, double footprint_radius, Vec2 a,
+              Vec2 b, double extra) {
+  for (const auto& o : obstacles) {
+    const Vec2 ab = b - a;
+    const double l2 = ab.x * ab.x + ab.y * ab.y;
+    const double t =
+        l2 > 0 ? std::clamp(((o.position - a).x * ab.x + (o.position - a).y * ab.y) / l2, 0.0, 1.0)
+               : 0.0;
+    if ((o.position - (a + ab * t)).norm() < footprint_radius + o.radius + extra) return false;
+  }
+  return true;
 }
 
 bool path_inside(const FootprintRegion& region, const std::vector<Pose2>& path) {

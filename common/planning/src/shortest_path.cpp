@@ -99,10 +99,13 @@ void arc_corners(const Node& n, double a, double b, double step, std::vector<Vec
 }  // namespace
 
 ShortestPath shortest_path(const FootprintRegion& region, Vec2 start, Vec2 goal,
-                           const ShortestPathParams& params) {
+                           const ShortestPathParams& params,
+                           const std::vector<core::AgentDisc>& obstacles) {
   params.validate();
   ShortestPath out;
   if (!region.contains_disc(start) || !region.contains_disc(goal)) return out;
+  const double fr = region.radius();
+  if (!clear_of(obstacles, fr, start, start) || !clear_of(obstacles, fr, goal, goal)) return out;
   const int poly = region.polygon_of(start);
   if (poly < 0 || poly != region.polygon_of(goal)) return out;
 
@@ -148,6 +151,15 @@ ShortestPath shortest_path(const FootprintRegion& region, Vec2 start, Vec2 goal,
   const auto& pw = region.polygons()[static_cast<std::size_t>(poly)];
   add_ring(pw.outer);
   for (const auto& h : pw.holes) add_ring(h);
+  for (const auto& o : obstacles) {  // whole circles, either orientation
+    Node n;
+    n.c = o.position;
+    n.rho = fr + o.radius + params.clearance;
+    n.n_lo = n.n_hi = {1.0, 0.0};
+    n.span = 2 * M_PI;
+    n.full = true;
+    nodes.push_back(n);
+  }
   const int n_nodes = static_cast<int>(nodes.size());
 
   std::vector<State> states;
@@ -185,7 +197,10 @@ ShortestPath shortest_path(const FootprintRegion& region, Vec2 start, Vec2 goal,
     move_points(st);
     for (std::size_t i = 1; i < pts.size(); ++i) {
       ++out.checks;
-      if (!region.contains_capsule(pts[i - 1], pts[i])) return false;
+      if (!region.contains_capsule(pts[i - 1], pts[i]) ||
+          !clear_of(obstacles, fr, pts[i - 1], pts[i])) {
+        return false;
+      }
     }
     return true;
   };
@@ -252,6 +267,7 @@ ShortestPath shortest_path(const FootprintRegion& region, Vec2 start, Vec2 goal,
       const Vec2 u = D * (1.0 / d);
       for (int sj : {1, -1}) {
         if (j == 1 && sj < 0) break;
+        if (nj.only != 0 && sj != nj.only) continue;
         const double sjr = j >= 2 ? sj : 0.0;
         // Travel direction t with (c_j - c_i) . left(t) = s_j rho_j - s_i rho_i.
         const double kk = sjr * nj.rho - si * ni.rho;
@@ -268,8 +284,12 @@ ShortestPath shortest_path(const FootprintRegion& region, Vec2 start, Vec2 goal,
           depart = cone_position(ni, w);
           if (std::isnan(depart)) continue;
           double sweep = si > 0 ? depart - xs.pos : xs.pos - depart;
-          if (sweep < -1e-12) continue;              // would have to wrap backwards
-          if (ni.full && sweep > 2 * M_PI - 1e-9) {  // straight ahead from the start
+          if (ni.full && ni.only == 0 && sweep < 0.0) {  // round an agent's circle: wrap
+            sweep += 2 * M_PI;
+            depart = xs.pos + si * sweep;
+          }
+          if (sweep < -1e-12) continue;                              // would have to wrap backwards
+          if (ni.full && ni.only != 0 && sweep > 2 * M_PI - 1e-9) {  // straight on from the start
             sweep = 0.0;
             depart = xs.pos;
           }

@@ -39,6 +39,45 @@ RoverParams params() {
   return p;
 }
 
+// Another agent in the way: the rover plans around it (the path keeps radius + margin +
+// agent_margin from its body), and when the agent steps onto the path the shield stops the rover
+// short of the agent's reach (its body grown by its speed x dt), the rover waits, then plans
+// around it; its footprint never comes within the agent's reach.
+TEST(RoverMission, AvoidsAnotherAgent) {
+  Sim s;
+  s.params = params();
+  s.pose = {s.params.start, 0.0};
+  s.certify(box(20, 4, false));
+  RoverMission rover(s.params);
+  core::AgentDisc scout{{6.0, 2.0}, 0.2, 0.5};
+  double closest = 1e9;
+  bool waited = false;
+  for (int i = 0; i < 3000 && !rover.done(); ++i) {
+    if (i == 40) scout.position = {s.pose.p.x + 1.2, s.pose.p.y};  // steps in front of it
+    if (i == 200) scout.position = {12.0, 0.6};                    // and out of the way
+    RoverInputs in{s.pose, s.now, true, s.cert};
+    in.others = {scout};
+    in.certificate_final = true;
+    const auto cmd = rover.tick(in, 0.1);
+    waited = waited || rover.reason() == "waiting for an agent to clear the way";
+    const auto next = control::predict_unicycle(s.pose, cmd.v, cmd.omega, 0.1);
+    ASSERT_TRUE(s.cert->shield->contains_capsule(s.pose.p, next.p));
+    ASSERT_TRUE(
+        planning::clear_of({scout}, s.params.radius, s.pose.p, next.p, scout.max_speed * 0.1))
+        << "came within the agent's reach at step " << i;
+    closest = std::min(closest, (next.p - scout.position).norm() - s.params.radius - 0.2);
+    s.pose = next;
+    s.now += 0.1;
+  }
+  EXPECT_TRUE(rover.done()) << rover.reason();
+  EXPECT_TRUE(waited);
+  EXPECT_GT(rover.agent_waits(), 0);
+  EXPECT_GT(closest, 0.05);
+  RoverParams bad = params();
+  bad.agent_margin = -1;
+  EXPECT_THROW(RoverMission{bad}, core::ConfigError);
+}
+
 TEST(RoverMission, WaitsPlansDrivesHoldsResumes) {
   Sim s;
   s.params = params();

@@ -234,6 +234,39 @@ TEST(World, IntegratesCommandsAndTrapsOnUnsafeTerrain) {
 
 // Whole steps: a point agent that steps over a thin soft band in one period, both end points on
 // good ground, is unsafe (an end-point check would not see it).
+// Contacts: two bodies that pass through each other mid-period are caught (their end points are
+// far apart), bodies that keep apart are not, and the closest approach is reported.
+TEST(World, CountsContactsBetweenBodiesAtEqualTimes) {
+  auto field = std::make_shared<FeatureField>(1500.0, std::vector<FeatureField::Bump>{},
+                                              std::vector<FeatureField::Ridge>{},
+                                              Rect{{-10, -10}, {10, 10}});
+  AgentSpec a;
+  a.start = {-1, 0};
+  a.max_speed = 5.0;
+  a.body_radius = 0.2;
+  AgentSpec b;
+  b.name = "rover";
+  b.start = {1, 0.1};
+  b.max_speed = 5.0;
+  b.radius = 0.25;  // body_radius unset: the terrain radius counts
+  World w(field, 1000.0, {a, b});
+  EXPECT_DOUBLE_EQ(w.spec(1).contact_radius(), 0.25);
+  // Head-on, crossing within one period: at t = 0.5 they are 0.1 m apart (< 0.45).
+  w.command_velocity(0, {2.0, 0.0});
+  w.command_velocity(1, {-2.0, 0.0});
+  w.step(1.0);
+  EXPECT_EQ(w.contacts(), 1);
+  EXPECT_LT(w.closest_approach(), -0.3);
+  // Apart and parallel: no more contacts.
+  World far(field, 1000.0, {a, b});
+  far.command_velocity(0, {0.0, 1.0});
+  far.command_velocity(1, {0.0, 1.0});
+  for (int i = 0; i < 5; ++i) far.step(0.5);
+  EXPECT_EQ(far.contacts(), 0);
+  // Less the slack of the sampled test: (0.5 + 0.5) / 64 per period of these motions.
+  EXPECT_NEAR(far.closest_approach(), std::hypot(2.0, 0.1) - 0.45 - 1.0 / 64, 1e-9);
+}
+
 TEST(World, AStepAcrossAThinSoftBandIsUnsafe) {
   auto field = std::make_shared<FeatureField>(
       1500.0, std::vector<FeatureField::Bump>{},

@@ -4,6 +4,7 @@
 /// injected time by World::step(dt).
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -45,6 +46,11 @@ struct AgentSpec {
   double max_speed = 0.5;      ///< m/s, > 0
   double max_turn_rate = 1.0;  ///< rad/s, > 0 (unicycle)
   double radius = 0.0;         ///< body radius, metres, >= 0 (0: a point)
+  /// Radius of the body for contacts with other agents, metres, >= 0; negative: `radius`. (A
+  /// legged scout's terrain safety is judged at its point, the paper's model; its body still
+  /// has an extent that another agent must not touch.)
+  double body_radius = -1.0;
+  double contact_radius() const { return body_radius >= 0.0 ? body_radius : radius; }
 };
 
 /// The motion of a point over one period: the segment a -> b, or (when `arc`) the circular arc
@@ -102,9 +108,16 @@ class World {
 
   /// Integrates every agent over dt seconds (exact for constant commands: a segment for point
   /// agents, a circular arc for unicycles), then counts an unsafe step for each agent whose body
-  /// disc, swept along that whole motion, touches f < h (swept_below), and traps it. Commands
-  /// persist.
+  /// disc, swept along that whole motion, touches f < h (swept_below), and traps it. Then counts
+  /// a contact for every pair of agents whose body discs (contact_radius) overlap at some instant
+  /// of the period: the distance of the two motions at equal times, sampled at 33 instants, less
+  /// the most the pair can close between samples (the sum of the motions' lengths / 64). Commands
+  /// persist. O(agents² + agents x swept_below).
   void step(double dt);
+  /// Periods in which some pair of agents was in contact, and the closest distance between two
+  /// agents' bodies seen so far (metres; negative: overlap; +inf with one agent).
+  std::int64_t contacts() const { return contacts_; }
+  double closest_approach() const { return closest_; }
 
   core::SimTime now() const { return now_; }
   double now_seconds() const { return static_cast<double>(now_) * 1e-9; }
@@ -124,6 +137,8 @@ class World {
   std::vector<core::Vec2> velocity_;
   std::vector<double> v_, omega_;
   core::SimTime now_ = 0;
+  std::int64_t contacts_ = 0;
+  double closest_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace saegt::sim

@@ -32,6 +32,13 @@ struct Pose2 {
   double theta = 0.0;  ///< rad, counter-clockwise from +x
 };
 
+/// Another agent as an obstacle: a disc of `radius` at `position` that moves at most `max_speed`.
+struct AgentDisc {
+  Vec2 position;
+  double radius = 0.0;     ///< m, >= 0
+  double max_speed = 0.0;  ///< m/s, >= 0
+};
+
 /// An open chain of points (a path), metres.
 using Polyline = std::vector<Vec2>;
 /// A closed chain of points, the closing edge implicit (a polygon boundary), metres.

@@ -79,6 +79,10 @@ class Explorer {
 
   /// Lines 5-10 for t = t() + 1. Returns the subgoal x_t (nullopt: no frontier).
   const std::optional<Subgoal>& advance();
+  /// Continues towards another goal (a mission's next waypoint): the safe set, the GP and the
+  /// frontier are goal-independent; only the subgoal choice (lines 8-10) changes, and the current
+  /// subgoal is chosen again for the new goal. O(grid cells + |G| log |G|).
+  void set_goal(std::optional<core::Vec2> goal);
 
   /// Lines 12-14: adds a batch (possibly empty) of measurements observed in one step. Degenerate
   /// measurements (see GpMap::add) are skipped and counted; the result names the first.

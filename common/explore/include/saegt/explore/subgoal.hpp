@@ -39,6 +39,10 @@ class SubgoalSelector {
   /// Applies the last step's frontier additions/removals and width changes.
   void sync(const safety::SafetyMap& safety);
 
+  /// Switches to another goal (a mission with waypoints): re-keys the whole of G_t from
+  /// `safety`. O(grid cells + |G| log |G|).
+  void set_goal(std::optional<core::Vec2> goal, const safety::SafetyMap& safety);
+
   /// Lines 8-10 on the current G_t.
   std::optional<Subgoal> select(const safety::SafetyMap& safety) const;
 

@@ -23,6 +23,7 @@ struct RoverTick {
   bool scout_alive = true;            ///< the simulator hears the scout (false: HOLD)
   bool scout_current = false;         ///< the scout answered this tick: its certificate is current
   bool scout_finished = false;        ///< the scout is done: its certificate is final
+  std::vector<core::AgentDisc> others = {};  ///< the other agents at the start of the period
 };
 
 /// A change of the rover's state in one period (for the receiver's events).

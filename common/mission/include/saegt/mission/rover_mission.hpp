@@ -12,6 +12,13 @@
 ///   and its plan is shorter than the rest of the current one by `replan_gain`, or when the rover
 ///   has deviated from its path by more than `max_deviation`.
 /// - Following: control::PathTracker, shielded against the current certificate.
+/// - Other agents: the planner keeps the footprint (radius + margin) `agent_margin` clear of every
+///   other agent's body where it stands when the plan is made; the shield keeps the bare footprint,
+///   swept over the period, clear of every body grown by its speed limit x dt, so no motion of the
+///   other agent within its limits can touch the rover during the period. When an agent blocks the
+///   way the rover stands ("waiting for an agent to clear the way") and, after
+///   `replan_interval_s`, plans around it; a plan that no path around the agents allows
+///   (NO_VALID_PATH with agents) is retried every `replan_interval_s`.
 /// No I/O and no clock: the owner calls tick() every control period with the rover's pose, sim
 /// time and what it knows about the scout. The in-process runner and the DDS rover share it.
 
@@ -40,6 +47,10 @@ struct RoverParams {
   double replan_gain = 0.05;       ///< relative shortening that justifies a new plan, in [0, 1)
   double max_deviation = 0.15;     ///< m from the path before replanning, > 0
   double stale_after_s = 10.0;     ///< sim seconds without a new certificate before HOLD, > 0
+  /// Gap the planner keeps to other agents' bodies (beyond the footprint and its margin), m, >= 0.
+  /// The shield keeps the bare footprint clear of every body grown by the distance it can move in
+  /// one period.
+  double agent_margin = 0.1;
   /// The planner: InformedRRT*, 0.5 s, at most 3000 iterations (reproducible when the iteration
   /// bound comes first).
   planning::PlannerParams planner = [] {
@@ -83,6 +94,8 @@ struct RoverInputs {
   /// Sim time at which the scout last confirmed that its newest certificate is current (its
   /// status says so); NaN: the certificate's arrival time. Stale after `stale_after_s` of it.
   double confirmed_s = std::numeric_limits<double>::quiet_NaN();
+  /// The other agents at the start of the period (obstacles for the planner and the shield).
+  std::vector<core::AgentDisc> others = {};
 };
 
 /// One period's output.
@@ -111,6 +124,8 @@ class RoverMission {
   int replans() const { return replans_; }
   int holds() const { return holds_; }
   long shielded_periods() const { return shielded_; }
+  /// Periods the rover stood because another agent was in its way.
+  long agent_waits() const { return agent_waits_; }
   const RoverParams& params() const { return params_; }
 
  private:
@@ -129,6 +144,9 @@ class RoverMission {
   planning::PlanStatus last_status_ = planning::PlanStatus::kTimeout;
   int plans_ = 0, replans_ = 0, holds_ = 0;
   long shielded_ = 0;
+  long agent_waits_ = 0;
+  double blocked_since_s_ = -1.0;  // sim time since which an agent blocks the rover (-1: none)
+  std::vector<core::AgentDisc> others_;
 };
 
 }  // namespace saegt::mission

@@ -21,10 +21,11 @@ namespace saegt::mission {
 /// What the simulator tells the scout at lockstep tick `tick` (0 = before the first period).
 struct ScoutTick {
   std::uint64_t tick = 0;
-  core::Vec2 position;                    ///< m, where the scout stands
-  double now_s = 0.0;                     ///< sim time, s
-  std::vector<gp::Measurement> readings;  ///< taken at `position` (asked for by the last answer)
-  bool bootstrap = false;                 ///< the readings are the bootstrap batch (tick 0)
+  core::Vec2 position;                       ///< m, where the scout stands
+  double now_s = 0.0;                        ///< sim time, s
+  std::vector<gp::Measurement> readings;     ///< taken at `position` (asked for by the last answer)
+  bool bootstrap = false;                    ///< the readings are the bootstrap batch (tick 0)
+  std::vector<core::AgentDisc> others = {};  ///< the other agents at the start of the period
 };
 
 /// The scout's answer for one tick: a velocity for one control period.
@@ -53,7 +54,10 @@ class ScoutAgent {
              const std::vector<core::CellIndex>& initial_safe, core::Vec2 start, double dt);
 
   /// One control period. Tick 0's readings, when `bootstrap`, are observed as the bootstrap
-  /// batch. Cost: one ScoutMission::tick.
+  /// batch. Yielding: when the period's step would bring the scout's body (body_radius) closer to
+  /// another agent than that agent's body grown by its speed limit x dt (+1 cm), the scout stands
+  /// this period instead (counted by yields()); the mission's state does not depend on it, so a
+  /// replay without the other agents rebuilds the same state. Cost: one ScoutMission::tick.
   ScoutAnswer step(const ScoutTick& tick);
 
   /// Replays ticks 0..n-1 of `history` (deterministic: the same inputs give the same state),
@@ -63,6 +67,8 @@ class ScoutAgent {
   std::optional<std::string> replay(const ScoutHistory& history);
 
   const ScoutMission& mission() const { return mission_; }
+  /// Periods the scout stood for another agent.
+  long yields() const { return yields_; }
   std::uint64_t certificate_seq() const { return certificate_seq_; }
   /// The tick it expects next.
   std::uint64_t next_tick() const { return next_tick_; }
@@ -77,6 +83,7 @@ class ScoutAgent {
 
   core::Grid grid_;
   double dt_;
+  long yields_ = 0;
   ScoutMission mission_;
   std::uint64_t certificate_seq_ = 0, next_tick_ = 0;
   std::vector<double> step_ms_;

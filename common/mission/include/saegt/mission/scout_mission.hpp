@@ -45,10 +45,17 @@ struct ScoutParams {
   double footstep_length = 0.3;  ///< metres between footstep readings, > 0
   double speed = 0.5;            ///< m/s, > 0 (the scout's speed limit)
   double goal_tolerance = 0.05;  ///< metres; the goal is reached within it, >= 0
+  /// The scout's body radius for other agents, metres, >= 0 (ScoutAgent keeps it clear of them).
+  double body_radius = 0.2;
   /// Metres; > 0: the goal counts as reached only once a disc of this radius around it lies in
   /// the certified polygon (sampled at 32 points of the circle widened by half a cell), so that
   /// a rover of that footprint can stand there; until then the scout keeps exploring around it.
   double goal_clearance = 0.0;
+  /// Points visited in order before explorer.goal (metres), each reached like the goal (within
+  /// goal_tolerance, its goal_clearance disc certified); the explorer then turns to the next
+  /// (Explorer::set_goal). A scout that certifies a rover's goal as a waypoint and then walks on
+  /// to a lookout parks out of the rover's way.
+  std::vector<core::Vec2> waypoints;
   int max_iterations = 1000;  ///< Algorithm 1 iterations (subgoal visits), >= 1
   Controller controller =
       Controller::kDiffeomorphic;    ///< how the scout moves between sampling points
@@ -146,6 +153,12 @@ class ScoutMission {
   safety::Certificate certificate_;
   planning::CertifiedPathPlanner planner_;
   Outcome outcome_ = Outcome::kRunning;
+  std::size_t waypoint_ = 0;  // the next waypoint (== waypoints.size(): the goal)
+  std::optional<core::Vec2> current_goal() const {
+    return waypoint_ < params_.waypoints.size()
+               ? std::optional<core::Vec2>(params_.waypoints[waypoint_])
+               : params_.explorer.goal;
+  }
   enum class Phase { kPlan, kMove, kMeasure } phase_ = Phase::kPlan;
   std::vector<gp::Measurement> batch_;
   std::vector<core::Vec2> path_;

@@ -35,6 +35,7 @@
 
 #include "saegt/core/types.hpp"
 #include "saegt/planning/footprint_region.hpp"
+#include "saegt/planning/shortest_path.hpp"
 
 namespace saegt::planning {
 
@@ -80,6 +81,10 @@ using core::Pose2;
 struct PlanRequest {
   Pose2 start;
   Pose2 goal;
+  /// Discs the footprint must keep clear of besides the region's boundary (other agents, already
+  /// grown by whatever margin the caller wants): the footprint centre keeps radius + the region's
+  /// footprint radius from each centre.
+  std::vector<core::AgentDisc> obstacles = {};
 };
 
 /// The answer.

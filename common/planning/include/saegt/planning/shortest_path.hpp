@@ -23,6 +23,9 @@
 ///   shorter by at least the arc between them replaces it; A* with the Euclidean distance to the
 ///   goal (consistent) returns the first goal state popped.
 ///
+/// Disc obstacles (other agents) add circles of radius footprint + disc radius + clearance, wrapped
+/// either way with no cone; every piece must keep clear of them too.
+///
 /// With a turning radius the same search yields a curvature-bounded, forward-only path (see
 /// ShortestPathParams::turning_radius).
 ///
@@ -61,6 +64,12 @@ struct ShortestPathParams {
   void validate() const;
 };
 
+/// Whether the footprint of `region` swept along [a, b] keeps clear of every disc of
+/// `obstacles` (distance from the segment to the centre >= footprint radius + disc radius +
+/// `extra`). O(obstacles).
+bool clear_of(const std::vector<core::AgentDisc>& obstacles, double footprint_radius, core::Vec2 a,
+              core::Vec2 b, double extra = 0.0);
+
 /// The answer of shortest_path().
 struct ShortestPath {
   bool found = false;
@@ -74,6 +83,7 @@ struct ShortestPath {
 /// footprints in the same polygon; otherwise `found` is false). @throws core::ConfigError for
 /// invalid parameters.
 ShortestPath shortest_path(const FootprintRegion& region, core::Vec2 start, core::Vec2 goal,
-                           const ShortestPathParams& params = {});
+                           const ShortestPathParams& params = {},
+                           const std::vector<core::AgentDisc>& obstacles = {});
 
 }  // namespace saegt::planning
