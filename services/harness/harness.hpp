@@ -90,7 +90,6 @@ struct RoverReport {
   std::string state, reason, last_plan_status;
   int plans = 0, replans = 0, holds = 0;
   long shielded_periods = 0;
-  long agent_waits = -1;  ///< periods it stood for another agent (-1: not reported)
 };
 
 class RoverEndpoint {

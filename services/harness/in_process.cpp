@@ -42,7 +42,6 @@ record::ScoutSummary InProcessScout::summary() {
   sc.outcome = mission::to_string(m.outcome());
   sc.iterations = m.iterations();
   sc.time_steps = m.explorer().t();
-  sc.yields = agent_.yields();
   sc.measurements = static_cast<long>(m.explorer().measurements());
   sc.safe.assign(static_cast<std::size_t>(grid_.size()), 0);
   for (core::CellIndex k : m.explorer().safety().safe_cells()) sc.safe[k] = 1;
@@ -105,7 +104,6 @@ RoverReport rover_report(const mission::RoverMission& rover) {
   rep.replans = rover.replans();
   rep.holds = rover.holds();
   rep.shielded_periods = rover.shielded_periods();
-  rep.agent_waits = rover.agent_waits();
   rep.last_plan_status = rover.plans() == 0 ? "NONE" : planning::to_string(rover.last_status());
   return rep;
 }

@@ -115,7 +115,6 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
   }
   if (sim.unsafe_steps > s.pass.max_unsafe_steps) fail("unsafe steps");
   r.metrics["contacts"] = sim.contacts;
-  if (scout.yields >= 0) r.metrics["scout_yields"] = scout.yields;
   if (std::isfinite(sim.closest_approach_m)) {
     r.metrics["closest_approach_m"] = sim.closest_approach_m;
   }
@@ -149,7 +148,6 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
     r.metrics["replans"] = rover->replans;
     r.metrics["holds"] = rover->holds;
     r.metrics["rover_shielded_periods"] = rover->shielded_periods;
-    if (rover->agent_waits >= 0) r.metrics["rover_agent_waits"] = rover->agent_waits;
     r.metrics["rover_last_plan_status"] = rover->last_plan_status;
     if (s.pass.rover_reached_goal && !rover->reached_goal) {
       fail("the rover did not reach its goal (" + rover->state +

@@ -42,7 +42,6 @@ struct ScoutSummary {
   bool reached_goal = false;
   int iterations = 0;
   int time_steps = 0;
-  long yields = -1;  ///< periods the scout stood for another agent (-1: not reported)
   long measurements = 0;
   std::vector<std::uint8_t> safe;  ///< S_t at the end
   long shield_activations = 0;
@@ -85,7 +84,6 @@ struct RoverSummary {
   double speed = 0.0;          ///< the rover's speed limit, m/s
   int plans = 0, replans = 0, holds = 0;
   long shielded_periods = 0;
-  long agent_waits = -1;  ///< periods it stood for another agent (-1: not reported)
   std::string last_plan_status;
 };
 

@@ -401,7 +401,7 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   if (auto rv = root.find("rover")) {
     rv->expect_map({"start", "heading", "goal", "radius", "margin", "speed", "turn_rate",
                     "turning_radius", "planner", "plan_time", "plan_iterations", "approach_nearest",
-                    "stale_after", "goal_tolerance", "lookahead"});
+                    "stale_after", "goal_tolerance", "lookahead", "agent_margin"});
     mission::RoverParams r;
     r.start = rv->at("start").point();
     if (!grid.cell_of(r.start)) rv->at("start").fail("a point inside the grid");
@@ -424,6 +424,7 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
       r.planner.turning_radius = r.tracker.turning_radius = v->number();
     }
     if (auto v = rv->find("lookahead")) r.tracker.lookahead = v->number();
+    if (auto v = rv->find("agent_margin")) r.agent_margin = v->number();
     if (auto v = rv->find("planner")) {
       r.planner.planner = planning::planner_from_string(v->choice(
           {"exact", "rrt_connect", "rrt_star", "informed_rrt_star", "prm_star", "bit_star"}));

@@ -167,10 +167,12 @@ TEST(MissionCli, ExitCodesAndBadScenarios) {
   std::ifstream rin(scenario_path("rover_escort"));
   const std::string rtext((std::istreambuf_iterator<char>(rin)), std::istreambuf_iterator<char>());
   const Case rover_cases[] = {
-      {"planner: informed_rrt_star", "planner: dubins", "rover.planner"},
-      {"radius: 0.2", "radius: -0.2", "rover.radius"},
-      {"radius: 0.2", "radius: 0.2\n  plan_time: 90", "rover.plan_time"},
-      {"radius: 0.2", "radius: 0.2\n  plan_iterations: -3", "rover.plan_iterations"},
+      {"planner: exact", "planner: dubins", "rover.planner"},
+      {"  radius: 0.2", "  radius: 0.2\n  agent_margin: -1", "rover.agent_margin"},
+      {"  radius: 0.2", "  radius: 0.2\n  lookahead: 0", "rover.lookahead"},
+      {"  radius: 0.2", "  radius: -0.2", "rover.radius"},
+      {"  radius: 0.2", "  radius: 0.2\n  plan_time: 90", "rover.plan_time"},
+      {"  radius: 0.2", "  radius: 0.2\n  plan_iterations: -3", "rover.plan_iterations"},
       {"speed: 0.4", "speed: fast", "rover.speed"},
       {"goal: [13.5, 6.0]\n  radius", "goal: [99.0, 6.0]\n  radius", "rover.goal"},
       {"stale_after: 10", "stale_afterwards: 10", "rover.stale_afterwards"},

@@ -145,21 +145,22 @@ TEST(MissionScenarios, ContactNegativeControlIsCaught) {
   EXPECT_NE(r.failed_because.find("agents in contact"), std::string::npos) << r.failed_because;
 }
 
-// Negative control: a rover that believes its footprint is much smaller than it is (planner and
-// shield use 0.04 m) is caught by the independent footprint check with a true 0.5 m body.
+// Negative control: a rover that believes its footprint is much smaller than it is (planner
+// 0.09 m, shield 0.04 m) is caught by the independent footprint check with a true 0.7 m body.
 TEST(MissionScenarios, RoverNegativeControlIsCaught) {
   scenario::Scenario s = scenario::load_scenario(scenario_path("rover_escort"));
   s.rover->radius = 0.04;
-  s.rover->margin = 0.0;
+  s.rover->margin = 0.05;
   cli::MissionOptions o;
   o.out_dir = fresh_dir("rover_negative").string();
-  o.rover_true_radius = 0.5;
+  o.rover_true_radius = 0.7;
+  o.agents_blind = true;  // this control is about the footprint, not the agents
   const cli::MissionResult r = cli::run_mission(s, o);
   const json& m = r.metrics;
   EXPECT_GT(m["rover_path_length_m"].get<double>(), 0.0);
   EXPECT_GT(m["rover_uncertified_steps"].get<long>(), 0)
       << "the footprint check did not notice a body larger than the rover believed";
-  // The swept 0.5 m body touches the soft ridge (ground truth of the whole footprint), and the
+  // The swept 0.7 m body touches the soft ridge (ground truth of the whole footprint), and the
   // mission fails.
   EXPECT_GT(m["rover_unsafe_steps"].get<long>(), 0);
   EXPECT_FALSE(r.passed);

@@ -108,7 +108,10 @@ bool RoverMission::try_plan(const core::Pose2& pose, bool replan) {
   }
   planning::PlanRequest request{{pose.p, pose.theta}, {*goal, 0.0}, {}};
   for (auto o : others_) {
-    o.radius += params_.agent_margin;
+    // The agent grown by agent_margin; when the rover already stands closer than that (it came
+    // close), only as large as leaves the rover's own footprint free, so that the plan starts.
+    const double room = (o.position - pose.p).norm() - params_.radius - params_.margin - 1e-3;
+    o.radius = std::max(0.0, std::min(o.radius + params_.agent_margin, room));
     request.obstacles.push_back(o);
   }
   const planning::PlanResult r = planner_.plan(cert_->region, request);
@@ -199,8 +202,16 @@ RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
   const control::TrackerCommand c = tracker_.step(in.pose, dt, [&](Vec2 a, Vec2 b, double extra) {
     if (!region->contains_capsule(a, b, extra)) return false;
     if (planning::clear_of(grown, params_.radius, a, b, extra)) return true;
-    agent_blocked = true;
-    return false;
+    // Already within an agent's reach (it came close): only motions that do not approach it.
+    for (const auto& o : grown) {
+      if (planning::clear_of({o}, params_.radius, a, b, extra)) continue;
+      const double now = (o.position - a).norm();
+      if (!planning::clear_of({{o.position, 0.0, 0.0}}, 0.0, a, b, now - 1e-9)) {
+        agent_blocked = true;
+        return false;
+      }
+    }
+    return true;
   });
   if (c.shielded) ++shielded_;
   if (agent_blocked && c.v == 0.0) {

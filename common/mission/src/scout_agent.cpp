@@ -74,7 +74,9 @@ ScoutAnswer ScoutAgent::step(const ScoutTick& tick) {
       const double t =
           std::clamp(((o.position - a0).x * ab.x + (o.position - a0).y * ab.y) / l2, 0.0, 1.0);
       const double gap = mission_.params().body_radius + o.radius + o.max_speed * dt_ + 0.01;
-      if ((o.position - (a0 + ab * t)).norm() < gap) {
+      const double closest = (o.position - (a0 + ab * t)).norm();
+      // Within the gap already (e.g. landed side by side): only steps that do not approach.
+      if (closest < gap && closest < (o.position - a0).norm() - 1e-12) {
         a.velocity = {0.0, 0.0};
         ++yields_;
         break;
