@@ -292,7 +292,10 @@ void Diffeomorphism::add_obstacle(const std::vector<ConvexPolygon>& pieces, cons
           const double nd = dot(h.n, d);
           if (nd < 0) t_exit = std::min(t_exit, -h(start) / nd);
         }
-        SAEGT_DEMAND(std::isfinite(t_exit));
+        // No exit along the ray (degenerate pieces, e.g. of a polygon that is not on the cell
+        // lattice): not constructible, the caller falls back.
+        SAEGT_THROW_UNLESS(std::isfinite(t_exit), "diffeo.pieces", "a child piece with no exit",
+                           "convex pieces whose centre ray leaves the parent");
         node.c = (m + (start + d * t_exit)) * 0.5;
       }
       ConvexPolygon aug{v0, node.c};
