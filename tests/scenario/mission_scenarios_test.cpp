@@ -95,6 +95,8 @@ TEST(MissionScenarios, RoverEscortReachesTheGoalSafely) {
     // The two bodies never touched (the simulator's count), and kept apart by some margin.
     EXPECT_EQ(m["contacts"], 0);
     EXPECT_GT(m["closest_approach_m"].get<double>(), 0.0);
+    // It follows the exact plan by curvature, rotating in place only at the start.
+    EXPECT_LE(m["rover_time_ratio"].get<double>(), 1.2) << m.dump(2);
     // The trace has rows for both agents.
     std::ifstream f(dir / "trace.csv");
     std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());

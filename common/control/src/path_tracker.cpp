@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "saegt/core/error.hpp"
 #include "saegt/core/format.hpp"
@@ -21,6 +22,7 @@ void TrackerParams::validate() const {
   positive(heading_gain, "rover.heading_gain", "1/s");
   positive(waypoint_tolerance, "rover.waypoint_tolerance", "m");
   positive(lookahead, "rover.lookahead", "m");
+  positive(rotate_to_heading, "rover.rotate_to_heading", "rad");
   SAEGT_THROW_UNLESS(std::isfinite(turning_radius) && turning_radius >= 0.0, "rover.turning_radius",
                      core::format_number(turning_radius), "finite metres >= 0 (0: turn in place)");
 }
@@ -42,8 +44,10 @@ PathTracker::PathTracker(const TrackerParams& params) : params_(params) {
   params_.validate();
 }
 
-void PathTracker::set_path(std::vector<Vec2> path) {
+void PathTracker::set_path(std::vector<Vec2> path, bool smooth) {
   path_ = std::move(path);
+  smooth_ = smooth;
+  rotating_ = false;
   next_ = path_.size() > 1 ? 1 : path_.size();
 }
 
@@ -69,8 +73,8 @@ double PathTracker::remaining(Vec2 p) const {
 }
 
 TrackerCommand PathTracker::step(const Pose2& pose, double dt, const MotionCheck& check) {
-  return params_.turning_radius > 0.0 ? step_curvature(pose, dt, check)
-                                      : step_turn_in_place(pose, dt, check);
+  return params_.turning_radius > 0.0 || smooth_ ? step_curvature(pose, dt, check)
+                                                 : step_turn_in_place(pose, dt, check);
 }
 
 namespace {
@@ -136,7 +140,18 @@ TrackerCommand PathTracker::step_curvature(const Pose2& pose, double dt, const M
   const Vec2 to = carrot - pose.p;
   const double l = to.norm();
   const double alpha = std::remainder(std::atan2(to.y, to.x) - pose.theta, 2 * M_PI);
-  const double kmax = 1.0 / params_.turning_radius;
+  if (params_.turning_radius == 0.0) {
+    // A rover that turns in place: once the carrot is more than rotate_to_heading off, rotate
+    // in place (never moves the footprint) until it is within heading_tolerance.
+    if (std::abs(alpha) > params_.rotate_to_heading) rotating_ = true;
+    if (rotating_ && std::abs(alpha) <= params_.heading_tolerance) rotating_ = false;
+    if (rotating_) {
+      c.omega = std::clamp(alpha / dt, -params_.turn_rate, params_.turn_rate);
+      return c;
+    }
+  }
+  const double kmax = params_.turning_radius > 0.0 ? 1.0 / params_.turning_radius
+                                                   : std::numeric_limits<double>::infinity();
   double kappa = l > 1e-9 ? 2.0 * std::sin(alpha) / l : 0.0;
   if (std::abs(alpha) > M_PI / 2) kappa = alpha > 0 ? kmax : -kmax;  // carrot behind: turn hard
   kappa = std::clamp(kappa, -kmax, kmax);

@@ -127,7 +127,7 @@ bool RoverMission::try_plan(const core::Pose2& pose, bool replan) {
   }
   std::vector<Vec2> path;
   for (const auto& q : r.path) path.push_back(q.p);
-  tracker_.set_path(std::move(path));
+  tracker_.set_path(std::move(path), r.used == planning::PlannerKind::kExact);
   plan_seq_ = cert_->seq;
   if (replan) ++replans_;
   reason_.clear();

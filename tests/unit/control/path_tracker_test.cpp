@@ -101,6 +101,55 @@ TEST(PathTracker, CurvatureModeFollowsTangentsAndArcsExactly) {
   EXPECT_LT(time, 1.02 * ideal + 0.1);
 }
 
+// A rover that turns in place, on the same smooth path (set_path(..., true)): it rotates in place
+// only at the start, where the path leaves 90 degrees from its heading (rotate-to-heading), then
+// follows the tangents and the arc by curvature, within 1 cm and 2 % of the ideal time after the
+// rotation; on a polyline with corners (smooth = false) it stops to turn at every corner.
+TEST(PathTracker, SmoothPathsAreFollowedByCurvatureWithoutATurningRadius) {
+  TrackerParams p;
+  p.speed = 0.4;
+  p.turn_rate = 1.0;
+  std::vector<Vec2> path{{0, 0}, {2, 0}};
+  const double rho = 0.5, step = M_PI / 2 / 16;
+  const Vec2 centre{2, rho};
+  for (int i = 0; i < 16; ++i) {
+    const double a = -M_PI / 2 + (i + 0.5) * step;
+    path.push_back(centre + Vec2{rho / std::cos(step / 2) * std::cos(a),
+                                 rho / std::cos(step / 2) * std::sin(a)});
+  }
+  path.push_back({2 + rho, rho});
+  path.push_back({2 + rho, rho + 2});
+  const auto always = [](Vec2, Vec2, double) { return true; };
+  for (bool smooth : {true, false}) {
+    SCOPED_TRACE(smooth);
+    PathTracker t(p);
+    t.set_path(path, smooth);
+    Pose2 pose{{0, 0}, M_PI / 2};  // facing +y: 90 degrees off the first piece
+    double max_dev = 0.0, time_moving = 0.0;
+    int in_place = 0, steps = 0;
+    for (; steps < 3000; ++steps) {
+      const TrackerCommand c = t.step(pose, 0.1, always);
+      if (c.done) break;
+      max_dev = std::max(max_dev, t.deviation(pose.p));
+      if (c.v == 0.0 && c.omega != 0.0) {
+        ++in_place;
+      } else {
+        time_moving += 0.1;
+      }
+      pose = predict_unicycle(pose, c.v, c.omega, 0.1);
+    }
+    EXPECT_LT(steps, 3000);
+    EXPECT_LT((pose.p - path.back()).norm(), p.waypoint_tolerance + 1e-9);
+    if (smooth) {
+      EXPECT_LE(in_place, 16);  // the initial quarter turn, and nothing after it
+      EXPECT_LT(max_dev, 0.01);
+      EXPECT_LT(time_moving, 1.02 * core::polyline_length(path) / p.speed + 0.2);
+    } else {
+      EXPECT_GT(in_place, 16);  // it also stops at the arc's corners
+    }
+  }
+}
+
 // The curvature tracker's shield: it keeps the curvature and halves the speed, then stops; the
 // rover never crosses the wall.
 TEST(PathTracker, CurvatureModeShieldStopsBeforeAWall) {

@@ -37,6 +37,9 @@ struct TrackerParams {
   /// m; > 0: curvature following with curvature at most 1 / turning_radius, >= 0
   double turning_radius = 0.0;
   double lookahead = 0.2;  ///< m, the pure-pursuit carrot distance, > 0
+  /// rad: a rover without a turning radius that follows a smooth path starts rotating in place
+  /// when the carrot is farther than this from its heading (until within heading_tolerance), > 0
+  double rotate_to_heading = 0.785;
   /// @throws core::ConfigError naming `rover.<field>`.
   void validate() const;
 };
@@ -63,8 +66,12 @@ class PathTracker {
  public:
   /// @throws core::ConfigError for invalid parameters.
   explicit PathTracker(const TrackerParams& params);
-  /// Starts following `path` (its first point is normally the rover's position).
-  void set_path(std::vector<core::Vec2> path);
+  /// Starts following `path` (its first point is normally the rover's position). `smooth`: the
+  /// path is G1 (tangents and arcs, as the exact planner's), so a rover that turns in place
+  /// follows it by curvature too, rotating in place only where the path leaves at more than
+  /// `rotate_to_heading` from its heading (Nav2's rotate-to-heading); otherwise (polylines with
+  /// corners) it turns in place at every waypoint.
+  void set_path(std::vector<core::Vec2> path, bool smooth = false);
   void clear() {
     path_.clear();
     next_ = 0;
@@ -85,6 +92,8 @@ class PathTracker {
 
   TrackerParams params_;
   std::vector<core::Vec2> path_;
+  bool smooth_ = false;    // set_path's flag
+  bool rotating_ = false;  // rotating in place towards the carrot (smooth path, no radius)
   std::size_t next_ = 0;  // the waypoint being approached (curvature mode: the end of the piece
                           // holding the rover's projection)
 };
