@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "codec.hpp"
+#include "intake.hpp"
 
 namespace saegt::transport {
 namespace {
@@ -90,6 +93,32 @@ TEST(Codec, RoverTickRoundTrips) {
   EXPECT_TRUE(d.scout_alive);
   EXPECT_FALSE(d.scout_current);
   EXPECT_TRUE(d.scout_finished);
+}
+
+// The other agents ride on every tick; a tick whose discs are not finite, or have a negative
+// radius or speed, is refused by the intake check (naming others[i]) before anything uses it.
+TEST(Codec, OtherAgentsRoundTripAndBadDiscsAreRefused) {
+  mission::RoverTick t;
+  t.pose = {{3.0, 4.0}, 0.5};
+  t.others = {{{1.0, 2.0}, 0.2, 0.5}, {{5.0, 6.0}, 0.3, 0.0}};
+  msg::AgentState st = encode_rover_tick("rover", "m", t);
+  const mission::RoverTick d = decode_rover_tick(st);
+  ASSERT_EQ(d.others.size(), 2u);
+  EXPECT_EQ(d.others[1].position.y, 6.0);
+  EXPECT_EQ(d.others[0].radius, 0.2);
+  EXPECT_EQ(d.others[0].max_speed, 0.5);
+  const core::Grid grid(core::GridParams{10, 10, 1.0, {0.0, 0.0}});
+  EXPECT_FALSE(invalid_state(st, grid).has_value());
+  st.others()[1].radius(-0.1);
+  ASSERT_TRUE(invalid_state(st, grid).has_value());
+  EXPECT_NE(invalid_state(st, grid)->find("others[1]"), std::string::npos);
+  st.others()[1].radius(0.3);
+  st.others()[0].x(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_TRUE(invalid_state(st, grid).has_value());
+  mission::ScoutTick s;
+  s.position = {2.0, 2.0};
+  s.others = t.others;
+  EXPECT_EQ(decode_scout_tick(encode_scout_tick("scout", "m", s).state, nullptr).others.size(), 2u);
 }
 
 TEST(Codec, AnswersRoundTrip) {
