@@ -256,6 +256,8 @@ record::MissionResult MissionHarness::run(ScoutEndpoint& scout, RoverEndpoint* r
     rs.replans = rep.replans;
     rs.holds = rep.holds;
     rs.shielded_periods = rep.shielded_periods;
+    rs.agent_waits = rep.agent_waits;
+    rs.give_ways = rep.give_ways;
     rs.last_plan_status = rep.last_plan_status;
   }
   record::MissionResult r = record::evaluate(s_, sc, sim, rover_ ? &rs : nullptr);

@@ -90,6 +90,7 @@ struct RoverReport {
   std::string state, reason, last_plan_status;
   int plans = 0, replans = 0, holds = 0;
   long shielded_periods = 0;
+  long agent_waits = 0, give_ways = 0;
 };
 
 class RoverEndpoint {

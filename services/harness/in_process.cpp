@@ -48,6 +48,7 @@ record::ScoutSummary InProcessScout::summary() {
   sc.shield_activations = m.shield_activations();
   sc.controller_fallbacks = m.controller_fallbacks();
   sc.fallback_reasons = m.fallback_reasons();
+  sc.agent_waits = agent_.yields() + m.agent_waits();
   sc.step_ms_median = agent_.step_ms(0.5);
   sc.step_ms_p95 = agent_.step_ms(0.95);
   sc.step_ms_max = agent_.step_ms(1.0);
@@ -104,6 +105,8 @@ RoverReport rover_report(const mission::RoverMission& rover) {
   rep.replans = rover.replans();
   rep.holds = rover.holds();
   rep.shielded_periods = rover.shielded_periods();
+  rep.agent_waits = rover.agent_waits();
+  rep.give_ways = rover.give_ways();
   rep.last_plan_status = rover.plans() == 0 ? "NONE" : planning::to_string(rover.last_status());
   return rep;
 }

@@ -98,6 +98,7 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
       {"shield_activations", scout.shield_activations},
       {"controller_fallbacks", scout.controller_fallbacks},
       {"controller_fallback_reasons", scout.fallback_reasons},
+      {"agent_waits", scout.agent_waits},
       {"h", s.scout.explorer.safety.h},
       {"L", s.scout.explorer.safety.lipschitz},
       {"terrain_lipschitz_bound", s.terrain->lipschitz_bound()},
@@ -148,6 +149,8 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
     r.metrics["replans"] = rover->replans;
     r.metrics["holds"] = rover->holds;
     r.metrics["rover_shielded_periods"] = rover->shielded_periods;
+    r.metrics["rover_agent_waits"] = rover->agent_waits;
+    r.metrics["rover_give_ways"] = rover->give_ways;
     r.metrics["rover_last_plan_status"] = rover->last_plan_status;
     if (s.pass.rover_reached_goal && !rover->reached_goal) {
       fail("the rover did not reach its goal (" + rover->state +

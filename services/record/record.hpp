@@ -47,6 +47,7 @@ struct ScoutSummary {
   long shield_activations = 0;
   long controller_fallbacks = 0;
   std::map<std::string, long> fallback_reasons;
+  long agent_waits = 0;  ///< periods it stood for another agent (yields + waits)
   double step_ms_median = 0.0, step_ms_p95 = 0.0, step_ms_max = 0.0;
 };
 
@@ -84,6 +85,8 @@ struct RoverSummary {
   double speed = 0.0;          ///< the rover's speed limit, m/s
   int plans = 0, replans = 0, holds = 0;
   long shielded_periods = 0;
+  long agent_waits = 0;  ///< periods it stood for another agent
+  long give_ways = 0;    ///< times it backed out to let another agent pass
   std::string last_plan_status;
 };
 

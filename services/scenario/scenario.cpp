@@ -368,7 +368,14 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   }
 
   const Node sc = root.at("scout");
-  sc.expect_map({"start", "speed", "body_radius"});
+  sc.expect_map({"start", "speed", "body_radius", "agent_margin"});
+  if (auto v = sc.find("agent_margin")) {
+    s.scout.agent_margin = v->number();
+    if (!(std::isfinite(s.scout.agent_margin) && s.scout.agent_margin >= 0.0 &&
+          s.scout.agent_margin <= 5.0)) {
+      v->fail("metres in [0, 5]");
+    }
+  }
   if (auto v = sc.find("body_radius")) {
     s.scout_body_radius = s.scout.body_radius = v->number();
     if (!(std::isfinite(s.scout_body_radius) && s.scout_body_radius >= 0.0 &&

@@ -1,5 +1,6 @@
 #include "dds_agents.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -121,6 +122,18 @@ void DdsScout::publish_tick(const mission::ScoutTick& t) {
   published_ = t.tick;
   history_.positions.push_back(t.position);
   if (!t.readings.empty()) history_.readings[t.tick] = t.readings;
+  {  // the other agents, only when they changed
+    const auto last =
+        history_.others.empty() ? std::vector<core::AgentDisc>{} : history_.others.rbegin()->second;
+    const bool same = last.size() == t.others.size() &&
+                      std::equal(last.begin(), last.end(), t.others.begin(),
+                                 [](const core::AgentDisc& a, const core::AgentDisc& b) {
+                                   return a.position.x == b.position.x &&
+                                          a.position.y == b.position.y && a.radius == b.radius &&
+                                          a.max_speed == b.max_speed;
+                                 });
+    if (!same) history_.others[t.tick] = t.others;
+  }
   transport::ScoutTickMessages m = transport::encode_scout_tick(agent_, l_.mission_id, t);
   if (l_.world) {
     const auto& a = l_.world->state(0);
@@ -281,6 +294,7 @@ record::ScoutSummary DdsScout::summary() {
     sc.shield_activations = static_cast<long>(st.shield_activations());
     sc.controller_fallbacks = static_cast<long>(st.controller_fallbacks());
     sc.fallback_reasons = transport::decode_reasons(st.fallback_reasons());
+    sc.agent_waits = static_cast<long>(st.agent_waits());
     sc.step_ms_median = st.step_compute_ms_median();
     sc.step_ms_p95 = st.step_compute_ms_p95();
     sc.step_ms_max = st.step_compute_ms_max();
@@ -397,6 +411,8 @@ harness::RoverReport DdsRover::report() {
     rep.replans = static_cast<int>(status_->replans());
     rep.holds = static_cast<int>(status_->holds());
     rep.shielded_periods = static_cast<long>(status_->shield_activations());
+    rep.agent_waits = static_cast<long>(status_->agent_waits());
+    rep.give_ways = static_cast<long>(status_->give_ways());
   }
   rep.last_plan_status = plan_ ? transport::to_string(plan_->status()) : "";
   return rep;

@@ -183,6 +183,19 @@ msg::ScoutHistory encode_history(const std::string& agent, const std::string& mi
     for (const auto& r : rs) tr.readings().push_back(reading(r));
     m.readings().push_back(std::move(tr));
   }
+  for (const auto& [t, os] : h.others) {
+    msg::TickOthers to;
+    to.tick(t);
+    for (const auto& o : os) {
+      msg::AgentDisc d;
+      d.x(o.position.x);
+      d.y(o.position.y);
+      d.radius(o.radius);
+      d.max_speed(o.max_speed);
+      to.others().push_back(d);
+    }
+    m.others().push_back(std::move(to));
+  }
   return m;
 }
 
@@ -193,6 +206,11 @@ mission::ScoutHistory decode_history(const msg::ScoutHistory& m) {
   for (const auto& p : m.positions()) h.positions.push_back({p.x(), p.y()});
   for (const auto& t : m.readings()) {
     for (const auto& r : t.readings()) h.readings[t.tick()].push_back(measurement(r));
+  }
+  for (const auto& t : m.others()) {
+    auto& os = h.others[t.tick()];
+    os.clear();
+    for (const auto& d : t.others()) os.push_back({{d.x(), d.y()}, d.radius(), d.max_speed()});
   }
   return h;
 }
@@ -346,6 +364,7 @@ msg::MissionStatus encode_scout_status(const mission::ScoutAgent& agent, msg::Ag
   st.shield_activations(m.shield_activations());
   st.controller_fallbacks(m.controller_fallbacks());
   st.fallback_reasons(encode_reasons(m.fallback_reasons()));
+  st.agent_waits(static_cast<std::uint64_t>(agent.yields() + m.agent_waits()));
   st.step_compute_ms_median(agent.step_ms(0.5));
   st.step_compute_ms_p95(agent.step_ms(0.95));
   st.step_compute_ms_max(agent.step_ms(1.0));
@@ -361,6 +380,8 @@ msg::MissionStatus encode_rover_status(const mission::RoverMission& m, Vec2 posi
   st.plans(static_cast<std::uint32_t>(m.plans()));
   st.replans(static_cast<std::uint32_t>(m.replans()));
   st.holds(static_cast<std::uint32_t>(m.holds()));
+  st.agent_waits(static_cast<std::uint64_t>(m.agent_waits()));
+  st.give_ways(static_cast<std::uint32_t>(m.give_ways()));
   st.shield_activations(m.shielded_periods());
   st.x(position.x);
   st.y(position.y);

@@ -175,6 +175,8 @@ json to_json(const msg::MissionStatus& m) {
           {"plans", m.plans()},
           {"replans", m.replans()},
           {"holds", m.holds()},
+          {"agent_waits", m.agent_waits()},
+          {"give_ways", m.give_ways()},
           {"step_compute_ms",
            {{"median", num(m.step_compute_ms_median())},
             {"p95", num(m.step_compute_ms_p95())},

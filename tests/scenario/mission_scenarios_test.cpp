@@ -147,6 +147,40 @@ TEST(MissionScenarios, ContactNegativeControlIsCaught) {
   EXPECT_NE(r.failed_because.find("agents in contact"), std::string::npos) << r.failed_because;
 }
 
+// corridor_yield: the neck is too narrow for the rover to pass the scout, so the rover waits for
+// the scout to leave it: before entering (seed 7) or, having driven in when the scout comes back,
+// by giving way and backing out (seed 8). Both reach their goals, never touch, and stay certified.
+TEST(MissionScenarios, CorridorRoverWaitsForTheScoutToLeaveTheNeck) {
+  for (std::uint64_t seed : {7, 8}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const json m = expect_safe_success("corridor_yield", seed);
+    EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+    EXPECT_EQ(m["rover_unsafe_steps"], 0);
+    EXPECT_EQ(m["rover_uncertified_steps"], 0);
+    EXPECT_EQ(m["contacts"], 0);
+    EXPECT_GT(m["closest_approach_m"].get<double>(), 0.1);
+    EXPECT_GT(m["rover_agent_waits"].get<long>(), 0) << m.dump(2);
+    if (seed == 8) {
+      EXPECT_GE(m["rover_give_ways"].get<long>(), 1) << m.dump(2);
+    }
+    std::cout << "seed " << seed << ": rover waited " << m["rover_agent_waits"]
+              << " periods, gave way " << m["rover_give_ways"] << " times, scout waited "
+              << m["agent_waits"] << " periods, closest approach " << m["closest_approach_m"]
+              << " m\n";
+  }
+}
+
+// Negative control of corridor_yield: agents told of no one meet in the neck and touch.
+TEST(MissionScenarios, CorridorNegativeControlIsCaught) {
+  const scenario::Scenario s = scenario::load_scenario(scenario_path("corridor_yield"));
+  cli::MissionOptions o;
+  o.out_dir = fresh_dir("corridor_negative").string();
+  o.agents_blind = true;
+  const cli::MissionResult r = cli::run_mission(s, o);
+  EXPECT_GT(r.metrics["contacts"].get<long>(), 0) << r.metrics.dump(2);
+  EXPECT_FALSE(r.passed);
+}
+
 // Negative control: a rover that believes its footprint is much smaller than it is (planner
 // 0.09 m, shield 0.04 m) is caught by the independent footprint check with a true 0.7 m body.
 TEST(MissionScenarios, RoverNegativeControlIsCaught) {

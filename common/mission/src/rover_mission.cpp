@@ -117,8 +117,17 @@ bool RoverMission::try_plan(const core::Pose2& pose, bool replan) {
   const planning::PlanResult r = planner_.plan(cert_->region, request);
   last_status_ = r.status;
   ++plans_;
+  waiting_for_agent_ = false;
   if (!r) {
     reason_ = std::string("planning failed: ") + planning::to_string(r.status);
+    if (r.status == planning::PlanStatus::kNoValidPath && !request.obstacles.empty()) {
+      // Is it the agents? (Then it waits for them, retrying every replan_interval_s.)
+      request.obstacles.clear();
+      if (planner_.plan(cert_->region, request)) {
+        waiting_for_agent_ = true;
+        reason_ = "waiting for an agent to clear the way";
+      }
+    }
     return false;
   }
   if (replan && tracker_.active() &&
@@ -128,10 +137,26 @@ bool RoverMission::try_plan(const core::Pose2& pose, bool replan) {
   std::vector<Vec2> path;
   for (const auto& q : r.path) path.push_back(q.p);
   tracker_.set_path(std::move(path), r.used == planning::PlannerKind::kExact);
+  if (trail_.empty()) trail_ = {pose.p};
+  retreating_ = false;
   plan_seq_ = cert_->seq;
   if (replan) ++replans_;
   reason_.clear();
   return true;
+}
+
+// No way around an agent: back out along the way the rover came (driven, so certified then and
+// still: certificates only grow), then wait and plan again from there. Rovers that cannot turn
+// in place (turning_radius > 0) do not back out.
+void RoverMission::give_way(Vec2 position) {
+  if (params_.planner.turning_radius != 0.0 || trail_.size() < 2) return;
+  std::vector<Vec2> back(trail_.rbegin(), trail_.rend());
+  if ((back.front() - position).norm() > 1e-9) back.insert(back.begin(), position);
+  tracker_.set_path(std::move(back), false);
+  retreating_ = true;
+  ++give_ways_;
+  state_ = RoverState::kDrive;
+  reason_ = "giving way to an agent: backing out";
 }
 
 RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
@@ -170,14 +195,22 @@ RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
                        (last_status_ == planning::PlanStatus::kTimeout ||
                         (last_status_ == planning::PlanStatus::kNoValidPath && !others_.empty())) &&
                        in.now_s - last_replan_s_ >= params_.replan_interval_s;
-    if (considered_seq_ == cert_->seq && !retry) return {};
+    if (considered_seq_ == cert_->seq && !retry) {
+      if (waiting_for_agent_) ++agent_waits_;
+      return {};
+    }
     considered_seq_ = cert_->seq;
     last_replan_s_ = in.now_s;
     if (!try_plan(in.pose, false)) {
       state_ = RoverState::kWait;
-      return {};
+      // Stopped on the way by an agent it cannot get past: give way.
+      if (last_status_ == planning::PlanStatus::kNoValidPath && !others_.empty()) {
+        give_way(in.pose.p);
+      }
+      if (!tracker_.active()) return {};
+    } else {
+      state_ = RoverState::kDrive;
     }
-    state_ = RoverState::kDrive;
   } else if (tracker_.deviation(in.pose.p) > params_.max_deviation) {
     considered_seq_ = cert_->seq;
     last_replan_s_ = in.now_s;
@@ -197,7 +230,7 @@ RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
   // this period (plus 1 cm for the simulator's sampled contact test).
   const auto region = cert_->shield;
   std::vector<core::AgentDisc> grown = others_;
-  for (auto& o : grown) o.radius += o.max_speed * dt + 0.01;
+  for (auto& o : grown) o.radius += o.max_speed * dt + 0.01 + params_.agent_margin;
   bool agent_blocked = false;
   const control::TrackerCommand c = tracker_.step(in.pose, dt, [&](Vec2 a, Vec2 b, double extra) {
     if (!region->contains_capsule(a, b, extra)) return false;
@@ -223,8 +256,16 @@ RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
       // Plan around the agent where it stands now.
       last_replan_s_ = in.now_s;
       blocked_since_s_ = -1.0;
+      const bool was_retreating = retreating_;
+      // Blocked again where the last plan around an agent started: that way past it is not
+      // open either (the agent keeps standing in it), so it counts as no way around.
+      const bool again = blocked_plan_at_ && (in.pose.p - *blocked_plan_at_).norm() < 0.05;
+      blocked_plan_at_ = in.pose.p;
       tracker_.clear();
-      if (!try_plan(in.pose, false)) state_ = RoverState::kWait;
+      if (again || !try_plan(in.pose, false)) {
+        state_ = RoverState::kWait;
+        if (!was_retreating) give_way(in.pose.p);
+      }
       ++replans_;
     }
     return {};
@@ -233,9 +274,18 @@ RoverCommand RoverMission::tick(const RoverInputs& in, double dt) {
   if (c.done) {
     tracker_.clear();
     state_ = RoverState::kWait;
-    reason_ = "at the certified point nearest to the goal";
-    considered_seq_ = cert_->seq;  // plan again once the certificate changes
+    reason_ = retreating_ ? "gave way to an agent: waiting for a way past it"
+                          : "at the certified point nearest to the goal";
+    // Plan again once the certificate changes, or (after giving way) at once and then every
+    // replan_interval_s while the agent still blocks.
+    considered_seq_ = retreating_ ? 0 : cert_->seq;
+    if (retreating_) trail_ = {in.pose.p};
+    retreating_ = false;
     return {};
+  }
+  if (blocked_plan_at_ && (in.pose.p - *blocked_plan_at_).norm() >= 0.05) blocked_plan_at_.reset();
+  if (!retreating_ && (trail_.empty() || (in.pose.p - trail_.back()).norm() >= 0.05)) {
+    trail_.push_back(in.pose.p);
   }
   return {c.v, c.omega};
 }

@@ -65,6 +65,7 @@ ScoutAnswer ScoutAgent::run(core::Vec2 position, std::vector<gp::Measurement> re
 }
 
 ScoutAnswer ScoutAgent::step(const ScoutTick& tick) {
+  mission_.set_others(tick.others);
   ScoutAnswer a = run(tick.position, tick.readings, tick.bootstrap && tick.tick == 0, true);
   if (!tick.others.empty() && (a.velocity.x != 0.0 || a.velocity.y != 0.0)) {
     const core::Vec2 a0 = tick.position, a1 = tick.position + a.velocity * dt_;
@@ -73,7 +74,8 @@ ScoutAnswer ScoutAgent::step(const ScoutTick& tick) {
     for (const auto& o : tick.others) {
       const double t =
           std::clamp(((o.position - a0).x * ab.x + (o.position - a0).y * ab.y) / l2, 0.0, 1.0);
-      const double gap = mission_.params().body_radius + o.radius + o.max_speed * dt_ + 0.01;
+      const double gap = mission_.params().body_radius + o.radius + o.max_speed * dt_ + 0.01 +
+                         mission_.params().agent_margin;
       const double closest = (o.position - (a0 + ab * t)).norm();
       // Within the gap already (e.g. landed side by side): only steps that do not approach.
       if (closest < gap && closest < (o.position - a0).norm() - 1e-12) {
@@ -107,7 +109,18 @@ std::optional<std::string> ScoutAgent::replay(const ScoutHistory& h) {
     return "history: " + std::to_string(h.positions.size()) + " positions for tick " +
            std::to_string(n) + ", expected " + std::to_string(n + 1);
   }
+  for (const auto& [t, os] : h.others) {
+    for (const auto& o : os) {
+      if (!std::isfinite(o.position.x) || !std::isfinite(o.position.y) ||
+          !std::isfinite(o.radius) || !std::isfinite(o.max_speed) || o.radius < 0.0 ||
+          o.max_speed < 0.0) {
+        return "history: another agent at tick " + std::to_string(t) +
+               " is not a finite disc with radius >= 0 and max_speed >= 0";
+      }
+    }
+  }
   for (std::uint64_t k = 0; k < n && !mission_.done(); ++k) {
+    if (const auto o = h.others.find(k); o != h.others.end()) mission_.set_others(o->second);
     const auto it = h.readings.find(k);
     run(h.positions[k], it != h.readings.end() ? it->second : std::vector<gp::Measurement>{},
         k == 0 && h.bootstrap, false);

@@ -37,6 +37,12 @@ void ScoutParams::validate() const {
         "[" + format_number(waypoints[i].x) + ", " + format_number(waypoints[i].y) + "]",
         "a finite point in metres");
   }
+  SAEGT_THROW_UNLESS(std::isfinite(body_radius) && body_radius >= 0.0, "scout.body_radius",
+                     format_number(body_radius), "metres >= 0");
+  SAEGT_THROW_UNLESS(std::isfinite(agent_margin) && agent_margin >= 0.0, "scout.agent_margin",
+                     format_number(agent_margin), "metres >= 0");
+  SAEGT_THROW_UNLESS(agent_wait_ticks >= 1, "scout.agent_wait_ticks",
+                     std::to_string(agent_wait_ticks), "an integer >= 1");
   SAEGT_THROW_UNLESS(stall_ticks >= 1, "mission.stall_ticks", std::to_string(stall_ticks),
                      "an integer >= 1");
 }
@@ -128,7 +134,7 @@ void ScoutMission::choose_target(Vec2 position) {
     if (aim) count_fallback("no certified polygon or waypoints: grid path");
   }
   if (goal && certificate_.contains(*goal)) {
-    if (auto p = planner_.plan(explorer_.safety(), certificate_, position, *goal)) {
+    if (auto p = planner_.plan(explorer_.safety(), certificate_, position, *goal, &clearance_)) {
       path_ = std::move(*p);
       target_ = *goal;
       to_goal_ = true;
@@ -139,12 +145,101 @@ void ScoutMission::choose_target(Vec2 position) {
     outcome_ = Outcome::kNoFrontier;
     return;
   }
-  if (auto p = planner_.plan(explorer_.safety(), certificate_, position, sub->position)) {
+  if (auto p =
+          planner_.plan(explorer_.safety(), certificate_, position, sub->position, &clearance_)) {
     path_ = std::move(*p);
     target_ = sub->position;
     return;
   }
   outcome_ = Outcome::kNoPath;
+}
+
+// The next leg, keeping clear of the other agents; when only they block it (the same target is
+// reachable without them), wait instead of ending the mission.
+void ScoutMission::plan_or_wait(Vec2 position) {
+  clearance_ = {others_, params_.body_radius, params_.agent_margin};
+  const auto fallbacks = fallback_reasons_;
+  const long fallback_count = controller_fallbacks_;
+  choose_target(position);
+  if ((outcome_ == Outcome::kNoPath || outcome_ == Outcome::kNoFrontier) &&
+      !clearance_.discs.empty()) {
+    clearance_ = {};
+    fallback_reasons_ = fallbacks;
+    controller_fallbacks_ = fallback_count;
+    outcome_ = Outcome::kRunning;
+    choose_target(position);
+    if (!done()) {  // blocked by agents only
+      path_.clear();
+      target_.reset();
+      reactive_leg_ = false;
+      diffeo_leg_ = false;
+      region_.reset();
+      lf_.clear();
+      fallback_reasons_ = fallbacks;
+      controller_fallbacks_ = fallback_count;
+      phase_ = Phase::kWait;
+      return;
+    }
+  }
+  if (done()) return;
+  phase_ = Phase::kMove;
+  next_waypoint_ = 1;
+  since_footstep_ = 0.0;
+}
+
+// A grid leg to the certified cell nearest the blocked target that a path clear of the agents
+// reaches (of the 32 nearest; the scout measures there). False when none is reachable.
+bool ScoutMission::detour(Vec2 position) {
+  std::optional<Vec2> aim;
+  if (const auto goal = current_goal(); goal && certificate_.contains(*goal)) {
+    aim = *goal;
+  } else if (const auto& sub = explorer_.subgoal()) {
+    aim = sub->position;
+  }
+  if (!aim) return false;
+  std::vector<std::pair<double, core::CellIndex>> cells;
+  for (core::CellIndex k = 0; k < grid_.size(); ++k) {
+    if (explorer_.safety().is_safe(k)) cells.push_back({(grid_.centre(k) - *aim).norm(), k});
+  }
+  const std::size_t n = std::min<std::size_t>(32, cells.size());
+  std::partial_sort(cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(n), cells.end());
+  clearance_ = {others_, params_.body_radius, params_.agent_margin};
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 c = grid_.centre(cells[i].second);
+    if (auto p = planner_.plan(explorer_.safety(), certificate_, position, c, &clearance_)) {
+      path_ = std::move(*p);
+      target_ = c;
+      to_goal_ = false;
+      reactive_leg_ = false;
+      diffeo_leg_ = false;
+      return true;
+    }
+  }
+  return false;
+}
+
+// Octagons around the other agents within half a metre of their reach: each circumscribes the
+// agent's body grown by what it can move in one period plus the scout's body, so a point outside
+// it keeps the two bodies apart for the period. Agents the scout is already within are left to
+// ScoutAgent's yield (it only allows steps that do not approach them).
+std::vector<control::ConvexPolygon> ScoutMission::agent_obstacles(Vec2 position, double dt) const {
+  std::vector<control::ConvexPolygon> out;
+  constexpr double kPi = 3.14159265358979323846;
+  const double circumscribe = 1.0 / std::cos(kPi / 8.0);
+  for (const auto& o : others_) {
+    const double r =
+        (params_.body_radius + o.radius + o.max_speed * dt + 0.01 + params_.agent_margin) *
+        circumscribe;
+    const double d = (position - o.position).norm();
+    if (d <= r || d > r + 0.5) continue;
+    control::ConvexPolygon oct;
+    for (int i = 0; i < 8; ++i) {
+      const double a = kPi / 8.0 + i * kPi / 4.0;
+      oct.push_back(o.position + Vec2{r * std::cos(a), r * std::sin(a)});
+    }
+    out.push_back(std::move(oct));
+  }
+  return out;
 }
 
 // A reactive leg: the certified polygon of the robot's component, the target (projected just
@@ -167,6 +262,8 @@ bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
   }
   const auto from = grid_.cell_of(position), to = grid_.cell_of(target);
   if (!from || !to || !comp[*from] || !comp[*to]) return false;
+  const planning::AgentClearance agents = clearance_.from(position);
+  if (!agents.clear(target, target)) return false;
   // A* over the component.
   const std::size_t n = static_cast<std::size_t>(grid_.size());
   std::vector<double> g(n, std::numeric_limits<double>::infinity());
@@ -187,6 +284,10 @@ bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
         if ((dx == 0 && dy == 0) || !in(ix + dx, iy + dy)) continue;
         if (dx != 0 && dy != 0 && !(in(ix + dx, iy) && in(ix, iy + dy))) continue;
         const core::CellIndex j = grid_.index(ix + dx, iy + dy);
+        if (!agents.discs.empty() && !agents.clear(k == *from ? position : grid_.centre(k),
+                                                   j == *to ? target : grid_.centre(j))) {
+          continue;
+        }
         const double gj = g[k] + grid_.offset_distance(dx, dy);
         if (gj < g[j]) {
           g[j] = gj;
@@ -251,8 +352,16 @@ void ScoutMission::fall_back_to_grid(Vec2 position) {
   lf_.clear();
   region_.reset();
   next_waypoint_ = 1;
-  if (auto p = planner_.plan(explorer_.safety(), certificate_, position, leg_target_)) {
+  clearance_ = {others_, params_.body_radius, params_.agent_margin};
+  if (auto p =
+          planner_.plan(explorer_.safety(), certificate_, position, leg_target_, &clearance_)) {
     path_ = std::move(*p);
+  } else if (!others_.empty() &&
+             planner_.plan(explorer_.safety(), certificate_, position, leg_target_)) {
+    path_.clear();  // only the other agents block it: wait for them, then plan the leg again
+    target_.reset();
+    waited_ = 0;
+    phase_ = Phase::kWait;
   } else {
     outcome_ = Outcome::kNoPath;
   }
@@ -296,7 +405,10 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
   const std::size_t aim = aim_;
   Vec2 velocity{0.0, 0.0};
   bool refused = false;
-  if (diffeo_leg_) {
+  // Other agents near: this period is driven by the local free space with their bodies as
+  // obstacles (below), whichever the leg's controller.
+  const std::vector<control::ConvexPolygon> agent_pieces = agent_obstacles(position, dt);
+  if (diffeo_leg_ && agent_pieces.empty()) {
     if (model_goal_for_ != aim) {
       model_goal_ = diffeo_.eval(path_[aim]).y;
       model_goal_for_ = aim;
@@ -316,16 +428,24 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
       velocity = step.velocity;
     }
   }
-  if (!diffeo_leg_) {
+  if (!diffeo_leg_ || !agent_pieces.empty()) {
     control::FallbackParams fp = params_.fallback;
     fp.max_speed = params_.speed;
     fp.gain = 1.0 / dt;  // deadbeat: the largest gain whose step stays in LF
+    std::vector<control::ConvexPolygon> pieces;
+    const std::vector<control::ConvexPolygon>* use = &pieces_;
+    if (!agent_pieces.empty()) {
+      ++agent_avoidance_periods_;
+      pieces = pieces_;
+      pieces.insert(pieces.end(), agent_pieces.begin(), agent_pieces.end());
+      use = &pieces;
+    }
     const control::StepResult step =
-        control::fallback_step(position, path_[aim], dt, reg.workspace, pieces_, reg.polygon, fp);
+        control::fallback_step(position, path_[aim], dt, reg.workspace, *use, reg.polygon, fp);
     lf_ = step.local_free_space;
     if (step.shield_halvings > 0) ++shield_activations_;
     velocity = step.velocity;
-    refused = step.refused;
+    refused = step.refused && agent_pieces.empty();  // held by an agent: wait, then replan
   }
   double remaining = (path_[next_waypoint_] - position).norm();
   for (std::size_t k = next_waypoint_; k + 1 < path_.size(); ++k) {
@@ -390,13 +510,42 @@ ScoutCommand ScoutMission::tick(Vec2 position, double dt,
       outcome_ = Outcome::kIterationLimit;
       return {};
     }
-    choose_target(position);
+    waited_ = 0;
+    plan_or_wait(position);
     if (done()) return {};
-    phase_ = Phase::kMove;
-    next_waypoint_ = 1;
-    since_footstep_ = 0.0;
+  }
+  if (phase_ == Phase::kWait) {
+    ++agent_waits_;
+    if (++waited_ > params_.agent_wait_ticks) {  // they stay: measure as near as they allow
+      waited_ = 0;
+      if (detour(position)) {
+        phase_ = Phase::kMove;
+        next_waypoint_ = 1;
+        since_footstep_ = 0.0;
+      } else {
+        phase_ = Phase::kMeasure;
+        ++in_place_;
+        return {{0.0, 0.0}, true};
+      }
+    } else if (waited_ % 10 == 0) {
+      plan_or_wait(position);
+    }
+    if (done() || phase_ == Phase::kWait) return {};
+    if (reactive_leg_) return reactive_tick(position, dt);
   }
   if (reactive_leg_) return reactive_tick(position, dt);
+  // Held by its owner's yield (another agent in the way) for too long: replan around it.
+  if (!others_.empty() && (position - last_position_).norm() <= 1e-12) {
+    if (++held_ > params_.agent_wait_ticks) {
+      held_ = 0;
+      plan_or_wait(position);
+      if (done() || phase_ == Phase::kWait) return {};
+      if (reactive_leg_) return reactive_tick(position, dt);
+    }
+  } else {
+    held_ = 0;
+  }
+  last_position_ = position;
   // Move along the path; a period never turns a corner, so the scout stays on the polyline.
   while (next_waypoint_ < path_.size() && (path_[next_waypoint_] - position).norm() <= 1e-12) {
     ++next_waypoint_;

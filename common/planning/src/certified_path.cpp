@@ -6,6 +6,8 @@
 #include <limits>
 #include <queue>
 
+#include "saegt/planning/shortest_path.hpp"
+
 namespace saegt::planning {
 
 using core::CellIndex;
@@ -15,6 +17,20 @@ namespace {
 constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 }  // namespace
+
+AgentClearance AgentClearance::from(Vec2 start) const {
+  AgentClearance out{discs, body_radius, margin};
+  for (auto& d : out.discs) {
+    // Already closer than the clearance (e.g. landed side by side): no closer than now.
+    const double now = (d.position - start).norm();
+    if (now < body_radius + d.radius + margin) d.radius = std::max(0.0, now - body_radius - margin);
+  }
+  return out;
+}
+
+bool AgentClearance::clear(Vec2 a, Vec2 b) const {
+  return clear_of(discs, body_radius, a, b, margin);
+}
 
 CertifiedPathPlanner::CertifiedPathPlanner(const core::Grid& grid) : grid_(grid) {
   const std::size_t n = static_cast<std::size_t>(grid_.size());
@@ -26,9 +42,13 @@ CertifiedPathPlanner::CertifiedPathPlanner(const core::Grid& grid) : grid_(grid)
 
 std::optional<std::vector<Vec2>> CertifiedPathPlanner::plan(const safety::SafetyMap& safety,
                                                             const safety::Certificate& cert,
-                                                            Vec2 from, Vec2 to) {
+                                                            Vec2 from, Vec2 to,
+                                                            const AgentClearance* agents_in) {
   if (!cert.contains(from) || !cert.contains(to)) return std::nullopt;
-  if (cert.covers_segment(from, to)) return std::vector<Vec2>{from, to};
+  const AgentClearance agents = agents_in ? agents_in->from(from) : AgentClearance{};
+  auto ok = [&](Vec2 a, Vec2 b) { return cert.covers_segment(a, b) && agents.clear(a, b); };
+  if (!agents.clear(to, to)) return std::nullopt;
+  if (ok(from, to)) return std::vector<Vec2>{from, to};
   const auto from_cell = grid_.cell_of(from);
   const auto to_cell = grid_.cell_of(to);
   if (!from_cell || !to_cell) return std::nullopt;
@@ -51,7 +71,7 @@ std::optional<std::vector<Vec2>> CertifiedPathPlanner::plan(const safety::Safety
       if (!grid_.in_bounds(ix, iy)) continue;
       const CellIndex k = grid_.index(ix, iy);
       if (!safety.is_safe(k)) continue;
-      if (cert.covers_segment(from, grid_.centre(k))) touch(k, (grid_.centre(k) - from).norm(), -1);
+      if (ok(from, grid_.centre(k))) touch(k, (grid_.centre(k) - from).norm(), -1);
     }
   }
   // Exit: cells around `to` from which `to` is reachable.
@@ -61,7 +81,7 @@ std::optional<std::vector<Vec2>> CertifiedPathPlanner::plan(const safety::Safety
       const int ix = grid_.ix(*to_cell) + dx, iy = grid_.iy(*to_cell) + dy;
       if (!grid_.in_bounds(ix, iy)) continue;
       const CellIndex k = grid_.index(ix, iy);
-      if (safety.is_safe(k) && cert.covers_segment(grid_.centre(k), to)) exits.push_back(k);
+      if (safety.is_safe(k) && ok(grid_.centre(k), to)) exits.push_back(k);
     }
   }
   if (exits.empty()) return std::nullopt;
@@ -91,6 +111,7 @@ std::optional<std::vector<Vec2>> CertifiedPathPlanner::plan(const safety::Safety
         if (!cert.covers_segment(grid_.centre(k), grid_.centre(j))) continue;
         valid_[k] |= static_cast<std::uint8_t>(1u << d);
       }
+      if (!agents.discs.empty() && !agents.clear(grid_.centre(k), grid_.centre(j))) continue;
       touch(j, g_[k] + grid_.resolution() * ((d < 4) ? 1.0 : std::sqrt(2.0)), k);
     }
   }
@@ -104,7 +125,7 @@ std::optional<std::vector<Vec2>> CertifiedPathPlanner::plan(const safety::Safety
   std::size_t i = 0;
   while (i + 1 < path.size()) {
     std::size_t j = path.size() - 1;
-    while (j > i + 1 && !cert.covers_segment(path[i], path[j])) --j;
+    while (j > i + 1 && !ok(path[i], path[j])) --j;
     out.push_back(path[j]);
     i = j;
   }

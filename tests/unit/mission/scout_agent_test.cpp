@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <limits>
 #include <random>
 
 #include "flat_world.hpp"
@@ -11,6 +13,7 @@ namespace saegt::mission {
 namespace {
 
 using core::Vec2;
+using mission::Outcome;
 
 struct World : test::FlatWorld {
   ScoutAgent make() const { return ScoutAgent(grid, params, {start_cell}, start, 0.1); }
@@ -22,7 +25,8 @@ struct Walk {
   ScoutHistory history;
   std::vector<ScoutAnswer> answers;
 };
-Walk drive(ScoutAgent& a, int max_ticks) {
+using Others = std::function<std::vector<core::AgentDisc>(int tick)>;
+Walk drive(ScoutAgent& a, int max_ticks, const Others& others = nullptr) {
   Walk r;
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 10.0);
@@ -37,6 +41,17 @@ Walk drive(ScoutAgent& a, int max_ticks) {
     t.now_s = 0.1 * k;
     r.history.positions.push_back(t.position);
     if (!t.readings.empty()) r.history.readings[t.tick] = t.readings;
+    if (others) {
+      t.others = others(k);
+      const auto& last = r.history.others;
+      if (last.empty()
+              ? !t.others.empty()
+              : last.rbegin()->second.size() != t.others.size() ||
+                    (!t.others.empty() &&
+                     (last.rbegin()->second[0].position - t.others[0].position).norm() > 0.0)) {
+        r.history.others[t.tick] = t.others;
+      }
+    }
     const ScoutAnswer ans = a.step(t);
     r.answers.push_back(ans);
     if (ans.done) break;
@@ -119,6 +134,72 @@ TEST(ScoutAgent, RefusesAMalformedHistoryAndReplaysNothing) {
   EXPECT_EQ(*a.replay(h), "history: a reading at tick 0 is not finite or not inside the grid");
   EXPECT_EQ(a.next_tick(), 0u);
   EXPECT_EQ(a.mission().explorer().t(), 0);
+}
+
+// The closest the scout's centre came to `c` over a walk.
+double closest_to(const Walk& w, Vec2 c) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const Vec2& p : w.history.positions) d = std::min(d, (p - c).norm());
+  return d;
+}
+
+// Another agent stands on the straight line to the goal: the scout's planners route around its
+// body (scout body 0.2 m + its 0.2 m + agent_margin 0.1 m), and the scout still reaches the goal.
+// Negative control: told of no agents, the scout walks through where the agent stands.
+TEST(ScoutAgent, RoutesAroundAnAgentInItsWay) {
+  const World w;
+  const Vec2 c{2.9, 1.6};
+  const Others one = [&](int) { return std::vector<core::AgentDisc>{{c, 0.2, 0.4}}; };
+  ScoutAgent a = w.make();
+  const Walk r = drive(a, 100000, one);
+  EXPECT_EQ(a.mission().outcome(), Outcome::kReachedGoal) << to_string(a.mission().outcome());
+  EXPECT_GE(closest_to(r, c), 0.4);
+  EXPECT_EQ(a.yields(), 0);  // the planners kept clear; the yield never had to act
+  ScoutAgent blind = w.make();
+  const Walk b = drive(blind, 100000);
+  EXPECT_LT(closest_to(b, c), 0.4);
+  // A replay with the history's agents rebuilds the same legs.
+  const std::uint64_t n = r.answers.size() / 2;
+  ScoutHistory h = r.history;
+  h.positions.resize(n + 1);
+  h.readings.erase(h.readings.upper_bound(n), h.readings.end());
+  h.others.erase(h.others.upper_bound(n), h.others.end());
+  h.next_tick = n;
+  ScoutAgent again = w.make();
+  ASSERT_FALSE(again.replay(h).has_value());
+  for (std::uint64_t k = n; k < r.answers.size(); ++k) {
+    ScoutTick t;
+    t.tick = k;
+    t.position = r.history.positions[k];
+    if (const auto it = r.history.readings.find(k); it != r.history.readings.end()) {
+      t.readings = it->second;
+    }
+    t.others = one(static_cast<int>(k));
+    const ScoutAnswer ans = again.step(t);
+    ASSERT_EQ(ans.velocity.x, r.answers[k].velocity.x) << "tick " << k;
+    ASSERT_EQ(ans.velocity.y, r.answers[k].velocity.y) << "tick " << k;
+  }
+}
+
+// An agent stands on the goal for 60 s: the scout waits for it (and measures near it after
+// agent_wait_ticks) instead of ending the mission, then reaches the goal once it has left.
+TEST(ScoutAgent, WaitsWhileAnAgentStandsOnItsGoal) {
+  const World w;
+  const Vec2 goal = *w.params.explorer.goal;
+  int last_with_agent = 600;
+  const Others on_goal = [&](int k) {
+    return k < last_with_agent ? std::vector<core::AgentDisc>{{goal, 0.2, 0.4}}
+                               : std::vector<core::AgentDisc>{};
+  };
+  ScoutAgent a = w.make();
+  const Walk r = drive(a, 100000, on_goal);
+  EXPECT_EQ(a.mission().outcome(), Outcome::kReachedGoal) << to_string(a.mission().outcome());
+  EXPECT_GT(a.mission().agent_waits(), 0);
+  EXPECT_GT(r.answers.size(), static_cast<std::size_t>(last_with_agent));
+  for (int k = 0; k < last_with_agent && k < static_cast<int>(r.history.positions.size()); ++k) {
+    ASSERT_GE((r.history.positions[static_cast<std::size_t>(k)] - goal).norm(), 0.4 - 1e-9)
+        << "tick " << k;
+  }
 }
 
 TEST(Quantile, IsTheElementAtFloorQn) {

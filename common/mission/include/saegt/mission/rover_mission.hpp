@@ -14,11 +14,14 @@
 /// - Following: control::PathTracker, shielded against the current certificate.
 /// - Other agents: the planner keeps the footprint (radius + margin) `agent_margin` clear of every
 ///   other agent's body where it stands when the plan is made; the shield keeps the bare footprint,
-///   swept over the period, clear of every body grown by its speed limit x dt, so no motion of the
-///   other agent within its limits can touch the rover during the period. When an agent blocks the
+///   swept over the period, `agent_margin` clear of every body grown by its speed limit x dt, so
+///   no motion of the other agent within its limits can touch the rover during the period (once
+///   closer than that, only motions that do not approach it). When an agent blocks the
 ///   way the rover stands ("waiting for an agent to clear the way") and, after
 ///   `replan_interval_s`, plans around it; a plan that no path around the agents allows
-///   (NO_VALID_PATH with agents) is retried every `replan_interval_s`.
+///   (NO_VALID_PATH with agents) is retried every `replan_interval_s`. With no path around an
+///   agent that blocks it mid-drive (e.g. head-on in a corridor), a rover without a turning
+///   radius gives way: it backs out along the way it came, then waits and retries from there.
 /// No I/O and no clock: the owner calls tick() every control period with the rover's pose, sim
 /// time and what it knows about the scout. The in-process runner and the DDS rover share it.
 
@@ -124,12 +127,17 @@ class RoverMission {
   int replans() const { return replans_; }
   int holds() const { return holds_; }
   long shielded_periods() const { return shielded_; }
-  /// Periods the rover stood because another agent was in its way.
+  /// Periods the rover stood because another agent was in its way (stopped by the shield, or
+  /// waiting because only the agents leave no path).
   long agent_waits() const { return agent_waits_; }
+  /// Times the rover gave way: no path around a blocking agent, so it backed out along the way
+  /// it came (turning_radius 0 only) to wait there and plan again.
+  long give_ways() const { return give_ways_; }
   const RoverParams& params() const { return params_; }
 
  private:
   bool try_plan(const core::Pose2& pose, bool replan);
+  void give_way(core::Vec2 position);
   std::optional<core::Vec2> target() const;
 
   RoverParams params_;
@@ -146,6 +154,11 @@ class RoverMission {
   long shielded_ = 0;
   long agent_waits_ = 0;
   double blocked_since_s_ = -1.0;  // sim time since which an agent blocks the rover (-1: none)
+  std::vector<core::Vec2> trail_;  // where the current drive has been (every 5 cm)
+  bool retreating_ = false;        // backing out along trail_ to give way
+  std::optional<core::Vec2> blocked_plan_at_;  // where the last plan around an agent started
+  long give_ways_ = 0;
+  bool waiting_for_agent_ = false;  // the last plan failed only because of other agents
   std::vector<core::AgentDisc> others_;
 };
 

@@ -43,6 +43,9 @@ struct ScoutHistory {
   bool bootstrap = false;                                          ///< tick 0's readings bootstrap
   std::vector<core::Vec2> positions;                               ///< n + 1 positions, m
   std::map<std::uint64_t, std::vector<gp::Measurement>> readings;  ///< by tick
+  /// The other agents from each tick at which they changed on (tick 0 implied empty); the
+  /// scout's planners keep clear of them, so a replay needs them to rebuild the same legs.
+  std::map<std::uint64_t, std::vector<core::AgentDisc>> others;
 };
 
 /// ScoutMission as a lockstep agent. Certificates are numbered 1, 2, ... one per time step (a
@@ -55,9 +58,10 @@ class ScoutAgent {
 
   /// One control period. Tick 0's readings, when `bootstrap`, are observed as the bootstrap
   /// batch. Yielding: when the period's step would bring the scout's body (body_radius) closer to
-  /// another agent than that agent's body grown by its speed limit x dt (+1 cm), the scout stands
-  /// this period instead (counted by yields()); the mission's state does not depend on it, so a
-  /// replay without the other agents rebuilds the same state. Cost: one ScoutMission::tick.
+  /// another agent than that agent's body grown by its speed limit x dt (+1 cm) and
+  /// agent_margin, the scout stands this period instead (counted by yields()). The mission's
+  /// planners keep clear of the other agents too (ScoutMission::set_others), so a history carries
+  /// them. Cost: one ScoutMission::tick.
   ScoutAnswer step(const ScoutTick& tick);
 
   /// Replays ticks 0..n-1 of `history` (deterministic: the same inputs give the same state),

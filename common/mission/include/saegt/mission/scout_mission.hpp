@@ -6,6 +6,7 @@
 /// at a fixed control period with the scout's position and the readings it asked for, and applies
 /// the returned velocity for one period. The in-process runner and the DDS scout share it.
 
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -47,6 +48,12 @@ struct ScoutParams {
   double goal_tolerance = 0.05;  ///< metres; the goal is reached within it, >= 0
   /// The scout's body radius for other agents, metres, >= 0 (ScoutAgent keeps it clear of them).
   double body_radius = 0.2;
+  /// Metres, >= 0: the scout's planned paths keep body_radius + this margin clear of every other
+  /// agent's body (ScoutMission::set_others); a leg blocked only by agents waits and replans.
+  double agent_margin = 0.1;
+  /// Periods a blocked leg waits for the agents to move before the scout measures where it
+  /// stands instead (one Algorithm 1 iteration), >= 1.
+  int agent_wait_ticks = 100;
   /// Metres; > 0: the goal counts as reached only once a disc of this radius around it lies in
   /// the certified polygon (sampled at 32 points of the circle widened by half a cell), so that
   /// a rover of that footprint can stand there; until then the scout keeps exploring around it.
@@ -108,6 +115,17 @@ class ScoutMission {
   /// `readings` the measurements requested by the previous tick (taken at `position`).
   ScoutCommand tick(core::Vec2 position, double dt, const std::vector<gp::Measurement>& readings);
 
+  /// The other agents' bodies at the start of the coming period (empty: alone). Planned paths
+  /// keep clear of them; a target reachable only through them makes the scout wait (zero
+  /// velocity, replanning every 10 periods) for up to agent_wait_ticks periods, then measure where
+  /// it stands. Staying clear within a period is the owner's shield (ScoutAgent's yield).
+  void set_others(std::vector<core::AgentDisc> others) { others_ = std::move(others); }
+  /// Periods spent waiting for other agents to clear the way.
+  long agent_waits() const { return agent_waits_; }
+  /// Reactive periods driven by the local free space with other agents' bodies as obstacles
+  /// (agents within half a metre of their reach; the diffeomorphic leg resumes after).
+  long agent_avoidance_periods() const { return agent_avoidance_periods_; }
+
   Outcome outcome() const { return outcome_; }
   bool done() const { return outcome_ != Outcome::kRunning; }
   /// Iterations completed: subgoals reached and measured.
@@ -159,7 +177,17 @@ class ScoutMission {
                ? std::optional<core::Vec2>(params_.waypoints[waypoint_])
                : params_.explorer.goal;
   }
-  enum class Phase { kPlan, kMove, kMeasure } phase_ = Phase::kPlan;
+  enum class Phase { kPlan, kMove, kMeasure, kWait } phase_ = Phase::kPlan;
+  std::vector<core::AgentDisc> others_;
+  planning::AgentClearance clearance_;  // the discs the planners respect (empty: none)
+  int waited_ = 0;
+  int held_ = 0;
+  core::Vec2 last_position_{std::numeric_limits<double>::quiet_NaN(), 0.0};
+  long agent_waits_ = 0;
+  void plan_or_wait(core::Vec2 position);
+  bool detour(core::Vec2 position);
+  std::vector<control::ConvexPolygon> agent_obstacles(core::Vec2 position, double dt) const;
+  long agent_avoidance_periods_ = 0;
   std::vector<gp::Measurement> batch_;
   std::vector<core::Vec2> path_;
   std::size_t next_waypoint_ = 0;

@@ -21,13 +21,30 @@ namespace saegt::planning {
 /// `from` and `to` join the graph through the cells of their 3x3 neighbourhoods whose centres
 /// they reach by a covered segment. Returns nullopt when no such path exists.
 /// Cost: O(|S| log |S|) node expansions, each testing up to 8 segments against the nearby discs.
+/// Other agents a path keeps clear of: every segment stays at least body_radius + disc radius
+/// + margin from every disc's centre (planning::clear_of). From a start already closer than
+/// that to a disc (e.g. landed beside it), a path may not come any closer to it.
+struct AgentClearance {
+  std::vector<core::AgentDisc> discs;
+  double body_radius = 0.0;  ///< metres, >= 0
+  double margin = 0.0;       ///< metres, >= 0
+  /// The clearance a path from `start` must respect (discs `start` is within shrunk to its
+  /// present distance). O(discs).
+  AgentClearance from(core::Vec2 start) const;
+  /// Whether the segment [a, b] keeps clear of every disc. O(discs).
+  bool clear(core::Vec2 a, core::Vec2 b) const;
+};
+
 class CertifiedPathPlanner {
  public:
   explicit CertifiedPathPlanner(const core::Grid& grid);
 
+  /// @param agents when given, every segment of the path also keeps clear of them (see
+  ///        AgentClearance, taken from `from`). Cost grows by O(discs) per edge.
   std::optional<std::vector<core::Vec2>> plan(const safety::SafetyMap& safety,
                                               const safety::Certificate& certificate,
-                                              core::Vec2 from, core::Vec2 to);
+                                              core::Vec2 from, core::Vec2 to,
+                                              const AgentClearance* agents = nullptr);
 
  private:
   core::Grid grid_;
