@@ -27,6 +27,18 @@ TEST(Dds, RoverEscortOverDdsEqualsInProcess) {
   EXPECT_GT(m["rover_path_length_m"].get<double>(), 12.0);
 }
 
+// corridor_yield over DDS equals it in process, in the seed where the rover backs out of the neck
+// to let the scout pass: the other agents travel in every AgentState, the counters of waiting and
+// giving way in MissionStatus.
+TEST(Dds, CorridorYieldOverDdsEqualsInProcess) {
+  expect_same_mission(source("config/scenarios/corridor_yield.yaml"), "8", "corridor");
+  const auto m = read_json(work_path("corridor") + "/dds/metrics.json");
+  EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["contacts"], 0);
+  EXPECT_GE(m["rover_give_ways"].get<long>(), 1) << m.dump(2);
+  EXPECT_GT(m["rover_agent_waits"].get<long>(), 0) << m.dump(2);
+}
+
 // SIGINT to `saegt launch` stops every process cleanly; the sim records the stopped mission.
 TEST(Dds, LaunchStopsEverythingOnSigint) {
   const std::string dir = work_dir("sigint");
