@@ -530,7 +530,14 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
 
   const Node mi = root.at("mission");
   mi.expect_map({"max_iterations", "control_dt", "goal_tolerance", "max_sim_time", "controller",
-                 "polygon", "simplify_tolerance"});
+                 "polygon", "simplify_tolerance", "diffeo_smoothing"});
+  if (auto ds = mi.find("diffeo_smoothing")) {
+    s.scout.diffeo_smoothing_cells = ds->number();
+    if (!(std::isfinite(s.scout.diffeo_smoothing_cells) && s.scout.diffeo_smoothing_cells >= 0.0 &&
+          s.scout.diffeo_smoothing_cells <= 100.0)) {
+      ds->fail("cells in [0, 100]");
+    }
+  }
   if (auto pg = mi.find("polygon")) {
     s.scout.region.mode = pg->choice({"exact", "concave_hull"}) == "exact"
                               ? geometry::RegionParams::Mode::kExact

@@ -315,6 +315,11 @@ bool in_closed_triangle(Vec2 p, Vec2 a, Vec2 b, Vec2 c) {
 
 PolygonWithHoles simplify_inward(const PolygonWithHoles& polygon, double tolerance,
                                  Vec2 keep_inside) {
+  return simplify_inward(polygon, tolerance, std::vector<Vec2>{keep_inside});
+}
+
+PolygonWithHoles simplify_inward(const PolygonWithHoles& polygon, double tolerance,
+                                 const std::vector<Vec2>& keep_inside) {
   // All rings in one doubly linked structure.
   struct V {
     Vec2 p;
@@ -363,7 +368,9 @@ PolygonWithHoles simplify_inward(const PolygonWithHoles& polygon, double toleran
     for (const Vec2& r : removed[a.prev]) d = std::max(d, distance_to_segment(r, p, q));
     for (const Vec2& r : removed[i]) d = std::max(d, distance_to_segment(r, p, q));
     if (d > tolerance) return std::numeric_limits<double>::infinity();
-    if (in_closed_triangle(keep_inside, p, a.p, q)) return std::numeric_limits<double>::infinity();
+    for (const Vec2& k : keep_inside) {
+      if (in_closed_triangle(k, p, a.p, q)) return std::numeric_limits<double>::infinity();
+    }
     // No other vertex in the cut-off triangle (its extent is within the chord plus tolerance).
     const double tx0 = std::min({p.x, a.p.x, q.x}), tx1 = std::max({p.x, a.p.x, q.x});
     const double ty0 = std::min({p.y, a.p.y, q.y}), ty1 = std::max({p.y, a.p.y, q.y});

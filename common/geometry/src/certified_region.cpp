@@ -138,6 +138,55 @@ bool is_subset(const PolygonWithHoles& inner, const PolygonWithHoles& outer) {
   return area == 0;
 }
 
+// W = bbox(P), the pockets (W minus P's outer ring) and P's holes as obstacles, and their convex
+// pieces, from region.polygon.
+static void decompose_obstacles(CertifiedRegion& region) {
+  region.pockets.clear();
+  region.interior.clear();
+  region.obstacle_pieces.clear();
+  const Ring& outer = region.polygon.outer;
+  Box w{outer.front(), outer.front()};
+  for (const core::Vec2& v : outer) {
+    w.min = {std::min(w.min.x, v.x), std::min(w.min.y, v.y)};
+    w.max = {std::max(w.max.x, v.x), std::max(w.max.y, v.y)};
+  }
+  region.workspace = w;
+  Polygon box;
+  box.push_back(Point(w.min.x, w.min.y));
+  box.push_back(Point(w.max.x, w.min.y));
+  box.push_back(Point(w.max.x, w.max.y));
+  box.push_back(Point(w.min.x, w.max.y));
+  std::list<Pwh> pockets;
+  CGAL::difference(box, to_cgal(outer), std::back_inserter(pockets));
+  double obstacle_area = 0.0;
+  for (const Pwh& p : pockets) {
+    // Boolean results may be weakly simple (a boundary touching itself at a vertex where P meets
+    // the box in a single point): split at repeated vertices into simple loops. Orientation by
+    // signed area (Polygon_2::orientation() requires a simple polygon).
+    for (Ring loop : split_at_repeated_vertices(from_cgal(p.outer_boundary()))) {
+      if (loop.size() < 3) continue;
+      if (signed_area(loop) < 0) std::reverse(loop.begin(), loop.end());
+      if (signed_area(loop) <= 0) continue;
+      bool touches_border = false;
+      for (std::size_t i = 0; i < loop.size(); ++i) {
+        const core::Vec2 a = loop[i], b = loop[(i + 1) % loop.size()];
+        touches_border = touches_border || (a.x == b.x && (a.x == w.min.x || a.x == w.max.x)) ||
+                         (a.y == b.y && (a.y == w.min.y || a.y == w.max.y));
+      }
+      (touches_border ? region.pockets : region.interior).push_back(std::move(loop));
+    }
+    obstacle_area += exact_area(p);
+  }
+  for (const Ring& h : region.polygon.holes) {
+    Ring obstacle(h.rbegin(), h.rend());
+    obstacle_area += signed_area(obstacle);
+    region.interior.push_back(std::move(obstacle));
+  }
+  region.obstacle_area = obstacle_area;
+  for (const Ring& o : region.pockets) region.obstacle_pieces.push_back(convex_partition(o));
+  for (const Ring& o : region.interior) region.obstacle_pieces.push_back(convex_partition(o));
+}
+
 RegionResult build_certified_region(const core::Grid& grid, const safety::Certificate& certificate,
                                     core::Vec2 robot, const RegionParams& params) {
   params.validate_params();
@@ -193,50 +242,28 @@ RegionResult build_certified_region(const core::Grid& grid, const safety::Certif
       region.simplified = true;
     }
   }
-  // Workspace and obstacles.
-  const Ring& outer = region.polygon.outer;
-  Box w{outer.front(), outer.front()};
-  for (const core::Vec2& v : outer) {
-    w.min = {std::min(w.min.x, v.x), std::min(w.min.y, v.y)};
-    w.max = {std::max(w.max.x, v.x), std::max(w.max.y, v.y)};
-  }
-  region.workspace = w;
-  Polygon box;
-  box.push_back(Point(w.min.x, w.min.y));
-  box.push_back(Point(w.max.x, w.min.y));
-  box.push_back(Point(w.max.x, w.max.y));
-  box.push_back(Point(w.min.x, w.max.y));
-  std::list<Pwh> pockets;
-  CGAL::difference(box, to_cgal(outer), std::back_inserter(pockets));
-  double obstacle_area = 0.0;
-  for (const Pwh& p : pockets) {
-    // Boolean results may be weakly simple (a boundary touching itself at a vertex where P meets
-    // the box in a single point): split at repeated vertices into simple loops. Orientation by
-    // signed area (Polygon_2::orientation() requires a simple polygon).
-    for (Ring loop : split_at_repeated_vertices(from_cgal(p.outer_boundary()))) {
-      if (loop.size() < 3) continue;
-      if (signed_area(loop) < 0) std::reverse(loop.begin(), loop.end());
-      if (signed_area(loop) <= 0) continue;
-      bool touches_border = false;
-      for (std::size_t i = 0; i < loop.size(); ++i) {
-        const core::Vec2 a = loop[i], b = loop[(i + 1) % loop.size()];
-        touches_border = touches_border || (a.x == b.x && (a.x == w.min.x || a.x == w.max.x)) ||
-                         (a.y == b.y && (a.y == w.min.y || a.y == w.max.y));
-      }
-      (touches_border ? region.pockets : region.interior).push_back(std::move(loop));
-    }
-    obstacle_area += exact_area(p);
-  }
-  for (const Ring& h : region.polygon.holes) {
-    Ring obstacle(h.rbegin(), h.rend());
-    obstacle_area += signed_area(obstacle);
-    region.interior.push_back(std::move(obstacle));
-  }
-  region.obstacle_area = obstacle_area;
-  for (const Ring& o : region.pockets) region.obstacle_pieces.push_back(convex_partition(o));
-  for (const Ring& o : region.interior) region.obstacle_pieces.push_back(convex_partition(o));
+  decompose_obstacles(region);
   result.region = std::move(region);
   return result;
+}
+
+}  // namespace saegt::geometry
+
+namespace saegt::geometry {
+
+std::optional<CertifiedRegion> smoothed_region(const CertifiedRegion& region, double tolerance,
+                                               const std::vector<core::Vec2>& keep_inside) {
+  if (!(tolerance > 0.0)) return std::nullopt;
+  PolygonWithHoles p = simplify_inward(region.polygon, tolerance, keep_inside);
+  if (!is_valid(p)) return std::nullopt;
+  for (const core::Vec2& k : keep_inside) {
+    if (!p.strictly_contains(k)) return std::nullopt;
+  }
+  CertifiedRegion out = region;
+  out.polygon = std::move(p);
+  out.simplified = true;
+  decompose_obstacles(out);
+  return out;
 }
 
 }  // namespace saegt::geometry

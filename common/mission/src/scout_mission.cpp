@@ -43,6 +43,9 @@ void ScoutParams::validate() const {
                      format_number(agent_margin), "metres >= 0");
   SAEGT_THROW_UNLESS(agent_wait_ticks >= 1, "scout.agent_wait_ticks",
                      std::to_string(agent_wait_ticks), "an integer >= 1");
+  SAEGT_THROW_UNLESS(std::isfinite(diffeo_smoothing_cells) && diffeo_smoothing_cells >= 0.0,
+                     "mission.diffeo_smoothing", format_number(diffeo_smoothing_cells),
+                     "cells >= 0");
   SAEGT_THROW_UNLESS(stall_ticks >= 1, "mission.stall_ticks", std::to_string(stall_ticks),
                      "an integer >= 1");
 }
@@ -113,6 +116,7 @@ void ScoutMission::choose_target(Vec2 position) {
   reactive_leg_ = false;
   diffeo_leg_ = false;
   region_.reset();
+  model_region_.reset();
   lf_.clear();
   const auto& sub = explorer_.subgoal();
   // At the goal but its surroundings are not certified yet: explore around it instead.
@@ -174,6 +178,7 @@ void ScoutMission::plan_or_wait(Vec2 position) {
       reactive_leg_ = false;
       diffeo_leg_ = false;
       region_.reset();
+      model_region_.reset();
       lf_.clear();
       fallback_reasons_ = fallbacks;
       controller_fallbacks_ = fallback_count;
@@ -240,6 +245,86 @@ std::vector<control::ConvexPolygon> ScoutMission::agent_obstacles(Vec2 position,
     out.push_back(std::move(oct));
   }
   return out;
+}
+
+// The diffeomorphism's model of a leg: P smoothed by `tolerance` (geometry::smoothed_region), with
+// a straight entry piece when the start lies outside it or within a quarter cell of its boundary
+// (to the start projected a quarter cell inside) and a straight exit piece likewise for the
+// target, both strictly inside P. Falls back to P smoothed around the start and the target kept
+// inside, then to nullopt (the exact P). Inserts the pieces' inner points into path_.
+std::optional<geometry::CertifiedRegion> ScoutMission::smoothed_leg(
+    const geometry::CertifiedRegion& reg, Vec2 start, Vec2 target, double tolerance) {
+  entry_ = exit_ = false;
+  if (!(tolerance > 0.0)) return std::nullopt;
+  const double margin = 0.25 * grid_.resolution();
+  if (auto m = geometry::smoothed_region(reg, tolerance, {})) {
+    auto inner = [&](Vec2 p) -> std::optional<Vec2> {
+      const auto q = geometry::project_inside(m->polygon, p, margin);
+      if (!q) return std::nullopt;
+      if ((*q - p).norm() <= 1e-12) return p;
+      if (!geometry::segment_strictly_inside(reg.polygon, p, *q)) return std::nullopt;
+      return q;
+    };
+    // Along the A* path first (no detour): the first point of the path from its end, within
+    // three cells, that lies `margin` inside the smoothed polygon and in plain view (in P) of it.
+    auto along = [&](bool from_start) -> bool {
+      if (path_.size() < 2) return false;
+      std::vector<Vec2> poly = path_;
+      if (!from_start) std::reverse(poly.begin(), poly.end());
+      const Vec2 p0 = poly.front();
+      if (geometry::disc_strictly_inside(m->polygon, p0, margin)) return false;
+      const double step = 0.1 * grid_.resolution(), limit = 3.0 * grid_.resolution();
+      double walked = 0.0;
+      for (std::size_t i = 1; i < poly.size() && walked <= limit; ++i) {
+        const Vec2 a = poly[i - 1], d = poly[i] - poly[i - 1];
+        const double len = d.norm();
+        for (double t = step; t <= len + 1e-12 && walked + t <= limit; t += step) {
+          const Vec2 q = a + d * (std::min(t, len) / len);
+          if (geometry::disc_strictly_inside(m->polygon, q, margin) &&
+              geometry::segment_strictly_inside(reg.polygon, p0, q)) {
+            std::vector<Vec2> out{p0, q};
+            out.insert(out.end(), poly.begin() + static_cast<std::ptrdiff_t>(i), poly.end());
+            if (!from_start) std::reverse(out.begin(), out.end());
+            path_ = std::move(out);
+            return true;
+          }
+        }
+        walked += len;
+      }
+      return false;
+    };
+    if (along(true)) entry_ = true;
+    if (along(false)) exit_ = true;
+    const auto a = entry_ ? std::optional<Vec2>(start) : inner(start);
+    const auto b = exit_ ? std::optional<Vec2>(target) : inner(target);
+    if (a && b && path_.size() >= 2) {
+      if ((*a - start).norm() > 1e-12) {
+        while (path_.size() > 2 && (path_[1] - *a).norm() < 0.5 * grid_.resolution()) {
+          path_.erase(path_.begin() + 1);
+        }
+        path_.insert(path_.begin() + 1, *a);
+        entry_ = true;
+      }
+      if ((*b - target).norm() > 1e-12) {
+        while (path_.size() > 2 &&
+               (path_[path_.size() - 2] - *b).norm() < 0.5 * grid_.resolution()) {
+          path_.erase(path_.end() - 2);
+        }
+        path_.insert(path_.end() - 1, *b);
+        exit_ = true;
+      }
+      // The waypoints between guide the model: those outside the smoothed polygon (cell centres
+      // near a cut corner) are moved a quarter cell inside it.
+      const std::size_t first = entry_ ? 2 : 1, last = path_.size() - (exit_ ? 2 : 1);
+      for (std::size_t i = first; i < last; ++i) {
+        if (!geometry::disc_strictly_inside(m->polygon, path_[i], 0.5 * margin)) {
+          if (auto q = geometry::project_inside(m->polygon, path_[i], margin)) path_[i] = *q;
+        }
+      }
+      return m;
+    }
+  }
+  return geometry::smoothed_region(reg, tolerance, {start, target});
 }
 
 // A reactive leg: the certified polygon of the robot's component, the target (projected just
@@ -324,11 +409,17 @@ bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
     dp.ray_offset *= res;
     try {
       control::Diffeomorphism d({}, dp);
-      for (std::size_t o = 0; o < reg.obstacle_pieces.size(); ++o) {
-        if (o < reg.pockets.size()) {
-          d.add_boundary_obstacle(reg.obstacle_pieces[o], reg.workspace);
+      model_region_ = smoothed_leg(reg, position, target, params_.diffeo_smoothing_cells * res);
+      const geometry::CertifiedRegion& mr = model_region_ ? *model_region_ : reg;
+      model_pieces_.clear();
+      for (const auto& obstacle : mr.obstacle_pieces) {
+        model_pieces_.insert(model_pieces_.end(), obstacle.begin(), obstacle.end());
+      }
+      for (std::size_t o = 0; o < mr.obstacle_pieces.size(); ++o) {
+        if (o < mr.pockets.size()) {
+          d.add_boundary_obstacle(mr.obstacle_pieces[o], mr.workspace);
         } else {
-          d.add_interior_obstacle(reg.obstacle_pieces[o], reg.workspace);
+          d.add_interior_obstacle(mr.obstacle_pieces[o], mr.workspace);
         }
       }
       d.separate_collars();
@@ -351,6 +442,7 @@ void ScoutMission::fall_back_to_grid(Vec2 position) {
   diffeo_leg_ = false;
   lf_.clear();
   region_.reset();
+  model_region_.reset();
   next_waypoint_ = 1;
   clearance_ = {others_, params_.body_radius, params_.agent_margin};
   if (auto p =
@@ -371,7 +463,9 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
   // Intermediate waypoints count as passed within a quarter cell (the diffeomorphic controller
   // approaches them smoothly); the last one only when reached.
   const double pass = diffeo_leg_ ? 0.25 * grid_.resolution() : 1e-9;
-  while (next_waypoint_ + 1 < path_.size() && (path_[next_waypoint_] - position).norm() <= pass) {
+  // (A straight entry piece is walked to its end: the model starts there.)
+  while (next_waypoint_ + 1 < path_.size() && !(entry_ && model_region_ && next_waypoint_ == 1) &&
+         (path_[next_waypoint_] - position).norm() <= pass) {
     ++next_waypoint_;
   }
   while (next_waypoint_ < path_.size() && (path_[next_waypoint_] - position).norm() <= 1e-9) {
@@ -385,7 +479,11 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
   // Aim at the farthest of the next few waypoints in plain view inside the polygon; the view is
   // re-examined every 10 periods (and when the aim is passed), point-in-polygon tests being the
   // costly part of a reactive period.
-  if (aim_ < next_waypoint_ || aim_ >= path_.size() || aim_age_++ >= 10) {
+  const geometry::PolygonWithHoles& view =
+      diffeo_leg_ && model_region_ ? model_region_->polygon : reg.polygon;
+  if (entry_ && model_region_ && diffeo_leg_ && next_waypoint_ == 1) {
+    aim_ = 1;  // the straight entry piece first
+  } else if (aim_ < next_waypoint_ || aim_ >= path_.size() || aim_age_++ >= 10) {
     aim_age_ = 0;
     std::size_t aim = next_waypoint_;
     const double res = grid_.resolution();
@@ -394,7 +492,7 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
       const int samples = static_cast<int>(std::ceil(d.norm() / (0.5 * res))) + 1;
       bool visible = true;
       for (int s = 1; s <= samples && visible; ++s) {
-        visible = reg.polygon.strictly_contains(position + d * (static_cast<double>(s) / samples));
+        visible = view.strictly_contains(position + d * (static_cast<double>(s) / samples));
       }
       if (!visible) break;
       aim = j;
@@ -408,19 +506,56 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
   // Other agents near: this period is driven by the local free space with their bodies as
   // obstacles (below), whichever the leg's controller.
   const std::vector<control::ConvexPolygon> agent_pieces = agent_obstacles(position, dt);
-  if (diffeo_leg_ && agent_pieces.empty()) {
+  // The straight entry and exit pieces of a smoothed diffeomorphic leg (smoothed_leg).
+  bool exit_by_fallback = false;
+  if (diffeo_leg_ && model_region_ && agent_pieces.empty() &&
+      ((entry_ && next_waypoint_ == 1) || (exit_ && next_waypoint_ + 1 == path_.size()))) {
+    const Vec2 to = path_[next_waypoint_];
+    if (geometry::segment_strictly_inside(reg.polygon, position, to)) {
+      const Vec2 d = to - position;
+      const double dist = d.norm(), reach = params_.speed * dt;
+      ScoutCommand cmd;
+      cmd.velocity = dist <= reach ? d * (1.0 / dt) : d * (params_.speed / dist);
+      if (dist <= reach && next_waypoint_ + 1 == path_.size()) {
+        phase_ = Phase::kMeasure;
+        cmd.measure = true;
+      }
+      return cmd;
+    }
+    exit_by_fallback = true;  // not in plain view: the always-safe controller for this period
+  }
+  if (diffeo_leg_ && agent_pieces.empty() && !exit_by_fallback) {
     if (model_goal_for_ != aim) {
-      model_goal_ = diffeo_.eval(path_[aim]).y;
+      Vec2 g = path_[aim];
+      if (model_region_ && !model_region_->polygon.strictly_contains(g)) {
+        if (auto q =
+                geometry::project_inside(model_region_->polygon, g, 0.01 * grid_.resolution())) {
+          g = *q;
+        }
+      }
+      model_goal_ = diffeo_.eval(g).y;
       model_goal_for_ = aim;
     }
     control::DiffeoControlParams cp;
     cp.gain = params_.diffeo_gain_per_period / dt;
     cp.max_speed = params_.speed;
     const control::DiffeoStep step =
-        control::diffeo_step(diffeo_, position, model_goal_, dt, reg.workspace, reg.polygon, cp);
+        control::diffeo_step(diffeo_, position, model_goal_, dt,
+                             model_region_ ? model_region_->workspace : reg.workspace,
+                             model_region_ ? model_region_->polygon : reg.polygon, cp);
     lf_ = step.model_free_space;
     if (step.shield_halvings > 0) ++shield_activations_;
-    if (step.fault) {
+    if (step.fault && model_region_ && step.shield_halvings > 0) {
+      // Every shortened step leaves the model polygon (the robot at its boundary): this period
+      // only, the always-safe step inside the model polygon (a shield activation, counted above).
+      control::FallbackParams fp = params_.fallback;
+      fp.max_speed = params_.speed;
+      fp.gain = 1.0 / dt;
+      const control::StepResult sub =
+          control::fallback_step(position, path_[aim], dt, model_region_->workspace, model_pieces_,
+                                 model_region_->polygon, fp);
+      velocity = sub.velocity;
+    } else if (step.fault) {
       diffeo_leg_ = false;  // continue this leg with the always-safe fallback
       count_fallback(std::string(step.reason) + ": fallback");
       stalled_ = 0;
@@ -428,7 +563,7 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
       velocity = step.velocity;
     }
   }
-  if (!diffeo_leg_ || !agent_pieces.empty()) {
+  if (!diffeo_leg_ || !agent_pieces.empty() || exit_by_fallback) {
     control::FallbackParams fp = params_.fallback;
     fp.max_speed = params_.speed;
     fp.gain = 1.0 / dt;  // deadbeat: the largest gain whose step stays in LF

@@ -78,6 +78,10 @@ namespace saegt::geometry {
 /// Cost: O(n log n) plus O(vertices per bucket) per candidate, n the vertex count.
 PolygonWithHoles simplify_inward(const PolygonWithHoles& polygon, double tolerance,
                                  core::Vec2 keep_inside);
+/// The same, keeping every point of `keep_inside` out of the cut-off triangles. O(|keep|) more
+/// per candidate.
+PolygonWithHoles simplify_inward(const PolygonWithHoles& polygon, double tolerance,
+                                 const std::vector<core::Vec2>& keep_inside);
 
 }  // namespace saegt::geometry
 

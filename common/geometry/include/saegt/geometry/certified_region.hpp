@@ -70,6 +70,16 @@ struct RegionResult {
 /// Builds the region of the component that contains `robot`. Cost: O(|D| + sum of disc areas)
 /// for the mask, O(boundary) for the outline, O(n log n) for the exact Boolean operations on the
 /// n outline vertices, O(n log n) for the convex partition of the obstacles.
+/// The region with P smoothed for a reactive controller: P simplified inward by `tolerance`
+/// (geometry::simplify_inward; a subset of P within that Hausdorff distance) with every point of
+/// `keep_inside` kept strictly inside, and W, the obstacles and their convex pieces rebuilt from
+/// it (`exact` and `component` are those of `region`). nullopt when tolerance <= 0 or the result
+/// is not a valid polygon strictly containing every kept point. The controller's model only:
+/// safety is judged on `region.polygon`. Cost: as the simplification and the obstacle
+/// decomposition, O(n log n).
+std::optional<CertifiedRegion> smoothed_region(const CertifiedRegion& region, double tolerance,
+                                               const std::vector<core::Vec2>& keep_inside);
+
 RegionResult build_certified_region(const core::Grid& grid, const safety::Certificate& certificate,
                                     core::Vec2 robot, const RegionParams& params = {});
 

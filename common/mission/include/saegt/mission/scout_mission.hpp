@@ -80,6 +80,13 @@ struct ScoutParams {
     return d;
   }();
   double diffeo_gain_per_period = 0.5;  ///< k dt of the diffeomorphic controller, in (0, 1]
+  /// The diffeomorphic controller's model polygon: the certified polygon P simplified inward by
+  /// this many cells (geometry::smoothed_region: the staircase of certified squares cut into
+  /// chords, fewer and larger obstacle pieces), >= 0; 0 builds the model on P itself. The model
+  /// polygon P_m is a subset of P: legs enter it and leave it by straight pieces in plain view
+  /// inside P (along the A* path where it can, else the shortest way), and the diffeomorphic
+  /// steps are shielded against P_m, so the model is never evaluated outside its free space.
+  double diffeo_smoothing_cells = 1.5;
   int stall_ticks = 200;  ///< reactive legs without progress for this many periods switch to the
                           ///< grid path (counted as a controller fallback), >= 1
 
@@ -206,6 +213,12 @@ class ScoutMission {
   std::size_t model_goal_for_ = static_cast<std::size_t>(-1);
   core::Vec2 model_goal_;
   std::optional<geometry::CertifiedRegion> region_;
+  std::optional<geometry::CertifiedRegion> model_region_;  // the diffeomorphism's smoothed P
+  bool entry_ = false, exit_ = false;                 // the leg's first / last piece is straight
+  std::vector<control::ConvexPolygon> model_pieces_;  // model_region_'s obstacle pieces
+  std::optional<geometry::CertifiedRegion> smoothed_leg(const geometry::CertifiedRegion& reg,
+                                                        core::Vec2 start, core::Vec2 target,
+                                                        double tolerance);
   std::vector<control::ConvexPolygon> pieces_;
   control::ConvexPolygon lf_;
   core::Vec2 leg_target_;
