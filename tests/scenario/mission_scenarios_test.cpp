@@ -209,6 +209,46 @@ TEST(MissionScenarios, PaperNavigationAAndB) {
   expect_safe_success("paper_navigation_b");
 }
 
+// Motion quality of the default (diffeomorphic) controller, against the grid controller on the
+// same scenario: the shield acts in at most 1 % of the control periods, at most 1 leg in 100 falls
+// back, and the walked path is at most 1.06x the grid controller's (measured: default 0.07 % / 0 /
+// 0.91x, paper_navigation_a 0.18 % / 0 / 1.052x). Negative control: with the model on the exact
+// staircase polygon (mission.diffeo_smoothing 0, the controller before smoothing) the same bounds
+// fail on paper_navigation_a (4.95 %, 17 fallbacks, 1.11x).
+TEST(MissionScenarios, DiffeomorphicControllerRarelyNeedsItsShield) {
+  auto run = [](const std::string& name, mission::Controller c, double smoothing) {
+    scenario::Scenario s = scenario::load_scenario(scenario_path(name));
+    s.scout.controller = c;
+    s.scout.diffeo_smoothing_cells = smoothing;
+    cli::MissionOptions o;
+    o.out_dir = fresh_dir(name + "_quality").string();
+    const cli::MissionResult r = cli::run_mission(s, o);
+    EXPECT_TRUE(r.passed) << r.failed_because;
+    return r.metrics;
+  };
+  auto within = [](const json& m, const json& grid) {
+    const double shield =
+        m["shield_activations"].get<double>() / m["control_periods"].get<double>();
+    const double fallbacks =
+        m["controller_fallbacks"].get<double>() / m["iterations"].get<double>();
+    const double ratio = m["path_length_m"].get<double>() / grid["path_length_m"].get<double>();
+    std::cout << "shield " << 100 * shield << " %, " << m["controller_fallbacks"]
+              << " fallbacks, path " << ratio << "x the grid controller's\n";
+    return shield <= 0.01 && fallbacks <= 0.01 && ratio <= 1.06;
+  };
+  for (const std::string name : {"default", "paper_navigation_a"}) {
+    SCOPED_TRACE(name);
+    const json grid = run(name, mission::Controller::kGrid, 1.5);
+    const json m = run(name, mission::Controller::kDiffeomorphic, 1.5);
+    EXPECT_TRUE(within(m, grid)) << m.dump(2);
+    EXPECT_EQ(m["unsafe_steps"], 0);
+    EXPECT_EQ(m["uncertified_steps"], 0);
+    if (name == "paper_navigation_a") {
+      EXPECT_FALSE(within(run(name, mission::Controller::kDiffeomorphic, 0.0), grid));
+    }
+  }
+}
+
 TEST(MissionScenarios, PaperExploration) {
   expect_safe_success("paper_exploration");
 }

@@ -176,6 +176,43 @@ TEST(Geometry, G6ConservativeSimplificationOfAStaircase) {
 namespace saegt::geometry {
 namespace {
 
+// The diffeomorphic controller's model polygon: the staircase region smoothed inward by 1.5
+// cells is a valid subset of P with far fewer obstacle pieces, keeps the points asked for inside
+// (negative control: a staircase corner point is cut off when not kept), and leaves `exact` and
+// the component as they were; a tolerance of 0 gives none.
+TEST(Geometry, SmoothedRegionIsASubsetWithFewerPiecesKeepingItsPoints) {
+  const core::Grid g = grid_of(30, 30, 0.2);
+  std::vector<safety::Disc> discs;
+  for (int iy = 0; iy < 30; ++iy) {
+    for (int ix = 0; ix < 30; ++ix) {
+      if (ix + iy < 30 && ix > 0 && iy > 0) discs.push_back({g.centre(g.index(ix, iy)), 0.145});
+    }
+  }
+  const safety::Certificate cert(g, discs);
+  const Vec2 robot = g.centre(g.index(3, 3));
+  const RegionResult r = build_certified_region(g, cert, robot);
+  ASSERT_TRUE(r);
+  const CertifiedRegion& reg = *r.region;
+  const Vec2 corner = g.centre(g.index(14, 15));  // a cell on the staircase
+  ASSERT_TRUE(reg.polygon.strictly_contains(corner));
+  const auto cut = smoothed_region(reg, 1.5 * 0.2, {robot});
+  ASSERT_TRUE(cut);
+  EXPECT_FALSE(cut->polygon.strictly_contains(corner)) << "the corner was not cut";
+  const auto m = smoothed_region(reg, 1.5 * 0.2, {robot, corner});
+  ASSERT_TRUE(m);
+  EXPECT_TRUE(is_valid(m->polygon));
+  EXPECT_TRUE(is_subset(m->polygon, reg.polygon));
+  EXPECT_TRUE(m->polygon.strictly_contains(robot));
+  EXPECT_TRUE(m->polygon.strictly_contains(corner));
+  std::size_t pieces = 0, exact_pieces = 0;
+  for (const auto& o : m->obstacle_pieces) pieces += o.size();
+  for (const auto& o : reg.obstacle_pieces) exact_pieces += o.size();
+  EXPECT_LT(pieces, exact_pieces / 2) << pieces << " of " << exact_pieces;
+  EXPECT_EQ(m->exact.vertex_count(), reg.exact.vertex_count());
+  EXPECT_EQ(m->component, reg.component);
+  EXPECT_FALSE(smoothed_region(reg, 0.0, {robot}));
+}
+
 // G7 classification: an L-shaped certified region with one interior soft spot has boundary
 // pockets (touching the workspace border) and exactly one interior obstacle.
 TEST(Geometry, G7PocketsAndInteriorObstacles) {
