@@ -530,7 +530,14 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
 
   const Node mi = root.at("mission");
   mi.expect_map({"max_iterations", "control_dt", "goal_tolerance", "max_sim_time", "controller",
-                 "polygon", "simplify_tolerance", "diffeo_smoothing"});
+                 "polygon", "simplify_tolerance", "diffeo_smoothing", "diffeo_window"});
+  if (auto dw = mi.find("diffeo_window")) {
+    s.scout.diffeo_window_cells = dw->number();
+    if (!(std::isfinite(s.scout.diffeo_window_cells) && s.scout.diffeo_window_cells >= 0.0 &&
+          s.scout.diffeo_window_cells <= 1000.0)) {
+      dw->fail("cells in [0, 1000]");
+    }
+  }
   if (auto ds = mi.find("diffeo_smoothing")) {
     s.scout.diffeo_smoothing_cells = ds->number();
     if (!(std::isfinite(s.scout.diffeo_smoothing_cells) && s.scout.diffeo_smoothing_cells >= 0.0 &&

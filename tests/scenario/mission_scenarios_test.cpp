@@ -211,10 +211,12 @@ TEST(MissionScenarios, PaperNavigationAAndB) {
 
 // Motion quality of the default (diffeomorphic) controller, against the grid controller on the
 // same scenario: the shield acts in at most 1 % of the control periods, at most 1 leg in 100 falls
-// back, and the walked path is at most 1.06x the grid controller's (measured: default 0.07 % / 0 /
-// 0.91x, paper_navigation_a 0.18 % / 0 / 1.052x). Negative control: with the model on the exact
-// staircase polygon (mission.diffeo_smoothing 0, the controller before smoothing) the same bounds
-// fail on paper_navigation_a (4.95 %, 17 fallbacks, 1.11x).
+// back, and the walked path is at most 1.05x the grid controller's (measured: default 0.22 % / 0 /
+// 0.82x, paper_navigation_a 0.06 % / 0 / 1.042x), 1.08x on paper_navigation_b (0.21 % / 1 in 404
+// legs / 1.071x: its subgoal sequence differs from the grid controller's, and even the fallback
+// controller walks 1.066x). Negative control: with the model on the exact staircase polygon
+// (mission.diffeo_smoothing 0, the controller before) the same bounds fail on paper_navigation_a
+// (4.95 %, 17 fallbacks, 1.11x).
 TEST(MissionScenarios, DiffeomorphicControllerRarelyNeedsItsShield) {
   auto run = [](const std::string& name, mission::Controller c, double smoothing) {
     scenario::Scenario s = scenario::load_scenario(scenario_path(name));
@@ -226,7 +228,7 @@ TEST(MissionScenarios, DiffeomorphicControllerRarelyNeedsItsShield) {
     EXPECT_TRUE(r.passed) << r.failed_because;
     return r.metrics;
   };
-  auto within = [](const json& m, const json& grid) {
+  auto within = [](const json& m, const json& grid, double max_ratio) {
     const double shield =
         m["shield_activations"].get<double>() / m["control_periods"].get<double>();
     const double fallbacks =
@@ -234,17 +236,18 @@ TEST(MissionScenarios, DiffeomorphicControllerRarelyNeedsItsShield) {
     const double ratio = m["path_length_m"].get<double>() / grid["path_length_m"].get<double>();
     std::cout << "shield " << 100 * shield << " %, " << m["controller_fallbacks"]
               << " fallbacks, path " << ratio << "x the grid controller's\n";
-    return shield <= 0.01 && fallbacks <= 0.01 && ratio <= 1.06;
+    return shield <= 0.01 && fallbacks <= 0.01 && ratio <= max_ratio;
   };
-  for (const std::string name : {"default", "paper_navigation_a"}) {
+  for (const std::string name : {"default", "paper_navigation_a", "paper_navigation_b"}) {
     SCOPED_TRACE(name);
+    const double max_ratio = name == "paper_navigation_b" ? 1.08 : 1.05;
     const json grid = run(name, mission::Controller::kGrid, 1.5);
     const json m = run(name, mission::Controller::kDiffeomorphic, 1.5);
-    EXPECT_TRUE(within(m, grid)) << m.dump(2);
+    EXPECT_TRUE(within(m, grid, max_ratio)) << m.dump(2);
     EXPECT_EQ(m["unsafe_steps"], 0);
     EXPECT_EQ(m["uncertified_steps"], 0);
     if (name == "paper_navigation_a") {
-      EXPECT_FALSE(within(run(name, mission::Controller::kDiffeomorphic, 0.0), grid));
+      EXPECT_FALSE(within(run(name, mission::Controller::kDiffeomorphic, 0.0), grid, max_ratio));
     }
   }
 }

@@ -252,10 +252,43 @@ RegionResult build_certified_region(const core::Grid& grid, const safety::Certif
 namespace saegt::geometry {
 
 std::optional<CertifiedRegion> smoothed_region(const CertifiedRegion& region, double tolerance,
-                                               const std::vector<core::Vec2>& keep_inside) {
+                                               const std::vector<core::Vec2>& keep_inside,
+                                               const std::optional<Box>& clip) {
   if (!(tolerance > 0.0)) return std::nullopt;
   PolygonWithHoles p = simplify_inward(region.polygon, tolerance, keep_inside);
   if (!is_valid(p)) return std::nullopt;
+  if (clip) {
+    // The part inside the box that holds the first kept point (or the largest part).
+    Polygon box;
+    box.push_back(Point(clip->min.x, clip->min.y));
+    box.push_back(Point(clip->max.x, clip->min.y));
+    box.push_back(Point(clip->max.x, clip->max.y));
+    box.push_back(Point(clip->min.x, clip->max.y));
+    std::list<Pwh> parts;
+    CGAL::intersection(to_cgal(p), box, std::back_inserter(parts));
+    std::optional<PolygonWithHoles> best;
+    double best_area = -1.0;
+    for (const Pwh& part : parts) {
+      PolygonWithHoles c;
+      c.outer = from_cgal(part.outer_boundary());
+      for (auto h = part.holes_begin(); h != part.holes_end(); ++h)
+        c.holes.push_back(from_cgal(*h));
+      if (!keep_inside.empty()) {
+        if (c.strictly_contains(keep_inside.front())) {
+          best = std::move(c);
+          break;
+        }
+        continue;
+      }
+      const double a = CGAL::to_double(part.outer_boundary().area());
+      if (a > best_area) {
+        best_area = a;
+        best = std::move(c);
+      }
+    }
+    if (!best || !is_valid(*best)) return std::nullopt;
+    p = std::move(*best);
+  }
   for (const core::Vec2& k : keep_inside) {
     if (!p.strictly_contains(k)) return std::nullopt;
   }

@@ -46,6 +46,8 @@ void ScoutParams::validate() const {
   SAEGT_THROW_UNLESS(std::isfinite(diffeo_smoothing_cells) && diffeo_smoothing_cells >= 0.0,
                      "mission.diffeo_smoothing", format_number(diffeo_smoothing_cells),
                      "cells >= 0");
+  SAEGT_THROW_UNLESS(std::isfinite(diffeo_window_cells) && diffeo_window_cells >= 0.0,
+                     "mission.diffeo_window", format_number(diffeo_window_cells), "cells >= 0");
   SAEGT_THROW_UNLESS(stall_ticks >= 1, "mission.stall_ticks", std::to_string(stall_ticks),
                      "an integer >= 1");
 }
@@ -257,7 +259,17 @@ std::optional<geometry::CertifiedRegion> ScoutMission::smoothed_leg(
   entry_ = exit_ = false;
   if (!(tolerance > 0.0)) return std::nullopt;
   const double margin = 0.25 * grid_.resolution();
-  if (auto m = geometry::smoothed_region(reg, tolerance, {})) {
+  std::optional<geometry::Box> clip;
+  if (params_.diffeo_window_cells > 0.0) {
+    geometry::Box b{path_.front(), path_.front()};
+    for (const Vec2& p : path_) {
+      b.min = {std::min(b.min.x, p.x), std::min(b.min.y, p.y)};
+      b.max = {std::max(b.max.x, p.x), std::max(b.max.y, p.y)};
+    }
+    const double e = params_.diffeo_window_cells * grid_.resolution();
+    clip = geometry::Box{b.min - Vec2{e, e}, b.max + Vec2{e, e}};
+  }
+  if (auto m = geometry::smoothed_region(reg, tolerance, {}, clip)) {
     auto inner = [&](Vec2 p) -> std::optional<Vec2> {
       const auto q = geometry::project_inside(m->polygon, p, margin);
       if (!q) return std::nullopt;

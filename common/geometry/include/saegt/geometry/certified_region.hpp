@@ -77,8 +77,11 @@ struct RegionResult {
 /// is not a valid polygon strictly containing every kept point. The controller's model only:
 /// safety is judged on `region.polygon`. Cost: as the simplification and the obstacle
 /// decomposition, O(n log n).
+/// With `clip`, P_m is further cut to the box: the part holding keep_inside's first point (or
+/// the largest part when none is given), so that the model is local.
 std::optional<CertifiedRegion> smoothed_region(const CertifiedRegion& region, double tolerance,
-                                               const std::vector<core::Vec2>& keep_inside);
+                                               const std::vector<core::Vec2>& keep_inside,
+                                               const std::optional<Box>& clip = std::nullopt);
 
 RegionResult build_certified_region(const core::Grid& grid, const safety::Certificate& certificate,
                                     core::Vec2 robot, const RegionParams& params = {});

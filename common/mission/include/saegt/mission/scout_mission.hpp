@@ -87,6 +87,11 @@ struct ScoutParams {
   /// inside P (along the A* path where it can, else the shortest way), and the diffeomorphic
   /// steps are shielded against P_m, so the model is never evaluated outside its free space.
   double diffeo_smoothing_cells = 1.5;
+  /// The model is local to the leg: P_m is cut to the bounding box of the leg's A* path widened
+  /// by this many cells (the part holding the path), so that boundary pockets are purged onto a
+  /// nearby border instead of along the whole certified region, > 0 (0: no window). Ignored when
+  /// diffeo_smoothing_cells is 0.
+  double diffeo_window_cells = 4.0;
   int stall_ticks = 200;  ///< reactive legs without progress for this many periods switch to the
                           ///< grid path (counted as a controller fallback), >= 1
 
