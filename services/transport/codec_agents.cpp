@@ -50,21 +50,31 @@ std::uint16_t quantise(double v, double offset, double scale, int rounding) {
 
 namespace {
 
-void encode_others(const std::vector<core::AgentDisc>& others, msg::AgentState& st) {
+std::vector<msg::AgentDisc> disc_msgs(const std::vector<core::AgentDisc>& others) {
+  std::vector<msg::AgentDisc> out;
   for (const auto& o : others) {
     msg::AgentDisc d;
     d.x(o.position.x);
     d.y(o.position.y);
     d.radius(o.radius);
     d.max_speed(o.max_speed);
-    st.others().push_back(d);
+    out.push_back(d);
   }
+  return out;
+}
+
+std::vector<core::AgentDisc> discs_of(const std::vector<msg::AgentDisc>& ds) {
+  std::vector<core::AgentDisc> out;
+  for (const auto& d : ds) out.push_back({{d.x(), d.y()}, d.radius(), d.max_speed()});
+  return out;
+}
+
+void encode_others(const std::vector<core::AgentDisc>& others, msg::AgentState& st) {
+  st.others(disc_msgs(others));
 }
 
 std::vector<core::AgentDisc> decode_others(const msg::AgentState& st) {
-  std::vector<core::AgentDisc> out;
-  for (const auto& d : st.others()) out.push_back({{d.x(), d.y()}, d.radius(), d.max_speed()});
-  return out;
+  return discs_of(st.others());
 }
 
 }  // namespace
@@ -186,14 +196,7 @@ msg::ScoutHistory encode_history(const std::string& agent, const std::string& mi
   for (const auto& [t, os] : h.others) {
     msg::TickOthers to;
     to.tick(t);
-    for (const auto& o : os) {
-      msg::AgentDisc d;
-      d.x(o.position.x);
-      d.y(o.position.y);
-      d.radius(o.radius);
-      d.max_speed(o.max_speed);
-      to.others().push_back(d);
-    }
+    to.others(disc_msgs(os));
     m.others().push_back(std::move(to));
   }
   return m;
@@ -208,9 +211,7 @@ mission::ScoutHistory decode_history(const msg::ScoutHistory& m) {
     for (const auto& r : t.readings()) h.readings[t.tick()].push_back(measurement(r));
   }
   for (const auto& t : m.others()) {
-    auto& os = h.others[t.tick()];
-    os.clear();
-    for (const auto& d : t.others()) os.push_back({{d.x(), d.y()}, d.radius(), d.max_speed()});
+    h.others[t.tick()] = discs_of(t.others());
   }
   return h;
 }

@@ -154,7 +154,15 @@ TEST(Codec, HistoryAndReasonsRoundTrip) {
   h.positions = {{0, 0}, {0.1, 0}, {0.2, 0}};
   h.readings[0] = {{{0, 0}, 1.0}, {{0.05, 0}, 2.0}};
   h.readings[2] = {{{0.2, 0}, 3.0}};
+  h.others[1] = {{{1.5, 2.5}, 0.3, 0.4}};
+  h.others[2] = {};  // the other agent is gone from tick 2 on
   const mission::ScoutHistory d = decode_history(encode_history("scout", "m", 0.2, h));
+  ASSERT_EQ(d.others.size(), 2u);
+  ASSERT_EQ(d.others.at(1).size(), 1u);
+  EXPECT_EQ(d.others.at(1)[0].position.y, 2.5);
+  EXPECT_EQ(d.others.at(1)[0].radius, 0.3);
+  EXPECT_EQ(d.others.at(1)[0].max_speed, 0.4);
+  EXPECT_TRUE(d.others.at(2).empty());
   EXPECT_EQ(d.next_tick, 2u);
   EXPECT_TRUE(d.bootstrap);
   ASSERT_EQ(d.positions.size(), 3u);
