@@ -369,19 +369,10 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
 
   const Node sc = root.at("scout");
   sc.expect_map({"start", "speed", "body_radius", "agent_margin"});
-  if (auto v = sc.find("agent_margin")) {
-    s.scout.agent_margin = v->number();
-    if (!(std::isfinite(s.scout.agent_margin) && s.scout.agent_margin >= 0.0 &&
-          s.scout.agent_margin <= 5.0)) {
-      v->fail("metres in [0, 5]");
-    }
-  }
+  if (auto v = sc.find("agent_margin"))
+    s.scout.agent_margin = v->number(0.0, 5.0, "metres in [0, 5]");
   if (auto v = sc.find("body_radius")) {
-    s.scout_body_radius = s.scout.body_radius = v->number();
-    if (!(std::isfinite(s.scout_body_radius) && s.scout_body_radius >= 0.0 &&
-          s.scout_body_radius <= 5.0)) {
-      v->fail("metres in [0, 5]");
-    }
+    s.scout_body_radius = s.scout.body_radius = v->number(0.0, 5.0, "metres in [0, 5]");
   }
   const Vec2 start = sc.at("start").point();
   const auto start_cell = grid.cell_of(start);
@@ -532,18 +523,10 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   mi.expect_map({"max_iterations", "control_dt", "goal_tolerance", "max_sim_time", "controller",
                  "polygon", "simplify_tolerance", "diffeo_smoothing", "diffeo_window"});
   if (auto dw = mi.find("diffeo_window")) {
-    s.scout.diffeo_window_cells = dw->number();
-    if (!(std::isfinite(s.scout.diffeo_window_cells) && s.scout.diffeo_window_cells >= 0.0 &&
-          s.scout.diffeo_window_cells <= 1000.0)) {
-      dw->fail("cells in [0, 1000]");
-    }
+    s.scout.diffeo_window_cells = dw->number(0.0, 1000.0, "cells in [0, 1000]");
   }
   if (auto ds = mi.find("diffeo_smoothing")) {
-    s.scout.diffeo_smoothing_cells = ds->number();
-    if (!(std::isfinite(s.scout.diffeo_smoothing_cells) && s.scout.diffeo_smoothing_cells >= 0.0 &&
-          s.scout.diffeo_smoothing_cells <= 100.0)) {
-      ds->fail("cells in [0, 100]");
-    }
+    s.scout.diffeo_smoothing_cells = ds->number(0.0, 100.0, "cells in [0, 100]");
   }
   if (auto pg = mi.find("polygon")) {
     s.scout.region.mode = pg->choice({"exact", "concave_hull"}) == "exact"

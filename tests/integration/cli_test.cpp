@@ -169,6 +169,10 @@ TEST(MissionCli, ExitCodesAndBadScenarios) {
   const Case rover_cases[] = {
       {"planner: exact", "planner: dubins", "rover.planner"},
       {"  radius: 0.2", "  radius: 0.2\n  agent_margin: -1", "rover.agent_margin"},
+      {"body_radius: 0.2}", "body_radius: 0.2, agent_margin: 9}", "scout.agent_margin"},
+      {"body_radius: 0.2}", "body_radius: -1}", "scout.body_radius"},
+      {"mission: {", "mission: {diffeo_smoothing: -1, ", "mission.diffeo_smoothing"},
+      {"mission: {", "mission: {diffeo_window: nan, ", "mission.diffeo_window"},
       {"  radius: 0.2", "  radius: 0.2\n  lookahead: 0", "rover.lookahead"},
       {"  radius: 0.2", "  radius: -0.2", "rover.radius"},
       {"  radius: 0.2", "  radius: 0.2\n  plan_time: 90", "rover.plan_time"},

@@ -528,6 +528,13 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
       const double dist = d.norm(), reach = params_.speed * dt;
       ScoutCommand cmd;
       cmd.velocity = dist <= reach ? d * (1.0 / dt) : d * (params_.speed / dist);
+      if (params_.measurement == MeasurementMode::kFootstep) {
+        since_footstep_ += std::min(dist, reach);
+        if (since_footstep_ >= params_.footstep_length) {
+          since_footstep_ = 0.0;
+          cmd.measure = true;
+        }
+      }
       if (dist <= reach && next_waypoint_ + 1 == path_.size()) {
         phase_ = Phase::kMeasure;
         cmd.measure = true;

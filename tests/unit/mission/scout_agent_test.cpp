@@ -87,17 +87,15 @@ TEST(ScoutAgent, NumbersCertificatesOnePerTimeStep) {
 
 // A restarted agent that replays ticks 0..n-1 answers tick n and every later tick exactly as an
 // uninterrupted one.
-TEST(ScoutAgent, ReplayMakesTheSameDecisions) {
-  const World w;
-  ScoutAgent live = w.make();
-  const Walk r = drive(live, 100000);
-  ASSERT_GT(r.answers.size(), 60u);
-  const std::uint64_t n = 40;
+// Replays the first n ticks of `r` into `again`, then steps it through the rest (with the other
+// agents of `others`, if any) and checks that it answers exactly as the live agent did.
+void expect_replay_answers_alike(ScoutAgent& again, const Walk& r, std::uint64_t n,
+                                 const Others& others = nullptr) {
   ScoutHistory h = r.history;
   h.positions.resize(n + 1);
   h.readings.erase(h.readings.upper_bound(n), h.readings.end());
+  h.others.erase(h.others.upper_bound(n), h.others.end());
   h.next_tick = n;
-  ScoutAgent again = w.make();
   ASSERT_FALSE(again.replay(h).has_value());
   EXPECT_EQ(again.next_tick(), n);
   EXPECT_EQ(again.certificate_seq(), r.answers[n - 1].certificate_seq);
@@ -108,12 +106,22 @@ TEST(ScoutAgent, ReplayMakesTheSameDecisions) {
     if (const auto it = r.history.readings.find(k); it != r.history.readings.end()) {
       t.readings = it->second;
     }
+    if (others) t.others = others(static_cast<int>(k));
     const ScoutAnswer a = again.step(t);
     ASSERT_EQ(a.velocity.x, r.answers[k].velocity.x) << "tick " << k;
     ASSERT_EQ(a.velocity.y, r.answers[k].velocity.y) << "tick " << k;
     ASSERT_EQ(a.certificate_seq, r.answers[k].certificate_seq) << "tick " << k;
     ASSERT_EQ(a.done, r.answers[k].done);
   }
+}
+
+TEST(ScoutAgent, ReplayMakesTheSameDecisions) {
+  const World w;
+  ScoutAgent live = w.make();
+  const Walk r = drive(live, 100000);
+  ASSERT_GT(r.answers.size(), 60u);
+  ScoutAgent again = w.make();
+  expect_replay_answers_alike(again, r, 40);
   EXPECT_EQ(again.mission().iterations(), live.mission().iterations());
 }
 
@@ -159,26 +167,8 @@ TEST(ScoutAgent, RoutesAroundAnAgentInItsWay) {
   const Walk b = drive(blind, 100000);
   EXPECT_LT(closest_to(b, c), 0.4);
   // A replay with the history's agents rebuilds the same legs.
-  const std::uint64_t n = r.answers.size() / 2;
-  ScoutHistory h = r.history;
-  h.positions.resize(n + 1);
-  h.readings.erase(h.readings.upper_bound(n), h.readings.end());
-  h.others.erase(h.others.upper_bound(n), h.others.end());
-  h.next_tick = n;
   ScoutAgent again = w.make();
-  ASSERT_FALSE(again.replay(h).has_value());
-  for (std::uint64_t k = n; k < r.answers.size(); ++k) {
-    ScoutTick t;
-    t.tick = k;
-    t.position = r.history.positions[k];
-    if (const auto it = r.history.readings.find(k); it != r.history.readings.end()) {
-      t.readings = it->second;
-    }
-    t.others = one(static_cast<int>(k));
-    const ScoutAnswer ans = again.step(t);
-    ASSERT_EQ(ans.velocity.x, r.answers[k].velocity.x) << "tick " << k;
-    ASSERT_EQ(ans.velocity.y, r.answers[k].velocity.y) << "tick " << k;
-  }
+  expect_replay_answers_alike(again, r, r.answers.size() / 2, one);
 }
 
 // An agent stands on the goal for 60 s: the scout waits for it (and measures near it after
