@@ -117,7 +117,7 @@ TEST(Dds, ProcessesBindOnlyLoopback) {
     }
   }
   EXPECT_GE(sockets, 6);
-  // The recording holds the mission's topics, one JSON object per line. Every writer is
+  // The recording holds the mission's topics, one JSON object per line. These writers are
   // TRANSIENT_LOCAL and stays up, so the recorder gets them once its secure handshakes with the
   // scout and the rover are done; under load those may finish after the short mission did. The
   // recorder flushes every second: wait for the topics to appear, then stop it.
@@ -134,7 +134,10 @@ TEST(Dds, ProcessesBindOnlyLoopback) {
     }
     return seen;
   };
-  const std::vector<std::string> wanted = {"saegt/scout/safe_region", "saegt/scout/state",
+  // Topics of the processes that stay up (the scout lingers, the rover stays). The simulator's
+  // own topics (e.g. saegt/scout/state) are not required: it exits when the mission ends, and a
+  // short mission can end before the recorder's secure handshake with it is done.
+  const std::vector<std::string> wanted = {"saegt/scout/safe_region", "saegt/scout/subgoal",
                                            "saegt/rover/status"};
   const auto all_seen = [&] {
     const auto seen = topics_seen();
