@@ -118,7 +118,7 @@ TEST(Dds, ProcessesBindOnlyLoopback) {
   }
   EXPECT_GE(sockets, 6);
   // The recording holds the mission's topics, one JSON object per line. These writers are
-  // TRANSIENT_LOCAL and stays up, so the recorder gets them once its secure handshakes with the
+  // TRANSIENT_LOCAL and stay up, so the recorder gets them once its secure handshakes with the
   // scout and the rover are done; under load those may finish after the short mission did. The
   // recorder flushes every second: wait for the topics to appear, then stop it.
   const auto topics_seen = [&] {
