@@ -47,7 +47,9 @@ struct ScoutSummary {
   long shield_activations = 0;
   long controller_fallbacks = 0;
   std::map<std::string, long> fallback_reasons;
-  long agent_waits = 0;  ///< periods it stood for another agent (yields + waits)
+  long agent_waits = 0;           ///< periods it stood for another agent (yields + waits)
+  double reference_path_m = 0.0;  ///< ScoutMission::reference_path_m
+  long straight_legs = 0;         ///< ScoutMission::straight_legs
   double step_ms_median = 0.0, step_ms_p95 = 0.0, step_ms_max = 0.0;
 };
 

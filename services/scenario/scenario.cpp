@@ -521,7 +521,17 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
 
   const Node mi = root.at("mission");
   mi.expect_map({"max_iterations", "control_dt", "goal_tolerance", "max_sim_time", "controller",
-                 "polygon", "simplify_tolerance", "diffeo_smoothing", "diffeo_window"});
+                 "polygon", "simplify_tolerance", "diffeo_smoothing", "diffeo_window", "diffeo",
+                 "straight_legs"});
+  if (auto sl = mi.find("straight_legs")) s.scout.straight_legs = sl->boolean();
+  if (auto dm = mi.find("diffeo")) {  // lengths in cells, as ScoutParams::diffeo_cells
+    dm->expect_map({"epsilon", "collar", "mu1", "mu2"});
+    control::DiffeoParams& d = s.scout.diffeo_cells;
+    if (auto v = dm->find("epsilon")) d.epsilon = v->number(1e-3, 100.0, "cells in [0.001, 100]");
+    if (auto v = dm->find("collar")) d.collar = v->number(1e-3, 100.0, "cells in [0.001, 100]");
+    if (auto v = dm->find("mu1")) d.mu1 = v->number(1e-3, 100.0, "cells in [0.001, 100]");
+    if (auto v = dm->find("mu2")) d.mu2 = v->number(1e-6, 10.0, "a number in [1e-6, 10]");
+  }
   if (auto dw = mi.find("diffeo_window")) {
     s.scout.diffeo_window_cells = dw->number(0.0, 1000.0, "cells in [0, 1000]");
   }

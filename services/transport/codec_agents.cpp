@@ -366,6 +366,8 @@ msg::MissionStatus encode_scout_status(const mission::ScoutAgent& agent, msg::Ag
   st.controller_fallbacks(m.controller_fallbacks());
   st.fallback_reasons(encode_reasons(m.fallback_reasons()));
   st.agent_waits(static_cast<std::uint64_t>(agent.yields() + m.agent_waits()));
+  st.reference_path_m(m.reference_path_m());
+  st.straight_legs(static_cast<std::uint32_t>(m.straight_legs()));
   st.step_compute_ms_median(agent.step_ms(0.5));
   st.step_compute_ms_p95(agent.step_ms(0.95));
   st.step_compute_ms_max(agent.step_ms(1.0));

@@ -177,6 +177,8 @@ json to_json(const msg::MissionStatus& m) {
           {"holds", m.holds()},
           {"agent_waits", m.agent_waits()},
           {"give_ways", m.give_ways()},
+          {"reference_path_m", num(m.reference_path_m())},
+          {"straight_legs", m.straight_legs()},
           {"step_compute_ms",
            {{"median", num(m.step_compute_ms_median())},
             {"p95", num(m.step_compute_ms_p95())},

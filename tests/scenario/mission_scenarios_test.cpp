@@ -211,43 +211,60 @@ TEST(MissionScenarios, PaperNavigationAAndB) {
 
 // Motion quality of the default (diffeomorphic) controller, against the grid controller on the
 // same scenario: the shield acts in at most 1 % of the control periods, at most 1 leg in 100 falls
-// back, and the walked path is at most 1.05x the grid controller's (measured: default 0.22 % / 0 /
-// 0.82x, paper_navigation_a 0.06 % / 0 / 1.042x), 1.08x on paper_navigation_b (0.21 % / 1 in 404
-// legs / 1.071x: its subgoal sequence differs from the grid controller's, and even the fallback
-// controller walks 1.066x). Negative control: with the model on the exact staircase polygon
-// (mission.diffeo_smoothing 0, the controller before) the same bounds fail on paper_navigation_a
-// (4.95 %, 17 fallbacks, 1.11x).
+// back, and the walked path is at most 1.05x the grid controller's, and at most 1.05x the
+// certified shortest paths of the legs it ran (path_over_reference; the grid controller's is 1).
+// Measured (shield / fallbacks / x grid / x reference): default 0 % / 0 / 0.68x / 1.017x,
+// paper_navigation_a 0.08 % / 0 / 1.014x / 1.014x, paper_navigation_b 0.06 % / 0 / 1.015x /
+// 1.019x. The model alone (mission.straight_legs false) holds the grid bounds too: 0 % / 0 /
+// 0.80x, 0.09 % / 0 / 1.038x, 0.05 % / 0 / 1.039x. Negative control: the controller before (the
+// model on the exact staircase polygon with 2-cell collars, every leg through it) fails them on
+// paper_navigation_a (4.95 %, 17 fallbacks, 1.11x).
 TEST(MissionScenarios, DiffeomorphicControllerRarelyNeedsItsShield) {
-  auto run = [](const std::string& name, mission::Controller c, double smoothing) {
+  enum class Variant { kDefault, kModelOnly, kBefore };
+  auto run = [](const std::string& name, mission::Controller c, Variant v = Variant::kDefault) {
     scenario::Scenario s = scenario::load_scenario(scenario_path(name));
     s.scout.controller = c;
-    s.scout.diffeo_smoothing_cells = smoothing;
+    if (v != Variant::kDefault) s.scout.straight_legs = false;
+    if (v == Variant::kBefore) {
+      s.scout.diffeo_smoothing_cells = 0.0;
+      s.scout.diffeo_cells.epsilon = s.scout.diffeo_cells.collar = s.scout.diffeo_cells.mu1 = 2.0;
+    }
     cli::MissionOptions o;
     o.out_dir = fresh_dir(name + "_quality").string();
     const cli::MissionResult r = cli::run_mission(s, o);
     EXPECT_TRUE(r.passed) << r.failed_because;
     return r.metrics;
   };
-  auto within = [](const json& m, const json& grid, double max_ratio) {
+  auto within = [](const json& m, const json& grid, bool reference) {
     const double shield =
         m["shield_activations"].get<double>() / m["control_periods"].get<double>();
     const double fallbacks =
         m["controller_fallbacks"].get<double>() / m["iterations"].get<double>();
     const double ratio = m["path_length_m"].get<double>() / grid["path_length_m"].get<double>();
+    const double over_reference = m["path_over_reference"].get<double>();
     std::cout << "shield " << 100 * shield << " %, " << m["controller_fallbacks"]
-              << " fallbacks, path " << ratio << "x the grid controller's\n";
-    return shield <= 0.01 && fallbacks <= 0.01 && ratio <= max_ratio;
+              << " fallbacks, path " << ratio << "x the grid controller's, " << over_reference
+              << "x the reference\n";
+    return shield <= 0.01 && fallbacks <= 0.01 && ratio <= 1.05 &&
+           (!reference || over_reference <= 1.05);
   };
   for (const std::string name : {"default", "paper_navigation_a", "paper_navigation_b"}) {
     SCOPED_TRACE(name);
-    const double max_ratio = name == "paper_navigation_b" ? 1.08 : 1.05;
-    const json grid = run(name, mission::Controller::kGrid, 1.5);
-    const json m = run(name, mission::Controller::kDiffeomorphic, 1.5);
-    EXPECT_TRUE(within(m, grid, max_ratio)) << m.dump(2);
+    const json grid = run(name, mission::Controller::kGrid);
+    EXPECT_NEAR(grid["path_over_reference"].get<double>(), 1.0, 1e-9);
+    const json m = run(name, mission::Controller::kDiffeomorphic);
+    EXPECT_TRUE(within(m, grid, true)) << m.dump(2);
+    EXPECT_GT(m["straight_legs"].get<long>(), 0);
     EXPECT_EQ(m["unsafe_steps"], 0);
     EXPECT_EQ(m["uncertified_steps"], 0);
+    const json model = run(name, mission::Controller::kDiffeomorphic, Variant::kModelOnly);
+    EXPECT_TRUE(within(model, grid, false)) << model.dump(2);
+    EXPECT_EQ(model["straight_legs"], 0);
+    EXPECT_EQ(model["unsafe_steps"], 0);
+    EXPECT_EQ(model["uncertified_steps"], 0);
     if (name == "paper_navigation_a") {
-      EXPECT_FALSE(within(run(name, mission::Controller::kDiffeomorphic, 0.0), grid, max_ratio));
+      EXPECT_FALSE(
+          within(run(name, mission::Controller::kDiffeomorphic, Variant::kBefore), grid, false));
     }
   }
 }

@@ -116,6 +116,7 @@ void ScoutMission::choose_target(Vec2 position) {
   target_.reset();
   to_goal_ = false;
   reactive_leg_ = false;
+  straight_leg_ = false;
   diffeo_leg_ = false;
   region_.reset();
   model_region_.reset();
@@ -178,6 +179,7 @@ void ScoutMission::plan_or_wait(Vec2 position) {
       path_.clear();
       target_.reset();
       reactive_leg_ = false;
+      straight_leg_ = false;
       diffeo_leg_ = false;
       region_.reset();
       model_region_.reset();
@@ -192,6 +194,19 @@ void ScoutMission::plan_or_wait(Vec2 position) {
   phase_ = Phase::kMove;
   next_waypoint_ = 1;
   since_footstep_ = 0.0;
+  add_reference(position);
+}
+
+// A grid leg's own path (it is the certified shortest path); for a reactive leg, the one the grid
+// planner finds to the leg's target. O(|S| log |S|) for a reactive leg, O(n) for a grid leg.
+void ScoutMission::add_reference(Vec2 position) {
+  if (!target_) return;
+  if (!reactive_leg_) {
+    reference_path_m_ += core::polyline_length(path_);
+  } else if (const auto p =
+                 planner_.plan(explorer_.safety(), certificate_, position, leg_target_)) {
+    reference_path_m_ += core::polyline_length(*p);
+  }
 }
 
 // A grid leg to the certified cell nearest the blocked target that a path clear of the agents
@@ -218,7 +233,9 @@ bool ScoutMission::detour(Vec2 position) {
       target_ = c;
       to_goal_ = false;
       reactive_leg_ = false;
+      straight_leg_ = false;
       diffeo_leg_ = false;
+      add_reference(position);
       return true;
     }
   }
@@ -412,7 +429,15 @@ bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
   aim_ = static_cast<std::size_t>(-1);
   diffeo_leg_ = false;
   model_goal_for_ = static_cast<std::size_t>(-1);
-  if (params_.controller == Controller::kDiffeomorphic) {
+  straight_leg_ = false;
+  if (params_.controller == Controller::kDiffeomorphic && params_.straight_legs &&
+      geometry::segment_strictly_inside(reg.polygon, position, target) &&
+      agents.clear(position, target)) {
+    straight_leg_ = true;
+    ++straight_legs_;
+    path_ = {position, target};
+    model_region_.reset();
+  } else if (params_.controller == Controller::kDiffeomorphic) {
     const double res = grid_.resolution();
     control::DiffeoParams dp = params_.diffeo_cells;
     dp.epsilon *= res;
@@ -451,6 +476,7 @@ bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
 void ScoutMission::fall_back_to_grid(Vec2 position) {
   count_fallback("fallback stall or refusal: grid path");
   reactive_leg_ = false;
+  straight_leg_ = false;
   diffeo_leg_ = false;
   lf_.clear();
   region_.reset();
@@ -520,8 +546,10 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
   const std::vector<control::ConvexPolygon> agent_pieces = agent_obstacles(position, dt);
   // The straight entry and exit pieces of a smoothed diffeomorphic leg (smoothed_leg).
   bool exit_by_fallback = false;
-  if (diffeo_leg_ && model_region_ && agent_pieces.empty() &&
-      ((entry_ && next_waypoint_ == 1) || (exit_ && next_waypoint_ + 1 == path_.size()))) {
+  if (agent_pieces.empty() &&
+      (straight_leg_ ||
+       (diffeo_leg_ && model_region_ &&
+        ((entry_ && next_waypoint_ == 1) || (exit_ && next_waypoint_ + 1 == path_.size()))))) {
     const Vec2 to = path_[next_waypoint_];
     if (geometry::segment_strictly_inside(reg.polygon, position, to)) {
       const Vec2 d = to - position;

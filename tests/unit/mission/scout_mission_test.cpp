@@ -62,6 +62,53 @@ TEST(ScoutMission, ReachesAGoalOnSafeTerrainStayingCertified) {
   EXPECT_GT(m.iterations(), 1);
 }
 
+// Drives `m` on the flat world to its end; returns the walked path length. Every period's motion
+// lies in the certificate valid for it.
+double walk_flat_world(ScoutMission& m, Vec2 pos) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 10.0);
+  std::vector<gp::Measurement> readings;
+  double walked = 0.0;
+  for (int ticks = 0; !m.done() && ticks < 100000; ++ticks) {
+    const ScoutCommand cmd = m.tick(pos, 0.1, readings);
+    readings.clear();
+    const Vec2 next = pos + cmd.velocity * 0.1;
+    EXPECT_TRUE(m.certificate().covers_segment(pos, next)) << "tick " << ticks;
+    walked += (next - pos).norm();
+    pos = next;
+    if (cmd.measure) readings.push_back({pos, 1500.0 + noise(rng)});
+  }
+  EXPECT_EQ(m.outcome(), Outcome::kReachedGoal) << to_string(m.outcome());
+  return walked;
+}
+
+// The reference of a mission is the certified shortest path of each leg: the grid controller walks
+// exactly it; the diffeomorphic controller walks the legs in plain view straight, so on flat
+// ground it never walks more than the reference, and more without straight legs (the negative
+// control: the model's flow is not a straight line).
+TEST(ScoutMission, ReferencePathAndStraightLegs) {
+  const test::FlatWorld w;
+  ScoutParams p = w.params;
+  p.controller = Controller::kGrid;
+  ScoutMission grid(w.grid, p, {w.start_cell}, w.start);
+  const double grid_walked = walk_flat_world(grid, w.start);
+  EXPECT_NEAR(grid_walked, grid.reference_path_m(), 1e-9);
+  EXPECT_EQ(grid.straight_legs(), 0);
+
+  p.controller = Controller::kDiffeomorphic;
+  ScoutMission straight(w.grid, p, {w.start_cell}, w.start);
+  const double walked = walk_flat_world(straight, w.start);
+  EXPECT_GT(straight.straight_legs(), 0);
+  EXPECT_GT(straight.reference_path_m(), 0.0);
+  EXPECT_LE(walked, straight.reference_path_m() + 1e-9);
+
+  p.straight_legs = false;
+  ScoutMission model(w.grid, p, {w.start_cell}, w.start);
+  const double model_walked = walk_flat_world(model, w.start);
+  EXPECT_EQ(model.straight_legs(), 0);
+  EXPECT_GT(model_walked, model.reference_path_m() + 1e-6);
+}
+
 TEST(ScoutMission, EndsWithNoFrontierWhenNothingCanBeCertified) {
   const core::Grid g = grid_of(8, 8, 0.5);
   ScoutParams p;

@@ -70,12 +70,15 @@ struct ScoutParams {
   geometry::RegionParams region;     ///< certified polygon: exact (default, optionally simplified)
                                      ///< or the paper's concave hull ∩ U (figure parity)
   /// Diffeomorphism parameters with lengths in cells (epsilon, collar, mu1, ray_offset are
-  /// multiplied by the grid resolution): epsilon = collar = 2 cells, mu1 = 2 cells, mu2 = 0.05.
+  /// multiplied by the grid resolution): epsilon = collar = 0.5 cells, mu1 = 1 cell, mu2 = 0.05
+  /// (scenario `mission.diffeo`). The map is the identity outside the collars, so narrow collars
+  /// on the smoothed model keep most of a leg straight (paper_navigation_b: walked path 2841 m
+  /// with 0.5-cell collars, 2929 m with the 2-cell collars the exact staircase model needed).
   control::DiffeoParams diffeo_cells = [] {
     control::DiffeoParams d;
-    d.epsilon = 2.0;
-    d.collar = 2.0;
-    d.mu1 = 2.0;
+    d.epsilon = 0.5;
+    d.collar = 0.5;
+    d.mu1 = 1.0;
     d.ray_offset = 0.2;
     return d;
   }();
@@ -92,6 +95,12 @@ struct ScoutParams {
   /// nearby border instead of along the whole certified region, > 0 (0: no window). Ignored when
   /// diffeo_smoothing_cells is 0.
   double diffeo_window_cells = 4.0;
+  /// The diffeomorphic controller walks a leg straight when the segment from its start to its
+  /// target lies strictly inside the certified polygon P (the shortest motion the certificate
+  /// allows, needing no model; counted in straight_legs()); the model is built for the legs that
+  /// must go around obstacles. false: every leg through the model (scenario
+  /// `mission.straight_legs`).
+  bool straight_legs = true;
   int stall_ticks = 200;  ///< reactive legs without progress for this many periods switch to the
                           ///< grid path (counted as a controller fallback), >= 1
 
@@ -164,6 +173,14 @@ class ScoutMission {
   const control::ConvexPolygon& local_free_space() const { return lf_; }
   /// Periods in which the shield had to shorten the reactive step.
   long shield_activations() const { return shield_activations_; }
+  /// The certified shortest paths of the legs so far, summed, metres: for each leg, the path the
+  /// grid controller plans from the leg's start to its target (CertifiedPathPlanner, without the
+  /// other agents; a grid leg's own path). The walked path over this compares controllers on the
+  /// legs a mission actually ran, free of the divergence of subgoal sequences between
+  /// controllers that makes whole-mission paths differ from seed to seed.
+  double reference_path_m() const { return reference_path_m_; }
+  /// Legs the diffeomorphic controller walked straight (ScoutParams::straight_legs).
+  long straight_legs() const { return straight_legs_; }
   /// Legs switched from the reactive controller to the grid path (no region, stall, refusal).
   long controller_fallbacks() const { return controller_fallbacks_; }
   /// Why legs left the diffeomorphic or fallback controller, with counts.
@@ -221,6 +238,7 @@ class ScoutMission {
   std::optional<geometry::CertifiedRegion> model_region_;  // the diffeomorphism's smoothed P
   bool entry_ = false, exit_ = false;                 // the leg's first / last piece is straight
   std::vector<control::ConvexPolygon> model_pieces_;  // model_region_'s obstacle pieces
+  void add_reference(core::Vec2 position);
   std::optional<geometry::CertifiedRegion> smoothed_leg(const geometry::CertifiedRegion& reg,
                                                         core::Vec2 start, core::Vec2 target,
                                                         double tolerance);
@@ -230,6 +248,9 @@ class ScoutMission {
   double best_distance_ = 0.0;
   int stalled_ = 0;
   long shield_activations_ = 0;
+  double reference_path_m_ = 0.0;
+  bool straight_leg_ = false;
+  long straight_legs_ = 0;
   long controller_fallbacks_ = 0;
   std::map<std::string, long> fallback_reasons_;
   void count_fallback(const std::string& reason) {
