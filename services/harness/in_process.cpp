@@ -51,6 +51,7 @@ record::ScoutSummary InProcessScout::summary() {
   sc.agent_waits = agent_.yields() + m.agent_waits();
   sc.reference_path_m = m.reference_path_m();
   sc.straight_legs = m.straight_legs();
+  sc.excursions = m.excursions();
   sc.step_ms_median = agent_.step_ms(0.5);
   sc.step_ms_p95 = agent_.step_ms(0.95);
   sc.step_ms_max = agent_.step_ms(1.0);

@@ -50,6 +50,7 @@ struct ScoutSummary {
   long agent_waits = 0;           ///< periods it stood for another agent (yields + waits)
   double reference_path_m = 0.0;  ///< ScoutMission::reference_path_m
   long straight_legs = 0;         ///< ScoutMission::straight_legs
+  long excursions = 0;            ///< ScoutMission::excursions
   double step_ms_median = 0.0, step_ms_p95 = 0.0, step_ms_max = 0.0;
 };
 

@@ -297,6 +297,7 @@ record::ScoutSummary DdsScout::summary() {
     sc.agent_waits = static_cast<long>(st.agent_waits());
     sc.reference_path_m = st.reference_path_m();
     sc.straight_legs = static_cast<long>(st.straight_legs());
+    sc.excursions = static_cast<long>(st.excursions());
     sc.step_ms_median = st.step_compute_ms_median();
     sc.step_ms_p95 = st.step_compute_ms_p95();
     sc.step_ms_max = st.step_compute_ms_max();

@@ -368,6 +368,7 @@ msg::MissionStatus encode_scout_status(const mission::ScoutAgent& agent, msg::Ag
   st.agent_waits(static_cast<std::uint64_t>(agent.yields() + m.agent_waits()));
   st.reference_path_m(m.reference_path_m());
   st.straight_legs(static_cast<std::uint32_t>(m.straight_legs()));
+  st.excursions(static_cast<std::uint32_t>(m.excursions()));
   st.step_compute_ms_median(agent.step_ms(0.5));
   st.step_compute_ms_p95(agent.step_ms(0.95));
   st.step_compute_ms_max(agent.step_ms(1.0));

@@ -179,6 +179,7 @@ json to_json(const msg::MissionStatus& m) {
           {"give_ways", m.give_ways()},
           {"reference_path_m", num(m.reference_path_m())},
           {"straight_legs", m.straight_legs()},
+          {"excursions", m.excursions()},
           {"step_compute_ms",
            {{"median", num(m.step_compute_ms_median())},
             {"p95", num(m.step_compute_ms_p95())},

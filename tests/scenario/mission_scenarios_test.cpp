@@ -269,6 +269,27 @@ TEST(MissionScenarios, DiffeomorphicControllerRarelyNeedsItsShield) {
   }
 }
 
+// Default seed 8: a subgoal projects to where the scout already stands, so the reactive
+// controllers measured in place until the iteration limit (400 iterations, 361 periods at
+// (5.75, 7.12); the grid controller, which walks to the subgoal itself, took 80). Now such a leg
+// walks straight to the subgoal inside the continuous certificate, and the next one returns into
+// the polygon the same way: both reactive controllers reach the goal, certified all the way.
+TEST(MissionScenarios, ReactiveControllersDoNotMeasureInPlaceForever) {
+  for (const mission::Controller c :
+       {mission::Controller::kDiffeomorphic, mission::Controller::kFallback}) {
+    scenario::Scenario s = scenario::load_scenario(scenario_path("default"), 8);
+    s.scout.controller = c;
+    cli::MissionOptions o;
+    o.out_dir = fresh_dir("default_seed8").string();
+    const cli::MissionResult r = cli::run_mission(s, o);
+    EXPECT_TRUE(r.passed) << r.failed_because;
+    EXPECT_GE(r.metrics["excursions"].get<long>(), 1);
+    EXPECT_LT(r.metrics["iterations"].get<long>(), 100);
+    EXPECT_EQ(r.metrics["unsafe_steps"], 0);
+    EXPECT_EQ(r.metrics["uncertified_steps"], 0);
+  }
+}
+
 TEST(MissionScenarios, PaperExploration) {
   expect_safe_success("paper_exploration");
 }

@@ -134,6 +134,24 @@ void ScoutMission::choose_target(Vec2 position) {
       aim = sub->position;
     }
     if (aim && plan_reactive_leg(position, *aim)) {
+      // The subgoal projects to where the leg starts: measuring there again teaches the map
+      // nothing about the subgoal (the scout would measure in place until the iteration limit).
+      // Walk to the subgoal itself, straight inside the continuous certificate as a grid leg
+      // does; the next leg returns to this point inside P first (plan_reactive_leg).
+      if ((leg_target_ - leg_start_).norm() <= 1e-9 && (*aim - position).norm() > 1e-9 &&
+          certificate_.covers_segment(position, *aim) &&
+          clearance_.from(position).clear(position, *aim)) {
+        reactive_leg_ = straight_leg_ = diffeo_leg_ = false;
+        region_.reset();
+        model_region_.reset();
+        return_to_.reset();
+        path_ = {position, *aim};
+        return_point_ = leg_start_;
+        ++excursions_;
+        target_ = *aim;
+        to_goal_ = goal && (*aim - *goal).norm() <= params_.goal_tolerance;
+        return;
+      }
       target_ = leg_target_;
       to_goal_ = goal && (leg_target_ - *goal).norm() <= params_.goal_tolerance;
       return;
@@ -360,9 +378,19 @@ std::optional<geometry::CertifiedRegion> ScoutMission::smoothed_leg(
 // inside it when it is not strictly inside), and A* waypoints over the
 // component's cells (8-connected; a diagonal step needs both side cells, so every segment between
 // consecutive centres lies in the polygon).
-bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
-  const geometry::RegionResult r =
+bool ScoutMission::plan_reactive_leg(Vec2 robot, Vec2 target) {
+  return_to_.reset();
+  Vec2 position = robot;
+  geometry::RegionResult r =
       geometry::build_certified_region(grid_, certificate_, position, params_.region);
+  // Back from a subgoal outside P (choose_target): the leg starts at the point it left P from,
+  // reached by the straight certified segment it came along.
+  std::optional<Vec2> back;
+  if (!r && return_point_ && certificate_.covers_segment(robot, *return_point_) &&
+      clearance_.from(robot).clear(robot, *return_point_)) {
+    r = geometry::build_certified_region(grid_, certificate_, *return_point_, params_.region);
+    if (r) back = position = *return_point_;
+  }
   if (!r) return false;
   const geometry::CertifiedRegion& reg = *r.region;
   const geometry::CellMask& comp = reg.component;
@@ -468,6 +496,9 @@ bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
     }
   }
   leg_target_ = target;
+  leg_start_ = position;
+  return_to_ = back;
+  return_point_.reset();
   best_distance_ = std::numeric_limits<double>::infinity();
   stalled_ = 0;
   return true;
@@ -475,6 +506,7 @@ bool ScoutMission::plan_reactive_leg(Vec2 position, Vec2 target) {
 
 void ScoutMission::fall_back_to_grid(Vec2 position) {
   count_fallback("fallback stall or refusal: grid path");
+  return_to_.reset();
   reactive_leg_ = false;
   straight_leg_ = false;
   diffeo_leg_ = false;
@@ -498,6 +530,25 @@ void ScoutMission::fall_back_to_grid(Vec2 position) {
 }
 
 ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
+  if (return_to_) {  // back into P first, along the certified segment the scout came by
+    const Vec2 d = *return_to_ - position;
+    const double dist = d.norm(), reach = params_.speed * dt;
+    ScoutCommand cmd;
+    if (dist <= reach) {
+      cmd.velocity = d * (1.0 / dt);
+      return_to_.reset();
+    } else {
+      cmd.velocity = d * (params_.speed / dist);
+    }
+    if (params_.measurement == MeasurementMode::kFootstep) {
+      since_footstep_ += std::min(dist, reach);
+      if (since_footstep_ >= params_.footstep_length) {
+        since_footstep_ = 0.0;
+        cmd.measure = true;
+      }
+    }
+    return cmd;
+  }
   // Intermediate waypoints count as passed within a quarter cell (the diffeomorphic controller
   // approaches them smoothly); the last one only when reached.
   const double pass = diffeo_leg_ ? 0.25 * grid_.resolution() : 1e-9;

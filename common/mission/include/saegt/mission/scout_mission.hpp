@@ -181,6 +181,9 @@ class ScoutMission {
   double reference_path_m() const { return reference_path_m_; }
   /// Legs the diffeomorphic controller walked straight (ScoutParams::straight_legs).
   long straight_legs() const { return straight_legs_; }
+  /// Legs walked straight to a subgoal outside the certified polygon, inside the continuous
+  /// certificate, because the subgoal projected to where the scout stood.
+  long excursions() const { return excursions_; }
   /// Legs switched from the reactive controller to the grid path (no region, stall, refusal).
   long controller_fallbacks() const { return controller_fallbacks_; }
   /// Why legs left the diffeomorphic or fallback controller, with counts.
@@ -250,6 +253,10 @@ class ScoutMission {
   long shield_activations_ = 0;
   double reference_path_m_ = 0.0;
   bool straight_leg_ = false;
+  core::Vec2 leg_start_{0.0, 0.0};          // where the reactive leg's plan starts (in P)
+  std::optional<core::Vec2> return_point_;  // where the last excursion to a subgoal left P
+  std::optional<core::Vec2> return_to_;     // the straight piece back into P still to walk
+  long excursions_ = 0;
   long straight_legs_ = 0;
   long controller_fallbacks_ = 0;
   std::map<std::string, long> fallback_reasons_;
