@@ -529,24 +529,29 @@ void ScoutMission::fall_back_to_grid(Vec2 position) {
   }
 }
 
+// One period straight toward `to` at full speed, landing on it when within reach; footstep
+// measurements counted. Sets `landing` when the period ends on `to`.
+ScoutCommand ScoutMission::straight_step(Vec2 position, Vec2 to, double dt, bool& landing) {
+  const Vec2 d = to - position;
+  const double dist = d.norm(), reach = params_.speed * dt;
+  ScoutCommand cmd;
+  landing = dist <= reach;
+  cmd.velocity = landing ? d * (1.0 / dt) : d * (params_.speed / dist);
+  if (params_.measurement == MeasurementMode::kFootstep) {
+    since_footstep_ += std::min(dist, reach);
+    if (since_footstep_ >= params_.footstep_length) {
+      since_footstep_ = 0.0;
+      cmd.measure = true;
+    }
+  }
+  return cmd;
+}
+
 ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
   if (return_to_) {  // back into P first, along the certified segment the scout came by
-    const Vec2 d = *return_to_ - position;
-    const double dist = d.norm(), reach = params_.speed * dt;
-    ScoutCommand cmd;
-    if (dist <= reach) {
-      cmd.velocity = d * (1.0 / dt);
-      return_to_.reset();
-    } else {
-      cmd.velocity = d * (params_.speed / dist);
-    }
-    if (params_.measurement == MeasurementMode::kFootstep) {
-      since_footstep_ += std::min(dist, reach);
-      if (since_footstep_ >= params_.footstep_length) {
-        since_footstep_ = 0.0;
-        cmd.measure = true;
-      }
-    }
+    bool landing = false;
+    const ScoutCommand cmd = straight_step(position, *return_to_, dt, landing);
+    if (landing) return_to_.reset();
     return cmd;
   }
   // Intermediate waypoints count as passed within a quarter cell (the diffeomorphic controller
@@ -603,18 +608,9 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
         ((entry_ && next_waypoint_ == 1) || (exit_ && next_waypoint_ + 1 == path_.size()))))) {
     const Vec2 to = path_[next_waypoint_];
     if (geometry::segment_strictly_inside(reg.polygon, position, to)) {
-      const Vec2 d = to - position;
-      const double dist = d.norm(), reach = params_.speed * dt;
-      ScoutCommand cmd;
-      cmd.velocity = dist <= reach ? d * (1.0 / dt) : d * (params_.speed / dist);
-      if (params_.measurement == MeasurementMode::kFootstep) {
-        since_footstep_ += std::min(dist, reach);
-        if (since_footstep_ >= params_.footstep_length) {
-          since_footstep_ = 0.0;
-          cmd.measure = true;
-        }
-      }
-      if (dist <= reach && next_waypoint_ + 1 == path_.size()) {
+      bool landing = false;
+      ScoutCommand cmd = straight_step(position, to, dt, landing);
+      if (landing && next_waypoint_ + 1 == path_.size()) {
         phase_ = Phase::kMeasure;
         cmd.measure = true;
       }
@@ -788,25 +784,8 @@ ScoutCommand ScoutMission::tick(Vec2 position, double dt,
     phase_ = Phase::kMeasure;
     return {{0.0, 0.0}, true};
   }
-  const Vec2 w = path_[next_waypoint_];
-  const Vec2 d = w - position;
-  const double dist = d.norm();
-  const double reach = params_.speed * dt;
-  ScoutCommand cmd;
   bool landing = false;
-  if (dist <= reach) {
-    cmd.velocity = d * (1.0 / dt);
-    landing = true;
-  } else {
-    cmd.velocity = d * (params_.speed / dist);
-  }
-  if (params_.measurement == MeasurementMode::kFootstep) {
-    since_footstep_ += std::min(dist, reach);
-    if (since_footstep_ >= params_.footstep_length) {
-      since_footstep_ = 0.0;
-      cmd.measure = true;
-    }
-  }
+  ScoutCommand cmd = straight_step(position, path_[next_waypoint_], dt, landing);
   if (landing && next_waypoint_ + 1 == path_.size()) {
     phase_ = Phase::kMeasure;
     cmd.measure = true;

@@ -242,6 +242,7 @@ class ScoutMission {
   bool entry_ = false, exit_ = false;                 // the leg's first / last piece is straight
   std::vector<control::ConvexPolygon> model_pieces_;  // model_region_'s obstacle pieces
   void add_reference(core::Vec2 position);
+  ScoutCommand straight_step(core::Vec2 position, core::Vec2 to, double dt, bool& landing);
   std::optional<geometry::CertifiedRegion> smoothed_leg(const geometry::CertifiedRegion& reg,
                                                         core::Vec2 start, core::Vec2 target,
                                                         double tolerance);
