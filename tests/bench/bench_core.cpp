@@ -177,6 +177,7 @@ BENCHMARK(ScoutIteration)
     ->Args({1000, 5000, 5})
     ->Args({200, 1000, 30})
     ->Args({1000, 5000, 30})
+    ->Args({2000, 20000, 5})  // issue 17: 4 x 10^6 cells, 20 000 measurements
     ->Iterations(200)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
