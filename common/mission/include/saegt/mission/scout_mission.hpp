@@ -177,7 +177,9 @@ class ScoutMission {
   /// grid controller plans from the leg's start to its target (CertifiedPathPlanner, without the
   /// other agents; a grid leg's own path). The walked path over this compares controllers on the
   /// legs a mission actually ran, free of the divergence of subgoal sequences between
-  /// controllers that makes whole-mission paths differ from seed to seed.
+  /// controllers that makes whole-mission paths differ from seed to seed. Cost: one more
+  /// certified A* per reactive leg, O(|S| log |S|) (a grid leg reuses its own path, O(n)); the
+  /// accessor itself is O(1).
   double reference_path_m() const { return reference_path_m_; }
   /// Legs the diffeomorphic controller walked straight (ScoutParams::straight_legs).
   long straight_legs() const { return straight_legs_; }
