@@ -62,58 +62,65 @@ void MissionRecording::tick(const harness::MissionHarness& h) {
 }
 
 void MissionRecording::time_step(const harness::MissionHarness& h,
-                                 const harness::InProcessScout& scout,
-                                 const harness::InProcessRover* rover) {
+                                 const std::vector<const harness::InProcessScout*>& scouts,
+                                 const std::vector<const harness::InProcessRover*>& rovers) {
   const std::uint64_t ns = transport::to_ns(h.world().now_seconds());
-  const auto& agent = scout.agent();
-  const auto& mission = agent.mission();
-  const std::string scout_id = h.world().spec(0).name;
-  const core::Vec2 p = h.world().state(0).position;
-  const std::uint64_t seq = agent.certificate_seq();
-  if (first_step_) {
-    msg::MissionGoal g;
-    g.agent_id(scout_id);
-    g.has_goal(s_.scout.explorer.goal.has_value());
-    if (s_.scout.explorer.goal) {
-      g.goal().x(s_.scout.explorer.goal->x);
-      g.goal().y(s_.scout.explorer.goal->y);
-    }
-    add(topics::kGoal, "saegt::msg::MissionGoal", g, 1, ns);
-  }
-  transport::TimeStepMessages m = transport::encode_time_step(mission, s_.grid, p, first_step_);
+  const bool first = first_step_;
   first_step_ = false;
-  m.region.agent_id(scout_id);
-  m.region.header(transport::make_header(mission_id_, seq, ns));
-  transport::seal(m.region);
-  {
-    transport::RawSample r;
-    r.cdr = transport::to_cdr(m.region);
-    r.agent_id = scout_id;
-    r.seq = seq;
-    r.stamp_utc_ns = m.region.header().stamp_utc_ns();
-    r.mission_id = mission_id_;
-    rec_.add(topics::safe_region(scout_id), "saegt::msg::SafeRegion", r, ns);
+  ++status_seq_;
+  for (std::size_t i = 0; i < scouts.size(); ++i) {
+    const auto& agent = scouts[i]->agent();
+    const auto& mission = agent.mission();
+    const std::string scout_id = h.world().spec(i).name;
+    const core::Vec2 p = h.world().state(i).position;
+    const std::uint64_t seq = agent.certificate_seq();
+    const auto& goal = s_.scout_params(i).explorer.goal;
+    if (first) {
+      msg::MissionGoal g;
+      g.agent_id(scout_id);
+      g.has_goal(goal.has_value());
+      if (goal) {
+        g.goal().x(goal->x);
+        g.goal().y(goal->y);
+      }
+      add(topics::kGoal, "saegt::msg::MissionGoal", g, 1 + i, ns);
+    }
+    transport::TimeStepMessages m = transport::encode_time_step(mission, s_.grid, p, first);
+    m.region.agent_id(scout_id);
+    m.region.header(transport::make_header(mission_id_, seq, ns));
+    transport::seal(m.region);
+    {
+      transport::RawSample r;
+      r.cdr = transport::to_cdr(m.region);
+      r.agent_id = scout_id;
+      r.seq = seq;
+      r.stamp_utc_ns = m.region.header().stamp_utc_ns();
+      r.mission_id = mission_id_;
+      rec_.add(topics::safe_region(scout_id), "saegt::msg::SafeRegion", r, ns);
+    }
+    m.frontier.agent_id(scout_id);
+    add(topics::frontier(scout_id), "saegt::msg::Frontier", m.frontier, seq, ns);
+    m.subgoal.agent_id(scout_id);
+    add(topics::subgoal(scout_id), "saegt::msg::Subgoal", m.subgoal, seq, ns);
+    for (auto& tile : m.tiles) {
+      tile.agent_id(scout_id);
+      add(topics::map(scout_id), "saegt::msg::TraversabilityMap", tile, seq, ns);
+    }
+    msg::MissionStatus st = transport::encode_scout_status(
+        agent, msg::MODE_EXPLORE, p, core::Grid(s_.grid).resolution(), goal);
+    st.agent_id(scout_id);
+    add(topics::status(scout_id), "saegt::msg::MissionStatus", st, status_seq_, ns);
   }
-  m.frontier.agent_id(scout_id);
-  add(topics::frontier(scout_id), "saegt::msg::Frontier", m.frontier, seq, ns);
-  m.subgoal.agent_id(scout_id);
-  add(topics::subgoal(scout_id), "saegt::msg::Subgoal", m.subgoal, seq, ns);
-  for (auto& tile : m.tiles) {
-    tile.agent_id(scout_id);
-    add(topics::map(scout_id), "saegt::msg::TraversabilityMap", tile, seq, ns);
-  }
-  msg::MissionStatus st = transport::encode_scout_status(
-      agent, msg::MODE_EXPLORE, p, core::Grid(s_.grid).resolution(), s_.scout.explorer.goal);
-  st.agent_id(scout_id);
-  add(topics::status(scout_id), "saegt::msg::MissionStatus", st, ++status_seq_, ns);
-  if (rover != nullptr && h.world().agent_count() > 1) {
-    const std::string rover_id = h.world().spec(1).name;
-    const auto& rm = rover->agent().mission();
-    ++rover_seq_;
+  if (!rovers.empty()) ++rover_seq_;
+  for (std::size_t j = 0; j < rovers.size(); ++j) {
+    const std::size_t a = scouts.size() + j;
+    if (a >= h.world().agent_count()) break;
+    const std::string rover_id = h.world().spec(a).name;
+    const auto& rm = rovers[j]->agent().mission();
     msg::RoverPlan plan = transport::encode_rover_plan(rm);
     plan.agent_id(rover_id);
     add(topics::plan(rover_id), "saegt::msg::RoverPlan", plan, rover_seq_, ns);
-    msg::MissionStatus rs = transport::encode_rover_status(rm, h.world().state(1).position);
+    msg::MissionStatus rs = transport::encode_rover_status(rm, h.world().state(a).position);
     rs.agent_id(rover_id);
     add(topics::status(rover_id), "saegt::msg::MissionStatus", rs, rover_seq_, ns);
   }

@@ -23,8 +23,10 @@ class MissionRecording {
   /// After every tick: the agents' states.
   void tick(const harness::MissionHarness& h);
   /// After every time step of the scout: certificate, map tiles, frontier, subgoal, statuses.
-  void time_step(const harness::MissionHarness& h, const harness::InProcessScout& scout,
-                 const harness::InProcessRover* rover);
+  /// A fleet's time step: every scout's and every rover's messages, each on its own topics.
+  void time_step(const harness::MissionHarness& h,
+                 const std::vector<const harness::InProcessScout*>& scouts,
+                 const std::vector<const harness::InProcessRover*>& rovers);
   /// The summary; returns what was written.
   recording::Recorder& finish();
 

@@ -73,10 +73,36 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   ho.rover_true_radius = opt.rover_true_radius;
   ho.agents_blind = opt.agents_blind;
   harness::MissionHarness h(s, ho);
-  std::optional<harness::InProcessRover> rover;
-  if (s.rover) rover.emplace(s);
-  harness::InProcessScout scout(s, rover ? &*rover : nullptr);
-  const mission::ScoutMission& mission = scout.agent().mission();
+  // The agents: one scout (and its rover), or a fleet whose scouts hand the rovers the shared
+  // certificate (docs/fleets.md).
+  std::vector<std::unique_ptr<harness::InProcessRover>> rovers;
+  for (std::size_t j = 0; j < s.rover_count(); ++j) {
+    rovers.push_back(std::make_unique<harness::InProcessRover>(s, j));
+  }
+  harness::InProcessOffer offer;
+  for (const auto& r : rovers) offer.rovers.push_back(r.get());
+  std::vector<std::unique_ptr<harness::InProcessScout>> scouts;
+  if (s.scout_count() == 1) {
+    scouts.push_back(std::make_unique<harness::InProcessScout>(
+        s, rovers.empty() ? nullptr : rovers.front().get()));
+  } else {
+    for (std::size_t i = 0; i < s.scout_count(); ++i) {
+      scouts.push_back(std::make_unique<harness::InProcessScout>(s, i, &offer));
+    }
+  }
+  const mission::ScoutMission& mission = scouts.front()->agent().mission();
+  std::vector<harness::ScoutEndpoint*> scout_eps;
+  std::vector<const harness::InProcessScout*> scout_views;
+  for (const auto& sc : scouts) {
+    scout_eps.push_back(sc.get());
+    scout_views.push_back(sc.get());
+  }
+  std::vector<harness::RoverEndpoint*> rover_eps;
+  std::vector<const harness::InProcessRover*> rover_views;
+  for (const auto& r : rovers) {
+    rover_eps.push_back(r.get());
+    rover_views.push_back(r.get());
+  }
 
   auto progress = [&](bool final_line) {
     if (!opt.progress) return;
@@ -107,7 +133,7 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   if (rec) h.on_tick = [&](const harness::MissionHarness& hh) { rec->tick(hh); };
   int last_frame_iter = -1;
   h.on_time_step = [&](const harness::MissionHarness& hh) {
-    if (rec) rec->time_step(hh, scout, rover ? &*rover : nullptr);
+    if (rec) rec->time_step(hh, scout_views, rover_views);
     const int it = mission.iterations();
     if (it == last_frame_iter) return;
     last_frame_iter = it;
@@ -120,7 +146,7 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
       dump(it);
     }
   };
-  MissionResult r = h.run(scout, rover ? &*rover : nullptr);
+  MissionResult r = h.run(scout_eps, rover_eps);
   progress(true);
   if (rec) {
     const auto& recorder = rec->finish();

@@ -128,6 +128,15 @@ class MissionHarness {
 
   /// Runs the mission to its end; `rover` must be given exactly when the scenario has one.
   record::MissionResult run(ScoutEndpoint& scout, RoverEndpoint* rover);
+  /// Runs a fleet (docs/fleets.md): one endpoint per scout and per rover of the scenario, in
+  /// fleet order. Each tick: every active scout answers in fleet order (with every scout's
+  /// readings of the last period, the shared batch, and the other scouts' subgoal claims from
+  /// their last answers), then every rover, naming the fleet's newest certificate; the world
+  /// moves all; every agent's period is judged (a scout against its own certificate, a rover
+  /// against the newest it was told of). A one-scout fleet is run(scout, rover).
+  /// @throws core::ConfigError when the endpoints do not match the scenario's agents.
+  record::MissionResult run(const std::vector<ScoutEndpoint*>& scouts,
+                            const std::vector<RoverEndpoint*>& rovers);
 
   const sim::World& world() const { return world_; }
   std::uint64_t ticks() const { return tick_; }
@@ -147,15 +156,16 @@ class MissionHarness {
   core::Grid grid_;
   sim::World world_;
   sim::ProprioceptiveSensor sensor_;
-  harness::CertificateJudge judge_;
   record::TraceWriter trace_;
   std::vector<gp::Measurement> boot_;
   std::vector<std::uint8_t> truth_safe_;
   std::vector<float> truth_field_;
   record::SeriesWriter series_;
-  std::vector<core::Vec2> driven_, rover_driven_, measured_;
-  ScoutEndpoint* scout_ = nullptr;
-  RoverEndpoint* rover_ = nullptr;
+  std::vector<core::Vec2> measured_;
+  std::vector<ScoutEndpoint*> scouts_;
+  std::size_t newest_ = 0;  // the scout that answered with the newest certificate
+  std::vector<RoverEndpoint*> rovers_;
+  std::vector<std::vector<core::Vec2>> scouts_driven_, rovers_driven_;
   std::uint64_t tick_ = 0;
   std::string end_;
 };

@@ -7,6 +7,12 @@ InProcessScout::InProcessScout(const scenario::Scenario& s, InProcessRover* rove
       agent_(grid_, s.scout, s.initial_safe, s.scout_start, s.control_dt),
       rover_(rover) {}
 
+InProcessScout::InProcessScout(const scenario::Scenario& s, std::size_t index,
+                               InProcessOffer* offer)
+    : grid_(s.grid),
+      agent_(grid_, s.scout_params(index), s.initial_safe, s.start_of_scout(index), s.control_dt),
+      offer_(offer) {}
+
 ScoutReply InProcessScout::step(const mission::ScoutTick& tick) {
   ScoutReply r;
   r.answer = agent_.step(tick);
@@ -20,6 +26,16 @@ ScoutReply InProcessScout::step(const mission::ScoutTick& tick) {
   if (r.answer.time_step && rover_) {
     rover_->offer(mission::published_polygons(m, grid_, tick.position), r.answer.certificate_seq,
                   tick.now_s);
+  }
+  if (r.answer.time_step && offer_ && r.answer.certificate_seq > offer_->offered &&
+      !offer_->rovers.empty()) {
+    offer_->offered = r.answer.certificate_seq;
+    std::vector<core::Vec2> at{tick.position};
+    for (const core::AgentDisc& o : tick.others) at.push_back(o.position);
+    const auto polygons = mission::published_polygons(m, grid_, at);
+    for (InProcessRover* rover : offer_->rovers) {
+      rover->offer(polygons, r.answer.certificate_seq, tick.now_s);
+    }
   }
   return r;
 }
@@ -49,9 +65,11 @@ record::ScoutSummary InProcessScout::summary() {
   sc.controller_fallbacks = m.controller_fallbacks();
   sc.fallback_reasons = m.fallback_reasons();
   sc.agent_waits = agent_.yields() + m.agent_waits();
+  sc.give_ways = m.give_ways();
   sc.reference_path_m = m.reference_path_m();
   sc.straight_legs = m.straight_legs();
   sc.excursions = m.excursions();
+  sc.retargets = m.retargets();
   sc.step_ms_median = agent_.step_ms(0.5);
   sc.step_ms_p95 = agent_.step_ms(0.95);
   sc.step_ms_max = agent_.step_ms(1.0);
@@ -84,7 +102,8 @@ std::vector<geometry::PolygonWithHoles> InProcessScout::final_polygons(core::Vec
   return mission::published_polygons(agent_.mission(), grid_, position);
 }
 
-InProcessRover::InProcessRover(const scenario::Scenario& s) : agent_(*s.rover, s.control_dt) {}
+InProcessRover::InProcessRover(const scenario::Scenario& s, std::size_t index)
+    : agent_(s.rover_params(index), s.control_dt) {}
 
 void InProcessRover::offer(const std::vector<geometry::PolygonWithHoles>& polygons,
                            std::uint64_t seq, double now_s) {

@@ -12,9 +12,21 @@ namespace saegt::harness {
 
 class InProcessRover;
 
+/// The rovers a fleet's in-process scouts hand their certificates to: each seq once (every
+/// scout of the fleet holds the same certificate for a seq), by the first scout to answer with
+/// it.
+struct InProcessOffer {
+  std::vector<InProcessRover*> rovers;
+  std::uint64_t offered = 0;  ///< the newest seq handed over
+};
+
 class InProcessScout : public ScoutEndpoint {
  public:
+  /// The one scout of a scenario (and its one rover, if any).
   InProcessScout(const scenario::Scenario& scenario, InProcessRover* rover = nullptr);
+  /// Scout `index` of a fleet; its certificates go to `offer`'s rovers as polygons of the
+  /// certified components holding any agent (mission::published_polygons).
+  InProcessScout(const scenario::Scenario& scenario, std::size_t index, InProcessOffer* offer);
 
   ScoutReply step(const mission::ScoutTick& tick) override;
   record::ScoutSummary summary() override;
@@ -27,14 +39,16 @@ class InProcessScout : public ScoutEndpoint {
  private:
   core::Grid grid_;
   mission::ScoutAgent agent_;
-  InProcessRover* rover_;
+  InProcessRover* rover_ = nullptr;
+  InProcessOffer* offer_ = nullptr;
   std::shared_ptr<const safety::Certificate> certificate_;
   int certificate_t_ = -1;
 };
 
 class InProcessRover : public RoverEndpoint {
  public:
-  explicit InProcessRover(const scenario::Scenario& scenario);
+  /// Rover `index` of the scenario (0: its first).
+  explicit InProcessRover(const scenario::Scenario& scenario, std::size_t index = 0);
 
   RoverReply step(const mission::RoverTick& tick) override;
   RoverReport report() override;

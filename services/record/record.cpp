@@ -173,6 +173,119 @@ MissionResult evaluate(const scenario::Scenario& s, const ScoutSummary& scout,
   return r;
 }
 
+MissionResult evaluate(const scenario::Scenario& s, const std::vector<ScoutMember>& scouts,
+                       const SimSummary& fleet_sim, const std::vector<RoverMember>& rovers) {
+  SAEGT_DEMAND(!scouts.empty());
+  ScoutSummary sc = scouts.front().summary;
+  SimSummary sim = fleet_sim;
+  sim.path_length_m = scouts.front().path_length_m;
+  sim.heading_reversals = scouts.front().heading_reversals;
+  bool any_goal = false, all_reached = true;
+  for (const ScoutMember& m : scouts) {
+    sim.unsafe_steps += m.unsafe_steps;
+    sim.uncertified_steps += m.uncertified_steps;
+    if (m.has_goal) {
+      any_goal = true;
+      all_reached = all_reached && m.summary.reached_goal;
+    }
+    // The fleet's certified set: the newest certificate's (every scout's certificate is the
+    // fleet's at some time step; they only grow).
+    if (m.summary.time_steps > sc.time_steps) {
+      sc.safe = m.summary.safe;
+      sc.time_steps = m.summary.time_steps;
+      sc.measurements = m.summary.measurements;
+    }
+  }
+  sc.reached_goal = any_goal && all_reached;
+  std::optional<RoverSummary> rs;
+  if (!rovers.empty()) {
+    rs = rovers.front().summary;
+    rs->unsafe_steps = rs->uncertified_steps = 0;
+    for (const RoverMember& r : rovers) {
+      rs->unsafe_steps += r.summary.unsafe_steps;
+      rs->uncertified_steps += r.summary.uncertified_steps;
+      rs->reached_goal = rs->reached_goal && r.summary.reached_goal;
+    }
+  }
+  MissionResult r = evaluate(s, sc, sim, rs ? &*rs : nullptr);
+  json list = json::array();
+  for (const ScoutMember& m : scouts) {
+    const ScoutSummary& ms = m.summary;
+    list.push_back({{"id", m.id},
+                    {"outcome", ms.outcome},
+                    {"has_goal", m.has_goal},
+                    {"reached_goal", ms.reached_goal},
+                    {"iterations", ms.iterations},
+                    {"time_steps", ms.time_steps},
+                    {"certified_cells", std::count(ms.safe.begin(), ms.safe.end(), 1)},
+                    {"path_length_m", m.path_length_m},
+                    {"unsafe_steps", m.unsafe_steps},
+                    {"uncertified_steps", m.uncertified_steps},
+                    {"agent_waits", ms.agent_waits},
+                    {"retargets", ms.retargets},
+                    {"give_ways", ms.give_ways},
+                    {"shield_activations", ms.shield_activations},
+                    {"controller_fallbacks", ms.controller_fallbacks},
+                    {"heading_reversals", m.heading_reversals}});
+  }
+  r.metrics["scouts"] = std::move(list);
+  json rl = json::array();
+  for (const RoverMember& m : rovers) {
+    const RoverSummary& v = m.summary;
+    rl.push_back({{"id", m.id},
+                  {"reached_goal", v.reached_goal},
+                  {"state", v.state},
+                  {"reason", v.reason},
+                  {"path_length_m", v.path_length_m},
+                  {"unsafe_steps", v.unsafe_steps},
+                  {"uncertified_steps", v.uncertified_steps},
+                  {"time_s", v.time_s},
+                  {"holds", v.holds},
+                  {"replans", v.replans},
+                  {"agent_waits", v.agent_waits},
+                  {"give_ways", v.give_ways}});
+  }
+  r.metrics["rovers"] = std::move(rl);
+  // The members by name, when the fleet has more than one of a kind (the totals above already
+  // fail the mission; this says who).
+  if (scouts.size() > 1 || rovers.size() > 1) {
+    std::string who;
+    for (const ScoutMember& m : scouts) {
+      if (s.pass.reached_goal && m.has_goal && !m.summary.reached_goal) {
+        who = "scout " + m.id + " did not reach its goal (" + m.summary.outcome + ")";
+      } else if (m.unsafe_steps > s.pass.max_unsafe_steps) {
+        who = "scout " + m.id + ": " + std::to_string(m.unsafe_steps) + " unsafe steps";
+      } else if (m.uncertified_steps > s.pass.max_uncertified_steps) {
+        who = "scout " + m.id + " left its certificate (" + std::to_string(m.uncertified_steps) +
+              " uncertified steps)";
+      }
+      if (!who.empty()) break;
+    }
+    for (const RoverMember& m : rovers) {
+      if (!who.empty()) break;
+      const RoverSummary& v = m.summary;
+      if (s.pass.rover_reached_goal && !v.reached_goal) {
+        who = "rover " + m.id + " did not reach its goal (" + v.state +
+              (v.reason.empty() ? "" : ": " + v.reason) + ")";
+      } else if (v.unsafe_steps > s.pass.max_rover_unsafe_steps) {
+        who = "rover " + m.id + ": " + std::to_string(v.unsafe_steps) + " unsafe steps";
+      } else if (v.uncertified_steps > s.pass.max_uncertified_steps) {
+        who = "rover " + m.id + " left the certificate (" + std::to_string(v.uncertified_steps) +
+              " uncertified steps)";
+      }
+    }
+    if (!who.empty() && r.passed) {
+      r.passed = false;
+      r.failed_because = who;
+    } else if (!who.empty()) {
+      r.failed_because += "; " + who;  // the first member at fault
+    }
+    r.metrics["passed"] = r.passed;
+    r.metrics["failed_because"] = r.failed_because;
+  }
+  return r;
+}
+
 TraceWriter::TraceWriter(const std::string& path) {
   if (path.empty()) return;
   out_.open(path);

@@ -51,6 +51,8 @@ struct ScoutSummary {
   double reference_path_m = 0.0;  ///< ScoutMission::reference_path_m
   long straight_legs = 0;         ///< ScoutMission::straight_legs
   long excursions = 0;            ///< ScoutMission::excursions
+  long retargets = 0;             ///< ScoutMission::retargets (fleets)
+  long give_ways = 0;             ///< ScoutMission::give_ways (fleets)
   double step_ms_median = 0.0, step_ms_p95 = 0.0, step_ms_max = 0.0;
 };
 
@@ -92,6 +94,32 @@ struct RoverSummary {
   long give_ways = 0;    ///< times it backed out to let another agent pass
   std::string last_plan_status;
 };
+
+/// One scout of a fleet at the end of a run (its own side and the simulator's of it).
+struct ScoutMember {
+  std::string id;
+  ScoutSummary summary;
+  bool has_goal = false;
+  long unsafe_steps = 0, uncertified_steps = 0;
+  double path_length_m = 0.0;
+  long heading_reversals = 0;
+};
+
+/// One rover of a fleet at the end of a run.
+struct RoverMember {
+  std::string id;
+  RoverSummary summary;
+};
+
+/// The metrics of a fleet (docs/fleets.md; one scout and at most one rover is the same
+/// document as evaluate() below writes, plus the two lists). Top level: the first scout's and
+/// the first rover's fields, except reached_goal (every scout with a goal reached it),
+/// rover_reached_goal (every rover did), and the safety counts unsafe_steps,
+/// uncertified_steps, rover_unsafe_steps and rover_uncertified_steps (sums over the fleet);
+/// `scouts` and `rovers` list each member's own. Every member is held to the pass criteria, and
+/// a failure names the member. `sim` carries the fleet-wide counts (contacts, time, undecided).
+MissionResult evaluate(const scenario::Scenario& scenario, const std::vector<ScoutMember>& scouts,
+                       const SimSummary& sim, const std::vector<RoverMember>& rovers);
 
 /// Builds the metrics document and applies the scenario's pass criteria. With a rover, adds
 /// rover_reached_goal, rover_path_length_m, rover_unsafe_steps, rover_time_s, rover_drive_time_s,

@@ -195,16 +195,31 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
     dot(*pic.scout, kPath, mark * 0.8);
     dot(*pic.scout, kPlan, mark * 0.45);
   }
-  polyline(pic.rover_plan, kRoverPlan, 1.5);
-  polyline(pic.rover_driven, kRover, 2.2);
-  if (pic.rover) {
+  for (const auto& a : pic.more_scouts) {
+    polyline(a.plan, kPlan, 1.5);
+    polyline(a.driven, kPath, 1.8);
+    if (a.subgoal) dot(*a.subgoal, kPurple, mark);
+    dot(a.position, kPath, mark * 0.8);
+    dot(a.position, kPlan, mark * 0.45);
+  }
+  const auto rover = [&](core::Vec2 at, double radius, const std::vector<core::Vec2>& plan,
+                         const std::vector<core::Vec2>& driven) {
+    polyline(plan, kRoverPlan, 1.5);
+    polyline(driven, kRover, 2.2);
     // The footprint to scale (at least a visible mark).
-    const double r_px = std::max(mark * 0.6, pic.rover_radius / res * cell);
-    const auto [rx, ry] = px(*pic.rover);
+    const double r_px = std::max(mark * 0.6, radius / res * cell);
+    const auto [rx, ry] = px(at);
     cairo_set_source_rgba(cr, kRover.r, kRover.g, kRover.b, 0.55);
     cairo_arc(cr, rx, ry, r_px, 0, 2 * M_PI);
     cairo_fill(cr);
+  };
+  if (pic.rover) {
+    rover(*pic.rover, pic.rover_radius, pic.rover_plan, pic.rover_driven);
+  } else {
+    polyline(pic.rover_plan, kRoverPlan, 1.5);
+    polyline(pic.rover_driven, kRover, 2.2);
   }
+  for (const auto& a : pic.more_rovers) rover(a.position, a.radius, a.plan, a.driven);
 
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   if (!pic.title.empty()) {

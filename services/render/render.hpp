@@ -37,6 +37,15 @@ struct MapPicture {
   double rover_radius = 0.0;             ///< metres
   std::vector<core::Vec2> rover_plan;    ///< the rover's current global plan
   std::vector<core::Vec2> rover_driven;  ///< where the rover drove
+  /// A fleet's further agents, drawn like the first scout and rover (docs/fleets.md).
+  struct Agent {
+    core::Vec2 position;
+    std::vector<core::Vec2> driven;  ///< where it went
+    std::vector<core::Vec2> plan;    ///< where it is heading
+    std::optional<core::Vec2> subgoal;
+    double radius = 0.0;  ///< rovers: the footprint, metres
+  };
+  std::vector<Agent> more_scouts, more_rovers;
 };
 
 /// DIR/series.png: certified area (m^2) and distance to goal (m) against iteration, two panels

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -315,7 +316,20 @@ void Scenario::validate() const {
   } catch (const ConfigError& e) {
     throw e.with_key(scenario_key(e.key()));
   }
+  for (std::size_t i = 0; i < more_scouts.size(); ++i) {
+    try {
+      more_scouts[i].params.validate();
+    } catch (const ConfigError& e) {
+      const std::string key = e.key().rfind("scout.", 0) == 0
+                                  ? "scouts[" + std::to_string(i + 1) + "]." + e.key().substr(6)
+                                  : scenario_key(e.key());
+      throw e.with_key(key);
+    }
+  }
   if (rover) rover->validate();
+  for (const FleetRover& r : more_rovers) r.params.validate();
+  SAEGT_THROW_UNLESS(more_rovers.empty() || rover, "rovers", std::to_string(more_rovers.size()),
+                     "a first rover before the others");
 }
 
 Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> seed) {
@@ -338,8 +352,9 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   Scenario s;
   s.source = path;
   const Node root(doc, "", &s.source);
-  root.expect_map({"name", "description", "seed", "grid", "terrain", "scout", "initial_safe",
-                   "goal", "saegt", "sensor", "mission", "pass", "rover"});
+  root.expect_map({"name", "description", "seed", "grid", "terrain", "scout", "scouts",
+                   "initial_safe", "goal", "saegt", "sensor", "mission", "pass", "rover", "rovers",
+                   "fleet"});
   s.name = root.at("name").text();
   if (auto d = root.find("description")) s.description = d->text();
   s.seed = static_cast<std::uint64_t>(root.at("seed").integer(0, 1L << 62));
@@ -367,83 +382,201 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
     throw what.rfind(path + ": ", 0) == 0 ? e : ConfigError(path + ": " + what);
   }
 
-  const Node sc = root.at("scout");
-  sc.expect_map({"start", "speed", "body_radius", "agent_margin"});
-  if (auto v = sc.find("agent_margin"))
-    s.scout.agent_margin = v->number(0.0, 5.0, "metres in [0, 5]");
-  if (auto v = sc.find("body_radius")) {
-    s.scout_body_radius = s.scout.body_radius = v->number(0.0, 5.0, "metres in [0, 5]");
+  // The scouts: `scout:` (one) or `scouts:` (a fleet, each entry with an id).
+  const auto scouts_node = root.find("scouts");
+  if (scouts_node && root.find("scout")) {
+    root.at("scout").fail("no `scout:` next to `scouts:` (a fleet lists every scout in scouts)");
   }
-  const Vec2 start = sc.at("start").point();
-  const auto start_cell = grid.cell_of(start);
-  if (!start_cell) sc.at("start").fail("a point inside the grid");
-  s.scout_start = grid.centre(*start_cell);
-  s.scout.speed = sc.at("speed").number();
-
-  const Node s0 = root.at("initial_safe");
-  s0.expect_map({"radius"});
-  s.initial_safe_radius = s0.at("radius").number();
-  for (core::CellIndex k = 0; k < grid.size(); ++k) {
-    if ((grid.centre(k) - s.scout_start).norm() <= s.initial_safe_radius)
-      s.initial_safe.push_back(k);
+  std::vector<Node> scout_nodes;
+  if (scouts_node) {
+    scouts_node->expect_list();
+    if (scouts_node->size() < 1 || scouts_node->size() > 32) {
+      scouts_node->fail("a list of 1 to 32 scouts");
+    }
+    for (std::size_t i = 0; i < scouts_node->size(); ++i) scout_nodes.push_back((*scouts_node)[i]);
+  } else {
+    scout_nodes.push_back(root.at("scout"));
   }
+  std::vector<std::string> ids;
+  const auto agent_id = [&ids](const Node& entry) {
+    const Node id = entry.at("id");
+    const std::string v = id.text();
+    const bool ok = !v.empty() && v.size() <= 32 && std::all_of(v.begin(), v.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+    });
+    if (!ok) id.fail("an id of 1 to 32 letters, digits, '_' or '-'");
+    if (std::find(ids.begin(), ids.end(), v) != ids.end()) {
+      id.fail("an id no other scout or rover has");
+    }
+    ids.push_back(v);
+    return v;
+  };
+  // An entry's own keys; the rest of a scout's parameters are the first scout's.
+  const auto scout_entry = [&](const Node& sc, mission::ScoutParams& p, Vec2& start_out) {
+    if (scouts_node) {
+      sc.expect_map({"id", "start", "speed", "body_radius", "agent_margin", "goal", "waypoints"});
+    } else {
+      sc.expect_map({"start", "speed", "body_radius", "agent_margin"});
+    }
+    if (auto v = sc.find("agent_margin")) p.agent_margin = v->number(0.0, 5.0, "metres in [0, 5]");
+    if (auto v = sc.find("body_radius")) p.body_radius = v->number(0.0, 5.0, "metres in [0, 5]");
+    const Vec2 start = sc.at("start").point();
+    const auto start_cell = grid.cell_of(start);
+    if (!start_cell) sc.at("start").fail("a point inside the grid");
+    start_out = grid.centre(*start_cell);
+    p.speed = sc.at("speed").number();
+    if (auto gl = sc.find("goal")) {  // absent: the mission goal; null: goal-free
+      p.explorer.goal.reset();
+      if (gl->present()) {
+        p.explorer.goal = gl->point();
+        if (!grid.cell_of(*p.explorer.goal)) gl->fail("a point inside the grid, or null");
+      }
+    }
+    if (auto w = sc.find("waypoints")) {
+      w->expect_list();
+      p.waypoints.clear();
+      for (std::size_t i = 0; i < w->size(); ++i) {
+        const Node wi = (*w)[i];
+        p.waypoints.push_back(wi.point());
+        if (!grid.cell_of(p.waypoints.back())) wi.fail("a point inside the grid");
+      }
+    }
+  };
+  if (scouts_node) s.scout_id = agent_id(scout_nodes[0]);
 
   explore::ExplorerParams& ep = s.scout.explorer;
   if (auto goal = root.find("goal"); goal && goal->present()) {
     ep.goal = goal->point();
     if (!grid.cell_of(*ep.goal)) goal->fail("a point inside the grid, or null");
-  } else if (!goal) {
-    root.at("goal");  // required (null for goal-free)
+  } else if (!goal && !scouts_node) {
+    root.at("goal");  // required (null for goal-free); a fleet's scouts may name their own
+  }
+  const std::optional<Vec2> mission_goal = ep.goal;
+  scout_entry(scout_nodes[0], s.scout, s.scout_start);
+  s.scout_body_radius = s.scout.body_radius;
+  std::vector<Vec2> starts{s.scout_start};
+  for (std::size_t i = 1; i < scout_nodes.size(); ++i) {
+    FleetScout f;
+    f.id = agent_id(scout_nodes[i]);
+    f.params.explorer.goal = mission_goal;
+    scout_entry(scout_nodes[i], f.params, f.start);
+    starts.push_back(f.start);
+    s.more_scouts.push_back(std::move(f));
   }
 
-  if (auto rv = root.find("rover")) {
-    rv->expect_map({"start", "heading", "goal", "radius", "margin", "speed", "turn_rate",
-                    "turning_radius", "planner", "plan_time", "plan_iterations", "approach_nearest",
-                    "stale_after", "goal_tolerance", "lookahead", "agent_margin"});
+
+  // The rovers: `rover:` (one) or `rovers:` (a fleet, each entry with an id and its goal).
+  const auto rovers_node = root.find("rovers");
+  if (rovers_node && root.find("rover")) {
+    root.at("rover").fail("no `rover:` next to `rovers:` (a fleet lists every rover in rovers)");
+  }
+  std::vector<Node> rover_nodes;
+  if (rovers_node) {
+    rovers_node->expect_list();
+    if (rovers_node->size() < 1 || rovers_node->size() > 32) {
+      rovers_node->fail("a list of 1 to 32 rovers");
+    }
+    for (std::size_t i = 0; i < rovers_node->size(); ++i) rover_nodes.push_back((*rovers_node)[i]);
+  } else if (auto rv = root.find("rover")) {
+    rover_nodes.push_back(*rv);
+  }
+  double clearance = 0.0;
+  for (std::size_t j = 0; j < rover_nodes.size(); ++j) {
+    const Node& rv = rover_nodes[j];
+    if (rovers_node) {
+      rv.expect_map({"id", "start", "heading", "goal", "radius", "margin", "speed", "turn_rate",
+                     "turning_radius", "planner", "plan_time", "plan_iterations",
+                     "approach_nearest", "stale_after", "goal_tolerance", "lookahead",
+                     "agent_margin"});
+    } else {
+      rv.expect_map({"start", "heading", "goal", "radius", "margin", "speed", "turn_rate",
+                     "turning_radius", "planner", "plan_time", "plan_iterations",
+                     "approach_nearest", "stale_after", "goal_tolerance", "lookahead",
+                     "agent_margin"});
+    }
+    const std::string id = rovers_node ? agent_id(rv) : std::string("rover");
     mission::RoverParams r;
-    r.start = rv->at("start").point();
-    if (!grid.cell_of(r.start)) rv->at("start").fail("a point inside the grid");
-    if (auto v = rv->find("heading")) r.start_heading = v->number();
-    if (auto v = rv->find("goal"); v && v->present()) {
+    r.start = rv.at("start").point();
+    if (!grid.cell_of(r.start)) rv.at("start").fail("a point inside the grid");
+    if (auto v = rv.find("heading")) r.start_heading = v->number();
+    if (auto v = rv.find("goal"); v && v->present()) {
       r.goal = v->point();
       if (!grid.cell_of(r.goal)) v->fail("a point inside the grid");
-      if (!ep.goal) ep.goal = r.goal;  // by default the scout explores towards the rover's goal
-    } else if (ep.goal) {
-      r.goal = *ep.goal;
+      // By default the one scout explores towards the one rover's goal.
+      if (!ep.goal && !scouts_node && !rovers_node) ep.goal = r.goal;
+    } else if (mission_goal) {
+      r.goal = *mission_goal;
     } else {
-      rv->at("goal").fail("a point inside the grid (there is no mission goal)");
+      rv.at("goal").fail("a point inside the grid (there is no mission goal)");
     }
     // Numbers only here: their ranges are RoverParams::validate()'s (one place, below).
-    if (auto v = rv->find("radius")) r.radius = v->number();
-    if (auto v = rv->find("margin")) r.margin = v->number();
-    if (auto v = rv->find("speed")) r.tracker.speed = v->number();
-    if (auto v = rv->find("turn_rate")) r.tracker.turn_rate = v->number();
-    if (auto v = rv->find("turning_radius")) {
+    if (auto v = rv.find("radius")) r.radius = v->number();
+    if (auto v = rv.find("margin")) r.margin = v->number();
+    if (auto v = rv.find("speed")) r.tracker.speed = v->number();
+    if (auto v = rv.find("turn_rate")) r.tracker.turn_rate = v->number();
+    if (auto v = rv.find("turning_radius")) {
       r.planner.turning_radius = r.tracker.turning_radius = v->number();
     }
-    if (auto v = rv->find("lookahead")) r.tracker.lookahead = v->number();
-    if (auto v = rv->find("agent_margin")) r.agent_margin = v->number();
-    if (auto v = rv->find("planner")) {
+    if (auto v = rv.find("lookahead")) r.tracker.lookahead = v->number();
+    if (auto v = rv.find("agent_margin")) r.agent_margin = v->number();
+    if (auto v = rv.find("planner")) {
       r.planner.planner = planning::planner_from_string(v->choice(
           {"exact", "rrt_connect", "rrt_star", "informed_rrt_star", "prm_star", "bit_star"}));
     }
-    if (auto v = rv->find("plan_time")) r.planner.time_budget_s = v->number();
-    if (auto v = rv->find("plan_iterations")) r.planner.max_iterations = v->int32();
-    if (auto v = rv->find("approach_nearest")) r.approach_nearest = v->boolean();
-    if (auto v = rv->find("stale_after")) r.stale_after_s = v->number();
-    if (auto v = rv->find("goal_tolerance")) r.goal_tolerance = v->number();
-    r.planner.seed = s.seed;
-    // The scout certifies room for the rover's footprint around the goal before it stops.
-    s.scout.goal_clearance = r.radius + r.margin;
-    // A mission goal of its own: the scout certifies room at the rover's goal on its way (a
-    // waypoint) and walks on to its goal, out of the rover's way.
-    if (ep.goal && !(*ep.goal == r.goal)) s.scout.waypoints = {r.goal};
+    if (auto v = rv.find("plan_time")) r.planner.time_budget_s = v->number();
+    if (auto v = rv.find("plan_iterations")) r.planner.max_iterations = v->int32();
+    if (auto v = rv.find("approach_nearest")) r.approach_nearest = v->boolean();
+    if (auto v = rv.find("stale_after")) r.stale_after_s = v->number();
+    if (auto v = rv.find("goal_tolerance")) r.goal_tolerance = v->number();
+    r.planner.seed = s.seed + j;
+    clearance = std::max(clearance, r.radius + r.margin);
+    const std::string where = rovers_node ? "rovers[" + std::to_string(j) + "]." : "rover.";
     try {
       r.validate();
     } catch (const ConfigError& e) {
-      throw ConfigError(path + ": " + e.what());
+      const std::string key = e.key().rfind("rover.", 0) == 0 ? e.key().substr(6) : e.key();
+      throw ConfigError(path + ": " + (e.key().empty() ? e : e.with_key(where + key)).what());
     }
-    s.rover = r;
+    if (j == 0) {
+      s.rover = r;
+      if (rovers_node) s.rover_id = id;
+    } else {
+      s.more_rovers.push_back({id, r});
+    }
+  }
+  // S_0: the discs around the landing sites (every scout's start; in a fleet every rover's too).
+  s.landing_sites = starts;
+  if (scouts_node || rovers_node) {
+    s.landing_sites.push_back(s.rover ? s.rover->start : s.scout_start);
+    if (!s.rover) s.landing_sites.pop_back();
+    for (const FleetRover& r : s.more_rovers) s.landing_sites.push_back(r.params.start);
+  }
+  const Node s0 = root.at("initial_safe");
+  s0.expect_map({"radius"});
+  s.initial_safe_radius = s0.at("radius").number();
+  for (core::CellIndex k = 0; k < grid.size(); ++k) {
+    for (const Vec2& st : s.landing_sites) {
+      if ((grid.centre(k) - st).norm() <= s.initial_safe_radius) {
+        s.initial_safe.push_back(k);
+        break;
+      }
+    }
+  }
+  // The scouts certify room for the largest rover footprint around their goals and waypoints
+  // before they stop.
+  s.scout.goal_clearance = clearance;
+  for (FleetScout& f : s.more_scouts) f.params.goal_clearance = clearance;
+  // One scout and one rover with a mission goal of its own: the scout certifies room at the
+  // rover's goal on its way (a waypoint) and walks on to its goal, out of the rover's way.
+  if (!scouts_node && !rovers_node && s.rover && ep.goal && !(*ep.goal == s.rover->goal)) {
+    s.scout.waypoints = {s.rover->goal};
+  }
+
+  if (auto fl = root.find("fleet")) {
+    fl->expect_map({"subgoal_spacing"});
+    if (auto v = fl->find("subgoal_spacing")) {
+      s.scout.subgoal_spacing_cells = v->number(0.0, 1000.0, "cells in [0, 1000]");
+    }
   }
 
   const Node sa = root.at("saegt");
@@ -485,7 +618,10 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   }
   const Node nf = sa.at("n_frontier");
   ep.n_frontier = nf.int32();
-  if (ep.goal && ep.n_frontier < 1) {
+  const bool any_goal =
+      ep.goal || std::any_of(s.more_scouts.begin(), s.more_scouts.end(),
+                             [](const FleetScout& f) { return f.params.explorer.goal.has_value(); });
+  if (any_goal && ep.n_frontier < 1) {
     // The subgoal is chosen among the n_frontier frontier cells nearest the goal: none, ever.
     nf.fail("an integer >= 1 with a goal (0 leaves no frontier cell to choose a subgoal from)");
   }
@@ -579,7 +715,17 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
       s.pass.min_certified_fraction = v->number();
     }
   }
-  if (!ep.goal) s.pass.reached_goal = false;
+  if (!any_goal) s.pass.reached_goal = false;
+  // A fleet's scouts share every parameter but their own keys (scout_entry) with the first.
+  for (FleetScout& f : s.more_scouts) {
+    mission::ScoutParams p = s.scout;
+    p.explorer.goal = f.params.explorer.goal;
+    p.waypoints = f.params.waypoints;
+    p.speed = f.params.speed;
+    p.body_radius = f.params.body_radius;
+    p.agent_margin = f.params.agent_margin;
+    f.params = std::move(p);
+  }
   // Every range is the parameter structs' (validate()); this names their keys by their path in
   // the file.
   try {

@@ -33,7 +33,26 @@ struct PassCriteria {
   void validate() const;
 };
 
+/// A fleet's scout after the first (`scouts:` entries 2, 3, ...): its own id, start, speed, body,
+/// goal and waypoints; every other parameter is the first scout's.
+struct FleetScout {
+  std::string id;
+  core::Vec2 start;  ///< snapped to the centre of its cell
+  mission::ScoutParams params;
+};
+
+/// A fleet's rover after the first (`rovers:` entries 2, 3, ...).
+struct FleetRover {
+  std::string id;
+  mission::RoverParams params;
+};
+
 /// A loaded, validated scenario.
+///
+/// Fleets (docs/fleets.md): `scout`, `scout_start` and `rover` are the first scout and the first
+/// rover (a one-scout scenario has only these); `more_scouts` and `more_rovers` the others, in
+/// the file's order, which is the fleet order (scout i is fleet index i; rover j is world agent
+/// scout_count() + j).
 struct Scenario {
   std::string name;
   std::string description;
@@ -45,7 +64,10 @@ struct Scenario {
   /// The scout's body radius for contacts with other agents, m (its terrain safety is judged at
   /// its point, the paper's model).
   double scout_body_radius = 0.2;
-  double initial_safe_radius = 0.0;  ///< S_0: cells whose centres lie within it
+  double initial_safe_radius = 0.0;  ///< S_0: cells whose centres lie within it of a landing site
+  /// The centres of S_0's discs: the scout's start; in a fleet (`scouts:` or `rovers:` lists)
+  /// every scout's and every rover's start (the landing site every lander stands on).
+  std::vector<core::Vec2> landing_sites;
   std::vector<core::CellIndex> initial_safe;
   mission::ScoutParams scout;  ///< behaviour and SAEGT parameters (incl. the goal)
   /// The rover (`rover:`), when the scenario has one. Its goal defaults to the mission goal, and
@@ -57,6 +79,30 @@ struct Scenario {
   double max_sim_time = 36000.0;   ///< simulated seconds before giving up
   double lipschitz_margin = 1.0;   ///< L = margin * the given L (or the terrain's bound), > 0
   PassCriteria pass;
+  std::string scout_id = "scout";  ///< the first scout's id (`scouts[0].id`)
+  std::string rover_id = "rover";  ///< the first rover's id (`rovers[0].id`)
+  std::vector<FleetScout> more_scouts;
+  std::vector<FleetRover> more_rovers;
+
+  std::size_t scout_count() const { return 1 + more_scouts.size(); }
+  std::size_t rover_count() const { return (rover ? 1 : 0) + more_rovers.size(); }
+  /// Scout i of the fleet (0: the first).
+  const std::string& scout_name(std::size_t i) const {
+    return i == 0 ? scout_id : more_scouts.at(i - 1).id;
+  }
+  core::Vec2 start_of_scout(std::size_t i) const {
+    return i == 0 ? scout_start : more_scouts.at(i - 1).start;
+  }
+  const mission::ScoutParams& scout_params(std::size_t i) const {
+    return i == 0 ? scout : more_scouts.at(i - 1).params;
+  }
+  /// Rover j (0: the first; there must be one).
+  const std::string& rover_name(std::size_t j) const {
+    return j == 0 ? rover_id : more_rovers.at(j - 1).id;
+  }
+  const mission::RoverParams& rover_params(std::size_t j) const {
+    return j == 0 ? *rover : more_rovers.at(j - 1).params;
+  }
   /// Every range of a scenario, by the key's path in the file (the parameter structs' own
   /// validate(), and the scenario's fields).
   /// @throws core::ConfigError.

@@ -20,12 +20,13 @@ std::string mission_id(const Scenario& scenario);
 /// The parameters every receiver of this mission's certificates checks them against.
 mission::AcceptanceParams acceptance_params(const Scenario& scenario);
 
-/// The simulator's agents for a scenario: the scout (a point, index 0) and, with a `rover:`
-/// section, the rover (a unicycle, index 1). Both runners build their World from it.
+/// The simulator's agents for a scenario: the scouts (points, indices 0 .. scout_count() - 1)
+/// then the rovers (unicycles), named by their ids ("scout" and "rover" in a one-scout
+/// scenario). Both runners build their World from it.
 std::vector<sim::AgentSpec> agent_specs(const Scenario& scenario);
 
-/// The bootstrap readings: `bootstrap_measurements` random points of the initial safe disc (the
-/// paper's initialisation), drawn from a generator seeded by the scenario's seed, measured by
+/// The bootstrap readings: `bootstrap_measurements` random points of the initial safe discs
+/// (the paper's initialisation; reading i in the disc of landing site i mod n), drawn from a generator seeded by the scenario's seed, measured by
 /// `sensor` in order. Both runners call it first, so their sensors stay in step.
 std::vector<gp::Measurement> bootstrap_readings(const Scenario& scenario,
                                                 sim::ProprioceptiveSensor& sensor);

@@ -56,6 +56,13 @@ std::pair<double, double> Explorer::confidence_interval(CellIndex k) const {
   return {mu - a_ * sd, mu + a_ * sd};
 }
 
+std::optional<Subgoal> Explorer::subgoal_unclaimed(const std::vector<core::Vec2>& claimed,
+                                                   double spacing) const {
+  if (claimed.empty() || t_ == 0) return subgoal_;
+  auto s = selector_.select_unclaimed(safety_, claimed, spacing);
+  return s ? s : subgoal_;
+}
+
 void Explorer::set_goal(std::optional<core::Vec2> goal) {
   params_.goal = goal;
   params_.validate();

@@ -87,6 +87,40 @@ std::optional<Subgoal> SubgoalSelector::select(const safety::SafetyMap& safety) 
   return make(grid_, safety, by_width_.begin()->second, std::nullopt);
 }
 
+std::optional<Subgoal> SubgoalSelector::select_unclaimed(const safety::SafetyMap& safety,
+                                                         const std::vector<core::Vec2>& claimed,
+                                                         double spacing) const {
+  if (claimed.empty()) return select(safety);
+  const auto is_claimed = [&](CellIndex k) {
+    const core::Vec2 c = grid_.centre(k);
+    for (const core::Vec2& p : claimed) {
+      if ((c - p).norm() <= spacing) return true;
+    }
+    return false;
+  };
+  if (goal_) {
+    int taken = 0;
+    double best_w = -std::numeric_limits<double>::infinity();
+    const std::pair<double, CellIndex>* best = nullptr;
+    for (const auto& entry : by_distance_) {
+      if (taken == n_frontier_) break;
+      if (is_claimed(entry.second)) continue;
+      ++taken;
+      const double w = safety.width(entry.second);
+      if (best == nullptr || w > best_w) {
+        best_w = w;
+        best = &entry;
+      }
+    }
+    if (best == nullptr) return std::nullopt;
+    return make(grid_, safety, best->second, best->first);
+  }
+  for (const auto& entry : by_width_) {
+    if (!is_claimed(entry.second)) return make(grid_, safety, entry.second, std::nullopt);
+  }
+  return std::nullopt;
+}
+
 std::optional<Subgoal> SubgoalSelector::select_brute_force(const safety::SafetyMap& safety,
                                                            std::optional<core::Vec2> goal,
                                                            int n_frontier) {

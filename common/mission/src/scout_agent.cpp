@@ -21,6 +21,31 @@ std::vector<geometry::PolygonWithHoles> published_polygons(const ScoutMission& s
   return {};
 }
 
+std::vector<geometry::PolygonWithHoles> published_polygons(const ScoutMission& scout,
+                                                           const core::Grid& grid,
+                                                           std::vector<core::Vec2> positions) {
+  std::sort(positions.begin(), positions.end(), [](core::Vec2 a, core::Vec2 b) {
+    return a.x < b.x || (a.x == b.x && a.y < b.y);
+  });
+  const safety::Certificate quantised = safety::quantise_down(scout.certificate());
+  std::vector<geometry::PolygonWithHoles> out;
+  std::vector<geometry::CellMask> seen;
+  for (const core::Vec2& p : positions) {
+    const auto cell = grid.cell_of(p);
+    if (!cell) continue;
+    if (std::any_of(seen.begin(), seen.end(),
+                    [&](const geometry::CellMask& c) { return c[*cell] != 0; })) {
+      continue;
+    }
+    if (auto r = geometry::build_certified_region(grid, quantised, p, scout.params().region);
+        r.region) {
+      seen.push_back(r.region->component);
+      out.push_back(r.region->exact);
+    }
+  }
+  return out;
+}
+
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -39,14 +64,14 @@ double ScoutAgent::step_ms(double q) const {
 }
 
 ScoutAnswer ScoutAgent::run(core::Vec2 position, std::vector<gp::Measurement> readings,
-                            bool bootstrap, bool timed) {
+                            bool bootstrap, bool fleet_time_step, bool timed) {
   const int t_before = mission_.explorer().t();
   if (bootstrap) {
     mission_.bootstrap(readings);
     readings.clear();
   }
   const auto c0 = std::chrono::steady_clock::now();
-  const ScoutCommand cmd = mission_.tick(position, dt_, readings);
+  const ScoutCommand cmd = mission_.tick(position, dt_, readings, fleet_time_step);
   const auto c1 = std::chrono::steady_clock::now();
   ScoutAnswer a;
   if (mission_.explorer().t() != t_before) {
@@ -58,6 +83,8 @@ ScoutAnswer ScoutAgent::run(core::Vec2 position, std::vector<gp::Measurement> re
   if (!a.done) {
     a.velocity = cmd.velocity;
     a.measure = cmd.measure;
+    a.closes = cmd.closes;
+    a.claim = mission_.claim();
   }
   a.certificate_seq = certificate_seq_;
   ++next_tick_;
@@ -66,7 +93,9 @@ ScoutAnswer ScoutAgent::run(core::Vec2 position, std::vector<gp::Measurement> re
 
 ScoutAnswer ScoutAgent::step(const ScoutTick& tick) {
   mission_.set_others(tick.others);
-  ScoutAnswer a = run(tick.position, tick.readings, tick.bootstrap && tick.tick == 0, true);
+  mission_.set_claims(tick.claims);
+  ScoutAnswer a = run(tick.position, tick.readings, tick.bootstrap && tick.tick == 0,
+                      tick.fleet_time_step, true);
   if (!tick.others.empty() && (a.velocity.x != 0.0 || a.velocity.y != 0.0)) {
     const core::Vec2 a0 = tick.position, a1 = tick.position + a.velocity * dt_;
     const core::Vec2 ab = a1 - a0;
@@ -119,11 +148,21 @@ std::optional<std::string> ScoutAgent::replay(const ScoutHistory& h) {
       }
     }
   }
+  for (const auto& [t, cs] : h.claims) {
+    for (const auto& c : cs) {
+      if (!std::isfinite(c.position.x) || !std::isfinite(c.position.y)) {
+        return "history: a subgoal claim at tick " + std::to_string(t) + " is not a finite point";
+      }
+    }
+  }
+  std::vector<std::uint64_t> steps = h.fleet_time_steps;
+  std::sort(steps.begin(), steps.end());
   for (std::uint64_t k = 0; k < n && !mission_.done(); ++k) {
     if (const auto o = h.others.find(k); o != h.others.end()) mission_.set_others(o->second);
+    if (const auto c = h.claims.find(k); c != h.claims.end()) mission_.set_claims(c->second);
     const auto it = h.readings.find(k);
     run(h.positions[k], it != h.readings.end() ? it->second : std::vector<gp::Measurement>{},
-        k == 0 && h.bootstrap, false);
+        k == 0 && h.bootstrap, std::binary_search(steps.begin(), steps.end(), k), false);
   }
   next_tick_ = n;
   return std::nullopt;

@@ -50,6 +50,8 @@ void ScoutParams::validate() const {
                      "mission.diffeo_window", format_number(diffeo_window_cells), "cells >= 0");
   SAEGT_THROW_UNLESS(stall_ticks >= 1, "mission.stall_ticks", std::to_string(stall_ticks),
                      "an integer >= 1");
+  SAEGT_THROW_UNLESS(std::isfinite(subgoal_spacing_cells) && subgoal_spacing_cells >= 0.0,
+                     "fleet.subgoal_spacing", format_number(subgoal_spacing_cells), "cells >= 0");
 }
 
 const char* to_string(Outcome outcome) {
@@ -111,9 +113,26 @@ bool ScoutMission::goal_area_certified(Vec2 goal) const {
                                         params_.goal_clearance + 0.5 * grid_.resolution());
 }
 
+std::optional<explore::Subgoal> ScoutMission::fleet_subgoal() const {
+  std::vector<Vec2> claimed;
+  claimed.reserve(claims_.size());
+  for (const SubgoalClaim& c : claims_) claimed.push_back(c.position);
+  return explorer_.subgoal_unclaimed(claimed, params_.subgoal_spacing_cells * grid_.resolution());
+}
+
+bool ScoutMission::claim_clashes() const {
+  if (!claim_) return false;
+  const double spacing = params_.subgoal_spacing_cells * grid_.resolution();
+  for (const SubgoalClaim& c : claims_) {
+    if (c.precedes && (c.position - *claim_).norm() <= spacing) return true;
+  }
+  return false;
+}
+
 void ScoutMission::choose_target(Vec2 position) {
   path_.clear();
   target_.reset();
+  claim_.reset();
   to_goal_ = false;
   reactive_leg_ = false;
   straight_leg_ = false;
@@ -121,7 +140,7 @@ void ScoutMission::choose_target(Vec2 position) {
   region_.reset();
   model_region_.reset();
   lf_.clear();
-  const auto& sub = explorer_.subgoal();
+  const std::optional<explore::Subgoal> sub = fleet_subgoal();
   // At the goal but its surroundings are not certified yet: explore around it instead.
   const std::optional<Vec2> current = current_goal();
   const bool goal_pending = current && (position - *current).norm() <= params_.goal_tolerance;
@@ -132,6 +151,7 @@ void ScoutMission::choose_target(Vec2 position) {
       aim = *goal;
     } else if (sub) {
       aim = sub->position;
+      claim_ = sub->position;
     }
     if (aim && plan_reactive_leg(position, *aim)) {
       // The subgoal projects to where the leg starts: measuring there again teaches the map
@@ -158,6 +178,7 @@ void ScoutMission::choose_target(Vec2 position) {
     }
     if (aim) count_fallback("no certified polygon or waypoints: grid path");
   }
+  claim_.reset();
   if (goal && certificate_.contains(*goal)) {
     if (auto p = planner_.plan(explorer_.safety(), certificate_, position, *goal, &clearance_)) {
       path_ = std::move(*p);
@@ -174,6 +195,7 @@ void ScoutMission::choose_target(Vec2 position) {
           planner_.plan(explorer_.safety(), certificate_, position, sub->position, &clearance_)) {
     path_ = std::move(*p);
     target_ = sub->position;
+    claim_ = sub->position;
     return;
   }
   outcome_ = Outcome::kNoPath;
@@ -227,13 +249,69 @@ void ScoutMission::add_reference(Vec2 position) {
   }
 }
 
+// Fleets: held (standing still) with an agent that ranks before it within reach for half the
+// wait, the scout gives way: a grid leg, clear of the agents, to the nearest certified cell at
+// least a metre clear of every such agent's body, where it measures (a new subgoal follows).
+// Two scouts bound for each other's places would otherwise hold each other up for good.
+bool ScoutMission::give_way_if_held(Vec2 position) {
+  if (phase_ != Phase::kMove) return false;
+  const double reach = 2.0 * (params_.body_radius + params_.agent_margin) + 0.5;
+  bool near = false;
+  for (const core::AgentDisc& o : others_) {
+    near = near || (o.precedes && (o.position - position).norm() <= o.radius + reach);
+  }
+  if (!near || (position - give_way_at_).norm() > 1e-12) {
+    give_way_at_ = position;
+    give_way_held_ = 0;
+    return false;
+  }
+  if (++give_way_held_ <= params_.agent_wait_ticks / 2) return false;
+  give_way_held_ = 0;
+  std::vector<std::pair<double, core::CellIndex>> cells;
+  for (core::CellIndex k : explorer_.safety().safe_cells()) {
+    const Vec2 c = grid_.centre(k);
+    bool clear = true;
+    for (const core::AgentDisc& o : others_) {
+      clear = clear && !(o.precedes && (o.position - c).norm() < o.radius + reach + 0.5);
+    }
+    if (clear) cells.push_back({(c - position).norm(), k});
+  }
+  const std::size_t n = std::min<std::size_t>(32, cells.size());
+  std::partial_sort(cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(n), cells.end());
+  clearance_ = {others_, params_.body_radius, params_.agent_margin};
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 c = grid_.centre(cells[i].second);
+    if (auto p = planner_.plan(explorer_.safety(), certificate_, position, c, &clearance_)) {
+      path_ = std::move(*p);
+      target_ = c;
+      claim_.reset();
+      to_goal_ = false;
+      reactive_leg_ = straight_leg_ = diffeo_leg_ = false;
+      region_.reset();
+      model_region_.reset();
+      return_to_.reset();
+      lf_.clear();
+      next_waypoint_ = 1;
+      since_footstep_ = 0.0;
+      ++give_ways_;
+      add_reference(position);
+      while (next_waypoint_ < path_.size() &&
+             (path_[next_waypoint_] - position).norm() <= 1e-12) {
+        ++next_waypoint_;
+      }
+      return next_waypoint_ < path_.size();
+    }
+  }
+  return false;
+}
+
 // A grid leg to the certified cell nearest the blocked target that a path clear of the agents
 // reaches (of the 32 nearest; the scout measures there). False when none is reachable.
 bool ScoutMission::detour(Vec2 position) {
   std::optional<Vec2> aim;
   if (const auto goal = current_goal(); goal && certificate_.contains(*goal)) {
     aim = *goal;
-  } else if (const auto& sub = explorer_.subgoal()) {
+  } else if (const auto sub = fleet_subgoal()) {
     aim = sub->position;
   }
   if (!aim) return false;
@@ -715,12 +793,31 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
 }
 
 ScoutCommand ScoutMission::tick(Vec2 position, double dt,
-                                const std::vector<gp::Measurement>& readings) {
+                                const std::vector<gp::Measurement>& readings,
+                                bool fleet_time_step) {
+  ScoutCommand cmd = period(position, dt, readings, fleet_time_step);
+  cmd.closes = !done() && phase_ == Phase::kMeasure;
+  return cmd;
+}
+
+ScoutCommand ScoutMission::period(Vec2 position, double dt,
+                                  const std::vector<gp::Measurement>& readings,
+                                  bool fleet_time_step) {
   if (done()) return {};
   batch_.insert(batch_.end(), readings.begin(), readings.end());
   if (phase_ == Phase::kMeasure) {  // the arrival reading came with `readings`
     ++iterations_;
     phase_ = Phase::kPlan;
+  }
+  if (phase_ != Phase::kPlan && fleet_time_step) {
+    run_time_step();  // another scout's iteration ended: the same step as the whole fleet's
+  }
+  // Two scouts chose the same subgoal in one period: the one ranked first keeps it.
+  if ((phase_ == Phase::kMove || phase_ == Phase::kWait) && !return_to_ && claim_clashes()) {
+    ++retargets_;
+    waited_ = 0;
+    plan_or_wait(position);
+    if (done()) return {};
   }
   if (phase_ == Phase::kPlan) {
     run_time_step();
@@ -762,17 +859,40 @@ ScoutCommand ScoutMission::tick(Vec2 position, double dt,
     if (done() || phase_ == Phase::kWait) return {};
     if (reactive_leg_) return reactive_tick(position, dt);
   }
+  if (give_way_if_held(position)) {
+    bool landing = false;
+    ScoutCommand cmd = straight_step(position, path_[next_waypoint_], dt, landing);
+    if (landing && next_waypoint_ + 1 == path_.size()) {
+      phase_ = Phase::kMeasure;
+      cmd.measure = true;
+    }
+    return cmd;
+  }
   if (reactive_leg_) return reactive_tick(position, dt);
   // Held by its owner's yield (another agent in the way) for too long: replan around it.
   if (!others_.empty() && (position - last_position_).norm() <= 1e-12) {
     if (++held_ > params_.agent_wait_ticks) {
       held_ = 0;
-      plan_or_wait(position);
-      if (done() || phase_ == Phase::kWait) return {};
-      if (reactive_leg_) return reactive_tick(position, dt);
+      if (++held_replans_ > 1) {
+        // Replanning did not free it (agents standing in each other's way, as two scouts
+        // bound for each other's places do): measure as near as they allow, as a wait does.
+        held_replans_ = 0;
+        if (!detour(position)) {
+          phase_ = Phase::kMeasure;
+          ++in_place_;
+          return {{0.0, 0.0}, true};
+        }
+        next_waypoint_ = 1;
+        since_footstep_ = 0.0;
+      } else {
+        plan_or_wait(position);
+        if (done() || phase_ == Phase::kWait) return {};
+        if (reactive_leg_) return reactive_tick(position, dt);
+      }
     }
   } else {
     held_ = 0;
+    held_replans_ = 0;
   }
   last_position_ = position;
   // Move along the path; a period never turns a corner, so the scout stays on the polyline.

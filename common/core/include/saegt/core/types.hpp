@@ -37,6 +37,9 @@ struct AgentDisc {
   Vec2 position;
   double radius = 0.0;     ///< m, >= 0
   double max_speed = 0.0;  ///< m/s, >= 0
+  /// The agent ranks before the one told of it (a fleet's earlier scout): when the two hold
+  /// each other up, the later one gives way (ScoutMission).
+  bool precedes = false;
 };
 
 /// An open chain of points (a path), metres.

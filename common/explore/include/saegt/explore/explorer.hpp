@@ -91,6 +91,12 @@ class Explorer {
 
   int t() const { return t_; }
   const std::optional<Subgoal>& subgoal() const { return subgoal_; }
+  /// A fleet scout's subgoal: lines 8-10 without the frontier cells within `spacing` metres of
+  /// the other scouts' subgoals `claimed` (SubgoalSelector::select_unclaimed). When every
+  /// candidate is claimed, subgoal() (sharing a subgoal beats stopping early). Empty `claimed`
+  /// gives subgoal(); the exact Algorithm 1 state is untouched. Cost: select_unclaimed.
+  std::optional<Subgoal> subgoal_unclaimed(const std::vector<core::Vec2>& claimed,
+                                           double spacing) const;
   const StepSummary& last_step() const { return last_; }
   const gp::GpMap& gp() const { return gp_; }
   const safety::SafetyMap& safety() const { return safety_; }

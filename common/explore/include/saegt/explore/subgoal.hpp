@@ -45,6 +45,14 @@ class SubgoalSelector {
 
   /// Lines 8-10 on the current G_t.
   std::optional<Subgoal> select(const safety::SafetyMap& safety) const;
+  /// Lines 8-10 on G_t without the cells whose centres lie within `spacing` metres (>= 0) of a
+  /// point of `claimed` (a fleet's other scouts' subgoals): with a goal, the n nearest of the
+  /// remaining cells, the widest of them; goal-free, the widest remaining cell. Empty `claimed`
+  /// gives select(). O((n + skipped cells) |claimed|) with a goal, O((1 + skipped) |claimed|)
+  /// goal-free.
+  std::optional<Subgoal> select_unclaimed(const safety::SafetyMap& safety,
+                                          const std::vector<core::Vec2>& claimed,
+                                          double spacing) const;
 
   /// Same choice by sorting all of G_t from scratch (reference for tests). O(|G| log |G|).
   static std::optional<Subgoal> select_brute_force(const safety::SafetyMap& safety,

@@ -26,6 +26,11 @@ struct ScoutTick {
   std::vector<gp::Measurement> readings;     ///< taken at `position` (asked for by the last answer)
   bool bootstrap = false;                    ///< the readings are the bootstrap batch (tick 0)
   std::vector<core::AgentDisc> others = {};  ///< the other agents at the start of the period
+  /// Fleets (docs/fleets.md): `readings` are every scout's readings of the last period in fleet
+  /// order, and this says another scout's reading among them ends its iteration (a time step
+  /// runs for the whole fleet).
+  bool fleet_time_step = false;
+  std::vector<SubgoalClaim> claims = {};  ///< the other scouts' subgoals (their last answers)
 };
 
 /// The scout's answer for one tick: a velocity for one control period.
@@ -35,6 +40,8 @@ struct ScoutAnswer {
   bool done = false;                  ///< the scout's mission is over
   std::uint64_t certificate_seq = 0;  ///< the certificate valid for this period (0: none yet)
   bool time_step = false;             ///< a SAEGT time step ran: certificate_seq is new
+  bool closes = false;  ///< the reading asked for ends an iteration (ScoutCommand::closes)
+  std::optional<core::Vec2> claim;  ///< the subgoal the scout's leg serves (ScoutMission::claim)
 };
 
 /// A restarted scout's history: what the simulator told it at ticks 0..n-1.
@@ -46,6 +53,10 @@ struct ScoutHistory {
   /// The other agents from each tick at which they changed on (tick 0 implied empty); the
   /// scout's planners keep clear of them, so a replay needs them to rebuild the same legs.
   std::map<std::uint64_t, std::vector<core::AgentDisc>> others;
+  /// Fleets: the ticks whose readings ran a fleet time step, and the other scouts' claims from
+  /// each tick at which they changed on (tick 0 implied empty).
+  std::vector<std::uint64_t> fleet_time_steps;
+  std::map<std::uint64_t, std::vector<SubgoalClaim>> claims;
 };
 
 /// ScoutMission as a lockstep agent. Certificates are numbered 1, 2, ... one per time step (a
@@ -83,7 +94,7 @@ class ScoutAgent {
 
  private:
   ScoutAnswer run(core::Vec2 position, std::vector<gp::Measurement> readings, bool bootstrap,
-                  bool timed);
+                  bool fleet_time_step, bool timed);
 
   core::Grid grid_;
   double dt_;
@@ -100,6 +111,13 @@ class ScoutAgent {
 std::vector<geometry::PolygonWithHoles> published_polygons(const mission::ScoutMission& scout,
                                                            const core::Grid& grid,
                                                            core::Vec2 scout_position);
+/// A fleet's polygons: the exact certified polygons of every component holding one of
+/// `positions` (the fleet's agents; each component once), in the order of the positions sorted
+/// by (x, y), so that every scout of the fleet publishes the same polygons for the same
+/// certificate and agents. O(k (|D| + discs)) for k distinct components.
+std::vector<geometry::PolygonWithHoles> published_polygons(const mission::ScoutMission& scout,
+                                                           const core::Grid& grid,
+                                                           std::vector<core::Vec2> positions);
 
 /// The q-quantile of `v` (the element at floor(q n), clamped), 0 for an empty v. O(n log n).
 double quantile(std::vector<double> v, double q);

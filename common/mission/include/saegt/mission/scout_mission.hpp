@@ -103,6 +103,9 @@ struct ScoutParams {
   bool straight_legs = true;
   int stall_ticks = 200;  ///< reactive legs without progress for this many periods switch to the
                           ///< grid path (counted as a controller fallback), >= 1
+  /// In a fleet: frontier cells within this many cells of another scout's subgoal are not chosen
+  /// as this scout's subgoal (ScoutMission::set_claims), >= 0 (0: only the same cell).
+  double subgoal_spacing_cells = 2.0;
 
   /// @throws core::ConfigError naming `scout.*`, `mission.*` or an explorer field.
   void validate() const;
@@ -117,6 +120,16 @@ const char* to_string(Outcome outcome);
 struct ScoutCommand {
   core::Vec2 velocity;   ///< m/s, to apply for the period (zero when done or measuring)
   bool measure = false;  ///< take a reading at the position reached after this period
+  /// The reading ends one of the scout's iterations (it arrived at its subgoal, or measures
+  /// where it stands): the tick that delivers it runs a time step, for the whole fleet.
+  bool closes = false;
+};
+
+/// Another fleet scout's subgoal, as a scout is told it at the start of a period.
+struct SubgoalClaim {
+  core::Vec2 position;     ///< the claimed frontier cell's centre, m
+  bool precedes = false;  ///< that scout ranks before this one (lower fleet index): on a
+                           ///< clash its claim stands and this scout chooses again
 };
 
 /// The scout behaviour state machine (phases: plan, move, measure, done).
@@ -134,7 +147,29 @@ class ScoutMission {
 
   /// One control period of length dt (seconds): `position` is the scout's current position,
   /// `readings` the measurements requested by the previous tick (taken at `position`).
-  ScoutCommand tick(core::Vec2 position, double dt, const std::vector<gp::Measurement>& readings);
+  ///
+  /// In a fleet with shared measurements, `readings` are every scout's readings of the last
+  /// period in fleet order (the same batch for every scout), and `fleet_time_step` says that
+  /// another scout's reading among them ends that scout's iteration. A time step then runs here
+  /// too, whatever this scout is doing (a leg in progress goes on: certificates only grow), so
+  /// every scout's explorer sees the same batches at the same ticks and every scout holds the
+  /// same certificate (docs/fleets.md). Alone, `readings` are its own and `fleet_time_step` false.
+  ScoutCommand tick(core::Vec2 position, double dt, const std::vector<gp::Measurement>& readings,
+                    bool fleet_time_step = false);
+
+  /// The other fleet scouts' subgoals at the start of the coming period (empty: alone). Subgoals
+  /// are chosen away from them (Explorer::subgoal_unclaimed, subgoal_spacing_cells); when this
+  /// scout's own subgoal lies within the spacing of a claim that precedes it (two scouts chose
+  /// in the same period), it chooses again where it stands (counted by retargets()). O(1).
+  void set_claims(std::vector<SubgoalClaim> claims) { claims_ = std::move(claims); }
+  /// The frontier subgoal the current leg serves (nullopt when heading for the goal or idle).
+  const std::optional<core::Vec2>& claim() const { return claim_; }
+  /// Legs given up because a preceding scout claimed the same subgoal.
+  long retargets() const { return retargets_; }
+  /// Times it gave way to an agent that ranks before it (core::AgentDisc::precedes): held
+  /// still beside it for agent_wait_ticks / 2 periods, it walked to the nearest certified cell a
+  /// metre clear of it and measured there.
+  long give_ways() const { return give_ways_; }
 
   /// The other agents' bodies at the start of the coming period (empty: alone). Planned paths
   /// keep clear of them; a target reachable only through them makes the scout wait (zero
@@ -192,8 +227,19 @@ class ScoutMission {
   const std::map<std::string, long>& fallback_reasons() const { return fallback_reasons_; }
 
  private:
+  ScoutCommand period(core::Vec2 position, double dt,
+                      const std::vector<gp::Measurement>& readings, bool fleet_time_step);
   void run_time_step();
   void choose_target(core::Vec2 position);
+  std::optional<explore::Subgoal> fleet_subgoal() const;
+  bool claim_clashes() const;
+  std::vector<SubgoalClaim> claims_;
+  std::optional<core::Vec2> claim_;
+  long retargets_ = 0;
+  bool give_way_if_held(core::Vec2 position);
+  core::Vec2 give_way_at_{std::numeric_limits<double>::quiet_NaN(), 0.0};
+  int give_way_held_ = 0;
+  long give_ways_ = 0;
   bool goal_area_certified(core::Vec2 goal) const;
   bool plan_reactive_leg(core::Vec2 position, core::Vec2 target);
   void fall_back_to_grid(core::Vec2 position);
@@ -216,6 +262,7 @@ class ScoutMission {
   planning::AgentClearance clearance_;  // the discs the planners respect (empty: none)
   int waited_ = 0;
   int held_ = 0;
+  int held_replans_ = 0;  // replans in a row that left it held
   core::Vec2 last_position_{std::numeric_limits<double>::quiet_NaN(), 0.0};
   long agent_waits_ = 0;
   void plan_or_wait(core::Vec2 position);
