@@ -142,9 +142,12 @@ int run_launch_command(const saegt::cli::LaunchOptions& options) {
   return r.exit_code;
 }
 
-int run_bench_safety_command(int trials, std::uint64_t seed, double scale, bool as_json) {
+int run_bench_safety_command(int trials, std::uint64_t seed, double scale, int scouts,
+                             const std::string& keep, bool as_json) {
   saegt::cli::SafetyBenchOptions o;
+  o.keep_dir = keep;
   o.trials = trials;
+  o.scouts = scouts;
   o.seed = seed;
   o.lipschitz_scale = scale;
   nlohmann::json r = saegt::cli::run_safety_bench(o);
@@ -152,11 +155,14 @@ int run_bench_safety_command(int trials, std::uint64_t seed, double scale, bool 
     std::cout << r.dump(2) << "\n";
   } else {
     r.erase("runs");
-    std::cout << "safety over " << r["trials"] << " random missions (beta 9, L = " << scale
-              << " x the true Lipschitz bound): reached " << r["reached"] << "/"
-              << r["trials_with_goal"] << " goals, runs with unsafe steps " << r["runs_with_unsafe"]
+    std::cout << "safety over " << r["trials"] << " random missions (" << scouts
+              << (scouts == 1 ? " scout" : " scouts sharing measurements") << ", beta 9, L = "
+              << scale << " x the true Lipschitz bound): reached " << r["reached"] << "/"
+              << r["trials_with_goal"] << " missions (" << r["scout_goals_reached"] << "/"
+              << r["scout_goals"] << " scout goals), runs with unsafe steps " << r["runs_with_unsafe"]
               << ", unsafe steps " << r["unsafe_steps_total"] << ", uncertified steps "
-              << r["uncertified_steps_total"] << ", false-safe cells "
+              << r["uncertified_steps_total"] << ", contacts " << r["contacts_total"]
+              << ", false-safe cells "
               << r["false_safe_cells_total"] << ", iterations median " << r["iterations"]["median"]
               << " max " << r["iterations"]["max"] << ", " << r["wall_time_s"].get<double>()
               << " s\n";
@@ -325,6 +331,14 @@ int main(int argc, char** argv) {
       ->add_option("--lipschitz-scale", lipschitz_scale,
                    "tell the scout k x the true Lipschitz bound (k < 1: a wrong model)")
       ->check(CLI::PositiveNumber);
+  int bench_scouts = 1;
+  bench_safety
+      ->add_option("--scouts", bench_scouts,
+                   "scouts per mission (> 1: a fleet sharing its measurements, docs/fleets.md)")
+      ->check(CLI::Range(1, 8));
+  std::string bench_keep;
+  bench_safety->add_option("--keep", bench_keep,
+                           "write every trial's mission output to DIR/seed_N (metrics, pictures)");
   bench_safety->add_flag("--json", bench_json, "print the JSON summary (with every run)");
 
   if (const auto code = saegt::service_cli::parse(app, argc, argv, "saegt")) return *code;
@@ -356,7 +370,8 @@ int main(int argc, char** argv) {
       return run_launch_command(launch_opt);
     }
     if (*bench_safety)
-      return run_bench_safety_command(trials, bench_seed, lipschitz_scale, bench_json);
+      return run_bench_safety_command(trials, bench_seed, lipschitz_scale, bench_scouts,
+                                      bench_keep, bench_json);
   } catch (const saegt::core::ConfigError& e) {
     saegt::log::report_error(std::string("saegt: ") + e.what());
     return kBadInput;

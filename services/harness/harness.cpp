@@ -88,8 +88,8 @@ render::MapPicture MissionHarness::picture(const std::string& title) const {
   for (std::size_t i = 1; i < scouts_.size(); ++i) {
     render::MapPicture own;
     scouts_[i]->draw(own, world_.state(i).position);
-    pic.more_scouts.push_back(
-        {world_.state(i).position, scouts_driven_[i], own.planned_path, own.subgoal, 0.0});
+    pic.more_scouts.push_back({world_.state(i).position, scouts_driven_[i], own.planned_path,
+                               own.subgoal, 0.0, s_.scout_params(i).explorer.goal});
   }
   const std::size_t n = s_.scout_count();
   for (std::size_t j = 0; j < s_.rover_count(); ++j) {
@@ -104,7 +104,7 @@ render::MapPicture MissionHarness::picture(const std::string& title) const {
       pic.rover_driven = driven;
       pic.rover_plan = plan;
     } else {
-      pic.more_rovers.push_back({at, driven, plan, std::nullopt, radius});
+      pic.more_rovers.push_back({at, driven, plan, std::nullopt, radius, std::nullopt});
     }
   }
   return pic;
@@ -217,8 +217,13 @@ record::MissionResult MissionHarness::run(const std::vector<ScoutEndpoint*>& sco
         t.bootstrap = c.bootstrap;
         t.others = others_of(i);
         t.fleet_time_step = c.fleet_time_step;
-        for (std::size_t k = 0; k < n; ++k) {
+        for (std::size_t k = 0; k < n && !o_.fleet_unshared; ++k) {
           if (k != i && claims[k] && sl[k].active) t.claims.push_back({*claims[k], k < i});
+          // A scout that finished stands where it stopped for good: no subgoal there.
+          if (k != i && sl[k].finished) t.claims.push_back({world_.state(k).position, true});
+        }
+        for (std::size_t j = 0; j < m && fleet && !o_.fleet_unshared; ++j) {  // a rover at its goal
+          if (!rl[j].active) t.claims.push_back({world_.state(n + j).position, true});
         }
         sr = c.endpoint->step(t);
       } else if (c.finished) {
@@ -358,14 +363,15 @@ record::MissionResult MissionHarness::run(const std::vector<ScoutEndpoint*>& sco
       measured_.push_back(p);
       closed[i] = sl[i].closes;
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!sl[i].active) continue;
-      if (!fleet) {
+    for (std::size_t i = 0, b = 0; i < n; ++i) {
+      const bool measured = sl[i].ticked && sl[i].measure;
+      if (sl[i].active && (!fleet || !o_.fleet_unshared)) {
         sl[i].readings.insert(sl[i].readings.end(), batch.begin(), batch.end());
-        continue;
+        for (std::size_t k = 0; k < n && fleet; ++k) sl[i].fleet_time_step |= k != i && closed[k];
+      } else if (sl[i].active && measured) {
+        sl[i].readings.push_back(batch[b]);  // the negative control: its own reading alone
       }
-      sl[i].readings.insert(sl[i].readings.end(), batch.begin(), batch.end());
-      for (std::size_t k = 0; k < n; ++k) sl[i].fleet_time_step |= k != i && closed[k];
+      b += measured;
     }
     if (world_.now_seconds() > s_.max_sim_time) break;
     if (on_tick) on_tick(*this);

@@ -112,6 +112,9 @@ struct HarnessOptions {
   std::optional<double> rover_true_radius;
   /// Negative controls only: the ticks carry no other agents (no avoidance).
   bool agents_blind = false;
+  /// Negative controls only (fleets): each scout is given its own readings alone, and no
+  /// other scout's claims (their certificates drift apart and their subgoals may coincide).
+  bool fleet_unshared = false;
 };
 
 class MissionHarness {

@@ -199,6 +199,10 @@ void write_png(const core::Grid& grid, const MapPicture& pic, const std::string&
     polyline(a.plan, kPlan, 1.5);
     polyline(a.driven, kPath, 1.8);
     if (a.subgoal) dot(*a.subgoal, kPurple, mark);
+    if (a.goal) {
+      dot(*a.goal, kDarkBlue, mark * 1.2);
+      dot(*a.goal, kWhite, mark * 0.45);
+    }
     dot(a.position, kPath, mark * 0.8);
     dot(a.position, kPlan, mark * 0.45);
   }

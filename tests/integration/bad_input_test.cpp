@@ -193,6 +193,46 @@ TEST_F(Corpus, MalformedScenariosAreRefusedWithOneLine) {
 
 // Malformed replay cases (`saegt replay`), mutations of a small valid case: exit 2, one line
 // naming the case file and the JSON path, no output file.
+// Fleet scenarios (docs/fleets.md): mutations of fleet_survey.yaml, each refused with the key.
+TEST_F(Corpus, MalformedFleetScenariosAreRefusedWithOneLine) {
+  const std::string text = read(source("config/scenarios/fleet_survey.yaml"));
+  const std::string out = (dir_ / "out").string();
+  const std::vector<Mutation> cases = {
+      {"id: scout_centre", "id: scout_north", "scouts[1].id"},
+      {"id: scout_centre", "id: \"has space\"", "scouts[1].id"},
+      {"id: rover_south", "id: scout_south", "rovers[1].id"},
+      {"- {id: scout_centre, ", "- {", "scouts[1].id"},
+      {"start: [2.0, 6.0]", "start: [200.0, 6.0]", "scouts[1].start"},
+      {"goal: [16.0, 6.0]", "goal: [16.0]", "scouts[1].goal"},
+      {"waypoints: [[17.0, 9.5]]", "waypoints: [[170.0, 9.5]]", "scouts[0].waypoints[0]"},
+      {"waypoints: [[17.0, 9.5]]", "waypoints: 3", "scouts[0].waypoints"},
+      {"body_radius: 0.2, goal", "body_radius: -0.2, goal", "scouts[1].body_radius"},
+      {"speed: 0.5, body_radius: 0.2, goal", "speed: 0, body_radius: 0.2, goal",
+       "scouts[1].speed"},
+      {"heading: 0.0, goal: [17.0, 2.5]", "heading: 0.0, goal: [170.0, 2.5]", "rovers[1].goal"},
+      {"speed: 0.4, turn_rate: 1.0, stale_after: 10}\n  - {id: rover_south",
+       "speed: -0.4, turn_rate: 1.0, stale_after: 10}\n  - {id: rover_south", "rovers[0].speed"},
+      {"scouts:", "scout: {start: [2.0, 5.0], speed: 0.5}\nscouts:", "scout"},
+      {"rovers:", "rover: {start: [1.0, 1.0]}\nrovers:", "rover"},
+      {"fleet: {subgoal_spacing: 2}", "fleet: {subgoal_spacing: -2}", "fleet.subgoal_spacing"},
+      {"fleet: {subgoal_spacing: 2}", "fleet: {spacing: 2}", "fleet.spacing"},
+      {"margin: 0.05, speed: 0.4, turn_rate: 1.0, stale_after: 10}\n  - {id: rover_south",
+       "margin: 0.05, speed: 0.4, turn_rate: 1.0, stale_after: 10, colour: red}\n"
+       "  - {id: rover_south",
+       "rovers[0].colour"},
+  };
+  for (const Mutation& m : cases) {
+    std::string t = text;
+    const auto pos = t.find(m.from);
+    ASSERT_NE(pos, std::string::npos) << m.from;
+    t.replace(pos, m.from.size(), m.to);
+    const std::string file = (dir_ / "fleet_mutated.yaml").string();
+    std::ofstream(file) << t;
+    SCOPED_TRACE(m.to);
+    expect_refused({"mission", "--quiet", "--scenario", file, "--out", out}, file, m.key, out);
+  }
+}
+
 TEST_F(Corpus, MalformedReplayCasesAreRefusedWithOneLine) {
   const std::string text = read(source("tests/fuzz/corpus/replay/small_goal.json"));
   const std::string out = (dir_ / "out.json").string();

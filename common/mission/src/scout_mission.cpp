@@ -626,6 +626,18 @@ ScoutCommand ScoutMission::straight_step(Vec2 position, Vec2 to, double dt, bool
 }
 
 ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
+  // Held still by its owner's yield on a straight piece (which the progress test below does not
+  // see) for as long as a stall: the grid path, which waits for the agents or plans around them.
+  if (!others_.empty() && (position - reactive_still_at_).norm() <= 1e-12) {
+    if (++reactive_still_ > params_.stall_ticks) {
+      reactive_still_ = 0;
+      fall_back_to_grid(position);
+      return {{0.0, 0.0}, false};
+    }
+  } else {
+    reactive_still_ = 0;
+    reactive_still_at_ = position;
+  }
   if (return_to_) {  // back into P first, along the certified segment the scout came by
     bool landing = false;
     const ScoutCommand cmd = straight_step(position, *return_to_, dt, landing);
@@ -875,9 +887,10 @@ ScoutCommand ScoutMission::period(Vec2 position, double dt,
       held_ = 0;
       if (++held_replans_ > 1) {
         // Replanning did not free it (agents standing in each other's way, as two scouts
-        // bound for each other's places do): measure as near as they allow, as a wait does.
-        held_replans_ = 0;
-        if (!detour(position)) {
+        // bound for each other's places do): a detour as a wait takes, and when that leaves it
+        // held too, measure where it stands (a new iteration, a new subgoal).
+        if (held_replans_ > 2 || !detour(position)) {
+          held_replans_ = 0;
           phase_ = Phase::kMeasure;
           ++in_place_;
           return {{0.0, 0.0}, true};

@@ -261,3 +261,68 @@ TEST(Explorer, InitialSafePointsOutsideTheGridAreRejected) {
 
 }  // namespace
 }  // namespace saegt::explore
+
+namespace saegt::explore {
+namespace {
+
+// A fleet scout's subgoal away from the others' claims, against a brute force over G_t: with a
+// goal, the n nearest unclaimed frontier cells and the widest of them (earlier on ties);
+// goal-free, the widest unclaimed cell (lowest index on ties). No claims: the exact subgoal.
+TEST(Explorer, SubgoalAwayFromClaimsAgreesWithBruteForce) {
+  long compared = 0, differed = 0;
+  for (std::uint64_t seed = 200; seed < 240; ++seed) {
+    test::ReferenceCase c = random_case(seed);
+    const core::Grid grid(c.grid);
+    ExplorerParams p = params_of(c);
+    if (seed % 3 == 0) p.goal.reset();
+    Explorer ex(grid, p, c.initial_safe);
+    std::mt19937_64 rng(seed);
+    for (const auto& batch : c.steps) {
+      ex.advance();
+      ex.observe(batch);
+    }
+    ex.advance();
+    const auto& s = ex.safety();
+    const std::vector<CellIndex> g = s.frontier_cells();
+    if (g.empty()) continue;
+    EXPECT_EQ(ex.subgoal_unclaimed({}, 1.0)->index, ex.subgoal()->index);
+    std::vector<Vec2> claimed;
+    for (int i = 0; i < 3; ++i) claimed.push_back(grid.centre(g[rng() % g.size()]));
+    const double spacing = static_cast<double>(seed % 4) * 0.5 * grid.resolution();
+    const auto is_claimed = [&](CellIndex k) {
+      for (const Vec2& q : claimed) {
+        if ((grid.centre(k) - q).norm() <= spacing) return true;
+      }
+      return false;
+    };
+    std::vector<std::pair<double, CellIndex>> order;
+    for (CellIndex k : g) {
+      if (is_claimed(k)) continue;
+      const Vec2 x = grid.centre(k);
+      order.push_back({p.goal ? std::hypot(x.x - p.goal->x, x.y - p.goal->y) : 0.0, k});
+    }
+    std::sort(order.begin(), order.end());
+    const auto got = ex.subgoal_unclaimed(claimed, spacing);
+    ASSERT_TRUE(got.has_value());
+    if (order.empty()) {  // everything claimed: the exact subgoal
+      EXPECT_EQ(got->index, ex.subgoal()->index);
+      continue;
+    }
+    const std::size_t n =
+        p.goal ? std::min<std::size_t>(static_cast<std::size_t>(p.n_frontier), order.size())
+               : order.size();
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < n; ++i) {
+      if (s.width(order[i].second) > s.width(order[best].second)) best = i;
+    }
+    EXPECT_EQ(got->index, order[best].second) << "seed " << seed;
+    EXPECT_FALSE(is_claimed(got->index));
+    ++compared;
+    differed += got->index != ex.subgoal()->index;
+  }
+  EXPECT_GT(compared, 20);
+  EXPECT_GT(differed, 5);  // the claims did change the choice in many cases
+}
+
+}  // namespace
+}  // namespace saegt::explore

@@ -239,6 +239,8 @@ class ScoutMission {
   bool give_way_if_held(core::Vec2 position);
   core::Vec2 give_way_at_{std::numeric_limits<double>::quiet_NaN(), 0.0};
   int give_way_held_ = 0;
+  core::Vec2 reactive_still_at_{std::numeric_limits<double>::quiet_NaN(), 0.0};
+  int reactive_still_ = 0;
   long give_ways_ = 0;
   bool goal_area_certified(core::Vec2 goal) const;
   bool plan_reactive_leg(core::Vec2 position, core::Vec2 target);
