@@ -247,13 +247,13 @@ record::MissionResult MissionHarness::run(const std::vector<ScoutEndpoint*>& sco
       c.certificate_seq = sr.answer.certificate_seq;
       // The newest certificate, from the first scout that answered with it (the others with
       // the same seq hold the same certificate: docs/fleets.md).
-      if (c.judged && (c.certificate_seq > fleet_seq ||
-                       (c.certificate_seq == fleet_seq && i == fleet_source &&
-                        c.judged != fleet_judged))) {
+      if (c.certificate_seq > fleet_seq || (c.certificate_seq == fleet_seq && i == fleet_source)) {
         fleet_seq = c.certificate_seq;
         fleet_source = newest_ = i;
-        fleet_judged = c.judged;
-        fleet_judge.set(fleet_judged);
+        if (c.judged && c.judged != fleet_judged) {
+          fleet_judged = c.judged;
+          fleet_judge.set(fleet_judged);
+        }
       }
       c.claim = sr.answer.claim;
       if (sr.answer.done) {
