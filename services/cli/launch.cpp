@@ -174,7 +174,18 @@ LaunchResult run_launch(const LaunchOptions& o) {
   SAEGT_THROW_UNLESS(!(o.insecure && !o.security_dir.empty()), "--insecure",
                      "given with --security " + o.security_dir,
                      "one of --security DIR and --insecure");
-  const std::vector<std::string> identities = {security::kSimIdentity, "scout", "rover"};
+  // The agents' ids: "scout" and "rover" for one scout, every scout's and rover's for a fleet.
+  std::vector<std::string> scout_ids{"scout"}, rover_ids{"rover"};
+  const bool fleet = s.scout_count() > 1 || s.rover_count() > 1;
+  if (fleet) {
+    scout_ids.clear();
+    rover_ids.clear();
+    for (std::size_t i = 0; i < s.scout_count(); ++i) scout_ids.push_back(s.scout_name(i));
+    for (std::size_t j = 0; j < s.rover_count(); ++j) rover_ids.push_back(s.rover_name(j));
+  }
+  std::vector<std::string> identities = {security::kSimIdentity};
+  identities.insert(identities.end(), scout_ids.begin(), scout_ids.end());
+  identities.insert(identities.end(), rover_ids.begin(), rover_ids.end());
   if (!security_dir.empty()) {
     // Given credentials: every process's identity must check before anything starts.
     security_dir = fs::absolute(security_dir).string();
@@ -188,6 +199,8 @@ LaunchResult run_launch(const LaunchOptions& o) {
     security_dir = (out / "security").string();
     security::InitOptions init;
     init.force = true;
+    init.scouts = scout_ids;
+    init.rovers = rover_ids;
     security::init(security_dir, init);
   }
 
@@ -226,11 +239,13 @@ LaunchResult run_launch(const LaunchOptions& o) {
                 << " shared-memory segments of killed processes in /dev/shm\n";
   }
   std::vector<Child> children;
-  auto start = [&](const std::string& name, const std::vector<std::string>& a) {
+  // `name`: the child's name and log file (the executable, or "<executable>-<agent id>").
+  auto start = [&](const std::string& name, const std::vector<std::string>& a,
+                   const std::string& exe = {}) {
     Child c;
     c.name = name;
-    c.pid =
-        spawn((fs::path(bin) / name).string(), a, (out / "logs" / (name + ".log")).string(), env);
+    c.pid = spawn((fs::path(bin) / (exe.empty() ? name : exe)).string(), a,
+                  (out / "logs" / (name + ".log")).string(), env);
     c.running = true;
     children.push_back(c);
   };
@@ -278,8 +293,17 @@ LaunchResult run_launch(const LaunchOptions& o) {
     const int observers = o.observers >= 0 ? o.observers : (o.record_file.empty() ? 0 : 1);
     if (observers > 0) sim_args.insert(sim_args.end(), {"--observers", std::to_string(observers)});
     start("saegt-sim", args(sim_args));
-    start("saegt-scout", args({}));
-    start("saegt-rover", args({}));
+    if (!fleet) {
+      start("saegt-scout", args({}));
+      start("saegt-rover", args({}));
+    } else {  // one process per agent
+      for (const std::string& id : scout_ids) {
+        start("saegt-scout-" + id, args({"--agent", id}), "saegt-scout");
+      }
+      for (const std::string& id : rover_ids) {
+        start("saegt-rover-" + id, args({"--agent", id}), "saegt-rover");
+      }
+    }
   } catch (...) {
     stop_all(children, std::chrono::milliseconds(3000));
     sigaction(SIGINT, &old_int, nullptr);
@@ -287,7 +311,11 @@ LaunchResult run_launch(const LaunchOptions& o) {
     throw;
   }
   if (o.progress) {
-    *o.progress << "launched saegt-sim, saegt-scout, saegt-rover on DDS domain " << domain << " ("
+    *o.progress << "launched saegt-sim, "
+                << (fleet ? std::to_string(scout_ids.size()) + " saegt-scout and " +
+                                std::to_string(rover_ids.size()) + " saegt-rover processes"
+                          : std::string("saegt-scout, saegt-rover"))
+                << " on DDS domain " << domain << " ("
                 << fs::path(profile).filename().string() << ", "
                 << (o.insecure ? "INSECURE: no authentication, no encryption"
                                : "DDS Security, credentials in " + security_dir)
@@ -295,7 +323,8 @@ LaunchResult run_launch(const LaunchOptions& o) {
     if (!o.record_file.empty()) *o.progress << "recording to " << o.record_file << "\n";
     *o.progress << "attach a ground station: SAEGT_DDS_DOMAIN=" << domain
                 << " SAEGT_DDS_PROFILE=" << fs::absolute(profile).string() << " "
-                << (fs::path(bin) / "saegt-gs").string() << " echo saegt/scout/status "
+                << (fs::path(bin) / "saegt-gs").string() << " echo saegt/" << scout_ids.front()
+                << "/status "
                 << (o.insecure ? std::string("--insecure") : "--security " + security_dir) << "\n"
                 << std::flush;
   }

@@ -85,7 +85,13 @@ void MissionRecording::time_step(const harness::MissionHarness& h,
       }
       add(topics::kGoal, "saegt::msg::MissionGoal", g, 1 + i, ns);
     }
-    transport::TimeStepMessages m = transport::encode_time_step(mission, s_.grid, p, first);
+    std::vector<core::Vec2> at;  // a fleet's polygons: the components holding any agent
+    for (std::size_t a = 0; a < h.world().agent_count(); ++a) {
+      at.push_back(h.world().state(a).position);
+    }
+    transport::TimeStepMessages m =
+        scouts.size() > 1 ? transport::encode_time_step(mission, s_.grid, at, first)
+                          : transport::encode_time_step(mission, s_.grid, p, first);
     m.region.agent_id(scout_id);
     m.region.header(transport::make_header(mission_id_, seq, ns));
     transport::seal(m.region);

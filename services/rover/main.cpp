@@ -54,15 +54,26 @@ class RoverNode : transport::Node {
       : Node("saegt-rover", o.agent, scenario::mission_id(s), security),
         o_(o),
         grid_(s.grid),
-        intake_(scenario::acceptance_params(s)),
-        region_in_(participant, topics::safe_region(o.scout), Role::kCertificate),
         sim_status_in_(participant, topics::status("sim"), Role::kStream),
         status_out_(participant, topics::status(o.agent), Role::kStream),
         plan_out_(participant, topics::plan(o.agent), Role::kStream) {
-    waitset_.attach(region_in_);
+    // The certificates of the one scout (--scout), or of every scout of a fleet: they hold the
+    // same certificate for a seq (docs/fleets.md); each is verified on its own, the newest used.
+    std::vector<std::string> scouts{o.scout};
+    if (s.scout_count() > 1) {
+      scouts.clear();
+      for (std::size_t i = 0; i < s.scout_count(); ++i) scouts.push_back(s.scout_name(i));
+    }
+    for (const std::string& id : scouts) {
+      intakes_.push_back(
+          std::make_unique<transport::CertificateIntake>(scenario::acceptance_params(s)));
+      regions_in_.push_back(std::make_unique<transport::Reader<msg::SafeRegion>>(
+          participant, topics::safe_region(id), Role::kCertificate));
+      waitset_.attach(*regions_in_.back());
+    }
     waitset_.attach(sim_status_in_);
     if (s.rover) {
-      rover_.emplace(*s.rover, s.control_dt);
+      rover_.emplace(s.rover_params(s.rover_index(o.agent, "--agent")), s.control_dt);
       control_dt_ = s.control_dt;
       state_in_.emplace(participant, topics::state(o.agent), Role::kStream);
       cmd_out_.emplace(participant, topics::cmd_vel(o.agent), Role::kStream);
@@ -112,18 +123,24 @@ class RoverNode : transport::Node {
 
  private:
   void take_certificates() {
+    for (std::size_t i = 0; i < regions_in_.size(); ++i) take_certificates(i);
+  }
+
+  void take_certificates(std::size_t from) {
     std::vector<transport::Sample<msg::SafeRegion>> regions;
-    region_in_.take(regions);
+    regions_in_[from]->take(regions);
     for (const auto& r : regions) {
       std::string why;
       const double wall_s = std::chrono::duration<double>(Clock::now() - started_).count();
-      auto accepted = intake_.offer(r.data, wall_s, why);
+      auto accepted = intakes_[from]->offer(r.data, wall_s, why);
       if (!accepted) {
         reject(msg::EVENT_CERTIFICATE_REJECTED, why);
         continue;
       }
-      latest_ = std::move(accepted);
       last_accepted_ = Clock::now();
+      // A fleet's other scouts deliver the same certificate for a seq: the first one counts.
+      if (latest_ && accepted->claim.seq <= latest_->claim.seq) continue;
+      latest_ = std::move(accepted);
       if (rover_ && !rover_->mission().done()) {
         // An immutable snapshot, swapped whole; the planner reads it only between plans.
         rover_->offer(mission::rover_certificate(
@@ -163,7 +180,9 @@ class RoverNode : transport::Node {
     // the lease (a write asserts AUTOMATIC liveliness; under DDS Security the liveliness status
     // itself can lag the first data by the handshake of the secure liveliness endpoints).
     const bool recent = last_accepted_ && Clock::now() - *last_accepted_ < std::chrono::seconds(1);
-    const Change c = scout_.observe(region_in_.writers().alive > 0 || recent);
+    bool alive = recent;
+    for (const auto& r : regions_in_) alive = alive || r->writers().alive > 0;
+    const Change c = scout_.observe(alive);
     if (c == Change::kBack) {
       event(msg::SEVERITY_INFO, msg::EVENT_SCOUT_BACK,
             "the scout's certificate writer is alive again");
@@ -289,8 +308,8 @@ class RoverNode : transport::Node {
 
   Options o_;
   core::Grid grid_;
-  transport::CertificateIntake intake_;
-  transport::Reader<msg::SafeRegion> region_in_;
+  std::vector<std::unique_ptr<transport::CertificateIntake>> intakes_;
+  std::vector<std::unique_ptr<transport::Reader<msg::SafeRegion>>> regions_in_;
   transport::Reader<msg::MissionStatus> sim_status_in_;
   transport::Writer<msg::MissionStatus> status_out_;
   transport::Writer<msg::RoverPlan> plan_out_;

@@ -332,6 +332,28 @@ void Scenario::validate() const {
                      "a first rover before the others");
 }
 
+std::size_t Scenario::scout_index(const std::string& agent, const std::string& option) const {
+  if (scout_count() == 1) return 0;
+  std::string ids;
+  for (std::size_t i = 0; i < scout_count(); ++i) {
+    if (scout_name(i) == agent) return i;
+    ids += (i ? ", " : "") + scout_name(i);
+  }
+  throw ConfigError(option, "\"" + agent + "\"", "one of the scenario's scouts (" + ids + ")");
+}
+
+std::size_t Scenario::rover_index(const std::string& agent, const std::string& option) const {
+  SAEGT_THROW_UNLESS(rover_count() > 0, option, "\"" + agent + "\"",
+                     "a scenario with a rover (this one has none)");
+  if (rover_count() == 1) return 0;
+  std::string ids;
+  for (std::size_t j = 0; j < rover_count(); ++j) {
+    if (rover_name(j) == agent) return j;
+    ids += (j ? ", " : "") + rover_name(j);
+  }
+  throw ConfigError(option, "\"" + agent + "\"", "one of the scenario's rovers (" + ids + ")");
+}
+
 Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> seed) {
   YAML::Node doc;
   std::error_code ec;

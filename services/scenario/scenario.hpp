@@ -96,6 +96,12 @@ struct Scenario {
   const mission::ScoutParams& scout_params(std::size_t i) const {
     return i == 0 ? scout : more_scouts.at(i - 1).params;
   }
+  /// The fleet index of the scout that `agent` names: any name for a one-scout scenario (0).
+  /// @throws core::ConfigError naming `option` when a fleet has no scout of that id.
+  std::size_t scout_index(const std::string& agent, const std::string& option) const;
+  /// The same for the rovers (any name for a scenario with one rover).
+  /// @throws core::ConfigError naming `option` when there is no such rover.
+  std::size_t rover_index(const std::string& agent, const std::string& option) const;
   /// Rover j (0: the first; there must be one).
   const std::string& rover_name(std::size_t j) const {
     return j == 0 ? rover_id : more_rovers.at(j - 1).id;

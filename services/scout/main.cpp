@@ -43,7 +43,9 @@ class ScoutNode : transport::Node {
         s_(s),
         linger_s_(linger_s),
         grid_(s.grid),
-        scout_(grid_, s.scout, s.initial_safe, s.scout_start, s.control_dt),
+        index_(s.scout_index(agent_id, "--agent")),
+        scout_(grid_, s.scout_params(index_), s.initial_safe, s.start_of_scout(index_),
+               s.control_dt),
         state_in_(participant, topics::state(agent), Role::kStream),
         meas_in_(participant, topics::measurement(agent), Role::kStream),
         history_in_(participant, topics::history(agent), Role::kCertificate),
@@ -194,6 +196,7 @@ class ScoutNode : transport::Node {
     readings_.advance(k + 1);
     sim_time_ns = transport::to_ns(tick.now_s);
     position_ = tick.position;
+    others_ = tick.others;
     const mission::ScoutAnswer a = scout_.step(tick);
     if (a.time_step) publish_time_step();
     const auto& mission = scout_.mission();
@@ -216,8 +219,15 @@ class ScoutNode : transport::Node {
 
   void publish_time_step() {
     // The tiles whose intervals changed (all of them the first time).
+    // A fleet's scouts publish the components that hold any agent (every scout the same ones).
+    std::vector<core::Vec2> at{position_};
+    if (s_.scout_count() > 1) {
+      for (const core::AgentDisc& o : others_) at.push_back(o.position);
+    }
     transport::TimeStepMessages m =
-        transport::encode_time_step(scout_.mission(), s_.grid, position_, first_map_);
+        s_.scout_count() > 1
+            ? transport::encode_time_step(scout_.mission(), s_.grid, at, first_map_)
+            : transport::encode_time_step(scout_.mission(), s_.grid, position_, first_map_);
     stamp(m.region);
     transport::seal(m.region);
     region_out_.write(m.region);
@@ -235,7 +245,7 @@ class ScoutNode : transport::Node {
 
   void publish_status(msg::AgentMode state) {
     msg::MissionStatus st = transport::encode_scout_status(
-        scout_, state, position_, grid_.resolution(), s_.scout.explorer.goal);
+        scout_, state, position_, grid_.resolution(), s_.scout_params(index_).explorer.goal);
     st.agent_id(agent);
     st.header(header(next_status_seq()));
     st.rejected_messages(rejected);
@@ -245,6 +255,7 @@ class ScoutNode : transport::Node {
   const scenario::Scenario& s_;
   double linger_s_;
   core::Grid grid_;
+  std::size_t index_;  // its fleet index
   mission::ScoutAgent scout_;
   transport::Reader<msg::AgentState> state_in_;
   transport::Reader<msg::Measurement> meas_in_;
@@ -262,6 +273,7 @@ class ScoutNode : transport::Node {
   Inbox<msg::AgentState> states_{Inbox<msg::AgentState>::Bound::kSize};
   Inbox<msg::Measurement> readings_{Inbox<msg::Measurement>::Bound::kSize};
   core::Vec2 position_;
+  std::vector<core::AgentDisc> others_;
   bool first_map_ = true, sim_done_ = false;
   mission::LivelinessWatch sim_;
 };

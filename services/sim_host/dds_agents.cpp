@@ -60,9 +60,10 @@ bool Link::in_window(std::uint64_t seq, std::uint64_t tick, const std::string& w
 
 // --- The scout. -------------------------------------------------------------------------------
 
-DdsScout::DdsScout(Link& l, const std::string& agent)
+DdsScout::DdsScout(Link& l, const std::string& agent, std::size_t index)
     : l_(l),
       agent_(agent),
+      index_(index),
       grid_(l.scenario.grid),
       state_out_(l.participant, topics::state(agent), Role::kStream),
       meas_out_(l.participant, topics::measurement(agent), Role::kStream),
@@ -87,7 +88,7 @@ double DdsScout::wall_s() const {
 // Takes everything available; keeps the newest valid certificate, status, frontier, subgoal.
 void DdsScout::drain() {
   l_.watchdog.kick();  // every wait for the agents drains: the lockstep loop is alive
-  l_.take_commands(cmd_in_, tick_, "scout", commands_);
+  l_.take_commands(cmd_in_, tick_, agent_, commands_);
   std::vector<transport::Sample<msg::SafeRegion>> regions;
   region_in_.take(regions);
   for (const auto& r : regions) {
@@ -130,13 +131,25 @@ void DdsScout::publish_tick(const mission::ScoutTick& t) {
                                  [](const core::AgentDisc& a, const core::AgentDisc& b) {
                                    return a.position.x == b.position.x &&
                                           a.position.y == b.position.y && a.radius == b.radius &&
-                                          a.max_speed == b.max_speed;
+                                          a.max_speed == b.max_speed && a.precedes == b.precedes;
                                  });
     if (!same) history_.others[t.tick] = t.others;
   }
+  if (t.fleet_time_step) history_.fleet_time_steps.push_back(t.tick);
+  {  // the claims, only when they changed
+    const auto last =
+        history_.claims.empty() ? std::vector<mission::SubgoalClaim>{} : history_.claims.rbegin()->second;
+    const bool same = last.size() == t.claims.size() &&
+                      std::equal(last.begin(), last.end(), t.claims.begin(),
+                                 [](const mission::SubgoalClaim& a, const mission::SubgoalClaim& b) {
+                                   return a.position.x == b.position.x &&
+                                          a.position.y == b.position.y && a.precedes == b.precedes;
+                                 });
+    if (!same) history_.claims[t.tick] = t.claims;
+  }
   transport::ScoutTickMessages m = transport::encode_scout_tick(agent_, l_.mission_id, t);
   if (l_.world) {
-    const auto& a = l_.world->state(0);
+    const auto& a = l_.world->state(index_);
     m.state.heading(a.heading);
     m.state.distance_m(a.distance);
     m.state.unsafe_steps(static_cast<std::uint32_t>(a.unsafe_steps));
@@ -298,6 +311,8 @@ record::ScoutSummary DdsScout::summary() {
     sc.reference_path_m = st.reference_path_m();
     sc.straight_legs = static_cast<long>(st.straight_legs());
     sc.excursions = static_cast<long>(st.excursions());
+    sc.retargets = static_cast<long>(st.retargets());
+    sc.give_ways = static_cast<long>(st.give_ways());
     sc.step_ms_median = st.step_compute_ms_median();
     sc.step_ms_p95 = st.step_compute_ms_p95();
     sc.step_ms_max = st.step_compute_ms_max();
@@ -339,9 +354,10 @@ std::vector<geometry::PolygonWithHoles> DdsScout::final_polygons(core::Vec2) con
 
 // --- The rover. -------------------------------------------------------------------------------
 
-DdsRover::DdsRover(Link& l, const std::string& agent)
+DdsRover::DdsRover(Link& l, const std::string& agent, std::size_t index)
     : l_(l),
       agent_(agent),
+      index_(index),
       state_out_(l.participant, topics::state(agent), Role::kStream),
       cmd_in_(l.participant, topics::cmd_vel(agent), Role::kStream),
       status_in_(l.participant, topics::status(agent), Role::kStream),
@@ -352,7 +368,7 @@ DdsRover::DdsRover(Link& l, const std::string& agent)
 
 void DdsRover::drain() {
   l_.watchdog.kick();
-  l_.take_commands(cmd_in_, tick_, "rover", commands_);
+  l_.take_commands(cmd_in_, tick_, agent_, commands_);
   transport::take_latest(status_in_, l_.mission_id, status_);
   transport::take_latest(plan_in_, l_.mission_id, plan_);
 }
@@ -361,7 +377,7 @@ harness::RoverReply DdsRover::step(const mission::RoverTick& t) {
   tick_ = t.tick;
   msg::AgentState st = transport::encode_rover_tick(agent_, l_.mission_id, t);
   if (l_.world) {
-    const auto& r = l_.world->state(1);
+    const auto& r = l_.world->state(index_);
     st.distance_m(r.distance);
     st.unsafe_steps(static_cast<std::uint32_t>(r.unsafe_steps));
     st.trapped(r.trapped);

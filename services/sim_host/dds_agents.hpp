@@ -53,7 +53,8 @@ struct Link {
 
 class DdsScout : public harness::ScoutEndpoint {
  public:
-  DdsScout(Link& link, const std::string& agent);
+  /// `index`: the scout's world agent index (its fleet index).
+  DdsScout(Link& link, const std::string& agent, std::size_t index = 0);
 
   harness::ScoutReply step(const mission::ScoutTick& tick) override;
   harness::ScoutReply idle(double now_s) override;
@@ -92,6 +93,7 @@ class DdsScout : public harness::ScoutEndpoint {
 
   Link& l_;
   std::string agent_;
+  std::size_t index_;
   core::GridParams grid_;
   transport::Writer<msg::AgentState> state_out_;
   bool first_state_acked_ = false;  ///< Link::ack_first_state done
@@ -119,7 +121,8 @@ class DdsScout : public harness::ScoutEndpoint {
 
 class DdsRover : public harness::RoverEndpoint {
  public:
-  DdsRover(Link& link, const std::string& agent);
+  /// `index`: the rover's world agent index (scout_count() + its fleet index).
+  DdsRover(Link& link, const std::string& agent, std::size_t index = 1);
 
   harness::RoverReply step(const mission::RoverTick& tick) override;
   harness::RoverReport report() override;
@@ -132,6 +135,7 @@ class DdsRover : public harness::RoverEndpoint {
 
   Link& l_;
   std::string agent_;
+  std::size_t index_;
   transport::Writer<msg::AgentState> state_out_;
   bool first_state_acked_ = false;  ///< Link::ack_first_state done
   transport::Reader<msg::VelocityCommand> cmd_in_;

@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <thread>
 
@@ -47,19 +48,20 @@ struct Options {
   int observers = 0;  // readers besides the agent to wait for on each state topic
 };
 
-msg::MissionGoal goal_message(const scenario::Scenario& s, const std::string& agent,
-                              const std::string& mission_id) {
+msg::MissionGoal goal_message(const scenario::Scenario& s, std::size_t scout,
+                              const std::string& agent, const std::string& mission_id) {
+  const mission::ScoutParams& p = s.scout_params(scout);
   msg::MissionGoal g;
   g.agent_id(agent);
-  g.header(transport::make_header(mission_id, 1, 0));
-  g.has_goal(s.scout.explorer.goal.has_value());
-  if (s.scout.explorer.goal) {
-    msg::Point2 p;
-    p.x(s.scout.explorer.goal->x);
-    p.y(s.scout.explorer.goal->y);
-    g.goal(p);
+  g.header(transport::make_header(mission_id, 1 + scout, 0));
+  g.has_goal(p.explorer.goal.has_value());
+  if (p.explorer.goal) {
+    msg::Point2 q;
+    q.x(p.explorer.goal->x);
+    q.y(p.explorer.goal->y);
+    g.goal(q);
   }
-  g.tolerance_m(s.scout.goal_tolerance);
+  g.tolerance_m(p.goal_tolerance);
   return g;
 }
 
@@ -81,16 +83,31 @@ int run(const scenario::Scenario& s, const Options& o,
   link.realtime = o.realtime;
   link.ack_first_state = o.observers > 0;
   link.world = &h.world();
-  sim_host::DdsScout scout(link, o.agent);
-  std::optional<sim_host::DdsRover> rover;
-  if (s.rover) rover.emplace(link, "rover");
+  // One proxy per agent: the scouts, then the rovers (fleet order; a one-scout scenario's scout
+  // answers to --agent, its rover to "rover").
+  std::vector<std::unique_ptr<sim_host::DdsScout>> scouts;
+  for (std::size_t i = 0; i < s.scout_count(); ++i) {
+    scouts.push_back(std::make_unique<sim_host::DdsScout>(
+        link, s.scout_count() == 1 ? o.agent : s.scout_name(i), i));
+  }
+  std::vector<std::unique_ptr<sim_host::DdsRover>> rovers;
+  for (std::size_t j = 0; j < s.rover_count(); ++j) {
+    rovers.push_back(
+        std::make_unique<sim_host::DdsRover>(link, s.rover_name(j), s.scout_count() + j));
+  }
+  sim_host::DdsScout& scout = *scouts.front();
   if (o.observers > 0) {
     // Recorders and gateways started before the mission see it from its first tick: wait until
     // each agent's state topic has them as well as the agent.
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     auto ready = [&] {
-      return scout.state_readers() >= 1 + o.observers &&
-             (!rover || rover->state_readers() >= 1 + o.observers);
+      for (const auto& sc : scouts) {
+        if (sc->state_readers() < 1 + o.observers) return false;
+      }
+      for (const auto& r : rovers) {
+        if (r->state_readers() < 1 + o.observers) return false;
+      }
+      return true;
     };
     while (!ready() && std::chrono::steady_clock::now() < until && !transport::stop_requested()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -141,10 +158,17 @@ int run(const scenario::Scenario& s, const Options& o,
     st.rejected_messages(link.rejected);
     status_out.write(st);
   };
-  goal_out.write(goal_message(s, o.agent, mission_id));
+  for (std::size_t i = 0; i < s.scout_count(); ++i) {
+    goal_out.write(goal_message(s, i, s.scout_count() == 1 ? o.agent : s.scout_name(i),
+                                mission_id));
+  }
   publish_status(msg::MODE_RUNNING, "running");
   notify::ready("simulating mission " + mission_id);
-  const record::MissionResult r = h.run(scout, rover ? &*rover : nullptr);
+  std::vector<harness::ScoutEndpoint*> scout_eps;
+  for (const auto& sc : scouts) scout_eps.push_back(sc.get());
+  std::vector<harness::RoverEndpoint*> rover_eps;
+  for (const auto& r : rovers) rover_eps.push_back(r.get());
+  const record::MissionResult r = h.run(scout_eps, rover_eps);
   const std::string outcome = r.metrics.value("outcome", std::string());
   publish_status(msg::MODE_DONE, outcome);
   events.publish(

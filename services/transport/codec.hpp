@@ -154,6 +154,10 @@ struct TimeStepMessages {
 };
 TimeStepMessages encode_time_step(const mission::ScoutMission& scout, const core::GridParams& grid,
                                   core::Vec2 position, bool all_tiles);
+/// The same for a fleet's scout: the polygons of the components that hold any of `positions`
+/// (mission::published_polygons over positions).
+TimeStepMessages encode_time_step(const mission::ScoutMission& scout, const core::GridParams& grid,
+                                  const std::vector<core::Vec2>& positions, bool all_tiles);
 
 /// Cells per side of a map tile.
 inline constexpr std::uint32_t kMapTile = 64;

@@ -58,6 +58,7 @@ std::vector<msg::AgentDisc> disc_msgs(const std::vector<core::AgentDisc>& others
     d.y(o.position.y);
     d.radius(o.radius);
     d.max_speed(o.max_speed);
+    d.precedes(o.precedes);
     out.push_back(d);
   }
   return out;
@@ -65,7 +66,27 @@ std::vector<msg::AgentDisc> disc_msgs(const std::vector<core::AgentDisc>& others
 
 std::vector<core::AgentDisc> discs_of(const std::vector<msg::AgentDisc>& ds) {
   std::vector<core::AgentDisc> out;
-  for (const auto& d : ds) out.push_back({{d.x(), d.y()}, d.radius(), d.max_speed()});
+  for (const auto& d : ds) {
+    out.push_back({{d.x(), d.y()}, d.radius(), d.max_speed(), d.precedes()});
+  }
+  return out;
+}
+
+std::vector<msg::SubgoalClaim> claim_msgs(const std::vector<mission::SubgoalClaim>& claims) {
+  std::vector<msg::SubgoalClaim> out;
+  for (const auto& c : claims) {
+    msg::SubgoalClaim m;
+    m.x(c.position.x);
+    m.y(c.position.y);
+    m.precedes(c.precedes);
+    out.push_back(m);
+  }
+  return out;
+}
+
+std::vector<mission::SubgoalClaim> claims_of(const std::vector<msg::SubgoalClaim>& cs) {
+  std::vector<mission::SubgoalClaim> out;
+  for (const auto& c : cs) out.push_back({{c.x(), c.y()}, c.precedes()});
   return out;
 }
 
@@ -89,6 +110,8 @@ ScoutTickMessages encode_scout_tick(const std::string& agent, const std::string&
   out.state.y(t.position.y);
   out.state.pending_measurements(static_cast<std::uint32_t>(t.readings.size()));
   encode_others(t.others, out.state);
+  out.state.fleet_time_step(t.fleet_time_step);
+  out.state.claims(claim_msgs(t.claims));
   if (!t.readings.empty()) {
     msg::Measurement m;
     m.agent_id(agent);
@@ -106,6 +129,8 @@ mission::ScoutTick decode_scout_tick(const msg::AgentState& st, const msg::Measu
   t.position = {st.x(), st.y()};
   t.now_s = to_seconds(st.header().sim_time_ns());
   t.others = decode_others(st);
+  t.fleet_time_step = st.fleet_time_step();
+  t.claims = claims_of(st.claims());
   if (m != nullptr && st.pending_measurements() > 0) {
     t.bootstrap = m->bootstrap();
     for (const auto& r : m->readings()) t.readings.push_back(measurement(r));
@@ -153,6 +178,9 @@ msg::VelocityCommand encode_answer(const std::string& agent, const std::string& 
   c.measure(a.measure && !a.done);
   c.done(a.done);
   c.certificate_seq(a.certificate_seq);
+  c.closes(a.closes && !a.done);
+  c.has_claim(a.claim.has_value() && !a.done);
+  if (a.claim && !a.done) c.claim(point(*a.claim));
   return c;
 }
 
@@ -163,6 +191,8 @@ mission::ScoutAnswer decode_answer(const msg::VelocityCommand& c, std::uint64_t 
   a.done = c.done();
   a.certificate_seq = c.certificate_seq();
   a.time_step = c.certificate_seq() != previous;
+  a.closes = c.closes();
+  if (c.has_claim()) a.claim = Vec2{c.claim().x(), c.claim().y()};
   return a;
 }
 
@@ -199,6 +229,13 @@ msg::ScoutHistory encode_history(const std::string& agent, const std::string& mi
     to.others(disc_msgs(os));
     m.others().push_back(std::move(to));
   }
+  m.fleet_time_steps(h.fleet_time_steps);
+  for (const auto& [t, cs] : h.claims) {
+    msg::TickClaims tc;
+    tc.tick(t);
+    tc.claims(claim_msgs(cs));
+    m.claims().push_back(std::move(tc));
+  }
   return m;
 }
 
@@ -213,6 +250,8 @@ mission::ScoutHistory decode_history(const msg::ScoutHistory& m) {
   for (const auto& t : m.others()) {
     h.others[t.tick()] = discs_of(t.others());
   }
+  h.fleet_time_steps = m.fleet_time_steps();
+  for (const auto& t : m.claims()) h.claims[t.tick()] = claims_of(t.claims());
   return h;
 }
 
@@ -347,6 +386,17 @@ TimeStepMessages encode_time_step(const mission::ScoutMission& scout, const core
   return m;
 }
 
+TimeStepMessages encode_time_step(const mission::ScoutMission& scout, const core::GridParams& grid,
+                                  const std::vector<Vec2>& positions, bool all_tiles) {
+  TimeStepMessages m;
+  m.region = encode_safe_region(certificate_content(
+      scout, grid, mission::published_polygons(scout, core::Grid(grid), positions)));
+  m.frontier = encode_frontier(scout);
+  m.subgoal = encode_subgoal(scout);
+  m.tiles = encode_map_tiles(scout, grid, all_tiles);
+  return m;
+}
+
 msg::MissionStatus encode_scout_status(const mission::ScoutAgent& agent, msg::AgentMode state,
                                        Vec2 position, double resolution,
                                        const std::optional<Vec2>& goal) {
@@ -369,6 +419,8 @@ msg::MissionStatus encode_scout_status(const mission::ScoutAgent& agent, msg::Ag
   st.reference_path_m(m.reference_path_m());
   st.straight_legs(static_cast<std::uint32_t>(m.straight_legs()));
   st.excursions(static_cast<std::uint32_t>(m.excursions()));
+  st.retargets(static_cast<std::uint32_t>(m.retargets()));
+  st.give_ways(static_cast<std::uint32_t>(m.give_ways()));
   st.step_compute_ms_median(agent.step_ms(0.5));
   st.step_compute_ms_p95(agent.step_ms(0.95));
   st.step_compute_ms_max(agent.step_ms(1.0));

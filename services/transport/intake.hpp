@@ -111,6 +111,12 @@ inline std::optional<std::string> invalid_state(const msg::AgentState& st, const
              "] is not a finite disc with radius >= 0 and max_speed >= 0";
     }
   }
+  for (std::size_t i = 0; i < st.claims().size(); ++i) {
+    const auto& c = st.claims()[i];
+    if (!std::isfinite(c.x()) || !std::isfinite(c.y())) {
+      return "state: claims[" + std::to_string(i) + "] is not a finite point";
+    }
+  }
   return std::nullopt;
 }
 

@@ -61,7 +61,16 @@ json to_json(const msg::AgentState& m) {
              for (const auto& d : m.others()) {
                o.push_back({{"position", {num(d.x()), num(d.y())}},
                             {"radius", num(d.radius())},
-                            {"max_speed", num(d.max_speed())}});
+                            {"max_speed", num(d.max_speed())},
+                            {"precedes", d.precedes()}});
+             }
+             return o;
+           }()},
+          {"fleet_time_step", m.fleet_time_step()},
+          {"claims", [&] {
+             json o = json::array();
+             for (const auto& c : m.claims()) {
+               o.push_back({{"position", {num(c.x()), num(c.y())}}, {"precedes", c.precedes()}});
              }
              return o;
            }()}};
@@ -83,7 +92,10 @@ json to_json(const msg::VelocityCommand& m) {
           {"omega", num(m.omega())},
           {"measure", m.measure()},
           {"done", m.done()},
-          {"certificate_seq", m.certificate_seq()}};
+          {"certificate_seq", m.certificate_seq()},
+          {"closes", m.closes()},
+          {"claim", m.has_claim() ? json::array({num(m.claim().x()), num(m.claim().y())})
+                                  : json(nullptr)}};
 }
 
 json to_json(const msg::SafeRegion& m) {
@@ -180,6 +192,8 @@ json to_json(const msg::MissionStatus& m) {
           {"reference_path_m", num(m.reference_path_m())},
           {"straight_legs", m.straight_legs()},
           {"excursions", m.excursions()},
+          {"retargets", m.retargets()},
+          {"give_ways", m.give_ways()},
           {"step_compute_ms",
            {{"median", num(m.step_compute_ms_median())},
             {"p95", num(m.step_compute_ms_p95())},
