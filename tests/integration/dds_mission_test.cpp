@@ -39,6 +39,31 @@ TEST(Dds, CorridorYieldOverDdsEqualsInProcess) {
   EXPECT_GT(m["rover_agent_waits"].get<long>(), 0) << m.dump(2);
 }
 
+// A fleet over DDS (docs/fleets.md), one process per agent with DDS Security: three scouts
+// sharing their measurements and two rovers, the same mission as in process, tick for tick, with
+// every agent safe, certified and clear of the others.
+TEST(Dds, FleetOverDdsEqualsInProcess) {
+  expect_same_mission(source("config/scenarios/fleet_survey.yaml"), "", "fleet", {},
+                      {"saegt-sim.log", "saegt-scout-scout_north.log",
+                       "saegt-scout-scout_centre.log", "saegt-scout-scout_south.log",
+                       "saegt-rover-rover_north.log", "saegt-rover-rover_south.log"});
+  const auto m = read_json(work_path("fleet") + "/dds/metrics.json");
+  EXPECT_TRUE(m["passed"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["contacts"], 0);
+  ASSERT_EQ(m["scouts"].size(), 3u);
+  ASSERT_EQ(m["rovers"].size(), 2u);
+  for (const auto& a : m["scouts"]) {
+    EXPECT_TRUE(a["reached_goal"].get<bool>()) << a.dump();
+    EXPECT_EQ(a["unsafe_steps"], 0) << a.dump();
+    EXPECT_EQ(a["uncertified_steps"], 0) << a.dump();
+  }
+  for (const auto& a : m["rovers"]) {
+    EXPECT_TRUE(a["reached_goal"].get<bool>()) << a.dump();
+    EXPECT_EQ(a["unsafe_steps"], 0) << a.dump();
+    EXPECT_EQ(a["uncertified_steps"], 0) << a.dump();
+  }
+}
+
 // SIGINT to `saegt launch` stops every process cleanly; the sim records the stopped mission.
 TEST(Dds, LaunchStopsEverythingOnSigint) {
   const std::string dir = work_dir("sigint");

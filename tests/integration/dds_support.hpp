@@ -135,7 +135,9 @@ inline nlohmann::json comparable_metrics(nlohmann::json m) {
 // certificate accepted.
 inline void expect_same_mission(const std::string& scenario_file, const std::string& seed,
                                 const std::string& name,
-                                const std::vector<std::string>& launch_extra = {}) {
+                                const std::vector<std::string>& launch_extra = {},
+                                const std::vector<std::string>& logs = {
+                                    "saegt-sim.log", "saegt-scout.log", "saegt-rover.log"}) {
   const std::string dir = work_dir(name);
   std::vector<std::string> seed_args;
   if (!seed.empty()) seed_args = {"--seed", seed};
@@ -167,7 +169,7 @@ inline void expect_same_mission(const std::string& scenario_file, const std::str
   sa << ta.rdbuf();
   sb << tb.rdbuf();
   EXPECT_EQ(sa.str(), sb.str());
-  for (const char* log : {"saegt-sim.log", "saegt-scout.log", "saegt-rover.log"}) {
+  for (const std::string& log : logs) {
     EXPECT_TRUE(fs::exists(dir + "/dds/logs/" + log)) << log;
   }
 }
