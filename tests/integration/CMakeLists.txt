@@ -3,7 +3,8 @@
 find_program(FASTDDS_TOOL fastdds REQUIRED)
 # By capability: whole missions, certificates across the wire, faults.
 add_executable(dds_integration_test dds_mission_test.cpp dds_certificate_test.cpp
-               dds_fault_test.cpp dds_network_test.cpp dds_security_test.cpp install_test.cpp
+               dds_fault_test.cpp dds_network_test.cpp dds_multihost_test.cpp dds_security_test.cpp
+               install_test.cpp
                ground_station_test.cpp operations_test.cpp package_test.cpp)
 target_compile_definitions(dds_integration_test PRIVATE SAEGT_CMAKE_COMMAND="${CMAKE_COMMAND}"
                            SAEGT_CPACK_COMMAND="${CMAKE_CPACK_COMMAND}"
@@ -39,6 +40,8 @@ saegt_dds_test(LaunchStopsEverythingOnSigint 41 120 integration)
 saegt_dds_test(LaunchRejectsABadScenarioBeforeStartingAnything 42 60 integration)
 saegt_dds_test(RoverEscortOverDdsEqualsInProcess 43 400 integration)
 saegt_dds_test(FleetOverDdsEqualsInProcess 81 300 integration)
+saegt_dds_test(FleetOverThreeHostsWithADiscoveryServerEqualsInProcess 82 400 integration)
+saegt_dds_test(SecureFleetOverThreeHostsEqualsInProcess 83 400 integration)
 saegt_dds_test(CorridorYieldOverDdsEqualsInProcess 80 400 integration)
 saegt_dds_test(RoverHoldsWhenTheScoutIsKilledAndResumesWhenItRestarts 44 300 integration)
 saegt_dds_test(ScoutKilledMidExplorationRejoinsWithTheSameDecisions 45 300 integration)

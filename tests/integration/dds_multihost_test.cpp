@@ -1,0 +1,211 @@
+// A fleet over several hosts (docs/multihost.md, docs/fleets.md). This test process enters a
+// network namespace of its own; the simulator's host is that namespace, and the scouts and the
+// rovers each get a host of their own: named network namespaces joined to it by veth pairs on a
+// bridge, on the documentation subnet 198.51.100.0/24 (sim 198.51.100.1, scouts .2, rovers .3).
+// Two ways to find each other, as docs/multihost.md describes them:
+// - Fast DDS's discovery server on the simulator's host, with the shipped deploy/dds/multihost.xml
+//   (its server address set, shared memory taken out: the namespaces share /dev/shm, which would
+//   bypass the network). Without DDS Security: Fast DDS 2.9.1 cannot run its discovery server
+//   with our governance (docs/multihost.md, "Security and the discovery server").
+// - Unicast discovery to the three hosts' addresses (deploy/dds/loopback-udp.xml without its
+//   127.0.0.1 pinning), with DDS Security on and credentials for every agent id.
+// Nothing leaves the test's namespaces.
+#include "dds_support.hpp"
+#include "saegt_test/network.hpp"
+
+namespace saegt::test {
+namespace {
+
+class FleetHosts {
+ public:
+  FleetHosts() : prefix_("saegt" + std::to_string(::getpid())) {
+    ip({"link", "add", "br0", "type", "bridge"});
+    ip({"addr", "add", "198.51.100.1/24", "dev", "br0"});
+    ip({"link", "set", "br0", "up"});
+    int host = 2;
+    for (const char* name : {"scouts", "rovers"}) {
+      const std::string ns = netns(name), here = std::string("v") + name;
+      ip({"netns", "add", ns});
+      ip({"link", "add", here, "type", "veth", "peer", "name", "eth0", "netns", ns});
+      ip({"link", "set", here, "master", "br0"});
+      ip({"link", "set", here, "up"});
+      ip({"-n", ns, "addr", "add", "198.51.100." + std::to_string(host++) + "/24", "dev", "eth0"});
+      ip({"-n", ns, "link", "set", "eth0", "up"});
+      ip({"-n", ns, "link", "set", "lo", "up"});
+    }
+  }
+  ~FleetHosts() {
+    for (const char* name : {"scouts", "rovers"}) {
+      run_command("/usr/sbin/ip", {"netns", "del", netns(name)}, milliseconds(10000));
+    }
+  }
+  FleetHosts(const FleetHosts&) = delete;
+  FleetHosts& operator=(const FleetHosts&) = delete;
+
+  std::string netns(const std::string& host) const { return prefix_ + "_" + host; }
+  std::unique_ptr<Process> start(const std::string& host, const std::string& exe,
+                                 std::vector<std::string> args, const std::string& log) const {
+    args.insert(args.begin(), {"netns", "exec", netns(host), exe});
+    return std::make_unique<Process>("/usr/sbin/ip", args, log);
+  }
+  // Bytes received on this side of a host's veth pair (what that host sent over the network).
+  static long long sent_by(const std::string& host) {
+    // `ip -s -j`, not /sys/class/net: sysfs there belongs to the namespace the test started in.
+    const auto r = run_command("/usr/sbin/ip", {"-s", "-j", "link", "show", "dev", "v" + host},
+                               milliseconds(10000));
+    const auto j = nlohmann::json::parse(r.out, nullptr, false);
+    if (j.is_discarded() || !j.is_array() || j.empty()) return -1;
+    return j[0]["stats64"]["rx"].value("bytes", -1LL);
+  }
+
+ private:
+  static void ip(const std::vector<std::string>& args) {
+    const auto r = run_command("/usr/sbin/ip", args, milliseconds(10000));
+    EXPECT_EQ(r.status, 0) << "ip " << ::testing::PrintToString(args) << ": " << r.err;
+  }
+  std::string prefix_;
+};
+
+// deploy/dds/multihost.xml as a user sets it up (docs/multihost.md step 2): the server's address,
+// and (the namespaces being one machine) no shared-memory transport.
+std::string multihost_profile(const std::string& server) {
+  std::string xml = file_bytes(source("deploy/dds/multihost.xml"));
+  const auto replace_all = [&](const std::string& from, const std::string& to) {
+    std::size_t n = 0;
+    for (auto at = xml.find(from); at != std::string::npos; at = xml.find(from, at + to.size())) {
+      xml.replace(at, from.size(), to);
+      ++n;
+    }
+    return n;
+  };
+  EXPECT_GE(replace_all("<address>192.0.2.10</address>", "<address>" + server + "</address>"), 1u);
+  // The shared-memory transport: its descriptor, then its use.
+  const auto shm = xml.find("<type>SHM</type>");
+  const auto open = xml.rfind("<transport_descriptor>", shm);
+  const auto close = xml.find("</transport_descriptor>", shm);
+  if (shm == std::string::npos || open == std::string::npos || close == std::string::npos) {
+    ADD_FAILURE() << "multihost.xml has no shared-memory transport descriptor";
+    return xml;
+  }
+  xml.erase(open, close + std::string("</transport_descriptor>").size() - open);
+  EXPECT_EQ(replace_all("<transport_id>saegt_shm</transport_id>", ""), 1u);
+  return xml;
+}
+
+// loopback-udp.xml without its 127.0.0.1 pinning, discovering the three hosts' addresses.
+std::string three_host_profile() {
+  std::string xml = file_bytes(source("deploy/dds/loopback-udp.xml"));
+  const auto cut = [&](const std::string& open, const std::string& close) {
+    const auto a = xml.find(open);
+    const auto b = xml.find(close, a);
+    if (a == std::string::npos || b == std::string::npos) {
+      ADD_FAILURE() << "loopback-udp.xml has no " << open;
+      return;
+    }
+    xml.erase(a, b + close.size() - a);
+  };
+  cut("<interfaceWhiteList>", "</interfaceWhiteList>");
+  cut("<metatrafficUnicastLocatorList>", "</metatrafficUnicastLocatorList>");
+  cut("<defaultUnicastLocatorList>", "</defaultUnicastLocatorList>");
+  const std::string peers = "<initialPeersList>";
+  const auto at = xml.find(peers);
+  const auto end = xml.find("</initialPeersList>", at);
+  if (at == std::string::npos || end == std::string::npos) {
+    ADD_FAILURE() << "loopback-udp.xml has no initialPeersList";
+    return xml;
+  }
+  std::string list;
+  for (int h = 1; h <= 3; ++h) {
+    list +=
+        "<locator><udpv4><address>198.51.100." + std::to_string(h) + "</address></udpv4></locator>";
+  }
+  xml.replace(at + peers.size(), end - at - peers.size(), list);
+  return xml;
+}
+
+// fleet_survey with its simulator, three scout processes and two rover processes on three hosts
+// gives the in-process mission: the same metrics and trace.csv, byte for byte; every agent safe,
+// certified and clear of the others; the scouts' and rovers' traffic crossed their veth pairs.
+void fleet_over_three_hosts(const std::string& name, bool discovery_server) {
+  if (const auto why = PrivateNetwork::enter()) GTEST_FAIL() << *why;
+  const std::string dir = work_dir(name);
+  const std::string scenario = source("config/scenarios/fleet_survey.yaml");
+  const scenario::Scenario s = scenario::load_scenario(scenario);
+  FleetHosts hosts;
+  const std::string profile = dir + "/profile.xml";
+  std::ofstream(profile) << (discovery_server ? multihost_profile("198.51.100.1")
+                                              : three_host_profile());
+  ::setenv("SAEGT_DDS_PROFILE", profile.c_str(), 1);
+  std::vector<std::string> common = {"--scenario", scenario};
+  if (discovery_server) {
+    common.push_back("--insecure");
+  } else {
+    std::vector<std::string> ids;
+    for (std::size_t i = 0; i < s.scout_count(); ++i) {
+      ids.insert(ids.end(), {"--scout", s.scout_name(i)});
+    }
+    for (std::size_t j = 0; j < s.rover_count(); ++j) {
+      ids.insert(ids.end(), {"--rover", s.rover_name(j)});
+    }
+    common.insert(common.end(), {"--security", make_credentials(dir, ids)});
+  }
+
+  Process inproc(bin("saegt"),
+                 {"mission", "--scenario", scenario, "--out", dir + "/inproc", "--quiet"},
+                 dir + "/inproc.log");
+  ASSERT_EQ(inproc.wait(milliseconds(120000)).value_or(-1), 0) << inproc.log();
+
+  std::unique_ptr<Process> server;
+  if (discovery_server) {
+    server = std::make_unique<Process>(
+        "/usr/bin/fast-discovery-server",
+        std::vector<std::string>{"-i", "0", "-l", "198.51.100.1", "-p", "11811"},
+        dir + "/discovery-server.log");
+  }
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = common;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  Process sim(bin("saegt-sim"), with({"--out", dir + "/dds"}), dir + "/sim.log");
+  std::vector<std::unique_ptr<Process>> agents;
+  for (std::size_t i = 0; i < s.scout_count(); ++i) {
+    agents.push_back(hosts.start("scouts", bin("saegt-scout"), with({"--agent", s.scout_name(i)}),
+                                 dir + "/" + s.scout_name(i) + ".log"));
+  }
+  for (std::size_t j = 0; j < s.rover_count(); ++j) {
+    agents.push_back(hosts.start("rovers", bin("saegt-rover"), with({"--agent", s.rover_name(j)}),
+                                 dir + "/" + s.rover_name(j) + ".log"));
+  }
+  ASSERT_EQ(sim.wait(milliseconds(240000)).value_or(-1), 0) << sim.log();
+  for (auto& a : agents) EXPECT_EQ(a->wait(milliseconds(20000)).value_or(-1), 0) << a->log();
+
+  const auto a = read_json(dir + "/inproc/metrics.json");
+  const auto b = read_json(dir + "/dds/metrics.json");
+  EXPECT_EQ(b["transport"], "dds");
+  EXPECT_EQ(comparable_metrics(a), comparable_metrics(b));
+  EXPECT_EQ(b["rejected_messages"], 0);
+  EXPECT_TRUE(b["passed"].get<bool>()) << b.dump(2);
+  EXPECT_EQ(b["contacts"], 0);
+  for (const auto& m : b["scouts"]) EXPECT_EQ(m["uncertified_steps"], 0) << m.dump();
+  for (const auto& m : b["rovers"]) EXPECT_EQ(m["uncertified_steps"], 0) << m.dump();
+  EXPECT_EQ(file_bytes(dir + "/inproc/trace.csv"), file_bytes(dir + "/dds/trace.csv"));
+  // The agents' hosts talked over the network (answers, certificates, statuses, handshakes).
+  const long long scouts = FleetHosts::sent_by("scouts"), rovers = FleetHosts::sent_by("rovers");
+  std::cout << name << ": the scouts' host sent " << scouts << " bytes over its veth pair, the "
+            << "rovers' " << rovers << "; lockstep " << b["lockstep_wall_s"] << " s, startup "
+            << b["startup_wall_s"] << " s\n";
+  EXPECT_GT(scouts, 100000);
+  EXPECT_GT(rovers, 10000);
+}
+
+TEST(Dds, FleetOverThreeHostsWithADiscoveryServerEqualsInProcess) {
+  fleet_over_three_hosts("multihost_fleet_server", true);
+}
+
+TEST(Dds, SecureFleetOverThreeHostsEqualsInProcess) {
+  fleet_over_three_hosts("multihost_fleet_secure", false);
+}
+
+}  // namespace
+}  // namespace saegt::test
