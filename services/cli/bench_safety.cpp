@@ -15,8 +15,7 @@ using core::CellIndex;
 using core::Vec2;
 using nlohmann::json;
 
-scenario::Scenario random_safety_scenario(std::uint64_t seed, double lipschitz_scale,
-                                          int scouts) {
+scenario::Scenario random_safety_scenario(std::uint64_t seed, double lipschitz_scale, int scouts) {
   SAEGT_THROW_UNLESS(scouts >= 1 && scouts <= 8, "--scouts", std::to_string(scouts),
                      "an integer in [1, 8]");
   std::mt19937_64 rng(seed);
@@ -136,12 +135,13 @@ json run_safety_bench(const SafetyBenchOptions& o) {
   long with_goal = 0;
   std::vector<double> iterations;
   for (int i = 0; i < o.trials; ++i) {
-    const scenario::Scenario s = random_safety_scenario(o.seed + static_cast<std::uint64_t>(i),
-                                                        o.lipschitz_scale, o.scouts);
+    const scenario::Scenario s =
+        random_safety_scenario(o.seed + static_cast<std::uint64_t>(i), o.lipschitz_scale, o.scouts);
     scouts_total += static_cast<long>(s.scout_count());
     MissionOptions mo;
     if (!o.keep_dir.empty()) {
-      mo.out_dir = (std::filesystem::path(o.keep_dir) / ("seed_" + std::to_string(s.seed))).string();
+      mo.out_dir =
+          (std::filesystem::path(o.keep_dir) / ("seed_" + std::to_string(s.seed))).string();
     }
     const MissionResult r = run_mission(s, mo);
     const json& m = r.metrics;

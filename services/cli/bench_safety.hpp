@@ -15,7 +15,7 @@ struct SafetyBenchOptions {
   int trials = 100;              ///< random terrains, >= 1
   std::uint64_t seed = 1;        ///< trial i uses seed + i
   double lipschitz_scale = 1.0;  ///< the scout is told L = scale x the true bound (< 1: wrong)
-  int scouts = 1;  ///< scouts per mission, in [1, 8] (> 1: a fleet sharing its measurements)
+  int scouts = 1;        ///< scouts per mission, in [1, 8] (> 1: a fleet sharing its measurements)
   std::string keep_dir;  ///< each trial's mission output in DIR/seed_N (empty: none)
 };
 
@@ -33,8 +33,8 @@ scenario::Scenario random_safety_scenario(std::uint64_t seed, double lipschitz_s
                                           int scouts = 1);
 
 /// Runs the trials and returns {trials, scouts, reached, runs_with_unsafe, unsafe_steps_total,
-/// false_safe_cells_total, uncertified_steps_total, contacts_total, iterations: {median, max}, lipschitz_scale,
-/// seed, wall_time_s, runs: [...]}.
+/// false_safe_cells_total, uncertified_steps_total, contacts_total, iterations: {median, max},
+/// lipschitz_scale, seed, wall_time_s, runs: [...]}.
 nlohmann::json run_safety_bench(const SafetyBenchOptions& options);
 
 }  // namespace saegt::cli

@@ -315,8 +315,8 @@ LaunchResult run_launch(const LaunchOptions& o) {
                 << (fleet ? std::to_string(scout_ids.size()) + " saegt-scout and " +
                                 std::to_string(rover_ids.size()) + " saegt-rover processes"
                           : std::string("saegt-scout, saegt-rover"))
-                << " on DDS domain " << domain << " ("
-                << fs::path(profile).filename().string() << ", "
+                << " on DDS domain " << domain << " (" << fs::path(profile).filename().string()
+                << ", "
                 << (o.insecure ? "INSECURE: no authentication, no encryption"
                                : "DDS Security, credentials in " + security_dir)
                 << "); logs in " << (out / "logs").string() << "\n";

@@ -156,16 +156,16 @@ int run_bench_safety_command(int trials, std::uint64_t seed, double scale, int s
   } else {
     r.erase("runs");
     std::cout << "safety over " << r["trials"] << " random missions (" << scouts
-              << (scouts == 1 ? " scout" : " scouts sharing measurements") << ", beta 9, L = "
-              << scale << " x the true Lipschitz bound): reached " << r["reached"] << "/"
-              << r["trials_with_goal"] << " missions (" << r["scout_goals_reached"] << "/"
-              << r["scout_goals"] << " scout goals), runs with unsafe steps " << r["runs_with_unsafe"]
+              << (scouts == 1 ? " scout" : " scouts sharing measurements")
+              << ", beta 9, L = " << scale << " x the true Lipschitz bound): reached "
+              << r["reached"] << "/" << r["trials_with_goal"] << " missions ("
+              << r["scout_goals_reached"] << "/" << r["scout_goals"]
+              << " scout goals), runs with unsafe steps " << r["runs_with_unsafe"]
               << ", unsafe steps " << r["unsafe_steps_total"] << ", uncertified steps "
               << r["uncertified_steps_total"] << ", contacts " << r["contacts_total"]
-              << ", false-safe cells "
-              << r["false_safe_cells_total"] << ", iterations median " << r["iterations"]["median"]
-              << " max " << r["iterations"]["max"] << ", " << r["wall_time_s"].get<double>()
-              << " s\n";
+              << ", false-safe cells " << r["false_safe_cells_total"] << ", iterations median "
+              << r["iterations"]["median"] << " max " << r["iterations"]["max"] << ", "
+              << r["wall_time_s"].get<double>() << " s\n";
   }
   return 0;
 }
@@ -370,8 +370,8 @@ int main(int argc, char** argv) {
       return run_launch_command(launch_opt);
     }
     if (*bench_safety)
-      return run_bench_safety_command(trials, bench_seed, lipschitz_scale, bench_scouts,
-                                      bench_keep, bench_json);
+      return run_bench_safety_command(trials, bench_seed, lipschitz_scale, bench_scouts, bench_keep,
+                                      bench_json);
   } catch (const saegt::core::ConfigError& e) {
     saegt::log::report_error(std::string("saegt: ") + e.what());
     return kBadInput;

@@ -89,9 +89,9 @@ void MissionRecording::time_step(const harness::MissionHarness& h,
     for (std::size_t a = 0; a < h.world().agent_count(); ++a) {
       at.push_back(h.world().state(a).position);
     }
-    transport::TimeStepMessages m =
-        scouts.size() > 1 ? transport::encode_time_step(mission, s_.grid, at, first)
-                          : transport::encode_time_step(mission, s_.grid, p, first);
+    transport::TimeStepMessages m = scouts.size() > 1
+                                        ? transport::encode_time_step(mission, s_.grid, at, first)
+                                        : transport::encode_time_step(mission, s_.grid, p, first);
     m.region.agent_id(scout_id);
     m.region.header(transport::make_header(mission_id_, seq, ns));
     transport::seal(m.region);
@@ -112,8 +112,8 @@ void MissionRecording::time_step(const harness::MissionHarness& h,
       tile.agent_id(scout_id);
       add(topics::map(scout_id), "saegt::msg::TraversabilityMap", tile, seq, ns);
     }
-    msg::MissionStatus st = transport::encode_scout_status(
-        agent, msg::MODE_EXPLORE, p, core::Grid(s_.grid).resolution(), goal);
+    msg::MissionStatus st = transport::encode_scout_status(agent, msg::MODE_EXPLORE, p,
+                                                           core::Grid(s_.grid).resolution(), goal);
     st.agent_id(scout_id);
     add(topics::status(scout_id), "saegt::msg::MissionStatus", st, status_seq_, ns);
   }

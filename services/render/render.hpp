@@ -43,7 +43,7 @@ struct MapPicture {
     std::vector<core::Vec2> driven;  ///< where it went
     std::vector<core::Vec2> plan;    ///< where it is heading
     std::optional<core::Vec2> subgoal;
-    double radius = 0.0;  ///< rovers: the footprint, metres
+    double radius = 0.0;             ///< rovers: the footprint, metres
     std::optional<core::Vec2> goal;  ///< scouts: its own goal
   };
   std::vector<Agent> more_scouts, more_rovers;

@@ -486,7 +486,6 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
     s.more_scouts.push_back(std::move(f));
   }
 
-
   // The rovers: `rover:` (one) or `rovers:` (a fleet, each entry with an id and its goal).
   const auto rovers_node = root.find("rovers");
   if (rovers_node && root.find("rover")) {
@@ -641,8 +640,9 @@ Scenario load_scenario(const std::string& path, std::optional<std::uint64_t> see
   const Node nf = sa.at("n_frontier");
   ep.n_frontier = nf.int32();
   const bool any_goal =
-      ep.goal || std::any_of(s.more_scouts.begin(), s.more_scouts.end(),
-                             [](const FleetScout& f) { return f.params.explorer.goal.has_value(); });
+      ep.goal || std::any_of(s.more_scouts.begin(), s.more_scouts.end(), [](const FleetScout& f) {
+        return f.params.explorer.goal.has_value();
+      });
   if (any_goal && ep.n_frontier < 1) {
     // The subgoal is chosen among the n_frontier frontier cells nearest the goal: none, ever.
     nf.fail("an integer >= 1 with a goal (0 leaves no frontier cell to choose a subgoal from)");

@@ -48,9 +48,10 @@ std::vector<gp::Measurement> bootstrap_readings(const Scenario& s,
   std::vector<gp::Measurement> boot;
   for (int i = 0; i < s.bootstrap_measurements; ++i) {
     // Reading i in the disc of landing site i mod n (a fleet's landing sites share them).
-    const core::Vec2 c = s.landing_sites.empty()
-                             ? s.scout_start
-                             : s.landing_sites[static_cast<std::size_t>(i) % s.landing_sites.size()];
+    const core::Vec2 c =
+        s.landing_sites.empty()
+            ? s.scout_start
+            : s.landing_sites[static_cast<std::size_t>(i) % s.landing_sites.size()];
     const double r = s.initial_safe_radius * std::sqrt(u01(rng)), a = 2 * M_PI * u01(rng);
     core::Vec2 p = c + core::Vec2{r * std::cos(a), r * std::sin(a)};
     if (!grid.cell_of(p)) p = c;

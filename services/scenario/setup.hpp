@@ -26,8 +26,9 @@ mission::AcceptanceParams acceptance_params(const Scenario& scenario);
 std::vector<sim::AgentSpec> agent_specs(const Scenario& scenario);
 
 /// The bootstrap readings: `bootstrap_measurements` random points of the initial safe discs
-/// (the paper's initialisation; reading i in the disc of landing site i mod n), drawn from a generator seeded by the scenario's seed, measured by
-/// `sensor` in order. Both runners call it first, so their sensors stay in step.
+/// (the paper's initialisation; reading i in the disc of landing site i mod n), drawn from a
+/// generator seeded by the scenario's seed, measured by `sensor` in order. Both runners call it
+/// first, so their sensors stay in step.
 std::vector<gp::Measurement> bootstrap_readings(const Scenario& scenario,
                                                 sim::ProprioceptiveSensor& sensor);
 

@@ -137,14 +137,15 @@ void DdsScout::publish_tick(const mission::ScoutTick& t) {
   }
   if (t.fleet_time_step) history_.fleet_time_steps.push_back(t.tick);
   {  // the claims, only when they changed
-    const auto last =
-        history_.claims.empty() ? std::vector<mission::SubgoalClaim>{} : history_.claims.rbegin()->second;
-    const bool same = last.size() == t.claims.size() &&
-                      std::equal(last.begin(), last.end(), t.claims.begin(),
-                                 [](const mission::SubgoalClaim& a, const mission::SubgoalClaim& b) {
-                                   return a.position.x == b.position.x &&
-                                          a.position.y == b.position.y && a.precedes == b.precedes;
-                                 });
+    const auto last = history_.claims.empty() ? std::vector<mission::SubgoalClaim>{}
+                                              : history_.claims.rbegin()->second;
+    const bool same =
+        last.size() == t.claims.size() &&
+        std::equal(last.begin(), last.end(), t.claims.begin(),
+                   [](const mission::SubgoalClaim& a, const mission::SubgoalClaim& b) {
+                     return a.position.x == b.position.x && a.position.y == b.position.y &&
+                            a.precedes == b.precedes;
+                   });
     if (!same) history_.claims[t.tick] = t.claims;
   }
   transport::ScoutTickMessages m = transport::encode_scout_tick(agent_, l_.mission_id, t);

@@ -159,8 +159,8 @@ int run(const scenario::Scenario& s, const Options& o,
     status_out.write(st);
   };
   for (std::size_t i = 0; i < s.scout_count(); ++i) {
-    goal_out.write(goal_message(s, i, s.scout_count() == 1 ? o.agent : s.scout_name(i),
-                                mission_id));
+    goal_out.write(
+        goal_message(s, i, s.scout_count() == 1 ? o.agent : s.scout_name(i), mission_id));
   }
   publish_status(msg::MODE_RUNNING, "running");
   notify::ready("simulating mission " + mission_id);

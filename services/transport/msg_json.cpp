@@ -56,7 +56,8 @@ json to_json(const msg::AgentState& m) {
           {"unsafe_steps", m.unsafe_steps()},
           {"trapped", m.trapped()},
           {"pending_measurements", m.pending_measurements()},
-          {"others", [&] {
+          {"others",
+           [&] {
              json o = json::array();
              for (const auto& d : m.others()) {
                o.push_back({{"position", {num(d.x()), num(d.y())}},
@@ -94,8 +95,8 @@ json to_json(const msg::VelocityCommand& m) {
           {"done", m.done()},
           {"certificate_seq", m.certificate_seq()},
           {"closes", m.closes()},
-          {"claim", m.has_claim() ? json::array({num(m.claim().x()), num(m.claim().y())})
-                                  : json(nullptr)}};
+          {"claim",
+           m.has_claim() ? json::array({num(m.claim().x()), num(m.claim().y())}) : json(nullptr)}};
 }
 
 json to_json(const msg::SafeRegion& m) {

@@ -24,9 +24,8 @@ std::vector<geometry::PolygonWithHoles> published_polygons(const ScoutMission& s
 std::vector<geometry::PolygonWithHoles> published_polygons(const ScoutMission& scout,
                                                            const core::Grid& grid,
                                                            std::vector<core::Vec2> positions) {
-  std::sort(positions.begin(), positions.end(), [](core::Vec2 a, core::Vec2 b) {
-    return a.x < b.x || (a.x == b.x && a.y < b.y);
-  });
+  std::sort(positions.begin(), positions.end(),
+            [](core::Vec2 a, core::Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
   const safety::Certificate quantised = safety::quantise_down(scout.certificate());
   std::vector<geometry::PolygonWithHoles> out;
   std::vector<geometry::CellMask> seen;

@@ -295,8 +295,7 @@ bool ScoutMission::give_way_if_held(Vec2 position) {
       since_footstep_ = 0.0;
       ++give_ways_;
       add_reference(position);
-      while (next_waypoint_ < path_.size() &&
-             (path_[next_waypoint_] - position).norm() <= 1e-12) {
+      while (next_waypoint_ < path_.size() && (path_[next_waypoint_] - position).norm() <= 1e-12) {
         ++next_waypoint_;
       }
       return next_waypoint_ < path_.size();

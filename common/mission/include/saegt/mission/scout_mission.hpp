@@ -127,9 +127,9 @@ struct ScoutCommand {
 
 /// Another fleet scout's subgoal, as a scout is told it at the start of a period.
 struct SubgoalClaim {
-  core::Vec2 position;     ///< the claimed frontier cell's centre, m
+  core::Vec2 position;    ///< the claimed frontier cell's centre, m
   bool precedes = false;  ///< that scout ranks before this one (lower fleet index): on a
-                           ///< clash its claim stands and this scout chooses again
+                          ///< clash its claim stands and this scout chooses again
 };
 
 /// The scout behaviour state machine (phases: plan, move, measure, done).
@@ -227,8 +227,8 @@ class ScoutMission {
   const std::map<std::string, long>& fallback_reasons() const { return fallback_reasons_; }
 
  private:
-  ScoutCommand period(core::Vec2 position, double dt,
-                      const std::vector<gp::Measurement>& readings, bool fleet_time_step);
+  ScoutCommand period(core::Vec2 position, double dt, const std::vector<gp::Measurement>& readings,
+                      bool fleet_time_step);
   void run_time_step();
   void choose_target(core::Vec2 position);
   std::optional<explore::Subgoal> fleet_subgoal() const;
