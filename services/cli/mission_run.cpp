@@ -75,34 +75,12 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
   harness::MissionHarness h(s, ho);
   // The agents: one scout (and its rover), or a fleet whose scouts hand the rovers the shared
   // certificate (docs/fleets.md).
-  std::vector<std::unique_ptr<harness::InProcessRover>> rovers;
-  for (std::size_t j = 0; j < s.rover_count(); ++j) {
-    rovers.push_back(std::make_unique<harness::InProcessRover>(s, j));
-  }
-  harness::InProcessOffer offer;
-  for (const auto& r : rovers) offer.rovers.push_back(r.get());
-  std::vector<std::unique_ptr<harness::InProcessScout>> scouts;
-  if (s.scout_count() == 1) {
-    scouts.push_back(std::make_unique<harness::InProcessScout>(
-        s, rovers.empty() ? nullptr : rovers.front().get()));
-  } else {
-    for (std::size_t i = 0; i < s.scout_count(); ++i) {
-      scouts.push_back(std::make_unique<harness::InProcessScout>(s, i, &offer));
-    }
-  }
-  const mission::ScoutMission& mission = scouts.front()->agent().mission();
-  std::vector<harness::ScoutEndpoint*> scout_eps;
+  const harness::InProcessFleet fleet(s);
+  const mission::ScoutMission& mission = fleet.scouts().front()->agent().mission();
   std::vector<const harness::InProcessScout*> scout_views;
-  for (const auto& sc : scouts) {
-    scout_eps.push_back(sc.get());
-    scout_views.push_back(sc.get());
-  }
-  std::vector<harness::RoverEndpoint*> rover_eps;
+  for (const auto& sc : fleet.scouts()) scout_views.push_back(sc.get());
   std::vector<const harness::InProcessRover*> rover_views;
-  for (const auto& r : rovers) {
-    rover_eps.push_back(r.get());
-    rover_views.push_back(r.get());
-  }
+  for (const auto& r : fleet.rovers()) rover_views.push_back(r.get());
 
   auto progress = [&](bool final_line) {
     if (!opt.progress) return;
@@ -146,7 +124,7 @@ MissionResult run_mission(const scenario::Scenario& s, const MissionOptions& opt
       dump(it);
     }
   };
-  MissionResult r = h.run(scout_eps, rover_eps);
+  MissionResult r = h.run(fleet.scout_endpoints(), fleet.rover_endpoints());
   progress(true);
   if (rec) {
     const auto& recorder = rec->finish();

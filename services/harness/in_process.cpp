@@ -118,6 +118,33 @@ RoverReply InProcessRover::step(const mission::RoverTick& tick) {
   return r;
 }
 
+InProcessFleet::InProcessFleet(const scenario::Scenario& s) {
+  for (std::size_t j = 0; j < s.rover_count(); ++j) {
+    rovers_.push_back(std::make_unique<InProcessRover>(s, j));
+    offer_.rovers.push_back(rovers_.back().get());
+  }
+  if (s.scout_count() == 1) {
+    scouts_.push_back(
+        std::make_unique<InProcessScout>(s, rovers_.empty() ? nullptr : rovers_.front().get()));
+    return;
+  }
+  for (std::size_t i = 0; i < s.scout_count(); ++i) {
+    scouts_.push_back(std::make_unique<InProcessScout>(s, i, &offer_));
+  }
+}
+
+std::vector<ScoutEndpoint*> InProcessFleet::scout_endpoints() const {
+  std::vector<ScoutEndpoint*> out;
+  for (const auto& sc : scouts_) out.push_back(sc.get());
+  return out;
+}
+
+std::vector<RoverEndpoint*> InProcessFleet::rover_endpoints() const {
+  std::vector<RoverEndpoint*> out;
+  for (const auto& r : rovers_) out.push_back(r.get());
+  return out;
+}
+
 RoverReport rover_report(const mission::RoverMission& rover) {
   RoverReport rep;
   rep.reached_goal = rover.done();

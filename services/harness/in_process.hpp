@@ -5,6 +5,7 @@
 /// polygons built from the quantised discs, numbered like the SafeRegion seq).
 
 #include <memory>
+#include <vector>
 
 #include "harness.hpp"
 
@@ -61,6 +62,26 @@ class InProcessRover : public RoverEndpoint {
 
  private:
   mission::RoverAgent agent_;
+};
+
+/// Every agent of a scenario in process, wired as `saegt mission` runs them: one scout (and its
+/// rover) as before fleets, or a fleet whose scouts hand the rovers the shared certificate.
+class InProcessFleet {
+ public:
+  explicit InProcessFleet(const scenario::Scenario& scenario);
+  InProcessFleet(const InProcessFleet&) = delete;
+  InProcessFleet& operator=(const InProcessFleet&) = delete;
+
+  /// The endpoints in fleet order, for MissionHarness::run.
+  std::vector<ScoutEndpoint*> scout_endpoints() const;
+  std::vector<RoverEndpoint*> rover_endpoints() const;
+  const std::vector<std::unique_ptr<InProcessScout>>& scouts() const { return scouts_; }
+  const std::vector<std::unique_ptr<InProcessRover>>& rovers() const { return rovers_; }
+
+ private:
+  std::vector<std::unique_ptr<InProcessRover>> rovers_;
+  InProcessOffer offer_;
+  std::vector<std::unique_ptr<InProcessScout>> scouts_;
 };
 
 /// The report of a RoverMission (shared by the in-process endpoint and the rover's status).

@@ -92,37 +92,6 @@ std::string multihost_profile(const std::string& server) {
   return xml;
 }
 
-// loopback-udp.xml without its 127.0.0.1 pinning, discovering the three hosts' addresses.
-std::string three_host_profile() {
-  std::string xml = file_bytes(source("deploy/dds/loopback-udp.xml"));
-  const auto cut = [&](const std::string& open, const std::string& close) {
-    const auto a = xml.find(open);
-    const auto b = xml.find(close, a);
-    if (a == std::string::npos || b == std::string::npos) {
-      ADD_FAILURE() << "loopback-udp.xml has no " << open;
-      return;
-    }
-    xml.erase(a, b + close.size() - a);
-  };
-  cut("<interfaceWhiteList>", "</interfaceWhiteList>");
-  cut("<metatrafficUnicastLocatorList>", "</metatrafficUnicastLocatorList>");
-  cut("<defaultUnicastLocatorList>", "</defaultUnicastLocatorList>");
-  const std::string peers = "<initialPeersList>";
-  const auto at = xml.find(peers);
-  const auto end = xml.find("</initialPeersList>", at);
-  if (at == std::string::npos || end == std::string::npos) {
-    ADD_FAILURE() << "loopback-udp.xml has no initialPeersList";
-    return xml;
-  }
-  std::string list;
-  for (int h = 1; h <= 3; ++h) {
-    list +=
-        "<locator><udpv4><address>198.51.100." + std::to_string(h) + "</address></udpv4></locator>";
-  }
-  xml.replace(at + peers.size(), end - at - peers.size(), list);
-  return xml;
-}
-
 // fleet_survey with its simulator, three scout processes and two rover processes on three hosts
 // gives the in-process mission: the same metrics and trace.csv, byte for byte; every agent safe,
 // certified and clear of the others; the scouts' and rovers' traffic crossed their veth pairs.
@@ -134,7 +103,8 @@ void fleet_over_three_hosts(const std::string& name, bool discovery_server) {
   FleetHosts hosts;
   const std::string profile = dir + "/profile.xml";
   std::ofstream(profile) << (discovery_server ? multihost_profile("198.51.100.1")
-                                              : three_host_profile());
+                                              : unicast_profile({"198.51.100.1", "198.51.100.2",
+                                                                 "198.51.100.3"}));
   ::setenv("SAEGT_DDS_PROFILE", profile.c_str(), 1);
   std::vector<std::string> common = {"--scenario", scenario};
   if (discovery_server) {

@@ -50,33 +50,7 @@ class ThreeHosts {
 
   // loopback-udp.xml without its 127.0.0.1 pinning, discovering the three hosts' addresses.
   static std::string three_host_profile() {
-    std::string xml = file_bytes(source("deploy/dds/loopback-udp.xml"));
-    const auto cut = [&](const std::string& open, const std::string& close) {
-      const auto a = xml.find(open);
-      const auto b = xml.find(close, a);
-      if (a == std::string::npos || b == std::string::npos) {
-        ADD_FAILURE() << "loopback-udp.xml has no " << open;
-        return;
-      }
-      xml.erase(a, b + close.size() - a);
-    };
-    cut("<interfaceWhiteList>", "</interfaceWhiteList>");
-    cut("<metatrafficUnicastLocatorList>", "</metatrafficUnicastLocatorList>");
-    cut("<defaultUnicastLocatorList>", "</defaultUnicastLocatorList>");
-    const std::string peers = "<initialPeersList>";
-    const auto at = xml.find(peers);
-    const auto end = xml.find("</initialPeersList>", at);
-    if (at == std::string::npos || end == std::string::npos) {
-      ADD_FAILURE() << "loopback-udp.xml has no initialPeersList";
-      return xml;
-    }
-    std::string list;
-    for (int h = 1; h <= 3; ++h) {
-      list +=
-          "<locator><udpv4><address>192.0.2." + std::to_string(h) + "</address></udpv4></locator>";
-    }
-    xml.replace(at + peers.size(), end - at - peers.size(), list);
-    return xml;
+    return unicast_profile({"192.0.2.1", "192.0.2.2", "192.0.2.3"});
   }
   // `exe args...` on `host`, as a Process.
   std::unique_ptr<Process> start(const std::string& host, const std::string& exe,

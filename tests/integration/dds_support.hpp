@@ -174,6 +174,37 @@ inline void expect_same_mission(const std::string& scenario_file, const std::str
   }
 }
 
+// deploy/dds/loopback-udp.xml without its 127.0.0.1 pinning, discovering `addresses` (unicast
+// peers): the profile of the tests whose hosts are network namespaces.
+inline std::string unicast_profile(const std::vector<std::string>& addresses) {
+  std::string xml = file_bytes(source("deploy/dds/loopback-udp.xml"));
+  const auto cut = [&](const std::string& open, const std::string& close) {
+    const auto a = xml.find(open);
+    const auto b = xml.find(close, a);
+    if (a == std::string::npos || b == std::string::npos) {
+      ADD_FAILURE() << "loopback-udp.xml has no " << open;
+      return;
+    }
+    xml.erase(a, b + close.size() - a);
+  };
+  cut("<interfaceWhiteList>", "</interfaceWhiteList>");
+  cut("<metatrafficUnicastLocatorList>", "</metatrafficUnicastLocatorList>");
+  cut("<defaultUnicastLocatorList>", "</defaultUnicastLocatorList>");
+  const std::string peers = "<initialPeersList>";
+  const auto at = xml.find(peers);
+  const auto end = xml.find("</initialPeersList>", at);
+  if (at == std::string::npos || end == std::string::npos) {
+    ADD_FAILURE() << "loopback-udp.xml has no initialPeersList";
+    return xml;
+  }
+  std::string list;
+  for (const std::string& a : addresses) {
+    list += "<locator><udpv4><address>" + a + "</address></udpv4></locator>";
+  }
+  xml.replace(at + peers.size(), end - at - peers.size(), list);
+  return xml;
+}
+
 // How a test starts one of a mission's processes: `exe args` logging to `log`, for `agent`
 // ("rover", "scout" or "sim"). By default here; ThreeHosts starts each on its own host.
 using Starter =

@@ -46,20 +46,8 @@ struct FleetRun {
 FleetRun run_fleet(const scenario::Scenario& s, harness::HarnessOptions ho = {}) {
   FleetRun out;
   harness::MissionHarness h(s, ho);
-  std::vector<std::unique_ptr<harness::InProcessRover>> rovers;
-  for (std::size_t j = 0; j < s.rover_count(); ++j) {
-    rovers.push_back(std::make_unique<harness::InProcessRover>(s, j));
-  }
-  harness::InProcessOffer offer;
-  for (const auto& r : rovers) offer.rovers.push_back(r.get());
-  std::vector<std::unique_ptr<harness::InProcessScout>> scouts;
-  std::vector<harness::ScoutEndpoint*> se;
-  std::vector<harness::RoverEndpoint*> re;
-  for (std::size_t i = 0; i < s.scout_count(); ++i) {
-    scouts.push_back(std::make_unique<harness::InProcessScout>(s, i, &offer));
-    se.push_back(scouts.back().get());
-  }
-  for (const auto& r : rovers) re.push_back(r.get());
+  const harness::InProcessFleet fleet(s);
+  const auto& scouts = fleet.scouts();
   const double spacing = s.scout.subgoal_spacing_cells * s.grid.resolution;
   std::vector<std::vector<bool>> clashed(s.scout_count(), std::vector<bool>(s.scout_count()));
   h.on_tick = [&](const harness::MissionHarness&) {
@@ -89,7 +77,7 @@ FleetRun run_fleet(const scenario::Scenario& s, harness::HarnessOptions ho = {})
       }
     }
   };
-  out.result = h.run(se, re);
+  out.result = h.run(fleet.scout_endpoints(), fleet.rover_endpoints());
   return out;
 }
 

@@ -276,6 +276,25 @@ bool ScoutMission::give_way_if_held(Vec2 position) {
     }
     if (clear) cells.push_back({(c - position).norm(), k});
   }
+  if (!grid_leg_to_nearest(position, std::move(cells))) return false;
+  claim_.reset();
+  region_.reset();
+  model_region_.reset();
+  return_to_.reset();
+  lf_.clear();
+  next_waypoint_ = 1;
+  since_footstep_ = 0.0;
+  ++give_ways_;
+  while (next_waypoint_ < path_.size() && (path_[next_waypoint_] - position).norm() <= 1e-12) {
+    ++next_waypoint_;
+  }
+  return next_waypoint_ < path_.size();
+}
+
+// A grid leg, clear of the agents, to the first of the 32 nearest `cells` (distance, index) a
+// path reaches. O(|cells| + 32 A*).
+bool ScoutMission::grid_leg_to_nearest(Vec2 position,
+                                       std::vector<std::pair<double, core::CellIndex>> cells) {
   const std::size_t n = std::min<std::size_t>(32, cells.size());
   std::partial_sort(cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(n), cells.end());
   clearance_ = {others_, params_.body_radius, params_.agent_margin};
@@ -284,21 +303,12 @@ bool ScoutMission::give_way_if_held(Vec2 position) {
     if (auto p = planner_.plan(explorer_.safety(), certificate_, position, c, &clearance_)) {
       path_ = std::move(*p);
       target_ = c;
-      claim_.reset();
       to_goal_ = false;
-      reactive_leg_ = straight_leg_ = diffeo_leg_ = false;
-      region_.reset();
-      model_region_.reset();
-      return_to_.reset();
-      lf_.clear();
-      next_waypoint_ = 1;
-      since_footstep_ = 0.0;
-      ++give_ways_;
+      reactive_leg_ = false;
+      straight_leg_ = false;
+      diffeo_leg_ = false;
       add_reference(position);
-      while (next_waypoint_ < path_.size() && (path_[next_waypoint_] - position).norm() <= 1e-12) {
-        ++next_waypoint_;
-      }
-      return next_waypoint_ < path_.size();
+      return true;
     }
   }
   return false;
@@ -318,23 +328,7 @@ bool ScoutMission::detour(Vec2 position) {
   for (core::CellIndex k = 0; k < grid_.size(); ++k) {
     if (explorer_.safety().is_safe(k)) cells.push_back({(grid_.centre(k) - *aim).norm(), k});
   }
-  const std::size_t n = std::min<std::size_t>(32, cells.size());
-  std::partial_sort(cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(n), cells.end());
-  clearance_ = {others_, params_.body_radius, params_.agent_margin};
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 c = grid_.centre(cells[i].second);
-    if (auto p = planner_.plan(explorer_.safety(), certificate_, position, c, &clearance_)) {
-      path_ = std::move(*p);
-      target_ = c;
-      to_goal_ = false;
-      reactive_leg_ = false;
-      straight_leg_ = false;
-      diffeo_leg_ = false;
-      add_reference(position);
-      return true;
-    }
-  }
-  return false;
+  return grid_leg_to_nearest(position, std::move(cells));
 }
 
 // Octagons around the other agents within half a metre of their reach: each circumscribes the

@@ -237,6 +237,8 @@ class ScoutMission {
   std::optional<core::Vec2> claim_;
   long retargets_ = 0;
   bool give_way_if_held(core::Vec2 position);
+  bool grid_leg_to_nearest(core::Vec2 position,
+                           std::vector<std::pair<double, core::CellIndex>> cells);
   core::Vec2 give_way_at_{std::numeric_limits<double>::quiet_NaN(), 0.0};
   int give_way_held_ = 0;
   core::Vec2 reactive_still_at_{std::numeric_limits<double>::quiet_NaN(), 0.0};
