@@ -403,6 +403,8 @@ LaunchResult run_launch(const LaunchOptions& o) {
            << m.value("holds", 0) << " holds";
     }
     const bool passed = m.value("passed", false);
+    const std::string members = record::fleet_summary(m);
+    if (!members.empty()) line << "\n" << members.substr(0, members.size() - 1);
     line << "\n"
          << (passed ? std::string("PASS") : "FAIL: " + m.value("failed_because", std::string()))
          << " (metrics.json, trace.csv, final.png and logs/ in " << out.string() << ")";

@@ -131,6 +131,7 @@ int run_mission_command(const std::string& scenario_path, const std::string& out
               << m["rover_path_length_m"].get<double>() << " m, " << m["plans"].get<int>()
               << " plans, " << m["holds"].get<int>() << " holds\n";
   }
+  std::cout << saegt::record::fleet_summary(m);
   std::cout << (r.passed ? "PASS" : "FAIL: " + r.failed_because) << " (metrics, trace.csv and "
             << "final.png in " << out_dir << ")\n";
   return r.passed ? 0 : 1;

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "saegt/core/error.hpp"
@@ -284,6 +285,29 @@ MissionResult evaluate(const scenario::Scenario& s, const std::vector<ScoutMembe
     r.metrics["failed_because"] = r.failed_because;
   }
   return r;
+}
+
+std::string fleet_summary(const json& m) {
+  const json none = json::array();
+  const json& scouts = m.contains("scouts") ? m["scouts"] : none;
+  const json& rovers = m.contains("rovers") ? m["rovers"] : none;
+  if (scouts.size() <= 1 && rovers.size() <= 1) return {};
+  std::ostringstream out;
+  for (const json& a : scouts) {
+    out << "  scout " << a.value("id", std::string()) << ": " << a.value("outcome", std::string())
+        << ", " << a.value("iterations", 0) << " iterations, path " << a.value("path_length_m", 0.0)
+        << " m, " << a.value("unsafe_steps", 0L) << " unsafe, " << a.value("uncertified_steps", 0L)
+        << " uncertified steps\n";
+  }
+  for (const json& a : rovers) {
+    out << "  rover " << a.value("id", std::string()) << ": "
+        << (a.value("reached_goal", false)
+                ? "reached its goal"
+                : "did not reach its goal (" + a.value("state", std::string()) + ")")
+        << ", path " << a.value("path_length_m", 0.0) << " m, " << a.value("unsafe_steps", 0L)
+        << " unsafe, " << a.value("uncertified_steps", 0L) << " uncertified steps\n";
+  }
+  return out.str();
 }
 
 TraceWriter::TraceWriter(const std::string& path) {

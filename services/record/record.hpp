@@ -121,6 +121,11 @@ struct RoverMember {
 MissionResult evaluate(const scenario::Scenario& scenario, const std::vector<ScoutMember>& scouts,
                        const SimSummary& sim, const std::vector<RoverMember>& rovers);
 
+/// A fleet's members, one line each ("  scout <id>: reached_goal, 50 iterations, path 43.1 m,
+/// 0 unsafe, 0 uncertified steps"), from metrics.json's `scouts` and `rovers` lists; empty for
+/// one scout and at most one rover (the summary line says it all).
+std::string fleet_summary(const nlohmann::json& metrics);
+
 /// Builds the metrics document and applies the scenario's pass criteria. With a rover, adds
 /// rover_reached_goal, rover_path_length_m, rover_unsafe_steps, rover_time_s, rover_drive_time_s,
 /// rover_time_ratio (drive time x speed / driven length: 1 at full speed all the way), replans,

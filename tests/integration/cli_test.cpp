@@ -101,6 +101,20 @@ std::string scenario_path(const std::string& name) {
   return test::source("config/scenarios/" + name + ".yaml");
 }
 
+// A fleet's summary names every member with its outcome and safety counts.
+TEST(MissionCli, FleetSummaryNamesEveryAgent) {
+  const test::TempDir tmp("mission_cli_fleet");
+  const auto r = run_cli("mission --quiet --scenario " + scenario_path("fleet_survey") + " --out " +
+                         (tmp / "out").string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  for (const char* id : {"scout scout_north: reached_goal", "scout scout_centre: reached_goal",
+                         "scout scout_south: reached_goal", "rover rover_north: reached its goal",
+                         "rover rover_south: reached its goal"}) {
+    EXPECT_NE(r.out.find(id), std::string::npos) << id << " in\n" << r.out;
+  }
+  EXPECT_NE(r.out.find("0 unsafe, 0 uncertified steps"), std::string::npos) << r.out;
+}
+
 TEST(MissionCli, ExitCodesAndBadScenarios) {
   std::string err;
   const test::TempDir tmp("mission_cli");
