@@ -21,6 +21,7 @@ packages=(
   libsystemd-dev libgdal-dev gdal-bin help2man dpkg-dev fakeroot bash-completion systemd
   openssl iproute2 nftables tcpdump
   clang libclang-rt-14-dev
+  python3 python3-numpy libopenblas0-pthread
 )
 
 missing=()

@@ -227,6 +227,7 @@ json run_replay(const ReplayCase& rc) {
   const safety::SafetyMap& sm = ex.safety();
   json mu = json::array(), sigma = json::array(), lower = json::array(), upper = json::array();
   json safe = json::array(), frontier = json::array(), g = json::array();
+  const std::vector<std::int64_t> counts = sm.expansion_counts();
   for (std::size_t k = 0; k < n; ++k) {
     const CellIndex c = static_cast<CellIndex>(k);
     mu.push_back(encode(ex.gp().mean()[k]));
@@ -235,7 +236,7 @@ json run_replay(const ReplayCase& rc) {
     upper.push_back(encode(sm.upper()[k]));
     safe.push_back(sm.is_safe(c) ? 1 : 0);
     frontier.push_back(sm.is_frontier(c) ? 1 : 0);
-    g.push_back(sm.expansion_count(c));
+    g.push_back(counts[k]);
   }
   std::vector<CellIndex> safe_idx = sm.safe_cells();
   std::sort(safe_idx.begin(), safe_idx.end());

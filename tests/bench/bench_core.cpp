@@ -1,10 +1,13 @@
 // bench_core: one full SAEGT iteration (add a measurement, update the GP, intervals, S, G,
 // subgoal) on an nx-by-nx grid after t measurements taken along a random walk.
 //
-//   ScoutIteration/<nx>/<t>/<lengthscale_cells>
+//   ScoutIteration/<nx>/<t>/<lengthscale_cells>/<terrain>
 //
 // Setup (not timed): a smooth random terrain (values around 1, one Gaussian bump per 20000 cells,
-// at least 4, amplitude -1.2..0.5, width 4-12 lengthscales (lengthscale capped at 10 cells);
+// at least 4; terrain 0 "rough": amplitude -1.2..0.5, width 4-12 lengthscales (lengthscale capped
+// at 10 cells), with unsafe hollows the walk crosses, which stop the certificate from following
+// it; terrain 1 "gentle": amplitude -0.15..0.15, width 8-24 lengthscales, safe everywhere, so the
+// certificate follows the whole walk: the case with about 10^6 certified cells);
 // h = 0.3; L = 1.5 x the terrain's largest gradient; sigma_f 1, sigma_noise 0.05, prior mean 1,
 // beta 9, n_frontier 10, goal near the far corner), S_0 a disc of radius 3 cells around the
 // cell nearest the centre with f >= 0.9, where the scout starts a persistent random walk (1.5 cells
@@ -95,6 +98,7 @@ void ScoutIteration(benchmark::State& state) {
   const int nx = static_cast<int>(state.range(0));
   const int t = static_cast<int>(state.range(1));
   const double ell = static_cast<double>(state.range(2));  // resolution 1 m: cells = metres
+  const bool gentle = state.range(3) == 1;
 
   GridParams gp;
   gp.nx = gp.ny = nx;
@@ -102,7 +106,9 @@ void ScoutIteration(benchmark::State& state) {
   const Grid grid(gp);
   std::mt19937_64 rng(42);
   Terrain terrain;
-  std::uniform_real_distribution<double> upos(0.0, nx), uamp(-1.2, 0.5), uwid(4.0, 12.0);
+  std::uniform_real_distribution<double> upos(0.0, nx);
+  std::uniform_real_distribution<double> uamp(gentle ? -0.15 : -1.2, gentle ? 0.15 : 0.5);
+  std::uniform_real_distribution<double> uwid(gentle ? 8.0 : 4.0, gentle ? 24.0 : 12.0);
   const int n_bumps = std::max(4, nx * nx / 20000);
   for (int i = 0; i < n_bumps; ++i) {
     terrain.bumps.push_back({upos(rng), upos(rng), uamp(rng), uwid(rng) * std::min(ell, 10.0)});
@@ -171,13 +177,14 @@ void ScoutIteration(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(ScoutIteration)
-    ->Args({100, 200, 5})
-    ->Args({200, 1000, 5})
-    ->Args({500, 2000, 5})
-    ->Args({1000, 5000, 5})
-    ->Args({200, 1000, 30})
-    ->Args({1000, 5000, 30})
-    ->Args({2000, 20000, 5})  // issue 17: 4 x 10^6 cells, 20 000 measurements
+    ->Args({100, 200, 5, 0})
+    ->Args({200, 1000, 5, 0})
+    ->Args({500, 2000, 5, 0})
+    ->Args({1000, 5000, 5, 0})
+    ->Args({200, 1000, 30, 0})
+    ->Args({1000, 5000, 30, 0})
+    ->Args({2000, 20000, 5, 0})  // issue 17: 4 x 10^6 cells, 20 000 measurements
+    ->Args({2000, 20000, 5, 1})  // issue 17: the same, about 10^6 certified cells
     ->Iterations(200)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 
 #include "saegt/core/error.hpp"
@@ -37,6 +38,8 @@ namespace {
 // Degenerate threshold on d_n^2, relative to sigma_f^2: below it the new measurement carries no
 // independent information (repeated position without noise) and K would be singular.
 constexpr double kDegenerateRelative = 1e-13;
+// Reached ranges up to this many measurements are scanned linearly by the triangular solves.
+constexpr std::size_t kLinearScan = 2048;
 }  // namespace
 
 GpMap::GpMap(const core::Grid& grid, const GpMapParams& params) : grid_(grid), params_(params) {
@@ -55,7 +58,6 @@ GpMap::GpMap(const core::Grid& grid, const GpMapParams& params) : grid_(grid), p
   cell_acc_.assign(n, 0.0);
   row_lo_.assign(static_cast<std::size_t>(grid_.ny()), 1);
   row_hi_.assign(static_cast<std::size_t>(grid_.ny()), 0);
-  ex_.assign(static_cast<std::size_t>(grid_.nx()), 0.0);
 
   // Buckets of side cutoff/2 (a query scans at most 5x5), never more buckets than cells.
   const double wx = grid_.nx() * grid_.resolution();
@@ -103,80 +105,233 @@ void GpMap::collect_neighbours(Vec2 p, std::vector<Entry>& out) const {
   }
 }
 
+namespace {
+
+/// val[v.index[k]] -= v.value[k] * s for every k: one contiguous, vectorised loop when the
+/// indices are consecutive (the usual case where measurements are dense), a scatter otherwise.
+/// Each element is one multiply and one subtract either way, so the results are identical.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void subtract_scaled_impl(const std::int32_t* __restrict index, const double* __restrict value,
+                          std::size_t n, double s, double* __restrict val) {
+  if (n == 0) return;
+  if (static_cast<std::size_t>(index[n - 1] - index[0]) + 1 == n) {
+    double* dst = val + index[0];
+    for (std::size_t k = 0; k < n; ++k) dst[k] -= value[k] * s;
+  } else {
+    for (std::size_t k = 0; k < n; ++k) val[index[k]] -= value[k] * s;
+  }
+}
+
+}  // namespace
+
+void GpMap::subtract_scaled(const SparseVec& v, double s, double* val) {
+  subtract_scaled_impl(v.index.data(), v.value.data(), v.index.size(), s, val);
+}
+
 // Solves L l = rhs (rhs sparse) by increasing index; entries |l_i| < tau sigma_f are dropped
-// and not propagated (threshold incomplete factorisation; see the header for the bound).
+// and not propagated (threshold incomplete factorisation; see the header for the bound). The
+// reached indices are visited in increasing order, by a linear scan of [min index, n) when that
+// range is short or the reach dense (no heap), by a min-heap otherwise: the same order, the same
+// arithmetic, the same result.
 void GpMap::forward_solve(const std::vector<Entry>& rhs, std::vector<Entry>& out) const {
   out.clear();
   auto& val = scratch_val_;
   auto& flag = scratch_flag_;
   auto& heap = scratch_heap_;
   heap.clear();
-  const std::greater<std::int32_t> min_first;
+  const double drop = tau_ * std::sqrt(sf2_);
+  const auto n = static_cast<std::int32_t>(px_.size());
+  std::int32_t lo = n;
   for (const Entry& e : rhs) {
     val[e.index] = e.value;
-    flag[e.index] = 1;
-    heap.push_back(e.index);
+    lo = std::min(lo, e.index);
   }
-  std::make_heap(heap.begin(), heap.end(), min_first);
-  const double drop = tau_ * std::sqrt(sf2_);
-  while (!heap.empty()) {
-    std::pop_heap(heap.begin(), heap.end(), min_first);
-    const std::int32_t i = heap.back();
-    heap.pop_back();
+  // One step of the recurrence for reached index i.
+  auto visit = [&](std::int32_t i) {
     const double li = val[i] / diag_[i];
     val[i] = 0.0;
     flag[i] = 0;
-    if (!(std::abs(li) >= drop)) continue;
+    if (!(std::abs(li) >= drop)) return;
     out.push_back({i, li});
-    for (const Entry& e : cols_[i]) {
-      if (!flag[e.index]) {
-        flag[e.index] = 1;
-        val[e.index] = 0.0;
-        heap.push_back(e.index);
-        std::push_heap(heap.begin(), heap.end(), min_first);
+    const SparseVec& col = cols_[i];
+    for (std::size_t k = 0; k < col.index.size(); ++k) {
+      const std::int32_t j = col.index[k];
+      if (!flag[j]) {
+        flag[j] = 1;
+        val[j] = 0.0;
+        heap.push_back(j);
+        std::push_heap(heap.begin(), heap.end(), std::greater<std::int32_t>());
       }
-      val[e.index] -= e.value * li;
+      val[j] -= col.value[k] * li;
     }
+  };
+  if (static_cast<std::size_t>(n - lo) <= std::max<std::size_t>(kLinearScan, 16 * rhs.size())) {
+    // val is zero outside the reached entries (every visit leaves it so), and a reached entry
+    // whose value is exactly zero would be dropped: skipping the zeros needs no flags.
+    for (std::int32_t i = lo; i < n; ++i) {
+      const double v = val[i];
+      if (v == 0.0) continue;
+      val[i] = 0.0;
+      const double li = v / diag_[i];
+      if (!(std::abs(li) >= drop)) continue;
+      out.push_back({i, li});
+      subtract_scaled(cols_[i], li, val.data());
+    }
+    return;
+  }
+  for (const Entry& e : rhs) {
+    flag[e.index] = 1;
+    heap.push_back(e.index);
+  }
+  std::make_heap(heap.begin(), heap.end(), std::greater<std::int32_t>());
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), std::greater<std::int32_t>());
+    const std::int32_t i = heap.back();
+    heap.pop_back();
+    visit(i);
   }
 }
 
-// Solves L^T w = l (l sparse) by decreasing index; |w_j| < tau dropped and not propagated.
+// Solves L^T w = l (l sparse) by decreasing index; |w_j| < tau dropped and not propagated. As
+// forward_solve(): a linear scan of [0, max index] when that range is short or the reach dense,
+// a max-heap otherwise.
 void GpMap::backward_solve(const std::vector<Entry>& l, std::vector<Entry>& out) const {
   out.clear();
   auto& val = scratch_val_;
   auto& flag = scratch_flag_;
   auto& heap = scratch_heap_;
   heap.clear();
+  std::int32_t hi = -1;
   for (const Entry& e : l) {
     val[e.index] = e.value;
+    hi = std::max(hi, e.index);
+  }
+  if (static_cast<std::size_t>(hi + 1) <= std::max<std::size_t>(kLinearScan, 16 * l.size())) {
+    for (std::int32_t k = hi; k >= 0; --k) {
+      const double v = val[k];
+      if (v == 0.0) continue;
+      val[k] = 0.0;
+      const double wk = v / diag_[k];
+      if (!(std::abs(wk) >= tau_)) continue;
+      out.push_back({k, wk});
+      subtract_scaled(rows_[k], wk, val.data());
+    }
+    return;
+  }
+  for (const Entry& e : l) {
     flag[e.index] = 1;
     heap.push_back(e.index);
   }
+  auto visit = [&](std::int32_t k) {
+    const double wk = val[k] / diag_[k];
+    val[k] = 0.0;
+    flag[k] = 0;
+    if (!(std::abs(wk) >= tau_)) return;
+    out.push_back({k, wk});
+    const SparseVec& row = rows_[k];
+    for (std::size_t q = 0; q < row.index.size(); ++q) {
+      const std::int32_t j = row.index[q];
+      if (!flag[j]) {
+        flag[j] = 1;
+        val[j] = 0.0;
+        heap.push_back(j);
+        std::push_heap(heap.begin(), heap.end());
+      }
+      val[j] -= row.value[q] * wk;
+    }
+  };
   std::make_heap(heap.begin(), heap.end());
   while (!heap.empty()) {
     std::pop_heap(heap.begin(), heap.end());
     const std::int32_t k = heap.back();
     heap.pop_back();
-    const double wk = val[k] / diag_[k];
-    val[k] = 0.0;
-    flag[k] = 0;
-    if (!(std::abs(wk) >= tau_)) continue;
-    out.push_back({k, wk});
-    for (const Entry& e : rows_[k]) {
-      if (!flag[e.index]) {
-        flag[e.index] = 1;
-        val[e.index] = 0.0;
-        heap.push_back(e.index);
-        std::push_heap(heap.begin(), heap.end());
+    visit(k);
+  }
+}
+
+namespace {
+
+/// amplitude * exp(-(c_i - p)^2 * s) for the cell centres c_i = c0 + i h, i in [i0, i1], into
+/// out[0 .. i1 - i0]. Two exps and a multiplicative recurrence outward from the centre nearest p
+/// (e_{i+1} = e_i r_i, r_{i+1} = r_i q, q = exp(-2 h^2 s)), so every ratio is at most 1 and the
+/// values only shrink: no overflow, a relative error of about 2 (i1 - i0) ulps. O(i1 - i0).
+void axis_factors(double p, double c0, double h, double s, int i0, int i1, double amplitude,
+                  double* out) {
+  const double t = (p - c0) / h;
+  int m = static_cast<int>(
+      std::lround(std::clamp(t, static_cast<double>(i0), static_cast<double>(i1))));
+  m = std::clamp(m, i0, i1);
+  const double d = c0 + m * h - p;
+  out[m - i0] = amplitude * std::exp(-d * d * s);
+  const double q = std::exp(-2.0 * h * h * s);
+  // The two directions are independent chains, run side by side (their latencies overlap).
+  double er = out[m - i0], el = er;
+  double rr = std::exp(-(2.0 * d * h + h * h) * s);
+  double rl = std::exp(-(-2.0 * d * h + h * h) * s);
+  const int right = i1 - m, left = m - i0;
+  for (int k = 1; k <= std::max(right, left); ++k) {
+    er *= rr;
+    rr *= q;
+    el *= rl;
+    rl *= q;
+    if (k <= right) out[m - i0 + k] = er;
+    if (k <= left) out[m - i0 - k] = el;
+  }
+}
+
+/// C[y * ldc + x] += sum_t A[y * T + t] * B[t * ldb + x] for y < H, x < W: the accumulation of T
+/// separable terms over one box, register-blocked (4 rows x 8 columns of C held in registers
+/// while t runs, so each element of B is loaded once per 4 rows). A has at least
+/// round_up(H, 4) rows and B a row stride ldb >= round_up(W, 8), both zero-padded.
+/// O(H W T) multiply-adds; on x86-64 built for AVX2 + FMA as well and chosen at run time.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void accumulate_box(int H, int W, int T, const double* __restrict A, const double* __restrict B,
+                    int ldb, double* __restrict C, int ldc) {
+  // GCC/Clang vector extensions: 4 doubles, one AVX register (two SSE2 registers by default).
+  using v4d = double __attribute__((vector_size(32)));
+  constexpr int kRows = 4, kCols = 8;
+  for (int y0 = 0; y0 < H; y0 += kRows) {
+    const double* a0 = A + static_cast<std::size_t>(y0) * T;
+    const double* a1 = a0 + T;
+    const double* a2 = a1 + T;
+    const double* a3 = a2 + T;
+    for (int x0 = 0; x0 < W; x0 += kCols) {
+      v4d c00{}, c01{}, c10{}, c11{}, c20{}, c21{}, c30{}, c31{};
+      const double* b = B + x0;
+      for (int t = 0; t < T; ++t, b += ldb) {
+        v4d b0, b1;
+        std::memcpy(&b0, b, sizeof b0);
+        std::memcpy(&b1, b + 4, sizeof b1);
+        const double s0 = a0[t], s1 = a1[t], s2 = a2[t], s3 = a3[t];
+        c00 += s0 * b0;
+        c01 += s0 * b1;
+        c10 += s1 * b0;
+        c11 += s1 * b1;
+        c20 += s2 * b0;
+        c21 += s2 * b1;
+        c30 += s3 * b0;
+        c31 += s3 * b1;
       }
-      val[e.index] -= e.value * wk;
+      const v4d acc[kRows][2] = {{c00, c01}, {c10, c11}, {c20, c21}, {c30, c31}};
+      const int rows = std::min(kRows, H - y0), cols = std::min(kCols, W - x0);
+      for (int r = 0; r < rows; ++r) {
+        double* c = C + static_cast<std::size_t>(y0 + r) * ldc + x0;
+        for (int x = 0; x < cols; ++x) c[x] += acc[r][x / 4][x % 4];
+      }
     }
   }
 }
 
-// Adds amplitude * exp(-|x - p|^2 / (2 l^2)) to cell_acc_ on the cells where the term is at least
-// tau * sigma_f^2 (a disc), one exp per column and per row (the kernel is separable).
-void GpMap::accumulate_term(Vec2 p, double amplitude) {
+}  // namespace
+
+// Collects one term amplitude * exp(-|x - p|^2 / (2 l^2)) of c_n, with the box of cells where it
+// is at least tau * sigma_f^2 (the bounding square of a disc, clipped to the grid); terms below
+// the tolerance everywhere are dropped.
+void GpMap::add_term(Vec2 p, double amplitude) {
   const double thresh = tau_ * sf2_;
   const double a = std::abs(amplitude);
   if (!(a >= thresh)) return;
@@ -190,24 +345,19 @@ void GpMap::accumulate_term(Vec2 p, double amplitude) {
   const double reach = std::abs(p.x - ox) + std::abs(p.y - oy) + (nx + ny + 2) * res;
   double rho = std::sqrt(rho2);
   if (!(rho <= reach)) rho = reach;
-  const int ix0 = std::max(0, static_cast<int>(std::ceil((p.x - rho - ox) / res - 0.5)));
-  const int ix1 = std::min(nx - 1, static_cast<int>(std::floor((p.x + rho - ox) / res - 0.5)));
-  const int iy0 = std::max(0, static_cast<int>(std::ceil((p.y - rho - oy) / res - 0.5)));
-  const int iy1 = std::min(ny - 1, static_cast<int>(std::floor((p.y + rho - oy) / res - 0.5)));
-  if (ix0 > ix1 || iy0 > iy1) return;
-  for (int ix = ix0; ix <= ix1; ++ix) {
-    const double dx = grid_.centre_x(ix) - p.x;
-    ex_[ix] = std::exp(-dx * dx * inv_two_l2_);
-  }
-  // Whole rows of the bounding box: the cells outside the disc get terms below the tolerance,
-  // which are kept (harmless and slightly more exact) because a branch-free row is cheaper.
-  const double* ex = ex_.data();
+  Term term;
+  term.p = p;
+  term.amplitude = amplitude;
+  term.ix0 = std::max(0, static_cast<int>(std::ceil((p.x - rho - ox) / res - 0.5)));
+  term.ix1 = std::min(nx - 1, static_cast<int>(std::floor((p.x + rho - ox) / res - 0.5)));
+  term.iy0 = std::max(0, static_cast<int>(std::ceil((p.y - rho - oy) / res - 0.5)));
+  term.iy1 = std::min(ny - 1, static_cast<int>(std::floor((p.y + rho - oy) / res - 0.5)));
+  if (term.ix0 > term.ix1 || term.iy0 > term.iy1) return;
+  terms_.push_back(term);
+}
+
+void GpMap::touch_rows(int iy0, int iy1, int ix0, int ix1) {
   for (int iy = iy0; iy <= iy1; ++iy) {
-    const double dy = grid_.centre_y(iy) - p.y;
-    const double ey = amplitude * std::exp(-dy * dy * inv_two_l2_);
-    if (!(std::abs(ey) >= thresh)) continue;
-    double* row = cell_acc_.data() + static_cast<std::size_t>(iy) * nx;
-    for (int ix = ix0; ix <= ix1; ++ix) row[ix] += ey * ex[ix];
     if (row_lo_[iy] > row_hi_[iy]) {
       touched_rows_.push_back(iy);
       row_lo_[iy] = ix0;
@@ -217,6 +367,72 @@ void GpMap::accumulate_term(Vec2 p, double amplitude) {
       row_hi_[iy] = std::max(row_hi_[iy], ix1);
     }
   }
+}
+
+// Adds every collected term to cell_acc_. When the terms' boxes overlap well (the common case:
+// the weights w_j belong to measurements near x_n) all of them go over the union box at once, as
+// the product of the per-term row factors (H x T) and column factors (T x W) the separable kernel
+// gives; the cells of the union box outside a term's own box receive its sub-tolerance values,
+// which only makes c_n more exact. Otherwise each term is added over its own box.
+void GpMap::accumulate_terms() {
+  if (terms_.empty()) return;
+  const double res = grid_.resolution();
+  const double cx0 = grid_.centre_x(0), cy0 = grid_.centre_y(0);
+  const int nx = grid_.nx();
+  int ux0 = terms_[0].ix0, ux1 = terms_[0].ix1, uy0 = terms_[0].iy0, uy1 = terms_[0].iy1;
+  double own = 0.0;
+  for (const Term& t : terms_) {
+    ux0 = std::min(ux0, t.ix0);
+    ux1 = std::max(ux1, t.ix1);
+    uy0 = std::min(uy0, t.iy0);
+    uy1 = std::max(uy1, t.iy1);
+    own += static_cast<double>(t.ix1 - t.ix0 + 1) * (t.iy1 - t.iy0 + 1);
+  }
+  const int W = ux1 - ux0 + 1, H = uy1 - uy0 + 1;
+  const int T = static_cast<int>(terms_.size());
+  const double together = static_cast<double>(W) * H * T;
+  if (T >= 4 && together <= 3.0 * own) {
+    const int ldb = (W + 7) / 8 * 8, hp = (H + 3) / 4 * 4;
+    // Every entry is written below except the padding, which is zeroed here.
+    box_cols_.resize(static_cast<std::size_t>(T) * ldb);
+    box_rows_.resize(static_cast<std::size_t>(hp) * T);
+    for (int t = 0; t < T; ++t) {
+      std::fill_n(box_cols_.data() + static_cast<std::size_t>(t) * ldb + W, ldb - W, 0.0);
+    }
+    std::fill(box_rows_.begin() + static_cast<std::ptrdiff_t>(H) * T, box_rows_.end(), 0.0);
+    axis_scratch_.resize(static_cast<std::size_t>(std::max(W, H)));
+    for (int t = 0; t < T; ++t) {
+      const Term& term = terms_[t];
+      axis_factors(term.p.x, cx0, res, inv_two_l2_, ux0, ux1, 1.0,
+                   box_cols_.data() + static_cast<std::size_t>(t) * ldb);
+      axis_factors(term.p.y, cy0, res, inv_two_l2_, uy0, uy1, term.amplitude, axis_scratch_.data());
+      for (int y = 0; y < H; ++y) box_rows_[static_cast<std::size_t>(y) * T + t] = axis_scratch_[y];
+    }
+    accumulate_box(H, W, T, box_rows_.data(), box_cols_.data(), ldb,
+                   cell_acc_.data() + static_cast<std::size_t>(uy0) * nx + ux0, nx);
+    touch_rows(uy0, uy1, ux0, ux1);
+  } else {
+    const double thresh = tau_ * sf2_;
+    for (const Term& term : terms_) {
+      const int w = term.ix1 - term.ix0 + 1, h = term.iy1 - term.iy0 + 1;
+      axis_scratch_.resize(static_cast<std::size_t>(w + h));
+      double* ex = axis_scratch_.data();
+      double* ey = ex + w;
+      axis_factors(term.p.x, cx0, res, inv_two_l2_, term.ix0, term.ix1, 1.0, ex);
+      axis_factors(term.p.y, cy0, res, inv_two_l2_, term.iy0, term.iy1, term.amplitude, ey);
+      // Whole rows of the bounding box: the cells outside the disc get terms below the
+      // tolerance, which are kept (harmless and slightly more exact) because a branch-free row is
+      // cheaper.
+      for (int y = 0; y < h; ++y) {
+        const double eyv = ey[y];
+        if (!(std::abs(eyv) >= thresh)) continue;
+        double* row = cell_acc_.data() + static_cast<std::size_t>(term.iy0 + y) * nx + term.ix0;
+        for (int x = 0; x < w; ++x) row[x] += eyv * ex[x];
+        touch_rows(term.iy0 + y, term.iy0 + y, term.ix0, term.ix1);
+      }
+    }
+  }
+  terms_.clear();
 }
 
 AddStatus GpMap::add(const Measurement& m) {
@@ -243,8 +459,9 @@ AddStatus GpMap::add(const Measurement& m) {
   backward_solve(l, w);
 
   // Cells: c_n(x) = k(x, x_n) - sum_j w_j k(x, x_j).
-  accumulate_term(m.position, sf2_);
-  for (const Entry& e : w) accumulate_term({px_[e.index], py_[e.index]}, -e.value * sf2_);
+  add_term(m.position, sf2_);
+  for (const Entry& e : w) add_term({px_[e.index], py_[e.index]}, -e.value * sf2_);
+  accumulate_terms();
   std::size_t cells = 0;
   const int nx = grid_.nx();
   for (int iy : touched_rows_) {
@@ -273,9 +490,17 @@ AddStatus GpMap::add(const Measurement& m) {
   py_.push_back(m.position.y);
   diag_.push_back(d);
   z_.push_back(zn);
-  for (const Entry& e : l) cols_[e.index].push_back({static_cast<std::int32_t>(n), e.value});
+  SparseVec row;
+  row.index.reserve(l.size());
+  row.value.reserve(l.size());
+  for (const Entry& e : l) {
+    cols_[e.index].index.push_back(static_cast<std::int32_t>(n));
+    cols_[e.index].value.push_back(e.value);
+    row.index.push_back(e.index);
+    row.value.push_back(e.value);
+  }
   factor_nnz_ += l.size();
-  rows_.push_back(l);
+  rows_.push_back(std::move(row));
   cols_.emplace_back();
   buckets_[bucket_of(m.position.x, m.position.y)].push_back(static_cast<std::int32_t>(n));
 

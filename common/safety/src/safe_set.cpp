@@ -109,6 +109,22 @@ int SafetyMap::max_offset_cells(double value) const {
   return static_cast<int>(std::floor(cells)) + 1;
 }
 
+// The largest dix with pred(distance of (dix, dy)) (at most nx), or -1; rho_cells is the radius
+// pred's threshold gives, in cells (a first guess, corrected by pred itself).
+template <typename Pred>
+int SafetyMap::half_width(double rho_cells, int dy, Pred&& pred) const {
+  const int nx = grid_.nx();
+  if (rho_cells == kInf) return nx;
+  const double rem = rho_cells * rho_cells - static_cast<double>(dy) * dy;
+  // Clamped before the conversion: rho may be far beyond any int (a huge value over a tiny L),
+  // and converting such a double to int is undefined (found by fuzz_replay).
+  const double r = rem > 0.0 ? std::floor(std::sqrt(rem)) : 0.0;
+  int m = r < static_cast<double>(nx) ? static_cast<int>(r) : nx;
+  while (m < nx && pred(grid_.offset_distance(m + 1, dy))) ++m;
+  while (m >= 0 && !pred(grid_.offset_distance(m, dy))) --m;
+  return m;
+}
+
 // Visits, row by row, the span of cells (dix, diy) around (cx, cy) where pred(distance) holds;
 // pred must be monotone (true up to some distance). Rows are visited from diy = 0 outward.
 // visit(iy, lo, hi) returns true to stop early; scan_disc returns whether it stopped.
@@ -123,18 +139,7 @@ bool SafetyMap::scan_disc(int cx, int cy, double value, Pred&& pred, Visit&& vis
     const int dy = (step & 1) ? (step + 1) / 2 : -(step / 2);
     const int iy = cy + dy;
     if (iy < 0 || iy >= ny) continue;
-    int m;
-    if (rho_cells == kInf) {
-      m = nx;
-    } else {
-      const double rem = rho_cells * rho_cells - static_cast<double>(dy) * dy;
-      // Clamped before the conversion: rho may be far beyond any int (a huge value over a tiny
-      // L), and converting such a double to int is undefined (found by fuzz_replay).
-      const double r = rem > 0.0 ? std::floor(std::sqrt(rem)) : 0.0;
-      m = r < static_cast<double>(nx) ? static_cast<int>(r) : nx;
-      while (m < nx && pred(grid_.offset_distance(m + 1, dy))) ++m;
-      while (m >= 0 && !pred(grid_.offset_distance(m, dy))) --m;
-    }
+    const int m = half_width(rho_cells, dy, pred);
     if (m < 0) continue;
     const int lo = std::max(0, cx - m), hi = std::min(nx - 1, cx + m);
     if (lo > hi) continue;
@@ -257,6 +262,46 @@ std::int64_t SafetyMap::expansion_count(CellIndex k) const {
     return false;
   });
   return count;
+}
+
+std::vector<std::int64_t> SafetyMap::expansion_counts() const {
+  const std::size_t n = static_cast<std::size_t>(grid_.size());
+  std::vector<std::int64_t> out(n, 0);
+  const double h = params_.h, L = params_.lipschitz;
+  const auto unsafe_total = static_cast<std::int64_t>(n - safe_cells_.size());
+  const int nx = grid_.nx(), ny = grid_.ny();
+  // The disc's half-widths depend on u only: kept while consecutive cells share u (all the cells
+  // no measurement has reached do).
+  double cached = std::numeric_limits<double>::quiet_NaN();
+  std::vector<int> half;  // half[|dy|], -1 for an empty row
+  for (std::size_t k = 0; k < n; ++k) {
+    const double u = hi_[k];
+    if (!(u >= h)) continue;
+    if (u == kInf) {
+      out[k] = unsafe_total;
+      continue;
+    }
+    if (!(u == cached)) {
+      cached = u;
+      auto pred = [u, h, L](double d) { return (u - L * d) >= h; };
+      const int R = max_offset_cells(u - h);
+      const double rho_cells = L > 0.0 ? (u - h) / L / grid_.resolution() : kInf;
+      half.assign(static_cast<std::size_t>(R) + 1, -1);
+      for (int dy = 0; dy <= R; ++dy) half[dy] = half_width(rho_cells, dy, pred);
+    }
+    const CellIndex c = static_cast<CellIndex>(k);
+    const int cx = grid_.ix(c), cy = grid_.iy(c);
+    const int R = static_cast<int>(half.size()) - 1;
+    std::int64_t count = 0;
+    for (int iy = std::max(0, cy - R); iy <= std::min(ny - 1, cy + R); ++iy) {
+      const int m = half[static_cast<std::size_t>(std::abs(iy - cy))];
+      if (m < 0) continue;
+      const int lo = std::max(0, cx - m), hi = std::min(nx - 1, cx + m);
+      if (lo <= hi) count += safe_bits_.count_clear(iy, lo, hi);
+    }
+    out[k] = count;
+  }
+  return out;
 }
 
 void SafetyMap::set_frontier(CellIndex k, bool on) {

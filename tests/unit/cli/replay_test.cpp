@@ -65,6 +65,13 @@ TEST(Replay, SharedExamplesMatchTheirExpectedOutputs) {
   }
 }
 
+// The speed benchmark's case (100x100 cells, 500 measurements; bench_replay, numpy_replay.py):
+// fast and exact at once.
+TEST(Replay, BenchCaseMatchesTheOracle) {
+  expect_matches_reference(data_dir() / "bench" / "r01_walk_100x100_500.json",
+                           data_dir() / "bench" / "r01_walk_100x100_500.expected.json");
+}
+
 TEST(Replay, OracleCasesMatch) {
   const fs::path dir = data_dir() / "oracle";
   int count = 0;

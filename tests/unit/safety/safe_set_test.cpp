@@ -197,12 +197,15 @@ TEST(Frontier, IncrementalUpdatesMatchRecomputationOnRandomSequences) {
         ASSERT_EQ(inc.is_safe(k), expect[k]) << "S_t, trial " << trial << " step " << step;
         new_safe += expect[k] && !prev[k];
       }
-      // g_t and G_t.
+      // g_t (every cell, one at a time and all at once) and G_t.
+      const std::vector<std::int64_t> counts = inc.expansion_counts();
       for (CellIndex x = 0; x < g.size(); ++x) {
         std::int64_t count = 0;
         for (CellIndex y = 0; y < g.size(); ++y) {
           if (!expect[y] && u[x] - L * g.distance(x, y) >= h) ++count;
         }
+        ASSERT_EQ(inc.expansion_count(x), count) << "g_t, trial " << trial << " step " << step;
+        ASSERT_EQ(counts[x], count) << "g_t, trial " << trial << " step " << step;
         if (expect[x]) {
           ASSERT_EQ(inc.is_frontier(x), count > 0) << "G_t, trial " << trial << " step " << step;
           frontier_cells += count > 0;
@@ -226,6 +229,8 @@ TEST(ExpansionCount, CountsOnlyCellsOutsideS) {
   m.intersect(0, -5.0, -1.0);  // u < h: nothing
   EXPECT_EQ(m.expansion_count(0), 0);
   EXPECT_EQ(m.expansion_count(24), 24);  // u = inf: every cell outside S
+  const std::vector<std::int64_t> all = m.expansion_counts();
+  for (CellIndex k = 0; k < 25; ++k) EXPECT_EQ(all[k], m.expansion_count(k)) << k;
 }
 
 TEST(SafetyParams, RejectsBadValues) {

@@ -11,13 +11,20 @@
 /// terms `phi_i(x) = (L^-1 k(X, x))_i`: `mu = m0 + sum_i phi_i(x) z_i`, `sigma^2 = sigma_f^2 -
 /// sum_i phi_i(x)^2`, where `z = L^-1 (y - m0)` are whitened innovations. Adding measurement n:
 ///  1. `l = L^-1 k(X, x_n)`: sparse forward substitution from the measurements that interact with
-///     x_n (kernel above tolerance), propagated only along non-negligible entries of L;
+///     x_n (kernel above tolerance), propagated only along non-negligible entries of L (a linear
+///     scan of the reached index range when it is short or dense, a heap otherwise; a column of L
+///     with consecutive indices is one vectorised loop);
 ///  2. `d_n^2 = sigma_f^2 + sigma_noise^2 + jitter - |l|^2`, `z_n = (y_n - m0 - l.z) / d_n`;
-///  3. `w = L^-T l = K^-1 k(X, x_n)`: sparse backward substitution;
+///  3. `w = L^-T l = K^-1 k(X, x_n)`: sparse backward substitution, the same way;
 ///  4. the posterior covariance column `c_n(x) = k(x, x_n) - sum_j w_j k(x, x_j)` is accumulated
-///     on the cells only where each term exceeds the tolerance (a disc per term, separable
-///     exponentials, one exp per row and column), then `mu += (c_n / d_n) z_n` and
-///     `sigma^2 -= (c_n / d_n)^2` on exactly those cells.
+///     on the cells where the terms exceed the tolerance. The kernel is separable,
+///     `k = sigma_f^2 e_x(dx) e_y(dy)`, and on the grid each axis factor follows a two-term
+///     multiplicative recurrence (three exps per term and axis, not one per cell). When the
+///     terms' boxes overlap (the usual case) the sum over T terms on their union box of H x W
+///     cells is one product (H x T)(T x W), register-blocked, with an AVX2 clone chosen at run
+///     time; otherwise each term is added over its own box. Then `mu += (c_n / d_n) z_n` and
+///     `sigma^2 -= (c_n / d_n)^2` on the cells accumulated. The clones never fuse multiply-adds
+///     (gp_map.cpp is built with -ffp-contract=off), so every x86-64 computes the same bits.
 ///
 /// ## Tolerance and error bound
 /// One relative tolerance `tau` (default 1e-14) drops, and only drops, terms smaller than
@@ -39,9 +46,11 @@
 /// growing linearly with tau. The default 1e-14 costs ~17 % more cells per update than 1e-12.
 ///
 /// ## Cost (per add(), n measurements so far)
-/// O(R log R + sum over retained l_i of |column i of L| + sum over retained w_j of |row j of L| +
-/// cells changed), where R is the number of measurements reached. This follows the neighbourhood a
-/// measurement changes, not |D| or n. Memory: O(|D| + nnz(L)).
+/// O(min(R log R, span) + sum over retained l_i of |column i of L| + sum over retained w_j of
+/// |row j of L| + cells changed x terms), where R is the number of measurements reached, span the
+/// index range scanned linearly (at most max(2048, 16 R)), and cells changed x terms is the union
+/// box times 1 + |w| (at most 3 times the sum of the terms' own boxes, else their sum). This
+/// follows the neighbourhood a measurement changes, not |D| or n. Memory: O(|D| + nnz(L)).
 
 #include <cstddef>
 #include <cstdint>
@@ -126,10 +135,23 @@ class GpMap {
     double value;
   };
 
+  /// A sparse vector with increasing indices, structure of arrays.
+  struct SparseVec {
+    std::vector<std::int32_t> index;
+    std::vector<double> value;
+  };
+  static void subtract_scaled(const SparseVec& v, double s, double* val);
   void collect_neighbours(core::Vec2 p, std::vector<Entry>& out) const;
   void forward_solve(const std::vector<Entry>& rhs, std::vector<Entry>& out) const;
   void backward_solve(const std::vector<Entry>& l, std::vector<Entry>& out) const;
-  void accumulate_term(core::Vec2 p, double amplitude);
+  struct Term {
+    core::Vec2 p;
+    double amplitude;
+    int ix0, ix1, iy0, iy1;  // the box where the term is at least tau sigma_f^2
+  };
+  void add_term(core::Vec2 p, double amplitude);
+  void accumulate_terms();
+  void touch_rows(int iy0, int iy1, int ix0, int ix1);
   std::size_t bucket_of(double x, double y) const;
 
   core::Grid grid_;
@@ -148,10 +170,10 @@ class GpMap {
 
   // Per measurement.
   std::vector<double> px_, py_;
-  std::vector<double> diag_;              // d_i = L_ii
-  std::vector<double> z_;                 // whitened innovations
-  std::vector<std::vector<Entry>> rows_;  // row i of L: (j < i, L_ij)
-  std::vector<std::vector<Entry>> cols_;  // column i of L: (k > i, L_ki)
+  std::vector<double> diag_;     // d_i = L_ii
+  std::vector<double> z_;        // whitened innovations
+  std::vector<SparseVec> rows_;  // row i of L: (j < i, L_ij)
+  std::vector<SparseVec> cols_;  // column i of L: (k > i, L_ki)
   std::size_t factor_nnz_ = 0;
 
   // Spatial buckets of measurements (square buckets of side bucket_size_).
@@ -166,7 +188,10 @@ class GpMap {
   std::vector<double> cell_acc_;      // c_n per cell, zero outside the touched spans
   std::vector<int> row_lo_, row_hi_;  // touched span per row (lo > hi: untouched)
   std::vector<int> touched_rows_;
-  std::vector<double> ex_;  // separable factor per column
+  std::vector<Term> terms_;           // the terms of c_n being collected
+  std::vector<double> box_rows_;      // row factors of the union box (H x T)
+  std::vector<double> box_cols_;      // column factors of the union box (T x W, padded)
+  std::vector<double> axis_scratch_;  // per-term axis factors
   UpdateStats stats_;
 };
 

@@ -116,6 +116,9 @@ class SafetyMap {
 
   /// g_t(k) (Eq. 7) for any cell, counting cells outside S. O((radius/res)^2 / 64).
   std::int64_t expansion_count(core::CellIndex k) const;
+  /// expansion_count() of every cell, row-major. The disc's row spans are computed once per
+  /// distinct run of equal u: O(|D| (radius/res) + runs (radius/res)), radius the largest.
+  std::vector<std::int64_t> expansion_counts() const;
   /// `u(k) - L * d >= h` for some cell outside S (the frontier test, for any cell).
   bool can_expand(core::CellIndex k) const;
 
@@ -131,6 +134,8 @@ class SafetyMap {
   void retest(core::CellIndex k);
   void set_frontier(core::CellIndex k, bool on);
   int max_offset_cells(double value) const;
+  template <typename Pred>
+  int half_width(double rho_cells, int dy, Pred&& pred) const;
 
   core::Grid grid_;
   SafetyParams params_;
