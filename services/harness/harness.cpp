@@ -203,29 +203,36 @@ record::MissionResult MissionHarness::run(const std::vector<ScoutEndpoint*>& sco
     bool stepped = false;
     std::vector<std::optional<Vec2>> claims(n);
     for (std::size_t i = 0; i < n; ++i) claims[i] = sl[i].claim;
+    // Every active scout's tick, posted before any answer is collected.
+    std::vector<mission::ScoutTick> ticks(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      ScoutSlot& c = sl[i];
+      if (!c.active) continue;
+      mission::ScoutTick& t = ticks[i];
+      t.tick = c.tick;
+      t.position = world_.state(i).position;
+      t.now_s = world_.now_seconds();
+      t.readings = c.readings;
+      t.bootstrap = c.bootstrap;
+      t.others = others_of(i);
+      t.fleet_time_step = c.fleet_time_step;
+      for (std::size_t k = 0; k < n && !o_.fleet_unshared; ++k) {
+        if (k != i && claims[k] && sl[k].active) t.claims.push_back({*claims[k], k < i});
+        // A scout that finished stands where it stopped for good: no subgoal there.
+        if (k != i && sl[k].finished) t.claims.push_back({world_.state(k).position, true});
+      }
+      for (std::size_t j = 0; j < m && fleet && !o_.fleet_unshared; ++j) {  // a rover at its goal
+        if (!rl[j].active) t.claims.push_back({world_.state(n + j).position, true});
+      }
+      c.endpoint->post(t);
+    }
     for (std::size_t i = 0; i < n && !stop; ++i) {
       ScoutSlot& c = sl[i];
       c.ticked = c.measure = c.closes = false;
       c.velocity = {};
       ScoutReply sr;
       if (c.active) {
-        mission::ScoutTick t;
-        t.tick = c.tick;
-        t.position = world_.state(i).position;
-        t.now_s = world_.now_seconds();
-        t.readings = c.readings;
-        t.bootstrap = c.bootstrap;
-        t.others = others_of(i);
-        t.fleet_time_step = c.fleet_time_step;
-        for (std::size_t k = 0; k < n && !o_.fleet_unshared; ++k) {
-          if (k != i && claims[k] && sl[k].active) t.claims.push_back({*claims[k], k < i});
-          // A scout that finished stands where it stopped for good: no subgoal there.
-          if (k != i && sl[k].finished) t.claims.push_back({world_.state(k).position, true});
-        }
-        for (std::size_t j = 0; j < m && fleet && !o_.fleet_unshared; ++j) {  // a rover at its goal
-          if (!rl[j].active) t.claims.push_back({world_.state(n + j).position, true});
-        }
-        sr = c.endpoint->step(t);
+        sr = c.endpoint->step(ticks[i]);
       } else if (c.finished) {
         sr = c.endpoint->idle(world_.now_seconds());
       }
@@ -290,11 +297,11 @@ record::MissionResult MissionHarness::run(const std::vector<ScoutEndpoint*>& sco
     });
     const bool all_finished =
         std::all_of(sl.begin(), sl.end(), [](const ScoutSlot& c) { return c.finished; });
-    for (std::size_t j = 0; j < m && !stop; ++j) {
+    std::vector<mission::RoverTick> rticks(m);
+    for (std::size_t j = 0; j < m; ++j) {
       RoverSlot& r = rl[j];
-      r.command = {};
       if (!r.active) continue;
-      mission::RoverTick t;
+      mission::RoverTick& t = rticks[j];
       t.tick = tick_;
       t.pose = {world_.state(n + j).position, world_.state(n + j).heading};
       t.others = others_of(n + j);
@@ -303,7 +310,13 @@ record::MissionResult MissionHarness::run(const std::vector<ScoutEndpoint*>& sco
       t.scout_alive = any_alive;
       t.scout_current = current;
       t.scout_finished = all_finished;
-      const RoverReply rr = r.endpoint->step(t);
+      r.endpoint->post(t);
+    }
+    for (std::size_t j = 0; j < m && !stop; ++j) {
+      RoverSlot& r = rl[j];
+      r.command = {};
+      if (!r.active) continue;
+      const RoverReply rr = r.endpoint->step(rticks[j]);
       if (rr.kind == Reply::kEnd) {
         end = rr.end;
         stop = true;

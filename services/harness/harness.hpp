@@ -12,7 +12,10 @@
 ///
 /// One tick k (sim time t_k): the scout answers ScoutTick k (its position, the readings it asked
 /// for); then the rover answers RoverTick k, naming the scout's certificate in force; then the
-/// world moves both for one period; the period is judged; the readings are taken.
+/// world moves both for one period; the period is judged; the readings are taken. In a fleet every
+/// scout's tick is posted before any answer is collected, then every rover's: the ticks depend
+/// only on the state before the tick (the claims are those of the last answers), so a fleet over
+/// DDS pays two round trips per tick, not one per agent, and its scouts compute in parallel.
 /// Cost per tick: the agents' answers + sim::World::step (ground truth) + the certificate judge.
 
 #include <functional>
@@ -51,6 +54,10 @@ struct ScoutReply {
 class ScoutEndpoint {
  public:
   virtual ~ScoutEndpoint() = default;
+  /// Sends the lockstep tick ahead of step(), which then collects the answer: the harness posts
+  /// every agent's tick first so that agents in other processes compute in parallel. The
+  /// default does nothing (step() does it all); the tick given to step() is the same one.
+  virtual void post(const mission::ScoutTick& tick) { (void)tick; }
   /// Lockstep tick while the scout's mission runs.
   virtual ScoutReply step(const mission::ScoutTick& tick) = 0;
   /// Every tick after the scout finished (it still serves the certificate the rover drives on):
@@ -96,6 +103,8 @@ struct RoverReport {
 class RoverEndpoint {
  public:
   virtual ~RoverEndpoint() = default;
+  /// As ScoutEndpoint::post().
+  virtual void post(const mission::RoverTick& tick) { (void)tick; }
   virtual RoverReply step(const mission::RoverTick& tick) = 0;
   virtual RoverReport report() = 0;
   /// Its current global plan (for the picture).

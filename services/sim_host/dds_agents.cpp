@@ -224,6 +224,10 @@ harness::ScoutReply DdsScout::reply(const msg::VelocityCommand& c) {
   return r;
 }
 
+void DdsScout::post(const mission::ScoutTick& t) {
+  if (!link_.lost()) publish_tick(t);  // step() does not publish it again
+}
+
 harness::ScoutReply DdsScout::step(const mission::ScoutTick& t) {
   using Change = mission::AgentLink::Change;
   if (link_.lost()) {
@@ -374,7 +378,9 @@ void DdsRover::drain() {
   transport::take_latest(plan_in_, l_.mission_id, plan_);
 }
 
-harness::RoverReply DdsRover::step(const mission::RoverTick& t) {
+void DdsRover::post(const mission::RoverTick& t) {
+  if (posted_ && *posted_ == t.tick) return;
+  posted_ = t.tick;
   tick_ = t.tick;
   msg::AgentState st = transport::encode_rover_tick(agent_, l_.mission_id, t);
   if (l_.world) {
@@ -388,6 +394,11 @@ harness::RoverReply DdsRover::step(const mission::RoverTick& t) {
     first_state_acked_ = true;
     state_out_.wait_for_acknowledgments(std::chrono::milliseconds(10000));
   }
+}
+
+harness::RoverReply DdsRover::step(const mission::RoverTick& t) {
+  tick_ = t.tick;
+  post(t);  // a no-op when the harness posted it
   const auto deadline =
       std::chrono::steady_clock::now() + std::chrono::duration<double>(l_.agent_timeout_s);
   harness::RoverReply r;

@@ -56,6 +56,8 @@ class DdsScout : public harness::ScoutEndpoint {
   /// `index`: the scout's world agent index (its fleet index).
   DdsScout(Link& link, const std::string& agent, std::size_t index = 0);
 
+  /// Publishes the tick (unless the scout is lost); step() then waits for its command.
+  void post(const mission::ScoutTick& tick) override;
   harness::ScoutReply step(const mission::ScoutTick& tick) override;
   harness::ScoutReply idle(double now_s) override;
   record::ScoutSummary summary() override;
@@ -124,6 +126,8 @@ class DdsRover : public harness::RoverEndpoint {
   /// `index`: the rover's world agent index (scout_count() + its fleet index).
   DdsRover(Link& link, const std::string& agent, std::size_t index = 1);
 
+  /// Publishes the tick; step() then waits for its command.
+  void post(const mission::RoverTick& tick) override;
   harness::RoverReply step(const mission::RoverTick& tick) override;
   harness::RoverReport report() override;
   /// Readers matched on this agent's state topic.
@@ -146,6 +150,7 @@ class DdsRover : public harness::RoverEndpoint {
   std::optional<msg::MissionStatus> status_;
   std::optional<msg::RoverPlan> plan_;
   std::uint64_t tick_ = 0;
+  std::optional<std::uint64_t> posted_;  // the last tick published
   bool done_ = false;
 };
 
