@@ -4,6 +4,9 @@
 #include <sys/file.h>
 #include <sys/mount.h>
 
+#include <map>
+#include <memory>
+
 #include "dds_support.hpp"
 #include "exit_codes.hpp"
 
@@ -176,6 +179,72 @@ TEST(Dds, ScoutKilledMidExplorationRejoinsWithTheSameDecisions) {
   EXPECT_EQ(m["measurements"], a["measurements"]);
   EXPECT_EQ(m["unsafe_steps"], 0);
   EXPECT_TRUE(m["rover_reached_goal"].get<bool>()) << m.dump(2);
+}
+
+// A fleet scout SIGKILLed in the middle of the fleet's exploration rejoins: the simulator
+// notices its loss and publishes its history (its ticks, the fleet's shared readings, time steps
+// and claims); the restarted process replays it, answers the tick it was lost at, and the fleet
+// finishes: every scout and rover at its goal, no unsafe or uncertified step, no contact.
+TEST(Dds, FleetScoutKilledMidMissionRejoinsAndTheFleetFinishesSafely) {
+  const std::string dir = work_dir("fleet_rejoin");
+  const std::string scenario = source("config/scenarios/fleet_survey.yaml");
+  const std::vector<std::string> scouts = {"scout_north", "scout_centre", "scout_south"};
+  const std::vector<std::string> rovers = {"rover_north", "rover_south"};
+  std::map<std::string, std::unique_ptr<Process>> agents;
+  std::map<std::string, int> started;
+  const auto start = [&](const std::string& kind, const std::string& id) {
+    const int n = ++started[id];
+    agents[id] = std::make_unique<Process>(
+        bin("saegt-" + kind),
+        std::vector<std::string>{"--scenario", scenario, "--insecure", "--agent", id},
+        dir + "/" + id + (n == 1 ? std::string() : std::to_string(n)) + ".log");
+  };
+  for (const auto& id : rovers) start("rover", id);
+  for (const auto& id : scouts) start("scout", id);
+  Process sim(bin("saegt-sim"),
+              {"--scenario", scenario, "--insecure", "--agent-timeout", "30", "--rate", "10",
+               "--out", dir + "/out"},
+              dir + "/sim.log");
+  transport::Participant p(transport::ParticipantOptions::named("observer"));
+  transport::Reader<msg::MissionStatus> status(p, topics::status("scout_centre"), Role::kStream);
+  transport::Reader<msg::MissionEvent> sim_events(p, topics::events("sim"), Role::kEvent);
+  // Kill the centre scout a few iterations into its exploration.
+  ASSERT_TRUE(wait_sample(
+                  status, [](const msg::MissionStatus& st) { return st.iteration() >= 4; },
+                  milliseconds(120000))
+                  .has_value())
+      << sim.log();
+  agents["scout_centre"]->kill9();
+  const auto event_is = [](std::uint32_t code, const std::string& who) {
+    return [code, who](const msg::MissionEvent& e) {
+      return e.code() == code && e.text().find(who) != std::string::npos;
+    };
+  };
+  const auto lost =
+      wait_sample(sim_events, event_is(msg::EVENT_AGENT_LOST, "scout_centre"), milliseconds(10000));
+  ASSERT_TRUE(lost.has_value()) << sim.log();
+  std::cout << "fleet_rejoin: " << lost->data.text() << "\n";
+  start("scout", "scout_centre");
+  const auto back =
+      wait_sample(sim_events, event_is(msg::EVENT_AGENT_BACK, "scout_centre"), milliseconds(20000));
+  ASSERT_TRUE(back.has_value()) << sim.log() << agents["scout_centre"]->log();
+  std::cout << "fleet_rejoin: " << back->data.text() << "\n";
+  ASSERT_EQ(sim.wait(milliseconds(240000)).value_or(-1), 0) << sim.log();
+  const auto m = read_json(dir + "/out/metrics.json");
+  EXPECT_TRUE(m["passed"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["contacts"], 0);
+  ASSERT_EQ(m["scouts"].size(), 3u);
+  ASSERT_EQ(m["rovers"].size(), 2u);
+  for (const auto* list : {&m["scouts"], &m["rovers"]}) {
+    for (const auto& a : *list) {
+      EXPECT_TRUE(a["reached_goal"].get<bool>()) << a.dump();
+      EXPECT_EQ(a["unsafe_steps"], 0) << a.dump();
+      EXPECT_EQ(a["uncertified_steps"], 0) << a.dump();
+    }
+  }
+  for (auto& [id, proc] : agents) {
+    EXPECT_EQ(proc->wait(milliseconds(20000)).value_or(-1), 0) << id << ": " << proc->log();
+  }
 }
 
 // HOLD and resume over DDS with the real rover process: this test plays the simulator (rover
