@@ -30,9 +30,6 @@ endfunction()
 
 saegt_module(core SOURCES core/src/grid.cpp core/src/error.cpp core/src/format.cpp)
 saegt_module(gp SOURCES gp/src/gp_map.cpp gp/src/exact_gp.cpp USES core PRIVATE Eigen3::Eigen)
-# gp_map.cpp has AVX2 clones of its hot loops chosen at run time; no fused multiply-adds, so that
-# every clone (and every x86-64 machine) computes the same posterior to the last bit.
-set_source_files_properties(gp/src/gp_map.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 saegt_module(safety SOURCES safety/src/safe_set.cpp safety/src/certificate.cpp USES core)
 saegt_module(explore SOURCES explore/src/subgoal.cpp explore/src/explorer.cpp USES gp safety)
 saegt_module(geometry

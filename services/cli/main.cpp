@@ -42,9 +42,9 @@ int run_replay_command(const std::string& case_path, const std::string& out_path
     }
   };
   const ReplayCase rc = naming_the_file([&] { return parse_replay_case(doc); });
-  const nlohmann::json out = naming_the_file([&] { return run_replay(rc); });
-  write_file_atomically(out_path, out.dump() + "\n");
-  if (summary) std::cout << summarize_replay(out, rc.grid.resolution) << "\n";
+  const ReplayResult out = naming_the_file([&] { return compute_replay(rc); });
+  write_file_atomically(out_path, dump_replay(out) + "\n");
+  if (summary) std::cout << summarize_replay(out.head, rc.grid.resolution) << "\n";
   return 0;
 }
 

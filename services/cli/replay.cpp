@@ -3,6 +3,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -182,7 +183,7 @@ ReplayCase parse_replay_case(const json& doc) {
   return rc;
 }
 
-json run_replay(const ReplayCase& rc) {
+ReplayResult compute_replay(const ReplayCase& rc) {
   const core::Grid grid(rc.grid);
   explore::Explorer ex(grid, rc.params, rc.initial_safe);
   json history = json::array();
@@ -225,19 +226,20 @@ json run_replay(const ReplayCase& rc) {
 
   const std::size_t n = static_cast<std::size_t>(grid.size());
   const safety::SafetyMap& sm = ex.safety();
-  json mu = json::array(), sigma = json::array(), lower = json::array(), upper = json::array();
-  json safe = json::array(), frontier = json::array(), g = json::array();
-  const std::vector<std::int64_t> counts = sm.expansion_counts();
+  ReplayResult r;
+  r.mu = ex.gp().mean();
+  r.sigma.resize(n);
+  r.safe.resize(n);
+  r.frontier.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const CellIndex c = static_cast<CellIndex>(k);
-    mu.push_back(encode(ex.gp().mean()[k]));
-    sigma.push_back(encode(ex.gp().stddev(c)));
-    lower.push_back(encode(sm.lower()[k]));
-    upper.push_back(encode(sm.upper()[k]));
-    safe.push_back(sm.is_safe(c) ? 1 : 0);
-    frontier.push_back(sm.is_frontier(c) ? 1 : 0);
-    g.push_back(counts[k]);
+    r.sigma[k] = ex.gp().stddev(c);
+    r.safe[k] = sm.is_safe(c) ? 1 : 0;
+    r.frontier[k] = sm.is_frontier(c) ? 1 : 0;
   }
+  r.lower = sm.lower();
+  r.upper = sm.upper();
+  r.g = sm.expansion_counts();
   std::vector<CellIndex> safe_idx = sm.safe_cells();
   std::sort(safe_idx.begin(), safe_idx.end());
   json subgoal;
@@ -250,25 +252,86 @@ json run_replay(const ReplayCase& rc) {
                {"width", encode(s->width)},
                {"dist_to_goal", s->dist_to_goal ? json(*s->dist_to_goal) : json()}};
   }
-  json out = {{"nx", grid.nx()},
-              {"ny", grid.ny()},
-              {"n_cells", n},
-              {"n_measurements", rc.steps.size()},
-              {"n_data", n_data},
-              {"t_final", ex.t()},
-              {"mu", std::move(mu)},
-              {"sigma", std::move(sigma)},
-              {"lower", std::move(lower)},
-              {"upper", std::move(upper)},
-              {"safe", std::move(safe)},
-              {"frontier", std::move(frontier)},
-              {"g", std::move(g)},
-              {"safe_indices", safe_idx},
-              {"frontier_indices", sm.frontier_cells()},
-              {"subgoal", subgoal},
-              {"history", std::move(history)}};
-  if (rc.record_steps) out["steps"] = std::move(steps);
+  r.head = {{"nx", grid.nx()},
+            {"ny", grid.ny()},
+            {"n_cells", n},
+            {"n_measurements", rc.steps.size()},
+            {"n_data", n_data},
+            {"t_final", ex.t()},
+            {"safe_indices", safe_idx},
+            {"frontier_indices", sm.frontier_cells()},
+            {"subgoal", subgoal},
+            {"history", std::move(history)}};
+  if (rc.record_steps) r.head["steps"] = std::move(steps);
+  return r;
+}
+
+json to_json(ReplayResult r) {
+  json out = std::move(r.head);
+  const auto floats = [](const std::vector<double>& v) {
+    json a = json::array();
+    for (double x : v) a.push_back(encode(x));
+    return a;
+  };
+  out["mu"] = floats(r.mu);
+  out["sigma"] = floats(r.sigma);
+  out["lower"] = floats(r.lower);
+  out["upper"] = floats(r.upper);
+  out["safe"] = r.safe;
+  out["frontier"] = r.frontier;
+  out["g"] = r.g;
   return out;
+}
+
+std::string dump_replay(const ReplayResult& r) {
+  std::string s = r.head.dump();
+  s.pop_back();  // the head's closing brace: the arrays follow
+  s.reserve(s.size() + 26 * (4 * r.mu.size()) + 20 * r.g.size());
+  char buf[32];
+  const auto number = [&](auto v) {
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, res.ptr);
+  };
+  const auto floats = [&](const char* name, const std::vector<double>& v) {
+    s += ",\"";
+    s += name;
+    s += "\":[";
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      if (k) s += ',';
+      const double x = v[k];
+      if (std::isnan(x)) {
+        s += "\"nan\"";
+      } else if (std::isinf(x)) {
+        s += x > 0 ? "\"inf\"" : "\"-inf\"";
+      } else {
+        number(x);
+      }
+    }
+    s += ']';
+  };
+  const auto ints = [&](const char* name, const auto& v) {
+    s += ",\"";
+    s += name;
+    s += "\":[";
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      if (k) s += ',';
+      number(static_cast<std::int64_t>(v[k]));
+    }
+    s += ']';
+  };
+  floats("mu", r.mu);
+  floats("sigma", r.sigma);
+  floats("lower", r.lower);
+  floats("upper", r.upper);
+  ints("safe", r.safe);
+  ints("frontier", r.frontier);
+  ints("g", r.g);
+  s += '}';
+  return s;
+}
+
+json run_replay(const ReplayCase& rc) {
+  return to_json(compute_replay(rc));
 }
 
 std::string summarize_replay(const json& out, double resolution) {

@@ -4,9 +4,9 @@
 // case; docs/performance.md compares them.
 //
 //   ReplayBenchCase/parse     the case JSON text -> ReplayCase
-//   ReplayBenchCase/run       Algorithm 1 over the 500 measurements, output JSON built
-//   ReplayBenchCase/whole     parse + run + the output serialised (all but the process start
-//                             and the file write)
+//   ReplayBenchCase/run       Algorithm 1 over the 500 measurements (compute_replay)
+//   ReplayBenchCase/whole     parse + run + the output text (dump_replay): all but the process
+//                             start and the file write
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -16,10 +16,10 @@
 
 namespace {
 
+using saegt::cli::compute_replay;
 using saegt::cli::parse_json_text;
 using saegt::cli::parse_replay_case;
 using saegt::cli::read_file;
-using saegt::cli::run_replay;
 
 const std::string& case_text() {
   static const std::string text =
@@ -37,8 +37,8 @@ void ReplayBenchCaseRun(benchmark::State& state) {
   const auto c = parse_replay_case(parse_json_text(case_text(), "case"));
   std::size_t safe = 0;
   for (auto _ : state) {
-    const auto out = run_replay(c);
-    safe = out["safe_indices"].size();
+    const auto out = compute_replay(c);
+    safe = out.head["safe_indices"].size();
   }
   state.counters["safe_cells"] = static_cast<double>(safe);
 }
@@ -46,8 +46,8 @@ void ReplayBenchCaseRun(benchmark::State& state) {
 void ReplayBenchCaseWhole(benchmark::State& state) {
   std::size_t bytes = 0;
   for (auto _ : state) {
-    const auto out = run_replay(parse_replay_case(parse_json_text(case_text(), "case")));
-    bytes = out.dump().size();
+    const auto out = compute_replay(parse_replay_case(parse_json_text(case_text(), "case")));
+    bytes = saegt::cli::dump_replay(out).size();
   }
   state.counters["output_bytes"] = static_cast<double>(bytes);
 }

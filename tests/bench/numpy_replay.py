@@ -175,31 +175,38 @@ class Replay:
         return (max(0, ys.min() - r), min(self.ny, ys.max() + r + 1),
                 max(0, xs.min() - r), min(self.nx, xs.max() + r + 1))
 
+    def rings(self, ys, xs, bound):
+        """Ring by ring outward (one ring of disc offsets per array operation), the cells z that
+        the cells (ys, xs) with bounds `bound` reach: bound - L d(x, z) >= h. Yields, for the
+        cells still searching (mask `keep` over ys, which the caller may clear to stop a cell),
+        z's rows and columns (cells x offsets), the reach mask ok and the offsets' distances. A
+        cell stops once it cannot reach the next ring."""
+        keep = np.ones(ys.size, bool)
+        reach = (bound.max() - self.h) / (self.Lc * self.res) if bound.size else 0.0
+        reach = min(reach, self.nx + self.ny) if np.isfinite(reach) else self.nx + self.ny
+        dy, dx, d = disc_offsets(reach)
+        ring = np.floor(d).astype(int)
+        Lr = self.Lc * self.res
+        for r in range(ring.max() + 1 if ring.size else 0):
+            keep &= bound - Lr * r >= self.h
+            if not keep.any():
+                return
+            sel = ring == r
+            zy = ys[keep][:, None] + dy[sel][None, :]
+            zx = xs[keep][:, None] + dx[sel][None, :]
+            ok = (zy >= 0) & (zy < self.ny) & (zx >= 0) & (zx < self.nx)
+            ok &= bound[keep][:, None] - Lr * d[sel][None, :] >= self.h
+            yield zy, zx, ok, d[sel], keep
+
     def safe_pass(self, S):
         """{x : max over s in S of l(s) - L d(s, x) >= h}."""
         src = S & (self.lo >= self.h)
         out = np.zeros_like(S)
         if not src.any():
             return out
-        reach = (self.lo[src].max() - self.h) / (self.Lc * self.res)
-        if not np.isfinite(reach):
-            reach = self.nx + self.ny
-        dy, dx, d = disc_offsets(min(reach, self.nx + self.ny))
-        ring = np.floor(d).astype(int)
         ys, xs = np.nonzero(src)
-        lv = self.lo[ys, xs]
-        Lr = self.Lc * self.res
-        for r in range(ring.max() + 1):           # one ring of offsets per array operation
-            sel = ring == r
-            zy = ys[:, None] + dy[sel][None, :]
-            zx = xs[:, None] + dx[sel][None, :]
-            ok = (zy >= 0) & (zy < self.ny) & (zx >= 0) & (zx < self.nx)
-            ok &= lv[:, None] - Lr * d[sel][None, :] >= self.h
+        for zy, zx, ok, _, _ in self.rings(ys, xs, self.lo[ys, xs]):
             out[zy[ok], zx[ok]] = True
-            keep = lv - Lr * (r + 1) >= self.h        # sources that reach the next ring
-            ys, xs, lv = ys[keep], xs[keep], lv[keep]
-            if ys.size == 0:
-                break
         return out
 
     def expansion_counts(self, rows):
@@ -238,27 +245,13 @@ class Replay:
         unsafe = ~S
         if not todo.any() or not unsafe.any():
             return G
-        reach = (self.hi[todo].max() - self.h) / (self.Lc * self.res)
-        reach = min(reach, self.nx + self.ny) if np.isfinite(reach) else self.nx + self.ny
-        dy, dx, d = disc_offsets(reach)
-        ring = np.floor(d).astype(int)
         ys, xs = np.nonzero(todo)
-        u = self.hi[ys, xs]
-        Lr = self.Lc * self.res
-        for r in range(ring.max() + 1):           # one ring of offsets per array operation
-            sel = ring == r
-            zy = ys[:, None] + dy[sel][None, :]
-            zx = xs[:, None] + dx[sel][None, :]
-            inside = (zy >= 0) & (zy < self.ny) & (zx >= 0) & (zx < self.nx)
+        for zy, zx, ok, _, keep in self.rings(ys, xs, self.hi[ys, xs]):
             hit = np.zeros(zy.shape, bool)
-            hit[inside] = unsafe[zy[inside], zx[inside]]
-            hit &= u[:, None] - Lr * d[sel][None, :] >= self.h
+            hit[ok] = unsafe[zy[ok], zx[ok]]
             found = hit.any(axis=1)
-            G[ys[found], xs[found]] = True
-            keep = ~found & (u - Lr * (r + 1) >= self.h)  # can still reach the next ring
-            ys, xs, u = ys[keep], xs[keep], u[keep]
-            if ys.size == 0:
-                break
+            G[ys[keep][found], xs[keep][found]] = True
+            keep[keep.copy()] = ~found                # found cells leave the search
         return G
 
     def subgoal(self, G):

@@ -7,6 +7,7 @@
 
 #include "saegt/core/error.hpp"
 #include "saegt/core/format.hpp"
+#include "saegt/core/target_clones.hpp"
 
 namespace saegt::gp {
 
@@ -50,6 +51,7 @@ GpMap::GpMap(const core::Grid& grid, const GpMapParams& params) : grid_(grid), p
   tau_ = params_.truncation_tolerance;
   cutoff_ = k.cutoff_radius(tau_);
   cutoff2_ = cutoff_ * cutoff_;
+  axis_ratio_ = std::exp(-2.0 * grid_.resolution() * grid_.resolution() * inv_two_l2_);
 
   const std::size_t n = static_cast<std::size_t>(grid_.size());
   mean_.assign(n, k.prior_mean);
@@ -110,9 +112,7 @@ namespace {
 /// val[v.index[k]] -= v.value[k] * s for every k: one contiguous, vectorised loop when the
 /// indices are consecutive (the usual case where measurements are dense), a scatter otherwise.
 /// Each element is one multiply and one subtract either way, so the results are identical.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
-#endif
+SAEGT_TARGET_CLONES
 void subtract_scaled_impl(const std::int32_t* __restrict index, const double* __restrict value,
                           std::size_t n, double s, double* __restrict val) {
   if (n == 0) return;
@@ -255,21 +255,22 @@ namespace {
 
 /// amplitude * exp(-(c_i - p)^2 * s) for the cell centres c_i = c0 + i h, i in [i0, i1], into
 /// out[0 .. i1 - i0]. Two exps and a multiplicative recurrence outward from the centre nearest p
-/// (e_{i+1} = e_i r_i, r_{i+1} = r_i q, q = exp(-2 h^2 s)), so every ratio is at most 1 and the
-/// values only shrink: no overflow, a relative error of about 2 (i1 - i0) ulps. O(i1 - i0).
-void axis_factors(double p, double c0, double h, double s, int i0, int i1, double amplitude,
-                  double* out) {
+/// (e_{i+1} = e_i r_i, r_{i+1} = r_i q, q = exp(-2 h^2 s) given), so every ratio is at most 1 and
+/// the values only shrink: no overflow, a relative error of about 2 (i1 - i0) ulps. O(i1 - i0).
+void axis_factors(double p, double c0, double h, double s, double q, int i0, int i1,
+                  double amplitude, double* out) {
   const double t = (p - c0) / h;
   int m = static_cast<int>(
       std::lround(std::clamp(t, static_cast<double>(i0), static_cast<double>(i1))));
   m = std::clamp(m, i0, i1);
   const double d = c0 + m * h - p;
   out[m - i0] = amplitude * std::exp(-d * d * s);
-  const double q = std::exp(-2.0 * h * h * s);
   // The two directions are independent chains, run side by side (their latencies overlap).
   double er = out[m - i0], el = er;
   double rr = std::exp(-(2.0 * d * h + h * h) * s);
-  double rl = std::exp(-(-2.0 * d * h + h * h) * s);
+  // rl = exp(-(-2 d h + h^2) s) = q / rr, by the exp where q or rr underflow (a lengthscale far
+  // below the resolution).
+  double rl = rr > 1e-250 && q > 1e-250 ? q / rr : std::exp(-(-2.0 * d * h + h * h) * s);
   const int right = i1 - m, left = m - i0;
   for (int k = 1; k <= std::max(right, left); ++k) {
     er *= rr;
@@ -286,9 +287,7 @@ void axis_factors(double p, double c0, double h, double s, int i0, int i1, doubl
 /// while t runs, so each element of B is loaded once per 4 rows). A has at least
 /// round_up(H, 4) rows and B a row stride ldb >= round_up(W, 8), both zero-padded.
 /// O(H W T) multiply-adds; on x86-64 built for AVX2 + FMA as well and chosen at run time.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
-#endif
+SAEGT_TARGET_CLONES
 void accumulate_box(int H, int W, int T, const double* __restrict A, const double* __restrict B,
                     int ldb, double* __restrict C, int ldc) {
   // GCC/Clang vector extensions: 4 doubles, one AVX register (two SSE2 registers by default).
@@ -403,9 +402,10 @@ void GpMap::accumulate_terms() {
     axis_scratch_.resize(static_cast<std::size_t>(std::max(W, H)));
     for (int t = 0; t < T; ++t) {
       const Term& term = terms_[t];
-      axis_factors(term.p.x, cx0, res, inv_two_l2_, ux0, ux1, 1.0,
+      axis_factors(term.p.x, cx0, res, inv_two_l2_, axis_ratio_, ux0, ux1, 1.0,
                    box_cols_.data() + static_cast<std::size_t>(t) * ldb);
-      axis_factors(term.p.y, cy0, res, inv_two_l2_, uy0, uy1, term.amplitude, axis_scratch_.data());
+      axis_factors(term.p.y, cy0, res, inv_two_l2_, axis_ratio_, uy0, uy1, term.amplitude,
+                   axis_scratch_.data());
       for (int y = 0; y < H; ++y) box_rows_[static_cast<std::size_t>(y) * T + t] = axis_scratch_[y];
     }
     accumulate_box(H, W, T, box_rows_.data(), box_cols_.data(), ldb,
@@ -418,8 +418,9 @@ void GpMap::accumulate_terms() {
       axis_scratch_.resize(static_cast<std::size_t>(w + h));
       double* ex = axis_scratch_.data();
       double* ey = ex + w;
-      axis_factors(term.p.x, cx0, res, inv_two_l2_, term.ix0, term.ix1, 1.0, ex);
-      axis_factors(term.p.y, cy0, res, inv_two_l2_, term.iy0, term.iy1, term.amplitude, ey);
+      axis_factors(term.p.x, cx0, res, inv_two_l2_, axis_ratio_, term.ix0, term.ix1, 1.0, ex);
+      axis_factors(term.p.y, cy0, res, inv_two_l2_, axis_ratio_, term.iy0, term.iy1, term.amplitude,
+                   ey);
       // Whole rows of the bounding box: the cells outside the disc get terms below the
       // tolerance, which are kept (harmless and slightly more exact) because a branch-free row is
       // cheaper.

@@ -7,6 +7,7 @@
 
 #include "saegt/core/error.hpp"
 #include "saegt/core/format.hpp"
+#include "saegt/core/target_clones.hpp"
 
 namespace saegt::safety {
 
@@ -264,7 +265,7 @@ std::int64_t SafetyMap::expansion_count(CellIndex k) const {
   return count;
 }
 
-std::vector<std::int64_t> SafetyMap::expansion_counts() const {
+SAEGT_TARGET_CLONES std::vector<std::int64_t> SafetyMap::expansion_counts() const {
   const std::size_t n = static_cast<std::size_t>(grid_.size());
   std::vector<std::int64_t> out(n, 0);
   const double h = params_.h, L = params_.lipschitz;

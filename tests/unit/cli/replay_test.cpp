@@ -72,6 +72,32 @@ TEST(Replay, BenchCaseMatchesTheOracle) {
                            data_dir() / "bench" / "r01_walk_100x100_500.expected.json");
 }
 
+// `saegt replay` writes the document with dump_replay (the per-cell arrays straight from the
+// vectors): parsed back it is the document to_json builds, non-finite values included.
+TEST(Replay, DumpedTextIsTheDocument) {
+  int nonfinite = 0, count = 0;
+  const auto check = [&](const json& c) {
+    const ReplayResult r = compute_replay(parse_replay_case(c));
+    const json doc = to_json(r);
+    EXPECT_EQ(json::parse(dump_replay(r)), doc);
+    for (const char* key : {"lower", "upper"}) {
+      for (const auto& v : doc[key]) nonfinite += v.is_string();
+    }
+    ++count;
+  };
+  for (const auto& entry : fs::directory_iterator(data_dir() / "oracle")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".expected.json") != std::string::npos) continue;
+    SCOPED_TRACE(name);
+    json c = load(entry.path());
+    check(c);
+    c["measurements"] = json::array();  // no measurement: l = -inf, u = inf outside S_0
+    check(c);
+  }
+  EXPECT_GE(count, 40);
+  EXPECT_GT(nonfinite, 0);  // "inf" and "-inf" are written too
+}
+
 TEST(Replay, OracleCasesMatch) {
   const fs::path dir = data_dir() / "oracle";
   int count = 0;

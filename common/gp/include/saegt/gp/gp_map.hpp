@@ -161,6 +161,7 @@ class GpMap {
   double cutoff_;
   double cutoff2_;
   double tau_;
+  double axis_ratio_;  // exp(-2 res^2 / (2 l^2)), the axis factors' second ratio
 
   // Per cell.
   std::vector<double> mean_;
