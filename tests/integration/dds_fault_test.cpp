@@ -493,14 +493,6 @@ std::optional<double> frozen_scout_reported_after(const std::string& name,
                                                   const std::string& liveliness_kind) {
   const std::string dir = work_dir(name);
   std::string xml = file_bytes(source("deploy/dds/loopback.xml"));
-  const auto replace_all = [&](const std::string& from, const std::string& to) {
-    std::size_t n = 0;
-    for (auto at = xml.find(from); at != std::string::npos; at = xml.find(from, at + to.size())) {
-      xml.replace(at, from.size(), to);
-      ++n;
-    }
-    return n;
-  };
   // (The profiles' participant lease is 20 s: only the writers' 1 s lease can notice in time.)
   EXPECT_NE(xml.find("<leaseDuration><sec>20</sec></leaseDuration>"), std::string::npos);
   // (AUTOMATIC as the profiles had it: asserted by the participant every 250 ms.)
@@ -508,7 +500,7 @@ std::optional<double> frozen_scout_reported_after(const std::string& name,
       liveliness_kind == "AUTOMATIC"
           ? "<announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period>"
           : "";
-  EXPECT_EQ(replace_all("<kind>MANUAL_BY_TOPIC</kind>",
+  EXPECT_EQ(replace_all(xml, "<kind>MANUAL_BY_TOPIC</kind>",
                         "<kind>" + liveliness_kind + "</kind>" + announce),
             4u);
   const std::string profile = dir + "/profile.xml";

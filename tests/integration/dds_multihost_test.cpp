@@ -16,69 +16,18 @@
 namespace saegt::test {
 namespace {
 
-class FleetHosts {
+// The scouts' host and the rovers' host, the simulator's being the test's own (198.51.100.1).
+class FleetHosts : public BridgedHosts {
  public:
-  FleetHosts() : prefix_("saegt" + std::to_string(::getpid())) {
-    ip({"link", "add", "br0", "type", "bridge"});
-    ip({"addr", "add", "198.51.100.1/24", "dev", "br0"});
-    ip({"link", "set", "br0", "up"});
-    int host = 2;
-    for (const char* name : {"scouts", "rovers"}) {
-      const std::string ns = netns(name), here = std::string("v") + name;
-      ip({"netns", "add", ns});
-      ip({"link", "add", here, "type", "veth", "peer", "name", "eth0", "netns", ns});
-      ip({"link", "set", here, "master", "br0"});
-      ip({"link", "set", here, "up"});
-      ip({"-n", ns, "addr", "add", "198.51.100." + std::to_string(host++) + "/24", "dev", "eth0"});
-      ip({"-n", ns, "link", "set", "eth0", "up"});
-      ip({"-n", ns, "link", "set", "lo", "up"});
-    }
-  }
-  ~FleetHosts() {
-    for (const char* name : {"scouts", "rovers"}) {
-      run_command("/usr/sbin/ip", {"netns", "del", netns(name)}, milliseconds(10000));
-    }
-  }
-  FleetHosts(const FleetHosts&) = delete;
-  FleetHosts& operator=(const FleetHosts&) = delete;
-
-  std::string netns(const std::string& host) const { return prefix_ + "_" + host; }
-  std::unique_ptr<Process> start(const std::string& host, const std::string& exe,
-                                 std::vector<std::string> args, const std::string& log) const {
-    args.insert(args.begin(), {"netns", "exec", netns(host), exe});
-    return std::make_unique<Process>("/usr/sbin/ip", args, log);
-  }
-  // Bytes received on this side of a host's veth pair (what that host sent over the network).
-  static long long sent_by(const std::string& host) {
-    // `ip -s -j`, not /sys/class/net: sysfs there belongs to the namespace the test started in.
-    const auto r = run_command("/usr/sbin/ip", {"-s", "-j", "link", "show", "dev", "v" + host},
-                               milliseconds(10000));
-    const auto j = nlohmann::json::parse(r.out, nullptr, false);
-    if (j.is_discarded() || !j.is_array() || j.empty()) return -1;
-    return j[0]["stats64"]["rx"].value("bytes", -1LL);
-  }
-
- private:
-  static void ip(const std::vector<std::string>& args) {
-    const auto r = run_command("/usr/sbin/ip", args, milliseconds(10000));
-    EXPECT_EQ(r.status, 0) << "ip " << ::testing::PrintToString(args) << ": " << r.err;
-  }
-  std::string prefix_;
+  FleetHosts() : BridgedHosts("198.51.100.", {"scouts", "rovers"}) {}
 };
 
 // deploy/dds/multihost.xml as a user sets it up (docs/multihost.md step 2): the server's address,
 // and (the namespaces being one machine) no shared-memory transport.
 std::string multihost_profile(const std::string& server) {
   std::string xml = file_bytes(source("deploy/dds/multihost.xml"));
-  const auto replace_all = [&](const std::string& from, const std::string& to) {
-    std::size_t n = 0;
-    for (auto at = xml.find(from); at != std::string::npos; at = xml.find(from, at + to.size())) {
-      xml.replace(at, from.size(), to);
-      ++n;
-    }
-    return n;
-  };
-  EXPECT_GE(replace_all("<address>192.0.2.10</address>", "<address>" + server + "</address>"), 1u);
+  EXPECT_GE(replace_all(xml, "<address>192.0.2.10</address>", "<address>" + server + "</address>"),
+            1u);
   // The shared-memory transport: its descriptor, then its use.
   const auto shm = xml.find("<type>SHM</type>");
   const auto open = xml.rfind("<transport_descriptor>", shm);
@@ -88,7 +37,7 @@ std::string multihost_profile(const std::string& server) {
     return xml;
   }
   xml.erase(open, close + std::string("</transport_descriptor>").size() - open);
-  EXPECT_EQ(replace_all("<transport_id>saegt_shm</transport_id>", ""), 1u);
+  EXPECT_EQ(replace_all(xml, "<transport_id>saegt_shm</transport_id>", ""), 1u);
   return xml;
 }
 

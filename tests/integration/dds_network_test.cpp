@@ -13,50 +13,17 @@ namespace {
 // 192.0.2.0/24 (this namespace 192.0.2.1, the rover 192.0.2.2, the scout 192.0.2.3). Their
 // processes run under `ip netns exec`. A profile made from loopback-udp.xml discovers the three
 // addresses. The namespaces go when the object does.
-class ThreeHosts {
+class ThreeHosts : public BridgedHosts {
  public:
-  explicit ThreeHosts(const std::string& dir) : prefix_("saegt" + std::to_string(::getpid())) {
-    const auto ip = [](const std::vector<std::string>& args) {
-      const auto r = run_command("/usr/sbin/ip", args, milliseconds(10000));
-      EXPECT_EQ(r.status, 0) << "ip " << ::testing::PrintToString(args) << ": " << r.err;
-    };
-    ip({"link", "add", "br0", "type", "bridge"});
-    ip({"addr", "add", "192.0.2.1/24", "dev", "br0"});
-    ip({"link", "set", "br0", "up"});
-    int host = 2;
-    for (const char* name : {"rover", "scout"}) {
-      const std::string ns = netns(name), here = std::string("v") + name;
-      ip({"netns", "add", ns});
-      ip({"link", "add", here, "type", "veth", "peer", "name", "eth0", "netns", ns});
-      ip({"link", "set", here, "master", "br0"});
-      ip({"link", "set", here, "up"});
-      ip({"-n", ns, "addr", "add", "192.0.2." + std::to_string(host++) + "/24", "dev", "eth0"});
-      ip({"-n", ns, "link", "set", "eth0", "up"});
-      ip({"-n", ns, "link", "set", "lo", "up"});
-    }
+  explicit ThreeHosts(const std::string& dir) : BridgedHosts("192.0.2.", {"rover", "scout"}) {
     profile_ = dir + "/three-hosts.xml";
     std::ofstream(profile_) << three_host_profile();
     ::setenv("SAEGT_DDS_PROFILE", profile_.c_str(), 1);
   }
-  ~ThreeHosts() {
-    for (const char* name : {"rover", "scout"}) {
-      run_command("/usr/sbin/ip", {"netns", "del", netns(name)}, milliseconds(10000));
-    }
-  }
-  ThreeHosts(const ThreeHosts&) = delete;
-  ThreeHosts& operator=(const ThreeHosts&) = delete;
-
-  std::string netns(const std::string& host) const { return prefix_ + "_" + host; }
 
   // loopback-udp.xml without its 127.0.0.1 pinning, discovering the three hosts' addresses.
   static std::string three_host_profile() {
     return unicast_profile({"192.0.2.1", "192.0.2.2", "192.0.2.3"});
-  }
-  // `exe args...` on `host`, as a Process.
-  std::unique_ptr<Process> start(const std::string& host, const std::string& exe,
-                                 std::vector<std::string> args, const std::string& log) const {
-    args.insert(args.begin(), {"netns", "exec", netns(host), exe});
-    return std::make_unique<Process>("/usr/sbin/ip", args, log);
   }
   // Cuts the rover's host off from the scout's (both directions, in the rover's namespace), or
   // heals the cut.
@@ -77,7 +44,7 @@ class ThreeHosts {
   }
 
  private:
-  std::string prefix_, profile_;
+  std::string profile_;
 };
 
 double wall_s(const std::string& name, const char* key) {

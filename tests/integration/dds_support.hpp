@@ -205,6 +205,73 @@ inline std::string unicast_profile(const std::vector<std::string>& addresses) {
   return xml;
 }
 
+// Every occurrence of `from` in `text` replaced by `to`; returns how many.
+inline std::size_t replace_all(std::string& text, const std::string& from, const std::string& to) {
+  std::size_t n = 0;
+  for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size())) {
+    text.replace(at, from.size(), to);
+    ++n;
+  }
+  return n;
+}
+
+// Hosts of one machine joined by a network: a bridge `br0` at `subnet`.1 in the test's own
+// namespace (the simulator's host) and, per name, a network namespace <prefix>_<name> whose
+// eth0 (`subnet`.2, .3, ... in order) is one end of a veth pair whose other end, v<name>, is on
+// the bridge. The namespaces go when the object does.
+class BridgedHosts {
+ public:
+  BridgedHosts(const std::string& subnet, std::vector<std::string> names)
+      : prefix_("saegt" + std::to_string(::getpid())), names_(std::move(names)) {
+    ip({"link", "add", "br0", "type", "bridge"});
+    ip({"addr", "add", subnet + "1/24", "dev", "br0"});
+    ip({"link", "set", "br0", "up"});
+    int host = 2;
+    for (const std::string& name : names_) {
+      const std::string ns = netns(name), here = "v" + name;
+      ip({"netns", "add", ns});
+      ip({"link", "add", here, "type", "veth", "peer", "name", "eth0", "netns", ns});
+      ip({"link", "set", here, "master", "br0"});
+      ip({"link", "set", here, "up"});
+      ip({"-n", ns, "addr", "add", subnet + std::to_string(host++) + "/24", "dev", "eth0"});
+      ip({"-n", ns, "link", "set", "eth0", "up"});
+      ip({"-n", ns, "link", "set", "lo", "up"});
+    }
+  }
+  ~BridgedHosts() {
+    for (const std::string& name : names_) {
+      run_command("/usr/sbin/ip", {"netns", "del", netns(name)}, milliseconds(10000));
+    }
+  }
+  BridgedHosts(const BridgedHosts&) = delete;
+  BridgedHosts& operator=(const BridgedHosts&) = delete;
+
+  std::string netns(const std::string& host) const { return prefix_ + "_" + host; }
+  // `exe args...` on `host`, as a Process.
+  std::unique_ptr<Process> start(const std::string& host, const std::string& exe,
+                                 std::vector<std::string> args, const std::string& log) const {
+    args.insert(args.begin(), {"netns", "exec", netns(host), exe});
+    return std::make_unique<Process>("/usr/sbin/ip", args, log);
+  }
+  // Bytes received on this side of a host's veth pair (what that host sent over the network).
+  static long long sent_by(const std::string& host) {
+    // `ip -s -j`, not /sys/class/net: sysfs there belongs to the namespace the test started in.
+    const auto r = run_command("/usr/sbin/ip", {"-s", "-j", "link", "show", "dev", "v" + host},
+                               milliseconds(10000));
+    const auto j = nlohmann::json::parse(r.out, nullptr, false);
+    if (j.is_discarded() || !j.is_array() || j.empty()) return -1;
+    return j[0]["stats64"]["rx"].value("bytes", -1LL);
+  }
+
+ private:
+  static void ip(const std::vector<std::string>& args) {
+    const auto r = run_command("/usr/sbin/ip", args, milliseconds(10000));
+    EXPECT_EQ(r.status, 0) << "ip " << ::testing::PrintToString(args) << ": " << r.err;
+  }
+  std::string prefix_;
+  std::vector<std::string> names_;
+};
+
 // How a test starts one of a mission's processes: `exe args` logging to `log`, for `agent`
 // ("rover", "scout" or "sim"). By default here; ThreeHosts starts each on its own host.
 using Starter =

@@ -618,6 +618,18 @@ ScoutCommand ScoutMission::straight_step(Vec2 position, Vec2 to, double dt, bool
   return cmd;
 }
 
+// straight_step() toward the path's next waypoint `to`; landing on the path's last one ends the
+// leg with a measurement there.
+ScoutCommand ScoutMission::waypoint_step(Vec2 position, Vec2 to, double dt) {
+  bool landing = false;
+  ScoutCommand cmd = straight_step(position, to, dt, landing);
+  if (landing && next_waypoint_ + 1 == path_.size()) {
+    phase_ = Phase::kMeasure;
+    cmd.measure = true;
+  }
+  return cmd;
+}
+
 ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
   // Held still by its owner's yield on a straight piece (which the progress test below does not
   // see) for as long as a stall: the grid path, which waits for the agents or plans around them.
@@ -691,13 +703,7 @@ ScoutCommand ScoutMission::reactive_tick(Vec2 position, double dt) {
         ((entry_ && next_waypoint_ == 1) || (exit_ && next_waypoint_ + 1 == path_.size()))))) {
     const Vec2 to = path_[next_waypoint_];
     if (geometry::segment_strictly_inside(reg.polygon, position, to)) {
-      bool landing = false;
-      ScoutCommand cmd = straight_step(position, to, dt, landing);
-      if (landing && next_waypoint_ + 1 == path_.size()) {
-        phase_ = Phase::kMeasure;
-        cmd.measure = true;
-      }
-      return cmd;
+      return waypoint_step(position, to, dt);
     }
     exit_by_fallback = true;  // not in plain view: the always-safe controller for this period
   }
@@ -864,15 +870,7 @@ ScoutCommand ScoutMission::period(Vec2 position, double dt,
     if (done() || phase_ == Phase::kWait) return {};
     if (reactive_leg_) return reactive_tick(position, dt);
   }
-  if (give_way_if_held(position)) {
-    bool landing = false;
-    ScoutCommand cmd = straight_step(position, path_[next_waypoint_], dt, landing);
-    if (landing && next_waypoint_ + 1 == path_.size()) {
-      phase_ = Phase::kMeasure;
-      cmd.measure = true;
-    }
-    return cmd;
-  }
+  if (give_way_if_held(position)) return waypoint_step(position, path_[next_waypoint_], dt);
   if (reactive_leg_) return reactive_tick(position, dt);
   // Held by its owner's yield (another agent in the way) for too long: replan around it.
   if (!others_.empty() && (position - last_position_).norm() <= 1e-12) {
@@ -910,13 +908,7 @@ ScoutCommand ScoutMission::period(Vec2 position, double dt,
     phase_ = Phase::kMeasure;
     return {{0.0, 0.0}, true};
   }
-  bool landing = false;
-  ScoutCommand cmd = straight_step(position, path_[next_waypoint_], dt, landing);
-  if (landing && next_waypoint_ + 1 == path_.size()) {
-    phase_ = Phase::kMeasure;
-    cmd.measure = true;
-  }
-  return cmd;
+  return waypoint_step(position, path_[next_waypoint_], dt);
 }
 
 }  // namespace saegt::mission

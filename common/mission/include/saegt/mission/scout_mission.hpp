@@ -296,6 +296,7 @@ class ScoutMission {
   std::vector<control::ConvexPolygon> model_pieces_;  // model_region_'s obstacle pieces
   void add_reference(core::Vec2 position);
   ScoutCommand straight_step(core::Vec2 position, core::Vec2 to, double dt, bool& landing);
+  ScoutCommand waypoint_step(core::Vec2 position, core::Vec2 to, double dt);
   std::optional<geometry::CertifiedRegion> smoothed_leg(const geometry::CertifiedRegion& reg,
                                                         core::Vec2 start, core::Vec2 target,
                                                         double tolerance);
