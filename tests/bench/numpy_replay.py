@@ -18,9 +18,11 @@ oracle like `saegt replay`. They differ only in the GP:
   sigma^2 -= v^2 (one BLAS gemv). O(n^2 + n |D|) per measurement.
 
 The safe set, the expanders and the subgoal are the same code in both and vectorised the way a
-numpy user would: the Lipschitz passes are max/sum filters over the disc of cell offsets that the
-largest bound can reach, on the window of the grid that the sources can affect, so a step costs
-O(offsets x window) array operations rather than the oracle's O(|D|^2) distance matrices.
+numpy user would: the safe set and the frontier walk the disc of cell offsets ring by ring
+outward from the cells concerned (one array operation per ring, a cell leaving once it cannot
+reach the next ring or, for the frontier, has found an unsafe cell), so a step costs
+O(cells x offsets reached) rather than the oracle's O(|D|^2) distance matrices; the final g of
+every cell is a sum filter over the offsets on the window the bounds reach.
 --timing prints the seconds spent in the GP and in the rest on stderr.
 """
 import argparse

@@ -9,7 +9,7 @@ tests/bench/numpy_replay.py and bench_core's ReplayBenchCase time it.
     /usr/bin/python3 tests/oracle/make_bench_case.py ORACLE_DIR OUT_DIR
 
 The measurements follow a random walk from the start (0.7 cells per step, no subgoal in the loop),
-so the case needs no oracle run to generate; the oracle then replays it once (about 10 minutes:
+so the case needs no oracle run to generate; the oracle then replays it once (19 minutes on a 2-core machine:
 it is brute force).
 """
 import json
