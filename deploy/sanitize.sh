@@ -28,13 +28,14 @@ trap 'rm -rf "$scratch"' EXIT
 # A fixed seed and a fixed number of runs per target (about 60 s each on the 2-core machine):
 # the same inputs on every run, so a finding reproduces, and a green job means these runs are
 # clean. FUZZ_SECONDS > 0 runs that long instead, with random seeds (the long runs).
-declare -A runs=([mcap]=300000 [certificate]=2000000 [scenario]=4000 [replay]=600000 [profile]=60000)
-for target in mcap certificate scenario replay profile; do
+declare -A runs=([mcap]=300000 [certificate]=2000000 [region_delta]=300000 [scenario]=4000 [replay]=600000
+  [profile]=60000)
+for target in mcap certificate region_delta scenario replay profile; do
   mkdir -p "$scratch/$target"
   # fuzz_certificate: Fast CDR sizes a sequence before reading it (docs/reliability.md); the
   # bad_alloc that from_cdr refuses is the expected answer to a huge forged length.
   extra=""
-  [[ "$target" == certificate ]] && extra="allocator_may_return_null=1:"
+  [[ "$target" == certificate || "$target" == region_delta ]] && extra="allocator_may_return_null=1:"
   if [[ -n "$seconds" ]]; then
     budget=(-max_total_time="$seconds")
   else

@@ -10,6 +10,7 @@
 #include "codec.hpp"
 #include "record.hpp"
 #include "recording.hpp"
+#include "region_delta.hpp"
 #include "render.hpp"
 #include "saegt/core/error.hpp"
 #include "saegt/mission/certificate_acceptance.hpp"
@@ -74,6 +75,11 @@ int render_record(const RenderRecordOptions& o) {
     }
   }
   const std::string region_topic = "saegt/" + o.scout + "/safe_region";
+  const std::string delta_topic = "saegt/" + o.scout + "/safe_region_delta";
+  // Keyframes and deltas rebuilt into whole certificates (region_delta.hpp), each verified
+  // against itself before it is drawn (and, for a keyframe, before deltas are applied to it).
+  transport::RegionAssembler assembler;
+  std::vector<std::string> broken;
   int certificates = 0, refused = 0, frames = 0;
   std::uint64_t last_seq = 0;
   std::string mission_id;
@@ -94,35 +100,58 @@ int render_record(const RenderRecordOptions& o) {
     }
     render::write_png(g, p, path);
   };
+  const transport::AcceptRegion accept = [&](const msg::SafeRegion& m) {
+    std::string why;
+    std::optional<mission::CertificateClaim> claim = transport::decode_safe_region(m, nullptr, why);
+    if (claim) {
+      mission::AcceptanceParams self;
+      self.mission_id = claim->mission_id;
+      self.grid = claim->grid;
+      if (const auto bad = mission::verify_certificate(*claim, self, nullptr, nullptr)) {
+        why = bad->text();
+        claim.reset();
+      }
+    }
+    if (!claim) {
+      ++refused;
+      std::cerr << "saegt: certificate refused, not drawn: " << why << "\n";
+      return false;
+    }
+    grid = claim->grid;
+    pic.safe = claim->safe;
+    last_seq = claim->seq;
+    mission_id = claim->mission_id;
+    ++certificates;
+    if (o.every > 0 && certificates % o.every == 0) {
+      draw(frame_path(o.out_dir, ++frames), mission_id + "  certificate " +
+                                                std::to_string(claim->seq) + ", iteration " +
+                                                std::to_string(claim->iteration));
+    }
+    return true;
+  };
   for (const auto& e : entries) {
-    if (e.type == "saegt::msg::SafeRegion" && e.topic == region_topic) {
-      msg::SafeRegion m;
-      std::string why = "does not decode";
-      std::optional<mission::CertificateClaim> claim;
-      if (transport::from_cdr(e.cdr, m)) claim = transport::decode_safe_region(m, nullptr, why);
-      if (claim) {
-        mission::AcceptanceParams self;
-        self.mission_id = claim->mission_id;
-        self.grid = claim->grid;
-        if (const auto bad = mission::verify_certificate(*claim, self, nullptr, nullptr)) {
-          why = bad->text();
-          claim.reset();
+    const bool keyframe = e.type == "saegt::msg::SafeRegion" && e.topic == region_topic;
+    const bool delta = e.type == "saegt::msg::SafeRegionDelta" && e.topic == delta_topic;
+    if (keyframe || delta) {
+      broken.clear();
+      if (keyframe) {
+        msg::SafeRegion m;
+        if (transport::from_cdr(e.cdr, m)) {
+          assembler.add(m, accept, broken);
+        } else {
+          broken.push_back("does not decode");
+        }
+      } else {
+        msg::SafeRegionDelta m;
+        if (transport::from_cdr(e.cdr, m)) {
+          assembler.add(m, accept, broken);
+        } else {
+          broken.push_back("a delta that does not decode");
         }
       }
-      if (!claim) {
+      for (const std::string& why : broken) {
         ++refused;
         std::cerr << "saegt: certificate refused, not drawn: " << why << "\n";
-        continue;
-      }
-      grid = claim->grid;
-      pic.safe = claim->safe;
-      last_seq = claim->seq;
-      mission_id = claim->mission_id;
-      ++certificates;
-      if (o.every > 0 && certificates % o.every == 0) {
-        draw(frame_path(o.out_dir, ++frames), mission_id + "  certificate " +
-                                                  std::to_string(claim->seq) + ", iteration " +
-                                                  std::to_string(claim->iteration));
       }
     } else if (e.type == "saegt::msg::Frontier") {
       msg::Frontier f;

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "codec.hpp"
+#include "intake.hpp"
 #include "msg_json.hpp"
 #include "render.hpp"
 #include "saegt/core/error.hpp"
@@ -41,10 +42,19 @@ Clock::time_point after(double seconds) {
 // The type of a project topic from its name's last segment (used before discovery has seen it).
 std::string type_of_topic(const std::string& topic) {
   static const std::map<std::string, std::string> by_suffix = {
-      {"state", "AgentState"},       {"measurement", "Measurement"}, {"cmd_vel", "VelocityCommand"},
-      {"safe_region", "SafeRegion"}, {"map", "TraversabilityMap"},   {"frontier", "Frontier"},
-      {"subgoal", "Subgoal"},        {"goal", "MissionGoal"},        {"plan", "RoverPlan"},
-      {"status", "MissionStatus"},   {"events", "MissionEvent"}};
+      {"state", "AgentState"},
+      {"measurement", "Measurement"},
+      {"cmd_vel", "VelocityCommand"},
+      {"safe_region", "SafeRegion"},
+      {"map", "TraversabilityMap"},
+      {"frontier", "Frontier"},
+      {"subgoal", "Subgoal"},
+      {"goal", "MissionGoal"},
+      {"plan", "RoverPlan"},
+      {"status", "MissionStatus"},
+      {"events", "MissionEvent"},
+      {"history", "ScoutHistory"},
+      {"safe_region_delta", "SafeRegionDelta"}};
   const auto slash = topic.rfind('/');
   const auto it = by_suffix.find(slash == std::string::npos ? topic : topic.substr(slash + 1));
   return it == by_suffix.end() ? std::string() : "saegt::msg::" + it->second;
@@ -169,46 +179,60 @@ int render(const transport::ParticipantOptions& participant, const std::string& 
     return 2;
   }
   transport::Participant p(participant);
-  transport::Reader<msg::SafeRegion> regions(p, topics::safe_region(scout), Role::kCertificate);
+  // Keyframes and deltas (transport::CertificateFeed); the newest certificate is drawn.
+  transport::CertificateFeed regions(p, scout, nullptr, max_cells);
   transport::Reader<msg::MissionGoal> goals(p, topics::kGoal, Role::kCertificate);
   transport::Reader<msg::AgentState> states(p, topics::state(scout), Role::kStream);
   transport::Reader<msg::Frontier> frontiers(p, topics::frontier(scout), Role::kStream);
   transport::Reader<msg::Subgoal> subgoals(p, topics::subgoal(scout), Role::kStream);
   transport::WaitSet ws;
-  ws.attach(regions);
-  std::vector<transport::Sample<msg::SafeRegion>> rs;
+  regions.attach(ws);
+  // No mission grid is known here: the decoder refuses grids above --max-cells before it
+  // allocates, and each certificate is verified against itself (rings, discs, polygons inside
+  // the discs) so that a forged one is never drawn as if it were certified.
   std::optional<msg::SafeRegion> region;
+  std::optional<mission::CertificateClaim> claim;
+  mission::AcceptedCertificate verified;
+  std::vector<std::string> refused;
+  const transport::AcceptRegion accept = [&](const msg::SafeRegion& r) {
+    std::string why;
+    auto c = transport::decode_safe_region(r, nullptr, why, max_cells);
+    if (!c) {
+      refused.push_back(why);
+      return false;
+    }
+    mission::AcceptedCertificate v;
+    mission::AcceptanceParams self;
+    self.mission_id = c->mission_id;
+    self.grid = c->grid;
+    if (const auto bad = mission::verify_certificate(*c, self, nullptr, &v)) {
+      refused.push_back(bad->text());
+      return false;
+    }
+    if (!region || r.header().seq() > region->header().seq()) {  // the newest is drawn
+      region = r;
+      claim = std::move(c);
+      verified = v;
+    }
+    return true;
+  };
   const auto deadline = after(timeout_s);
-  while (!region && before(deadline)) {
+  while (!region && refused.empty() && before(deadline)) {
     ws.wait(std::chrono::milliseconds(50));
-    rs.clear();
-    regions.take(rs);
-    if (!rs.empty()) region = rs.back().data;
+    regions.take(accept, refused);
+  }
+  if (!region && !refused.empty()) {
+    std::cerr << "saegt-gs: certificate rejected: " << refused.front() << "\n";
+    return 1;
   }
   if (!region) {
     std::cerr << "saegt-gs: no certificate on " << topics::safe_region(scout) << " within "
               << timeout_s << " s\n";
     return 1;
   }
-  std::string why;
-  // No mission grid is known here: the decoder refuses grids above --max-cells before it
-  // allocates, and the certificate is verified against itself (rings, discs, polygons inside
-  // the discs) so that a forged one is never drawn as if it were certified.
-  auto claim = transport::decode_safe_region(*region, nullptr, why, max_cells);
-  if (!claim) {
-    std::cerr << "saegt-gs: certificate rejected: " << why << "\n";
-    return 1;
-  }
-  mission::AcceptedCertificate verified;
-  mission::AcceptanceParams self;
-  self.mission_id = claim->mission_id;
-  self.grid = claim->grid;
-  if (const auto bad = mission::verify_certificate(*claim, self, nullptr, &verified)) {
-    std::cerr << "saegt-gs: certificate rejected: " << bad->text() << "\n";
-    return 1;
-  }
-  const mission::CertificateClaim* decoded = &*claim;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the other transient topics
+  regions.take(accept, refused);  // a delta that came after its keyframe
+  const mission::CertificateClaim* decoded = &*claim;
   std::vector<transport::Sample<msg::MissionGoal>> gs;
   goals.take(gs);
   std::vector<transport::Sample<msg::AgentState>> ss;

@@ -47,16 +47,16 @@ struct PlayOptions {
 int play(const transport::ParticipantOptions& participant, const PlayOptions& options);
 /// Options of `serve`.
 struct ServeOptions {
-  std::string address = "127.0.0.1";      ///< loopback by default
-  int port = 8765;                        ///< 0: any free port (printed)
-  std::string scout = "scout";            ///< whose map and certificate the views show
-  double duration_s = 0.0;                ///< 0: until SIGINT/SIGTERM
-  std::size_t queue_limit = 4096;         ///< frames queued per client before new ones are dropped
+  std::string address = "127.0.0.1";  ///< loopback by default
+  int port = 8765;                    ///< 0: any free port (printed)
+  std::string scout = "scout";        ///< whose map and certificate the views show
+  double duration_s = 0.0;            ///< 0: until SIGINT/SIGTERM
+  std::size_t queue_limit = 4096;     ///< frames queued per client before new ones are dropped
   /// Bytes a connection may buffer before its queue waits (websocketpp's buffer; the kernel's
   /// send buffer is set to half of it, at most 4 MiB).
   std::size_t buffered_limit = 8u << 20;
-  double view_period_s = 0.2;             ///< at most one Grid and SceneUpdate per period
-  double footprint_radius_m = 0.25;       ///< agent footprints drawn in the scene
+  double view_period_s = 0.2;        ///< at most one Grid and SceneUpdate per period
+  double footprint_radius_m = 0.25;  ///< agent footprints drawn in the scene
 };
 /// A Foxglove WebSocket protocol v1 server: every saegt topic as raw CDR with its omgidl schema,
 /// plus foxglove.Grid and foxglove.SceneUpdate views of the mission.

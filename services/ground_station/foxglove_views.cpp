@@ -151,7 +151,7 @@ bool MissionView::add(const msg::TraversabilityMap& t) {
   const std::size_t n = static_cast<std::size_t>(t.tile_nx()) * t.tile_ny();
   const bool ok = std::isfinite(grid.resolution) && grid.resolution > 0 &&
                   std::isfinite(grid.origin.x) && std::isfinite(grid.origin.y) && cells > 0 &&
-                  cells <= 16'000'000 && t.tile_ix0() + t.tile_nx() <= g.nx() &&
+                  cells <= MissionView::kMaxCells && t.tile_ix0() + t.tile_nx() <= g.nx() &&
                   t.tile_iy0() + t.tile_ny() <= g.ny() && t.mean().size() == n &&
                   t.lower().size() == n && t.upper().size() == n &&
                   std::isfinite(t.value_offset()) && std::isfinite(t.value_scale());
@@ -189,7 +189,7 @@ bool MissionView::add(const msg::TraversabilityMap& t) {
 bool MissionView::add(const msg::SafeRegion& region, std::string& why) {
   // As `saegt-gs render`: decode with a cell bound, then verify the certificate against itself
   // (rings, discs, polygons inside the discs), so a forged one is never drawn as certified.
-  auto claim = transport::decode_safe_region(region, nullptr, why, 16'000'000);
+  auto claim = transport::decode_safe_region(region, nullptr, why, kMaxCells);
   if (!claim) {
     ++refused_certificates;
     return false;

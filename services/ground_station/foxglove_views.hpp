@@ -31,6 +31,8 @@ const std::string& scene_update_json_schema();
 /// What the gateway knows of one scout's mission, from the messages it received.
 class MissionView {
  public:
+  /// The largest grid drawn (cells); larger ones are refused before anything is allocated.
+  static constexpr long long kMaxCells = 16'000'000;
   /// @param footprint_radius_m radius of the agent footprints drawn (m).
   explicit MissionView(double footprint_radius_m = 0.25) : footprint_(footprint_radius_m) {}
 

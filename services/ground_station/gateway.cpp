@@ -30,6 +30,7 @@
 #include "log.hpp"
 #include "notify.hpp"
 #include "raw.hpp"
+#include "region_delta.hpp"
 #include "saegt/core/error.hpp"
 #include "service.hpp"
 #include "version.hpp"
@@ -398,7 +399,7 @@ class Gateway {
 struct PendingView {
   std::mutex m;
   std::map<std::uint32_t, msg::TraversabilityMap> tiles;
-  std::optional<transport::RawSample> region, frontier, subgoal;
+  std::optional<transport::RawSample> region, region_delta, frontier, subgoal;
   std::map<std::string, transport::RawSample> states, plans;
   bool any = false;
 };
@@ -413,18 +414,21 @@ void view_loop(Gateway& gw, PendingView& pending, const ServeOptions& o, std::at
   sched_param idle{};
   ::pthread_setschedparam(::pthread_self(), SCHED_IDLE, &idle);
   MissionView view(o.footprint_radius_m);
+  // The scout's keyframes and deltas, rebuilt into whole certificates (region_delta.hpp).
+  transport::RegionAssembler assembler(nullptr, MissionView::kMaxCells);
   const auto period =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.view_period_s));
   while (!stop) {
     std::this_thread::sleep_for(period);
     std::map<std::uint32_t, msg::TraversabilityMap> tiles;
-    std::optional<transport::RawSample> region, frontier, subgoal;
+    std::optional<transport::RawSample> region, region_delta, frontier, subgoal;
     std::map<std::string, transport::RawSample> states, plans;
     {
       std::lock_guard<std::mutex> lock(pending.m);
       if (!pending.any) continue;
       tiles.swap(pending.tiles);
       region.swap(pending.region);
+      region_delta.swap(pending.region_delta);
       frontier.swap(pending.frontier);
       subgoal.swap(pending.subgoal);
       states.swap(pending.states);
@@ -432,13 +436,35 @@ void view_loop(Gateway& gw, PendingView& pending, const ServeOptions& o, std::at
       pending.any = false;
     }
     for (const auto& [id, t] : tiles) view.add(t);
+    // The view verifies each certificate against itself (MissionView::add); what it refuses is
+    // not drawn and, for a keyframe, not used as the base of deltas.
+    std::vector<std::string> broken;
+    const transport::AcceptRegion accept = [&](const msg::SafeRegion& m) {
+      std::string why;
+      if (view.add(m, why)) return true;
+      broken.push_back("certificate seq " + std::to_string(m.header().seq()) + ": " + why);
+      return false;
+    };
     if (region) {
       msg::SafeRegion m;
-      std::string why = "does not decode";
-      if (!transport::from_cdr(region->cdr, m) || !view.add(m, why)) {
-        ++refused;
-        log::warn("certificate seq " + std::to_string(region->seq) + " not drawn: " + why);
+      if (transport::from_cdr(region->cdr, m)) {
+        assembler.add(m, accept, broken);
+      } else {
+        broken.push_back("certificate seq " + std::to_string(region->seq) + ": does not decode");
       }
+    }
+    if (region_delta) {
+      msg::SafeRegionDelta m;
+      if (transport::from_cdr(region_delta->cdr, m)) {
+        assembler.add(m, accept, broken);
+      } else {
+        broken.push_back("certificate delta seq " + std::to_string(region_delta->seq) +
+                         ": does not decode");
+      }
+    }
+    for (const std::string& why : broken) {
+      ++refused;
+      log::warn("certificate not drawn: " + why);
     }
     msg::Frontier f;
     if (frontier && transport::from_cdr(frontier->cdr, f)) view.add(f);
@@ -487,8 +513,9 @@ int serve(const transport::ParticipantOptions& participant, const ServeOptions& 
     if (discovered) gw.advertise(topic);
   };
   for (const std::string& agent : {std::string("sim"), o.scout, std::string("rover")}) {
-    for (const char* name : {"state", "measurement", "cmd_vel", "status", "events", "safe_region",
-                             "map", "frontier", "subgoal", "plan", "history"}) {
+    for (const char* name :
+         {"state", "measurement", "cmd_vel", "status", "events", "safe_region", "safe_region_delta",
+          "map", "frontier", "subgoal", "plan", "history"}) {
       const std::string topic = "saegt/" + agent + "/" + name;
       subscribe(topic, type_of_topic(topic), false);
     }
@@ -541,6 +568,8 @@ int serve(const transport::ParticipantOptions& participant, const ServeOptions& 
           pending.tiles[id] = std::move(*tile);
         } else if (type == "saegt::msg::SafeRegion" && scouts) {
           pending.region = std::move(s);
+        } else if (type == "saegt::msg::SafeRegionDelta" && scouts) {
+          pending.region_delta = std::move(s);
         } else if (type == "saegt::msg::Frontier" && scouts) {
           pending.frontier = std::move(s);
         } else if (type == "saegt::msg::Subgoal" && scouts) {

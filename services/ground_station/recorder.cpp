@@ -72,8 +72,9 @@ int record_mcap(const transport::ParticipantOptions& participant, const RecordOp
   // The usual agents' topics at once, so that their readers exist before the writers appear and
   // the recording starts with the mission's first samples; other topics as they are discovered.
   for (const char* agent : {"sim", "scout", "rover"}) {
-    for (const char* name : {"state", "measurement", "cmd_vel", "status", "events", "safe_region",
-                             "map", "frontier", "subgoal", "plan", "history"}) {
+    for (const char* name :
+         {"state", "measurement", "cmd_vel", "status", "events", "safe_region", "safe_region_delta",
+          "map", "frontier", "subgoal", "plan", "history"}) {
       const std::string topic = std::string("saegt/") + agent + "/" + name;
       subscribe(topic, type_of_topic(topic));
     }

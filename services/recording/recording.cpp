@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <iomanip>
+#include <set>
 #include <sstream>
 
 #include "idl_text.hpp"
@@ -36,8 +37,46 @@ void count(TopicStats& t, std::uint64_t seq, std::uint64_t previous, bool first,
 
 bool seq_counts_samples(const std::string& type_name) {
   return type_name != "saegt::msg::Measurement" && type_name != "saegt::msg::TraversabilityMap" &&
-         type_name != "saegt::msg::ScoutHistory";
+         type_name != "saegt::msg::ScoutHistory" && !is_certificate_type(type_name);
 }
+
+bool is_certificate_type(const std::string& type_name) {
+  return type_name == "saegt::msg::SafeRegion" || type_name == "saegt::msg::SafeRegionDelta";
+}
+
+std::string certificate_topic(const std::string& topic) {
+  static const std::string delta = "_delta";
+  if (topic.size() > delta.size() &&
+      topic.compare(topic.size() - delta.size(), delta.size(), delta) == 0) {
+    return topic.substr(0, topic.size() - delta.size());
+  }
+  return topic;
+}
+
+namespace {
+
+// The gaps of each scout's certificate sequence (keyframes and deltas together), added to its
+// keyframe topic's stats.
+void add_certificate_gaps(std::map<std::string, TopicStats>& topics,
+                          const std::map<std::string, std::set<std::uint64_t>>& seqs) {
+  for (const auto& [topic, set] : seqs) {
+    std::uint64_t gaps = 0, missing = 0, previous = 0;
+    bool first = true;
+    for (std::uint64_t seq : set) {
+      if (!first && seq > previous + 1) {
+        ++gaps;
+        missing += seq - previous - 1;
+      }
+      previous = seq;
+      first = false;
+    }
+    TopicStats& t = topics[topic];  // the keyframe topic carries the pair's gaps
+    t.gaps += gaps;
+    t.missing += missing;
+  }
+}
+
+}  // namespace
 
 Recorder::Recorder(const std::string& path, const MissionInfo& info,
                    const mcap::WriterOptions& options)
@@ -96,6 +135,10 @@ std::uint64_t Recorder::add(const std::string& topic, const std::string& type_na
   std::uint64_t missing = 0;
   count(t, sample.seq, last, last == 0, log_time_ns, sample.cdr.size(), missing);
   last = std::max(last, sample.seq);
+  if (is_certificate_type(type_name)) {
+    // Keyframes and deltas share one seq: a jump is counted at finish(), over both topics.
+    certificate_seqs_[certificate_topic(topic)].insert(sample.seq);
+  }
   return missing;
 }
 
@@ -103,6 +146,7 @@ void Recorder::finish() {
   if (finished_) return;
   finished_ = true;
   if (!mission_written_) write_mission();
+  add_certificate_gaps(topics_, certificate_seqs_);
   std::map<std::string, std::string> entries;
   std::uint64_t gaps = 0, missing = 0;
   for (const auto& [topic, t] : topics_) {
@@ -122,6 +166,7 @@ FileInfo inspect(const std::string& path) {
   FileInfo info;
   mcap::Reader reader(path);
   std::map<std::pair<std::string, std::string>, std::uint64_t> last;
+  std::map<std::string, std::set<std::uint64_t>> certificate_seqs;
   info.report =
       reader.read([&](const mcap::Channel& c, const mcap::Schema* s, const mcap::Message& m) {
         TopicStats& t = info.topics[c.topic];
@@ -132,10 +177,12 @@ FileInfo inspect(const std::string& path) {
         std::uint64_t missing = 0;
         count(t, seq, prev, prev == 0, m.log_time, m.data.size(), missing);
         prev = std::max(prev, seq);
+        if (is_certificate_type(t.type)) certificate_seqs[certificate_topic(c.topic)].insert(seq);
         info.payload_bytes += m.data.size();
         if (info.start_ns == 0 || m.log_time < info.start_ns) info.start_ns = m.log_time;
         info.end_ns = std::max(info.end_ns, m.log_time);
       });
+  add_certificate_gaps(info.topics, certificate_seqs);
   for (const auto& md : reader.metadata()) info.metadata[md.name] = md.entries;
   info.file_bytes = reader.file_size();
   return info;

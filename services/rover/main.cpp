@@ -67,9 +67,9 @@ class RoverNode : transport::Node {
     for (const std::string& id : scouts) {
       intakes_.push_back(
           std::make_unique<transport::CertificateIntake>(scenario::acceptance_params(s)));
-      regions_in_.push_back(std::make_unique<transport::Reader<msg::SafeRegion>>(
-          participant, topics::safe_region(id), Role::kCertificate));
-      waitset_.attach(*regions_in_.back());
+      feeds_.push_back(std::make_unique<transport::CertificateFeed>(
+          participant, id, &intakes_.back()->acceptor().params().grid));
+      feeds_.back()->attach(waitset_);
     }
     waitset_.attach(sim_status_in_);
     if (s.rover) {
@@ -123,31 +123,34 @@ class RoverNode : transport::Node {
 
  private:
   void take_certificates() {
-    for (std::size_t i = 0; i < regions_in_.size(); ++i) take_certificates(i);
+    for (std::size_t i = 0; i < feeds_.size(); ++i) take_certificates(i);
   }
 
   void take_certificates(std::size_t from) {
-    std::vector<transport::Sample<msg::SafeRegion>> regions;
-    regions_in_[from]->take(regions);
-    for (const auto& r : regions) {
-      std::string why;
-      const double wall_s = std::chrono::duration<double>(Clock::now() - started_).count();
-      auto accepted = intakes_[from]->offer(r.data, wall_s, why);
-      if (!accepted) {
-        reject(msg::EVENT_CERTIFICATE_REJECTED, why);
-        continue;
-      }
-      last_accepted_ = Clock::now();
-      // A fleet's other scouts deliver the same certificate for a seq: the first one counts.
-      if (latest_ && accepted->claim.seq <= latest_->claim.seq) continue;
-      latest_ = std::move(accepted);
-      if (rover_ && !rover_->mission().done()) {
-        // An immutable snapshot, swapped whole; the planner reads it only between plans.
-        rover_->offer(mission::rover_certificate(
-            rover_->mission().params(), latest_->claim.polygons, latest_->claim.seq,
-            transport::to_seconds(latest_->claim.sim_time_ns)));
-      }
-    }
+    std::vector<std::string> refused;
+    feeds_[from]->take(
+        [&](const msg::SafeRegion& r) {
+          std::string why;
+          const double wall_s = std::chrono::duration<double>(Clock::now() - started_).count();
+          auto accepted = intakes_[from]->offer(r, wall_s, why);
+          if (!accepted) {
+            reject(msg::EVENT_CERTIFICATE_REJECTED, why);
+            return false;
+          }
+          last_accepted_ = Clock::now();
+          // A fleet's other scouts deliver the same certificate for a seq: the first one counts.
+          if (latest_ && accepted->claim.seq <= latest_->claim.seq) return true;
+          latest_ = std::move(accepted);
+          if (rover_ && !rover_->mission().done()) {
+            // An immutable snapshot, swapped whole; the planner reads it only between plans.
+            rover_->offer(mission::rover_certificate(
+                rover_->mission().params(), latest_->claim.polygons, latest_->claim.seq,
+                transport::to_seconds(latest_->claim.sim_time_ns)));
+          }
+          return true;
+        },
+        refused);
+    for (const std::string& why : refused) reject(msg::EVENT_CERTIFICATE_REJECTED, why);
   }
 
   // The simulator is lost when its writers this rover reads (status; state, with a rover), once
@@ -181,7 +184,7 @@ class RoverNode : transport::Node {
     // itself can lag the first data by the handshake of the secure liveliness endpoints).
     const bool recent = last_accepted_ && Clock::now() - *last_accepted_ < std::chrono::seconds(1);
     bool alive = recent;
-    for (const auto& r : regions_in_) alive = alive || r->writers().alive > 0;
+    for (const auto& f : feeds_) alive = alive || f->writers_alive();
     const Change c = scout_.observe(alive);
     if (c == Change::kBack) {
       event(msg::SEVERITY_INFO, msg::EVENT_SCOUT_BACK,
@@ -309,7 +312,7 @@ class RoverNode : transport::Node {
   Options o_;
   core::Grid grid_;
   std::vector<std::unique_ptr<transport::CertificateIntake>> intakes_;
-  std::vector<std::unique_ptr<transport::Reader<msg::SafeRegion>>> regions_in_;
+  std::vector<std::unique_ptr<transport::CertificateFeed>> feeds_;
   transport::Reader<msg::MissionStatus> sim_status_in_;
   transport::Writer<msg::MissionStatus> status_out_;
   transport::Writer<msg::RoverPlan> plan_out_;

@@ -38,7 +38,7 @@ using Inbox = transport::LockstepInbox<M>;
 class ScoutNode : transport::Node {
  public:
   ScoutNode(const scenario::Scenario& s, const std::string& agent_id, double linger_s,
-            const std::optional<security::Credentials>& security)
+            transport::DeltaParams deltas, const std::optional<security::Credentials>& security)
       : Node("saegt-scout", agent_id, scenario::mission_id(s), security),
         s_(s),
         linger_s_(linger_s),
@@ -52,6 +52,8 @@ class ScoutNode : transport::Node {
         sim_status_in_(participant, topics::status("sim"), Role::kStream),
         cmd_out_(participant, topics::cmd_vel(agent), Role::kStream),
         region_out_(participant, topics::safe_region(agent), Role::kCertificate),
+        delta_out_(participant, topics::safe_region_delta(agent), Role::kCertificate),
+        deltas_(deltas),
         map_out_(participant, topics::map(agent), Role::kStream),
         frontier_out_(participant, topics::frontier(agent), Role::kStream),
         subgoal_out_(participant, topics::subgoal(agent), Role::kStream),
@@ -230,7 +232,12 @@ class ScoutNode : transport::Node {
             : transport::encode_time_step(scout_.mission(), s_.grid, position_, first_map_);
     stamp(m.region);
     transport::seal(m.region);
-    region_out_.write(m.region);
+    // A delta against the last keyframe when it is small, else a new keyframe (region_delta.hpp).
+    if (const auto delta = deltas_.encode(m.region)) {
+      delta_out_.write(*delta);
+    } else {
+      region_out_.write(m.region);
+    }
     stamp(m.frontier);
     frontier_out_.write(m.frontier);
     stamp(m.subgoal);
@@ -264,6 +271,8 @@ class ScoutNode : transport::Node {
   transport::Writer<msg::VelocityCommand> cmd_out_;
   transport::AnswerRepeater answers_;
   transport::Writer<msg::SafeRegion> region_out_;
+  transport::Writer<msg::SafeRegionDelta> delta_out_;
+  transport::RegionDeltaEncoder deltas_;
   transport::Writer<msg::TraversabilityMap> map_out_;
   transport::Writer<msg::Frontier> frontier_out_;
   transport::Writer<msg::Subgoal> subgoal_out_;
@@ -301,6 +310,12 @@ int main(int argc, char** argv) {
   app.add_option("--linger", linger_s,
                  "seconds to keep serving the final certificate after the mission ends")
       ->check(CLI::NonNegativeNumber);
+  std::size_t delta_bytes = transport::DeltaParams{}.max_delta_bytes;
+  app.add_option("--certificate-delta-bytes", delta_bytes,
+                 "largest certificate update written as a delta against the last keyframe "
+                 "(saegt/<agent>/safe_region_delta); larger ones are new keyframes on "
+                 "saegt/<agent>/safe_region; 0: keyframes only")
+      ->check(CLI::NonNegativeNumber);
   service_cli::SecurityOption security;
   security.add_to(app);
   service_cli::LogOption log_option;
@@ -310,6 +325,9 @@ int main(int argc, char** argv) {
   return service_cli::guarded("saegt-scout", [&] {
     log_option.start("saegt-scout");
     const scenario::Scenario s = scenario::load_scenario(scenario_file, seed);
-    return ScoutNode(s, agent, linger_s, security.resolve(agent)).run();
+    transport::DeltaParams deltas;
+    deltas.enabled = delta_bytes > 0;
+    deltas.max_delta_bytes = delta_bytes;
+    return ScoutNode(s, agent, linger_s, deltas, security.resolve(agent)).run();
   });
 }

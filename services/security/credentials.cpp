@@ -331,8 +331,8 @@ std::vector<std::string> publish_topics(const Identity& id) {
       return {"saegt/*/state",      "saegt/*/measurement", "saegt/*/history",
               "saegt/mission/goal", "saegt/sim/status",    "saegt/sim/events"};
     case Role::kScout:
-      return {a + "safe_region", a + "map",    a + "frontier", a + "subgoal",
-              a + "cmd_vel",     a + "status", a + "events"};
+      return {a + "safe_region", a + "safe_region_delta", a + "map",    a + "frontier",
+              a + "subgoal",     a + "cmd_vel",           a + "status", a + "events"};
     case Role::kRover:
       return {a + "plan", a + "cmd_vel", a + "status", a + "events"};
     case Role::kGroundStation:
@@ -421,7 +421,8 @@ std::string governance_xml() {
       <rtps_protection_kind>ENCRYPT</rtps_protection_kind>
       <topic_access_rules>
 )") + rule("saegt/*/safe_region", "ENCRYPT") +
-         rule("saegt/*/map", "ENCRYPT") + rule("*", "NONE") + R"(      </topic_access_rules>
+         rule("saegt/*/safe_region_delta", "ENCRYPT") + rule("saegt/*/map", "ENCRYPT") +
+         rule("*", "NONE") + R"(      </topic_access_rules>
     </domain_rule>
   </domain_access_rules>
 </dds>

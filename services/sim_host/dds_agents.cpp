@@ -69,14 +69,14 @@ DdsScout::DdsScout(Link& l, const std::string& agent, std::size_t index)
       meas_out_(l.participant, topics::measurement(agent), Role::kStream),
       history_out_(l.participant, topics::history(agent), Role::kCertificate),
       cmd_in_(l.participant, topics::cmd_vel(agent), Role::kStream),
-      region_in_(l.participant, topics::safe_region(agent), Role::kCertificate),
+      region_in_(l.participant, agent, &l.scenario.grid),
       status_in_(l.participant, topics::status(agent), Role::kStream),
       frontier_in_(l.participant, topics::frontier(agent), Role::kStream),
       subgoal_in_(l.participant, topics::subgoal(agent), Role::kStream),
       intake_(scenario::acceptance_params(l.scenario)),
       link_(l.agent_timeout_s) {
   waitset_.attach(cmd_in_);
-  waitset_.attach(region_in_);
+  region_in_.attach(waitset_);
   waitset_.attach(status_in_);
   history_.bootstrap = l.scenario.bootstrap_measurements > 0;
 }
@@ -89,18 +89,22 @@ double DdsScout::wall_s() const {
 void DdsScout::drain() {
   l_.watchdog.kick();  // every wait for the agents drains: the lockstep loop is alive
   l_.take_commands(cmd_in_, tick_, agent_, commands_);
-  std::vector<transport::Sample<msg::SafeRegion>> regions;
-  region_in_.take(regions);
-  for (const auto& r : regions) {
-    // The simulator judges the agents against certificates it has verified itself: a refused
-    // one changes nothing.
-    std::string why;
-    if (auto accepted = intake_.offer(r.data, wall_s(), why)) {
-      certificate_ = std::move(accepted);
-    } else {
-      l_.reject(msg::EVENT_CERTIFICATE_REJECTED, why);
-    }
-  }
+  // The simulator judges the agents against certificates it has verified itself: a refused one
+  // changes nothing.
+  std::vector<std::string> refused;
+  region_in_.take(
+      [&](const msg::SafeRegion& r) {
+        std::string why;
+        auto accepted = intake_.offer(r, wall_s(), why);
+        if (!accepted) {
+          l_.reject(msg::EVENT_CERTIFICATE_REJECTED, why);
+          return false;
+        }
+        certificate_ = std::move(accepted);
+        return true;
+      },
+      refused);
+  for (const std::string& why : refused) l_.reject(msg::EVENT_CERTIFICATE_REJECTED, why);
   transport::take_latest(status_in_, l_.mission_id, status_);
   transport::take_latest(frontier_in_, l_.mission_id, frontier_);
   transport::take_latest(subgoal_in_, l_.mission_id, subgoal_);

@@ -102,7 +102,7 @@ class DdsScout : public harness::ScoutEndpoint {
   transport::Writer<msg::Measurement> meas_out_;
   transport::Writer<msg::ScoutHistory> history_out_;
   transport::Reader<msg::VelocityCommand> cmd_in_;
-  transport::Reader<msg::SafeRegion> region_in_;
+  transport::CertificateFeed region_in_;
   transport::Reader<msg::MissionStatus> status_in_;
   transport::Reader<msg::Frontier> frontier_in_;
   transport::Reader<msg::Subgoal> subgoal_in_;

@@ -14,8 +14,10 @@
 #include <string>
 
 #include "codec.hpp"
+#include "region_delta.hpp"
 #include "saegt/core/grid.hpp"
 #include "service.hpp"
+#include "topics.hpp"
 
 namespace saegt::transport {
 
@@ -41,6 +43,49 @@ class CertificateIntake {
 
  private:
   mission::CertificateAcceptor acceptor_;
+};
+
+/// One scout's certificates as they arrive on its two topics, keyframes on
+/// saegt/<agent>/safe_region and deltas on saegt/<agent>/safe_region_delta, rebuilt into whole
+/// SafeRegions (RegionAssembler) handed to the caller's acceptance (its CertificateIntake).
+/// Cost per sample: RegionAssembler::add.
+class CertificateFeed {
+ public:
+  /// Readers of `agent`'s topics; `expected_grid` (or at most `max_cells` cells) as for
+  /// RegionAssembler.
+  CertificateFeed(Participant& participant, const std::string& agent,
+                  const core::GridParams* expected_grid,
+                  long long max_cells = core::GridParams::kMaxCells)
+      : keyframes_(participant, topics::safe_region(agent), Role::kCertificate),
+        deltas_(participant, topics::safe_region_delta(agent), Role::kCertificate),
+        assembler_(expected_grid, max_cells) {}
+  void attach(WaitSet& waitset) {
+    waitset.attach(keyframes_);
+    waitset.attach(deltas_);
+  }
+  /// Takes every available sample (keyframes first) and hands each whole SafeRegion to
+  /// `accept` in the order they are rebuilt; the assembler's refusals (one line each) go to
+  /// `rejected`.
+  void take(const AcceptRegion& accept, std::vector<std::string>& rejected) {
+    keyframe_samples_.clear();
+    keyframes_.take(keyframe_samples_);
+    for (const auto& s : keyframe_samples_) assembler_.add(s.data, accept, rejected);
+    delta_samples_.clear();
+    deltas_.take(delta_samples_);
+    for (const auto& s : delta_samples_) assembler_.add(s.data, accept, rejected);
+  }
+  /// Whether a writer of either topic is alive (its liveliness asserted).
+  bool writers_alive() const {
+    return keyframes_.writers().alive > 0 || deltas_.writers().alive > 0;
+  }
+  const RegionAssembler& assembler() const { return assembler_; }
+
+ private:
+  Reader<msg::SafeRegion> keyframes_;
+  Reader<msg::SafeRegionDelta> deltas_;
+  RegionAssembler assembler_;
+  std::vector<Sample<msg::SafeRegion>> keyframe_samples_;
+  std::vector<Sample<msg::SafeRegionDelta>> delta_samples_;
 };
 
 /// Lockstep samples by seq, served in order from `next`. Bound::kWindow keeps only

@@ -123,6 +123,23 @@ json to_json(const msg::SafeRegion& m) {
           {"crc32", m.crc32()}};
 }
 
+json to_json(const msg::SafeRegionDelta& m) {
+  return {{"agent_id", m.agent_id()},
+          {"header", header(m.header())},
+          {"base_seq", m.base_seq()},
+          {"base_crc32", m.base_crc32()},
+          {"epoch", m.epoch()},
+          {"iteration", m.iteration()},
+          {"measurement_count", m.measurement_count()},
+          {"changed_runs", m.changed_runs()},
+          {"flags", m.flags()},
+          {"radii", m.radii()},
+          {"labels", m.labels()},
+          {"polygon_count", m.polygon_count()},
+          {"region_crc32", m.region_crc32()},
+          {"crc32", m.crc32()}};
+}
+
 json to_json(const msg::TraversabilityMap& m) {
   return {{"agent_id", m.agent_id()},
           {"tile_id", m.tile_id()},
@@ -263,6 +280,7 @@ const std::map<std::string, Factory>& factories() {
     add("saegt::msg::Measurement", msg::Measurement{});
     add("saegt::msg::VelocityCommand", msg::VelocityCommand{});
     add("saegt::msg::SafeRegion", msg::SafeRegion{});
+    add("saegt::msg::SafeRegionDelta", msg::SafeRegionDelta{});
     add("saegt::msg::TraversabilityMap", msg::TraversabilityMap{});
     add("saegt::msg::Frontier", msg::Frontier{});
     add("saegt::msg::Subgoal", msg::Subgoal{});
@@ -285,8 +303,8 @@ std::vector<std::string> known_type_names() {
 }
 
 Role role_for_type(const std::string& type_name) {
-  if (type_name == "saegt::msg::SafeRegion" || type_name == "saegt::msg::MissionGoal" ||
-      type_name == "saegt::msg::ScoutHistory") {
+  if (type_name == "saegt::msg::SafeRegion" || type_name == "saegt::msg::SafeRegionDelta" ||
+      type_name == "saegt::msg::MissionGoal" || type_name == "saegt::msg::ScoutHistory") {
     return Role::kCertificate;
   }
   if (type_name == "saegt::msg::MissionEvent") return Role::kEvent;

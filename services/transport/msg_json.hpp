@@ -16,6 +16,7 @@ nlohmann::json to_json(const msg::AgentState& m);
 nlohmann::json to_json(const msg::Measurement& m);
 nlohmann::json to_json(const msg::VelocityCommand& m);
 nlohmann::json to_json(const msg::SafeRegion& m);
+nlohmann::json to_json(const msg::SafeRegionDelta& m);
 nlohmann::json to_json(const msg::TraversabilityMap& m);
 nlohmann::json to_json(const msg::Frontier& m);
 nlohmann::json to_json(const msg::Subgoal& m);
@@ -43,7 +44,8 @@ class JsonReader {
 
 /// DDS type names of the project ("saegt::msg::SafeRegion", ...).
 std::vector<std::string> known_type_names();
-/// The QoS role a reader of `type_name` uses (certificates for SafeRegion and MissionGoal,
+/// The QoS role a reader of `type_name` uses (certificates for SafeRegion, SafeRegionDelta,
+/// MissionGoal and ScoutHistory,
 /// events for MissionEvent, streams otherwise).
 Role role_for_type(const std::string& type_name);
 /// A JSON reader for `topic` of type `type_name`; nullptr when the type is not one of ours.

@@ -33,6 +33,10 @@ inline std::string events(const std::string& agent) {
 inline std::string safe_region(const std::string& agent) {
   return "saegt/" + agent + "/safe_region";
 }
+/// Certificates as deltas against the last keyframe on safe_region (region_delta.hpp).
+inline std::string safe_region_delta(const std::string& agent) {
+  return "saegt/" + agent + "/safe_region_delta";
+}
 inline std::string map(const std::string& agent) {
   return "saegt/" + agent + "/map";
 }

@@ -84,14 +84,13 @@ std::uint64_t wall_ns() {
 
 template <typename T>
 struct PubSubOf;
-#define SAEGT_MSG_TYPES(X) \
-  X(AgentState)            \
-  X(Measurement)           \
-  X(VelocityCommand)       \
-  X(SafeRegion)            \
-  X(TraversabilityMap)     \
-  X(Frontier)              \
-  X(Subgoal) X(MissionGoal) X(RoverPlan) X(MissionStatus) X(MissionEvent) X(ScoutHistory)
+#define SAEGT_MSG_TYPES(X)                                                                   \
+  X(AgentState)                                                                              \
+  X(Measurement)                                                                             \
+  X(VelocityCommand)                                                                         \
+  X(SafeRegion)                                                                              \
+  X(SafeRegionDelta) X(TraversabilityMap) X(Frontier) X(Subgoal) X(MissionGoal) X(RoverPlan) \
+      X(MissionStatus) X(MissionEvent) X(ScoutHistory)
 #define SAEGT_PUBSUB(Name)              \
   template <>                           \
   struct PubSubOf<msg::Name> {          \

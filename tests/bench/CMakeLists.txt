@@ -32,3 +32,5 @@ target_include_directories(bench_faults PRIVATE ${PROJECT_SOURCE_DIR}/tests/supp
 target_compile_definitions(bench_faults PRIVATE SAEGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SAEGT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(bench_faults saegt saegt-sim saegt-scout saegt-rover)
+saegt_benchmark(bench_certificate bench_certificate.cpp)
+target_link_libraries(bench_certificate PRIVATE saegt_transport)

@@ -21,34 +21,58 @@ TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
   const auto final_seq = metrics["time_steps"].get<std::uint64_t>();
   ASSERT_TRUE(scout.running()) << scout.log();
 
+  // The final certificate is the last keyframe or a delta against it: a late joiner reads both
+  // topics (transport::CertificateFeed) and verifies what it rebuilds.
   const auto t0 = Clock::now();
   transport::Participant p(transport::ParticipantOptions::named("late-joiner"));
-  transport::Reader<msg::SafeRegion> reader(p, topics::safe_region("scout"), Role::kCertificate);
-  const auto s = wait_sample(
-      reader, [](const msg::SafeRegion&) { return true; }, milliseconds(30000));
-  ASSERT_TRUE(s.has_value()) << "no certificate for a late joiner within 30 s";
-  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  std::cout << "late joiner: certificate after " << ms << " ms (participant creation included)\n";
-  EXPECT_EQ(s->data.epoch(), final_seq);  // the certificate of the last time step
   const scenario::Scenario sc = scenario::load_scenario(kScenario);
-  std::string why;
-  const auto decoded = transport::decode_safe_region(s->data, &sc.grid, why);
-  ASSERT_TRUE(decoded.has_value()) << why;
-  EXPECT_DOUBLE_EQ(static_cast<double>(std::count(decoded->safe.begin(), decoded->safe.end(), 1)) *
-                       sc.grid.resolution * sc.grid.resolution,
-                   metrics["certified_area_m2"].get<double>());
+  transport::CertificateFeed feed(p, "scout", &sc.grid);
+  transport::CertificateIntake intake(scenario::acceptance_params(sc));
+  std::shared_ptr<const mission::AcceptedCertificate> latest;
+  std::optional<msg::SafeRegion> latest_region;
+  std::vector<std::string> refused;
+  int accepted = 0;
+  const transport::AcceptRegion accept = [&](const msg::SafeRegion& m) {
+    std::string why;
+    auto a = intake.offer(m, 0.0, why);
+    EXPECT_TRUE(a) << why;
+    if (!a) return false;
+    ++accepted;
+    latest = std::move(a);
+    latest_region = m;
+    return true;
+  };
+  eventually(
+      [&] {
+        feed.take(accept, refused);
+        return latest && latest->claim.epoch == final_seq;
+      },
+      milliseconds(30000));
+  ASSERT_TRUE(latest) << "no certificate for a late joiner within 30 s";
+  EXPECT_TRUE(refused.empty());
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  std::cout << "late joiner: certificate after " << ms << " ms (participant creation included), "
+            << accepted << " certificate(s) (keyframe and last delta) accepted\n";
+  EXPECT_EQ(latest->claim.epoch, final_seq);  // the certificate of the last time step
+  EXPECT_LE(accepted, 2);
+  EXPECT_DOUBLE_EQ(
+      static_cast<double>(latest->safe_count) * sc.grid.resolution * sc.grid.resolution,
+      metrics["certified_area_m2"].get<double>());
+  const bool final_is_delta = feed.assembler().base_seq() != latest->claim.seq;
 
-  // The same through the ground-station tool, as a user would.
+  // The same through the ground-station tool, as a user would: the final update is on the
+  // delta topic unless it was a keyframe.
   Process echo(bin("saegt-gs"),
-               {"echo", "--insecure", topics::safe_region("scout"), "--count", "1", "--json",
-                "--timeout", "5"},
+               {"echo", "--insecure",
+                final_is_delta ? topics::safe_region_delta("scout") : topics::safe_region("scout"),
+                "--count", "1", "--json", "--timeout", "5"},
                dir + "/echo.log");
   const auto echo_code = echo.wait(milliseconds(10000));
   ASSERT_TRUE(echo_code.has_value());
   ASSERT_EQ(*echo_code, 0) << echo.log();
   const auto line = nlohmann::json::parse(echo.log().substr(0, echo.log().find('\n')));
   EXPECT_EQ(line["agent_id"], "scout");
-  EXPECT_EQ(line["header"]["seq"].get<std::uint64_t>(), s->data.header().seq());
+  EXPECT_EQ(line["header"]["seq"].get<std::uint64_t>(), latest->claim.seq);
   EXPECT_EQ(line["epoch"].get<std::uint64_t>(), final_seq);
 
   // And `saegt-gs render` draws it.
@@ -173,9 +197,10 @@ TEST(Dds, RoverRejectsMalformedCertificatesAndKeepsRunning) {
   rover.stop();
 }
 
-// An adversary on the mission's domain (no project code needed for it: it only rewrites the
-// genuine samples it reads) answers every genuine certificate with a CRC-valid forgery numbered
-// one above it: a whole-grid polygon over 1 mm discs, or the genuine polygon grown by one cell.
+// An adversary on the mission's domain (it only rewrites the genuine samples it reads) answers
+// every genuine certificate with a CRC-valid forged keyframe numbered one above it (a whole-grid
+// polygon over 1 mm discs, or the genuine polygon grown by one cell) and every genuine delta with
+// a forged one (a radius grown, its CRC recomputed: it does not rebuild to the scout's CRC).
 // Both receivers (rover and simulator) refuse every forgery, and the mission is the clean one,
 // trace.csv byte for byte.
 TEST(Dds, ForgedCertificatesChangeNothing) {
@@ -191,43 +216,64 @@ TEST(Dds, ForgedCertificatesChangeNothing) {
   };
   ASSERT_EQ(run("clean"), 0);
 
+  // The adversary reads the genuine certificates (keyframes and deltas, rebuilt) and answers
+  // each with a CRC-valid forged keyframe numbered one above it, and each genuine delta with a
+  // forged delta (a radius changed, its own CRC recomputed).
   transport::Participant p(transport::ParticipantOptions::named("adversary"));
-  transport::Reader<msg::SafeRegion> genuine(p, topics::safe_region("scout"), Role::kCertificate);
+  transport::CertificateFeed genuine(p, "scout", &sc.grid);
+  transport::Reader<msg::SafeRegionDelta> genuine_deltas(p, topics::safe_region_delta("scout"),
+                                                         Role::kCertificate);
   transport::Writer<msg::SafeRegion> forged(p, topics::safe_region("scout"), Role::kCertificate);
+  transport::Writer<msg::SafeRegionDelta> forged_deltas(p, topics::safe_region_delta("scout"),
+                                                        Role::kCertificate);
   transport::Reader<msg::MissionEvent> rover_events(p, topics::events("rover"), Role::kEvent);
   std::atomic<bool> stop{false};
-  std::atomic<int> written{0};
-  std::set<std::uint32_t> mine;  // CRCs of our own forgeries (our reader sees them too)
+  std::atomic<int> written{0}, written_deltas{0};
+  std::set<std::uint32_t> mine;  // CRCs of our own forgeries (our readers see them too)
   std::thread adversary([&] {
     const core::Grid grid(sc.grid);
     transport::WaitSet ws;
-    ws.attach(genuine);
-    std::vector<transport::Sample<msg::SafeRegion>> got;
+    genuine.attach(ws);
+    ws.attach(genuine_deltas);
+    std::vector<std::string> ignored;
+    const transport::AcceptRegion forge = [&](const msg::SafeRegion& g) {
+      if (mine.count(g.crc32()) > 0 || g.polygons().empty()) return false;
+      msg::SafeRegion f = g;
+      f.header().seq(g.header().seq() + 1);
+      f.header().sim_time_ns(g.header().sim_time_ns() + 1);
+      if (written % 2 == 0) {
+        const auto mm = static_cast<std::uint16_t>(std::floor(1e-3 / f.radius_quantum_m()));
+        for (auto& r : f.radii()) r = mm;
+        f.polygons().clear();
+        f.polygons().push_back(whole_grid_polygon(grid));
+      } else {
+        double xmax = -1e300;
+        for (const auto& q : f.polygons()[0].outer().points()) xmax = std::max(xmax, q.x());
+        for (auto& q : f.polygons()[0].outer().points()) {
+          if (q.x() == xmax) q.x(xmax + grid.resolution());
+        }
+      }
+      transport::seal(f);
+      mine.insert(f.crc32());
+      forged.write(f);
+      ++written;
+      return true;
+    };
+    std::vector<transport::Sample<msg::SafeRegionDelta>> deltas;
     while (!stop) {
       ws.wait(milliseconds(5));
-      got.clear();
-      genuine.take(got);
-      for (const auto& g : got) {
-        if (mine.count(g.data.crc32()) > 0 || g.data.polygons().empty()) continue;
-        msg::SafeRegion f = g.data;
+      genuine.take(forge, ignored);
+      deltas.clear();
+      genuine_deltas.take(deltas);
+      for (const auto& g : deltas) {
+        if (mine.count(g.data.crc32()) > 0 || g.data.radii().empty()) continue;
+        msg::SafeRegionDelta f = g.data;
         f.header().seq(g.data.header().seq() + 1);
-        f.header().sim_time_ns(g.data.header().sim_time_ns() + 1);
-        if (written % 2 == 0) {
-          const auto mm = static_cast<std::uint16_t>(std::floor(1e-3 / f.radius_quantum_m()));
-          for (auto& r : f.radii()) r = mm;
-          f.polygons().clear();
-          f.polygons().push_back(whole_grid_polygon(grid));
-        } else {
-          double xmax = -1e300;
-          for (const auto& q : f.polygons()[0].outer().points()) xmax = std::max(xmax, q.x());
-          for (auto& q : f.polygons()[0].outer().points()) {
-            if (q.x() == xmax) q.x(xmax + grid.resolution());
-          }
-        }
+        f.radii()[0] = static_cast<std::uint16_t>(f.radii()[0] + 1000);
         transport::seal(f);
         mine.insert(f.crc32());
-        forged.write(f);
-        ++written;
+        forged_deltas.write(f);
+        ++written_deltas;
       }
     }
   });
@@ -235,7 +281,8 @@ TEST(Dds, ForgedCertificatesChangeNothing) {
   stop = true;
   adversary.join();
   ASSERT_EQ(attacked, 0);
-  ASSERT_GT(written.load(), 20) << "the adversary did not get to forge";
+  ASSERT_GT(written.load(), 5) << "the adversary did not get to forge keyframes";
+  ASSERT_GT(written_deltas.load(), 10) << "the adversary did not get to forge deltas";
 
   const auto a = read_json(dir + "/clean/metrics.json");
   const auto b = read_json(dir + "/attacked/metrics.json");
@@ -264,8 +311,9 @@ TEST(Dds, ForgedCertificatesChangeNothing) {
     }
   }
   EXPECT_GT(refused, 0);
-  std::cout << "adversary: " << written << " forgeries, simulator refused "
-            << b["rejected_messages"] << ", rover events seen " << refused << "\n";
+  std::cout << "adversary: " << written << " forged keyframes and " << written_deltas
+            << " forged deltas, simulator refused " << b["rejected_messages"]
+            << ", rover events seen " << refused << "\n";
 }
 
 // No participant can grow a receiver's buffers or make it read out of bounds: lockstep samples

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "codec.hpp"
+#include "intake.hpp"
 #include "msg_json.hpp"
 #include "record.hpp"
 #include "saegt/control/path_tracker.hpp"

@@ -83,9 +83,15 @@ void expect_lossless_recording(const std::string& file, const nlohmann::json& me
   }
   // The recorder saw the mission from its first tick (the sim waited for it: --observers).
   EXPECT_EQ(j["indexed"]["topics"]["saegt/scout/state"]["seq_min"], 0);
-  // The last certificate of the mission is in the recording (epoch t has seq t - 1).
-  EXPECT_EQ(j["indexed"]["topics"]["saegt/scout/safe_region"]["seq_max"].get<std::uint64_t>() + 1,
-            metrics["time_steps"].get<std::uint64_t>());
+  // The last certificate of the mission is in the recording (epoch t has seq t - 1), as a
+  // keyframe or a delta.
+  const auto& topics = j["indexed"]["topics"];
+  std::uint64_t last_seq = topics["saegt/scout/safe_region"]["seq_max"].get<std::uint64_t>();
+  if (topics.contains("saegt/scout/safe_region_delta")) {
+    last_seq =
+        std::max(last_seq, topics["saegt/scout/safe_region_delta"]["seq_max"].get<std::uint64_t>());
+  }
+  EXPECT_EQ(last_seq + 1, metrics["time_steps"].get<std::uint64_t>());
   const auto& md = j["stream"]["metadata"]["saegt.mission"];
   EXPECT_EQ(md["mission_id"], "default/seed=7");
   EXPECT_EQ(md["seed"], "7");
@@ -131,9 +137,10 @@ TEST(Dds, FoxgloveClientWatchesASecureMissionThatIsRecorded) {
       bin("saegt-gs"),
       {"echo", "saegt/scout/safe_region", "--count", "1", "--timeout", "30", "--security", sec});
   ASSERT_EQ(echo.status, 0) << echo.err;
-  const CommandResult c = node("foxglove_client.js",
-                               {"ws://127.0.0.1:" + std::to_string(port), "saegt/scout/safe_region",
-                                "--samples", "20", "--timeout", "30", "--slow-companion"});
+  // Every time step's certificate after the first keyframe is a delta: the client counts those.
+  const CommandResult c = node("foxglove_client.js", {"ws://127.0.0.1:" + std::to_string(port),
+                                                      "saegt/scout/safe_region_delta", "--samples",
+                                                      "20", "--timeout", "30", "--slow-companion"});
   ASSERT_EQ(c.status, 0) << c.out << c.err;
   const auto j = last_json_line(c.out);
   EXPECT_EQ(j["subprotocol"], "foxglove.websocket.v1");
@@ -152,6 +159,11 @@ TEST(Dds, FoxgloveClientWatchesASecureMissionThatIsRecorded) {
   for (const auto& ch : j["channels"]) {
     if (ch["topic"] == "saegt/scout/safe_region") {
       EXPECT_EQ(ch["schemaName"], "saegt::msg::SafeRegion");
+      EXPECT_EQ(ch["encoding"], "cdr");
+      EXPECT_EQ(ch["schemaEncoding"], "omgidl");
+    }
+    if (ch["topic"] == "saegt/scout/safe_region_delta") {
+      EXPECT_EQ(ch["schemaName"], "saegt::msg::SafeRegionDelta");
       EXPECT_EQ(ch["encoding"], "cdr");
       EXPECT_EQ(ch["schemaEncoding"], "omgidl");
     }
@@ -310,8 +322,13 @@ TEST(Dds, RecorderKeepsUpWithPaperNavigationB) {
   const auto metrics = read_json(dir + "/run/metrics.json");
   EXPECT_EQ(info.topics.at("saegt/scout/state").first_seq, 0u);
   EXPECT_EQ(info.topics.at("saegt/scout/state").count, metrics["ticks"].get<std::uint64_t>() + 1);
-  EXPECT_EQ(info.topics.at("saegt/scout/safe_region").last_seq + 1,
-            metrics["time_steps"].get<std::uint64_t>());
+  // The last certificate, a keyframe or a delta (the two topics share one seq, whose gaps the
+  // loop above checked on the keyframe topic).
+  std::uint64_t last_seq = info.topics.at("saegt/scout/safe_region").last_seq;
+  if (info.topics.count("saegt/scout/safe_region_delta")) {
+    last_seq = std::max(last_seq, info.topics.at("saegt/scout/safe_region_delta").last_seq);
+  }
+  EXPECT_EQ(last_seq + 1, metrics["time_steps"].get<std::uint64_t>());
   EXPECT_LT(info.file_bytes, info.payload_bytes / 2);
   std::cout << "paper_navigation_b: " << messages << " messages, " << info.file_bytes
             << " bytes for " << info.payload_bytes << " bytes of CDR\n";

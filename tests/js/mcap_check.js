@@ -37,23 +37,37 @@ function tally(topics, channel, schema, decoders, message) {
   t.header_seq.push(seq);
   t.seq_min = t.seq_min === null ? seq : Math.min(t.seq_min, seq);
   t.seq_max = t.seq_max === null ? seq : Math.max(t.seq_max, seq);
-  if (t.sample === undefined && channel.topic.endsWith("/safe_region")) {
+  if (t.sample === undefined && channel.topic.endsWith("/safe_region")) {  // a keyframe
     t.sample = { mission_id: value.header.mission_id, iteration: value.iteration,
                  nx: value.grid.nx, ny: value.grid.ny };
   }
 }
 
 function finish(topics) {
-  for (const t of Object.values(topics)) {
+  // A scout's keyframes (safe_region) and deltas (safe_region_delta) share one seq: lossless
+  // means that together they fill the seq range.
+  const certificate = (topic) => topic.replace(/_delta$/, "");
+  const shared = {};
+  for (const [topic, t] of Object.entries(topics)) {
+    if (t.type !== "saegt::msg::SafeRegion" && t.type !== "saegt::msg::SafeRegionDelta") continue;
+    (shared[certificate(topic)] ||= []).push(...t.header_seq);
+  }
+  for (const [topic, t] of Object.entries(topics)) {
     // Lossless: each writer's seq goes up by one, so the distinct seqs fill the seq range
     // (per-agent topics have one writer). A sample written again with its seq (an agent repeats
     // its latest lockstep answer while no tick comes: transport::AnswerRepeater) is a duplicate,
     // counted apart.
     const distinct = new Set(t.header_seq).size;
-    t.lossless = t.seq_max - t.seq_min + 1 === distinct;
     t.duplicates = t.count - distinct;
-    delete t.header_seq;
+    const seqs = shared[certificate(topic)];
+    if (seqs && (t.type === "saegt::msg::SafeRegion" || t.type === "saegt::msg::SafeRegionDelta")) {
+      const all = new Set(seqs);
+      t.lossless = Math.max(...all) - Math.min(...all) + 1 === all.size;
+    } else {
+      t.lossless = t.seq_max - t.seq_min + 1 === distinct;
+    }
   }
+  for (const t of Object.values(topics)) delete t.header_seq;
   return topics;
 }
 

@@ -187,31 +187,45 @@ static void decompose_obstacles(CertifiedRegion& region) {
   for (const Ring& o : region.interior) region.obstacle_pieces.push_back(convex_partition(o));
 }
 
-RegionResult build_certified_region(const core::Grid& grid, const safety::Certificate& certificate,
-                                    core::Vec2 robot, const RegionParams& params) {
-  params.validate_params();
-  RegionResult result;
+std::optional<ExactComponent> exact_component(const core::Grid& grid,
+                                              const safety::Certificate& certificate,
+                                              core::Vec2 robot) {
   CellMask mask = strictly_certified_cells(grid, certificate);
   const auto robot_cell = grid.cell_of(robot);
-  if (!robot_cell || !mask[*robot_cell]) {
-    result.status = RegionStatus::kRobotNotCertified;
-    return result;
-  }
+  if (!robot_cell || !mask[*robot_cell]) return std::nullopt;
   std::vector<int> labels = label_components(grid, mask);
+  ExactComponent e;
   CellMask comp = component_mask(labels, labels[*robot_cell]);
-  CertifiedRegion region;
-  region.pinch_cells_removed = remove_diagonal_pinches(grid, comp);
+  e.pinch_cells_removed = remove_diagonal_pinches(grid, comp);
   if (!comp[*robot_cell]) {  // the robot's own cell was a pinch: keep its side of it
     comp[*robot_cell] = 1;
   }
   labels = label_components(grid, comp);
-  comp = component_mask(labels, labels[*robot_cell]);
-  region.certified_cells = static_cast<std::size_t>(std::count(comp.begin(), comp.end(), 1));
-  region.component = comp;
-  std::vector<PolygonWithHoles> outline = trace_outline(grid, comp);
+  e.component = component_mask(labels, labels[*robot_cell]);
+  e.certified_cells =
+      static_cast<std::size_t>(std::count(e.component.begin(), e.component.end(), 1));
+  std::vector<PolygonWithHoles> outline = trace_outline(grid, e.component);
   SAEGT_DEMAND(outline.size() == 1);
-  region.exact = std::move(outline.front());
+  e.polygon = std::move(outline.front());
+  return e;
+}
+
+RegionResult build_certified_region(const core::Grid& grid, const safety::Certificate& certificate,
+                                    core::Vec2 robot, const RegionParams& params) {
+  params.validate_params();
+  RegionResult result;
+  std::optional<ExactComponent> e = exact_component(grid, certificate, robot);
+  if (!e) {
+    result.status = RegionStatus::kRobotNotCertified;
+    return result;
+  }
+  CertifiedRegion region;
+  region.pinch_cells_removed = e->pinch_cells_removed;
+  region.certified_cells = e->certified_cells;
+  region.exact = std::move(e->polygon);
+  region.component = std::move(e->component);
   region.polygon = region.exact;
+  const CellMask& comp = region.component;
 
   if (params.mode == RegionParams::Mode::kConcaveHull && region.certified_cells >= 3) {
     std::vector<core::Vec2> centres;

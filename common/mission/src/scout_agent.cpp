@@ -13,10 +13,9 @@ std::vector<geometry::PolygonWithHoles> published_polygons(const ScoutMission& s
                                                            core::Vec2 position) {
   // Built from the certificate as receivers decode it (radii rounded down to the wire's quantum),
   // so that every receiver's exact check of the polygons against the discs passes.
-  if (auto r = geometry::build_certified_region(grid, safety::quantise_down(scout.certificate()),
-                                                position, scout.params().region);
-      r.region) {
-    return {r.region->exact};
+  if (auto e =
+          geometry::exact_component(grid, safety::quantise_down(scout.certificate()), position)) {
+    return {std::move(e->polygon)};
   }
   return {};
 }
@@ -36,10 +35,9 @@ std::vector<geometry::PolygonWithHoles> published_polygons(const ScoutMission& s
                     [&](const geometry::CellMask& c) { return c[*cell] != 0; })) {
       continue;
     }
-    if (auto r = geometry::build_certified_region(grid, quantised, p, scout.params().region);
-        r.region) {
-      seen.push_back(r.region->component);
-      out.push_back(r.region->exact);
+    if (auto e = geometry::exact_component(grid, quantised, p)) {
+      seen.push_back(std::move(e->component));
+      out.push_back(std::move(e->polygon));
     }
   }
   return out;

@@ -46,8 +46,9 @@ TEST(MsgJson, StatusAndEventFields) {
 
 TEST(MsgJson, EveryTypeIsKnownWithARole) {
   const auto names = known_type_names();
-  EXPECT_EQ(names.size(), 12u);
+  EXPECT_EQ(names.size(), 13u);
   EXPECT_EQ(role_for_type("saegt::msg::SafeRegion"), Role::kCertificate);
+  EXPECT_EQ(role_for_type("saegt::msg::SafeRegionDelta"), Role::kCertificate);
   EXPECT_EQ(role_for_type("saegt::msg::MissionGoal"), Role::kCertificate);
   EXPECT_EQ(role_for_type("saegt::msg::MissionEvent"), Role::kEvent);
   EXPECT_EQ(role_for_type("saegt::msg::AgentState"), Role::kStream);

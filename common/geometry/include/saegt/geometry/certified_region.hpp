@@ -86,6 +86,21 @@ std::optional<CertifiedRegion> smoothed_region(const CertifiedRegion& region, do
 RegionResult build_certified_region(const core::Grid& grid, const safety::Certificate& certificate,
                                     core::Vec2 robot, const RegionParams& params = {});
 
+/// The exact part of build_certified_region alone: the strictly certified component holding
+/// `robot` (pinches removed, the robot's side kept) and its exact outline, the same `exact`,
+/// `component`, `certified_cells` and `pinch_cells_removed`, without the simplification and the
+/// obstacle decomposition. nullopt when the robot's cell is not strictly certified.
+/// Cost O(|D| + sum of disc areas + boundary), no CGAL.
+struct ExactComponent {
+  PolygonWithHoles polygon;  ///< the exact outline of `component`
+  CellMask component;
+  std::size_t certified_cells = 0;
+  std::size_t pinch_cells_removed = 0;
+};
+std::optional<ExactComponent> exact_component(const core::Grid& grid,
+                                              const safety::Certificate& certificate,
+                                              core::Vec2 robot);
+
 /// Exact checks (CGAL, exact constructions): whether `inner` minus `outer` has zero area.
 bool is_subset(const PolygonWithHoles& inner, const PolygonWithHoles& outer);
 /// Convex partition of a simple counter-clockwise polygon (collinear vertices removed first).
