@@ -380,7 +380,12 @@ bool RegionAssembler::grid_acceptable(const msg::GridGeometry& gm, std::string& 
 void RegionAssembler::add(const msg::SafeRegion& keyframe, const AcceptRegion& accept,
                           std::vector<std::string>& rejected) {
   const bool accepted = accept(keyframe);
-  if (!accepted || (base_ && keyframe.header().seq() <= base_->header().seq())) return;
+  if (accepted) {
+    last_accepted_ = {keyframe.header().seq(), keyframe.crc32()};
+  } else if (last_accepted_ != std::pair(keyframe.header().seq(), keyframe.crc32())) {
+    return;  // refused, and not the certificate in force sent again (a restarted scout does)
+  }
+  if (base_ && keyframe.header().seq() <= base_->header().seq()) return;
   std::string why;
   if (!grid_acceptable(keyframe.grid(), why)) {
     rejected.push_back("keyframe " + std::to_string(keyframe.header().seq()) + ": " + why);
@@ -435,7 +440,7 @@ void RegionAssembler::rebuild(const msg::SafeRegionDelta& delta, const AcceptReg
                               std::vector<std::string>& rejected) {
   std::string why;
   if (auto region = apply_delta(*base_, base_cells_, delta, why)) {
-    accept(*region);
+    if (accept(*region)) last_accepted_ = {region->header().seq(), region->crc32()};
   } else {
     rejected.push_back("delta " + std::to_string(delta.header().seq()) + ": " + why);
   }

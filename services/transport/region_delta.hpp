@@ -35,6 +35,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "saegt/core/grid.hpp"
@@ -136,8 +137,10 @@ using AcceptRegion = std::function<bool(const msg::SafeRegion&)>;
 /// into whole SafeRegions and hands each to the receiver's `accept`, exactly as if the scout had
 /// written them whole.
 ///
-/// A keyframe becomes the base only when `accept` accepted it (and it is newer than the base),
-/// so a forged keyframe, which verification refuses, cannot displace the genuine base and starve
+/// A keyframe becomes the base only when `accept` accepted it, or when it is bit for bit (seq and
+/// CRC) the last certificate `accept` accepted (a restarted scout sends its current certificate
+/// again as a keyframe, which acceptance refuses as not newer), and it is newer than the base.
+/// So a forged keyframe, which verification refuses, cannot displace the genuine base and starve
 /// the genuine deltas. A delta against the base is rebuilt (apply_delta) and handed on; a delta
 /// against an older keyframe is outdated and dropped (stale()); a delta against a newer keyframe
 /// than the base waits (at most kMaxWaiting, the lowest seqs kept) until that keyframe is
@@ -176,6 +179,7 @@ class RegionAssembler {
   RegionCells base_cells_;
   std::map<std::uint64_t, msg::SafeRegionDelta> waiting_;  ///< by header.seq
   std::uint64_t stale_ = 0;
+  std::optional<std::pair<std::uint64_t, std::uint32_t>> last_accepted_;  ///< (seq, crc32)
 };
 
 }  // namespace saegt::transport

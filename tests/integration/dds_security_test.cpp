@@ -47,12 +47,29 @@ struct LingeringMission {
   std::uint64_t final_epoch = 0;
 };
 
-// The certificate a participant reads within `ms`, if any.
-std::optional<transport::Sample<msg::SafeRegion>> read_certificate(transport::Participant& p,
-                                                                   milliseconds ms) {
-  transport::Reader<msg::SafeRegion> r(p, topics::safe_region("scout"), Role::kCertificate);
-  return wait_sample(
-      r, [](const msg::SafeRegion&) { return true; }, ms);
+// The newest certificate a participant reads within `ms` (its keyframe and deltas rebuilt: the
+// final one of a lingering mission is its last keyframe or a delta against it), if any. It waits
+// `settle` more after the first for a delta that follows its keyframe.
+std::optional<msg::SafeRegion> read_certificate(transport::Participant& p, milliseconds ms,
+                                                milliseconds settle = milliseconds(500)) {
+  transport::CertificateFeed feed(p, "scout", nullptr);
+  std::optional<msg::SafeRegion> newest;
+  std::vector<std::string> refused;
+  const transport::AcceptRegion keep = [&](const msg::SafeRegion& m) {
+    if (!newest || m.header().seq() > newest->header().seq()) newest = m;
+    return true;
+  };
+  if (!eventually(
+          [&] {
+            feed.take(keep, refused);
+            return newest.has_value();
+          },
+          ms)) {
+    return std::nullopt;
+  }
+  std::this_thread::sleep_for(settle);
+  feed.take(keep, refused);
+  return newest;
 }
 
 // A consistent forgery: the whole grid certified, CRC correct, seq past the genuine ones.
@@ -84,7 +101,7 @@ TEST(Dds, SecureMissionShutsOutUnauthenticatedParticipants) {
     transport::Participant gs(secure_options("late-gs", creds(sec, "gs")));
     const auto got = read_certificate(gs, milliseconds(5000));
     ASSERT_TRUE(got.has_value()) << "the ground station got no certificate";
-    EXPECT_EQ(got->data.epoch(), mission.final_epoch);
+    EXPECT_EQ(got->epoch(), mission.final_epoch);
   }
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   std::cout << "secure late joiner: certificate after " << ms << " ms (handshake included)\n";
@@ -102,8 +119,8 @@ TEST(Dds, SecureMissionShutsOutUnauthenticatedParticipants) {
   transport::Participant gs(secure_options("gs-after", creds(sec, "gs")));
   const auto after = read_certificate(gs, milliseconds(5000));
   ASSERT_TRUE(after.has_value());
-  EXPECT_EQ(after->data.epoch(), mission.final_epoch);
-  EXPECT_NE(after->data.header().seq(), 1000u);
+  EXPECT_EQ(after->epoch(), mission.final_epoch);
+  EXPECT_NE(after->header().seq(), 1000u);
 
   // Control: the same outsider reads an insecure scout (its status) on the same domain, and the
   // secure scout's status never.
@@ -398,13 +415,25 @@ TEST(Dds, GroundStationIdentityReadsButCannotWrite) {
   const std::string dir = work_dir("sec_gs");
   const std::string sec = make_credentials(dir);
   LingeringMission mission(dir, sec);
-  Process echo(bin("saegt-gs"),
-               {"echo", topics::safe_region("scout"), "--count", "1", "--json", "--timeout", "5",
-                "--security", sec},
-               dir + "/echo.log");
-  ASSERT_EQ(echo.wait(milliseconds(10000)).value_or(-1), 0) << echo.log();
-  const auto line = nlohmann::json::parse(echo.log().substr(0, echo.log().find('\n')));
-  EXPECT_EQ(line["epoch"].get<std::uint64_t>(), mission.final_epoch);
+  // The final certificate is the last keyframe or a delta against it: echo both topics.
+  std::uint64_t newest_seq = 0, newest_epoch = 0;
+  for (const std::string& topic :
+       {topics::safe_region("scout"), topics::safe_region_delta("scout")}) {
+    Process echo(bin("saegt-gs"),
+                 {"echo", topic, "--count", "1", "--json", "--timeout", "5", "--security", sec},
+                 dir + "/echo.log");
+    const int code = echo.wait(milliseconds(10000)).value_or(-1);
+    if (topic == topics::safe_region("scout")) {
+      ASSERT_EQ(code, 0) << echo.log();
+    }
+    if (code != 0) continue;  // no delta since the last keyframe
+    const auto line = nlohmann::json::parse(echo.log().substr(0, echo.log().find('\n')));
+    if (line["header"]["seq"].get<std::uint64_t>() > newest_seq) {
+      newest_seq = line["header"]["seq"].get<std::uint64_t>();
+      newest_epoch = line["epoch"].get<std::uint64_t>();
+    }
+  }
+  EXPECT_EQ(newest_epoch, mission.final_epoch);
   Process rec(bin("saegt-gs"),
               {"record", "--out", dir + "/rec.jsonl", "--duration", "2", "--security", sec},
               dir + "/rec.log");

@@ -408,6 +408,51 @@ TEST(RegionDelta, AForgedKeyframeDoesNotDisplaceTheGenuineBase) {
   }
 }
 
+// A restarted scout sends its current certificate again as a keyframe: acceptance refuses it as
+// not newer, but it is bit for bit the certificate in force, so it becomes the base and the new
+// process's deltas against it are rebuilt and accepted.
+TEST(RegionDelta, TheCertificateInForceSentAgainAsAKeyframeBecomesTheBase) {
+  GrowingCertificate g(8, false);
+  std::vector<msg::SafeRegion> regions;
+  for (int i = 0; i < 6; ++i) {
+    if (i > 0) g.grow();
+    regions.push_back(g.region(static_cast<std::uint64_t>(i + 1)));
+  }
+  const core::GridParams grid = g.grid();
+  mission::CertificateAcceptor acceptor(acceptance(grid));
+  std::vector<std::uint64_t> accepted;
+  const AcceptRegion accept = [&](const msg::SafeRegion& m) {
+    std::string why;
+    auto claim = decode_safe_region(m, &grid, why);
+    const bool ok = claim && acceptor.offer(std::move(*claim), 0.0);
+    if (ok) accepted.push_back(m.header().seq());
+    return ok;
+  };
+  RegionAssembler a(&grid);
+  std::vector<std::string> rejected;
+  RegionDeltaEncoder first;
+  for (int i = 0; i < 4; ++i) {  // the first process: a keyframe, then deltas
+    if (auto d = first.encode(regions[i])) {
+      a.add(*d, accept, rejected);
+    } else {
+      a.add(regions[i], accept, rejected);
+    }
+  }
+  ASSERT_EQ(first.keyframes(), 1u);
+  RegionDeltaEncoder restarted;  // killed and restarted: certificate 4 again, then 5 and 6
+  ASSERT_FALSE(restarted.encode(regions[3]).has_value());
+  a.add(regions[3], accept, rejected);
+  EXPECT_EQ(a.base_seq(), regions[3].header().seq());
+  for (int i = 4; i < 6; ++i) {
+    const auto d = restarted.encode(regions[i]);
+    ASSERT_TRUE(d.has_value());
+    EXPECT_EQ(d->base_seq(), regions[3].header().seq());
+    a.add(*d, accept, rejected);
+  }
+  EXPECT_TRUE(rejected.empty());
+  EXPECT_EQ(accepted, (std::vector<std::uint64_t>{1, 2, 3, 4, 5, 6}));
+}
+
 TEST(RegionDelta, PolygonLabelsAreTheCellsOfAnExactOutline) {
   core::GridParams gp;
   gp.nx = 30;
