@@ -95,14 +95,20 @@ void MissionRecording::time_step(const harness::MissionHarness& h,
     m.region.agent_id(scout_id);
     m.region.header(transport::make_header(mission_id_, seq, ns));
     transport::seal(m.region);
+    // A keyframe or a delta against the last one, as the scout writes it over DDS.
     {
+      const auto delta = deltas_[scout_id].encode(m.region);
       transport::RawSample r;
-      r.cdr = transport::to_cdr(m.region);
+      r.cdr = delta ? transport::to_cdr(*delta) : transport::to_cdr(m.region);
       r.agent_id = scout_id;
       r.seq = seq;
       r.stamp_utc_ns = m.region.header().stamp_utc_ns();
       r.mission_id = mission_id_;
-      rec_.add(topics::safe_region(scout_id), "saegt::msg::SafeRegion", r, ns);
+      if (delta) {
+        rec_.add(topics::safe_region_delta(scout_id), "saegt::msg::SafeRegionDelta", r, ns);
+      } else {
+        rec_.add(topics::safe_region(scout_id), "saegt::msg::SafeRegion", r, ns);
+      }
     }
     m.frontier.agent_id(scout_id);
     add(topics::frontier(scout_id), "saegt::msg::Frontier", m.frontier, seq, ns);

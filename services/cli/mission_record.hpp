@@ -6,12 +6,14 @@
 /// sample encoded exactly as the services put it on the wire. Log times are sim time, so
 /// `saegt-gs play` replays it at the mission's own pace.
 
+#include <map>
 #include <memory>
 #include <string>
 
 #include "harness.hpp"
 #include "in_process.hpp"
 #include "recording.hpp"
+#include "region_delta.hpp"
 
 namespace saegt::cli {
 
@@ -40,6 +42,8 @@ class MissionRecording {
   recording::Recorder rec_;
   bool first_step_ = true;
   std::uint64_t status_seq_ = 0, rover_seq_ = 0;
+  /// Per scout: keyframes and deltas as a scout over DDS writes them (region_delta.hpp).
+  std::map<std::string, transport::RegionDeltaEncoder> deltas_;
 };
 
 }  // namespace saegt::cli

@@ -227,13 +227,13 @@ std::string describe(const FileInfo& info) {
   o << "\n"
     << std::left << std::setw(static_cast<int>(width)) << "topic"
     << "  " << std::setw(30) << "type" << std::right << std::setw(8) << "count" << std::setw(16)
-    << "seq" << std::setw(7) << "gaps"
+    << "seq" << std::setw(7) << "gaps" << std::setw(14) << "bytes"
     << "\n";
   for (const auto& [topic, t] : info.topics) {
     o << std::left << std::setw(static_cast<int>(width)) << topic << "  " << std::setw(30) << t.type
       << std::right << std::setw(8) << t.count << std::setw(16)
       << (std::to_string(t.first_seq) + "-" + std::to_string(t.last_seq)) << std::setw(7) << t.gaps
-      << "\n";
+      << std::setw(14) << t.bytes << "\n";
   }
   return o.str();
 }

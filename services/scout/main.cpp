@@ -52,7 +52,7 @@ class ScoutNode : transport::Node {
         sim_status_in_(participant, topics::status("sim"), Role::kStream),
         cmd_out_(participant, topics::cmd_vel(agent), Role::kStream),
         region_out_(participant, topics::safe_region(agent), Role::kCertificate),
-        delta_out_(participant, topics::safe_region_delta(agent), Role::kCertificate),
+        delta_out_(participant, topics::safe_region_delta(agent), Role::kStream),
         deltas_(deltas),
         map_out_(participant, topics::map(agent), Role::kStream),
         frontier_out_(participant, topics::frontier(agent), Role::kStream),

@@ -46,7 +46,9 @@ class CertificateIntake {
 };
 
 /// One scout's certificates as they arrive on its two topics, keyframes on
-/// saegt/<agent>/safe_region and deltas on saegt/<agent>/safe_region_delta, rebuilt into whole
+/// saegt/<agent>/safe_region (certificate QoS: the last one) and deltas on
+/// saegt/<agent>/safe_region_delta (stream QoS, the last 8: a reader that matches while the
+/// first time steps go by still gets them, as it does the lockstep topics), rebuilt into whole
 /// SafeRegions (RegionAssembler) handed to the caller's acceptance (its CertificateIntake).
 /// Cost per sample: RegionAssembler::add.
 class CertificateFeed {
@@ -57,7 +59,7 @@ class CertificateFeed {
                   const core::GridParams* expected_grid,
                   long long max_cells = core::GridParams::kMaxCells)
       : keyframes_(participant, topics::safe_region(agent), Role::kCertificate),
-        deltas_(participant, topics::safe_region_delta(agent), Role::kCertificate),
+        deltas_(participant, topics::safe_region_delta(agent), Role::kStream),
         assembler_(expected_grid, max_cells) {}
   void attach(WaitSet& waitset) {
     waitset.attach(keyframes_);

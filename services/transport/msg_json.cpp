@@ -303,8 +303,8 @@ std::vector<std::string> known_type_names() {
 }
 
 Role role_for_type(const std::string& type_name) {
-  if (type_name == "saegt::msg::SafeRegion" || type_name == "saegt::msg::SafeRegionDelta" ||
-      type_name == "saegt::msg::MissionGoal" || type_name == "saegt::msg::ScoutHistory") {
+  if (type_name == "saegt::msg::SafeRegion" || type_name == "saegt::msg::MissionGoal" ||
+      type_name == "saegt::msg::ScoutHistory") {
     return Role::kCertificate;
   }
   if (type_name == "saegt::msg::MissionEvent") return Role::kEvent;

@@ -44,8 +44,8 @@ class JsonReader {
 
 /// DDS type names of the project ("saegt::msg::SafeRegion", ...).
 std::vector<std::string> known_type_names();
-/// The QoS role a reader of `type_name` uses (certificates for SafeRegion, SafeRegionDelta,
-/// MissionGoal and ScoutHistory,
+/// The QoS role a reader of `type_name` uses (certificates for SafeRegion, MissionGoal and
+/// ScoutHistory,
 /// events for MissionEvent, streams otherwise).
 Role role_for_type(const std::string& type_name);
 /// A JSON reader for `topic` of type `type_name`; nullptr when the type is not one of ours.

@@ -222,10 +222,10 @@ TEST(Dds, ForgedCertificatesChangeNothing) {
   transport::Participant p(transport::ParticipantOptions::named("adversary"));
   transport::CertificateFeed genuine(p, "scout", &sc.grid);
   transport::Reader<msg::SafeRegionDelta> genuine_deltas(p, topics::safe_region_delta("scout"),
-                                                         Role::kCertificate);
+                                                         Role::kStream);
   transport::Writer<msg::SafeRegion> forged(p, topics::safe_region("scout"), Role::kCertificate);
   transport::Writer<msg::SafeRegionDelta> forged_deltas(p, topics::safe_region_delta("scout"),
-                                                        Role::kCertificate);
+                                                        Role::kStream);
   transport::Reader<msg::MissionEvent> rover_events(p, topics::events("rover"), Role::kEvent);
   std::atomic<bool> stop{false};
   std::atomic<int> written{0}, written_deltas{0};

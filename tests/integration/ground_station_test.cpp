@@ -262,8 +262,15 @@ TEST(Dds, InProcessRecordingReadsWithMcapCoreAndRenders) {
       ASSERT_TRUE(t.contains(topic)) << reader << " " << topic;
       EXPECT_EQ(t[topic]["count"], t[topic]["decoded"]);
     }
-    EXPECT_EQ(t["saegt/scout/safe_region"]["count"].get<std::uint64_t>(),
+    // Every time step's certificate, as a keyframe or a delta (as a scout over DDS writes it).
+    const std::uint64_t deltas =
+        t.contains("saegt/scout/safe_region_delta")
+            ? t["saegt/scout/safe_region_delta"]["count"].get<std::uint64_t>()
+            : 0;
+    EXPECT_GT(deltas, 0u);
+    EXPECT_EQ(t["saegt/scout/safe_region"]["count"].get<std::uint64_t>() + deltas,
               metrics["time_steps"].get<std::uint64_t>() - 1);
+    EXPECT_TRUE(t["saegt/scout/safe_region"]["lossless"].get<bool>());
     EXPECT_TRUE(t["saegt/scout/state"]["lossless"].get<bool>());
     EXPECT_EQ(t["saegt/scout/state"]["duplicates"], 0);
   }

@@ -48,7 +48,7 @@ TEST(MsgJson, EveryTypeIsKnownWithARole) {
   const auto names = known_type_names();
   EXPECT_EQ(names.size(), 13u);
   EXPECT_EQ(role_for_type("saegt::msg::SafeRegion"), Role::kCertificate);
-  EXPECT_EQ(role_for_type("saegt::msg::SafeRegionDelta"), Role::kCertificate);
+  EXPECT_EQ(role_for_type("saegt::msg::SafeRegionDelta"), Role::kStream);  // KEEP_LAST 8
   EXPECT_EQ(role_for_type("saegt::msg::MissionGoal"), Role::kCertificate);
   EXPECT_EQ(role_for_type("saegt::msg::MissionEvent"), Role::kEvent);
   EXPECT_EQ(role_for_type("saegt::msg::AgentState"), Role::kStream);
