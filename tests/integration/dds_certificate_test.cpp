@@ -52,28 +52,36 @@ TEST(Dds, LateJoinerGetsTheCurrentCertificate) {
   EXPECT_TRUE(refused.empty());
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   std::cout << "late joiner: certificate after " << ms << " ms (participant creation included), "
-            << accepted << " certificate(s) (keyframe and last delta) accepted\n";
+            << accepted << " certificate(s) (the keyframe and the deltas kept) accepted\n";
   EXPECT_EQ(latest->claim.epoch, final_seq);  // the certificate of the last time step
-  EXPECT_LE(accepted, 2);
+  EXPECT_LE(accepted, 9);  // the keyframe and at most the last 8 deltas (stream QoS)
   EXPECT_DOUBLE_EQ(
       static_cast<double>(latest->safe_count) * sc.grid.resolution * sc.grid.resolution,
       metrics["certified_area_m2"].get<double>());
   const bool final_is_delta = feed.assembler().base_seq() != latest->claim.seq;
 
   // The same through the ground-station tool, as a user would: the final update is on the
-  // delta topic unless it was a keyframe.
+  // delta topic unless it was a keyframe; that topic keeps the last 8, oldest first.
   Process echo(bin("saegt-gs"),
                {"echo", "--insecure",
                 final_is_delta ? topics::safe_region_delta("scout") : topics::safe_region("scout"),
-                "--count", "1", "--json", "--timeout", "5"},
+                "--count", final_is_delta ? "8" : "1", "--json", "--timeout", "5"},
                dir + "/echo.log");
   const auto echo_code = echo.wait(milliseconds(10000));
   ASSERT_TRUE(echo_code.has_value());
   ASSERT_EQ(*echo_code, 0) << echo.log();
-  const auto line = nlohmann::json::parse(echo.log().substr(0, echo.log().find('\n')));
-  EXPECT_EQ(line["agent_id"], "scout");
-  EXPECT_EQ(line["header"]["seq"].get<std::uint64_t>(), latest->claim.seq);
-  EXPECT_EQ(line["epoch"].get<std::uint64_t>(), final_seq);
+  nlohmann::json newest;
+  std::istringstream lines(echo.log());
+  for (std::string l; std::getline(lines, l);) {
+    const auto j = nlohmann::json::parse(l, nullptr, false);
+    if (j.is_object() && (newest.is_null() || j["header"]["seq"] > newest["header"]["seq"])) {
+      newest = j;
+    }
+  }
+  ASSERT_TRUE(newest.is_object()) << echo.log();
+  EXPECT_EQ(newest["agent_id"], "scout");
+  EXPECT_EQ(newest["header"]["seq"].get<std::uint64_t>(), latest->claim.seq);
+  EXPECT_EQ(newest["epoch"].get<std::uint64_t>(), final_seq);
 
   // And `saegt-gs render` draws it.
   Process render(bin("saegt-gs"), {"render", "--insecure", "--out", dir + "/gs", "--timeout", "5"},

@@ -415,22 +415,28 @@ TEST(Dds, GroundStationIdentityReadsButCannotWrite) {
   const std::string dir = work_dir("sec_gs");
   const std::string sec = make_credentials(dir);
   LingeringMission mission(dir, sec);
-  // The final certificate is the last keyframe or a delta against it: echo both topics.
+  // The final certificate is the last keyframe or a delta against it: echo both topics (the
+  // delta topic keeps the last 8, oldest first).
   std::uint64_t newest_seq = 0, newest_epoch = 0;
   for (const std::string& topic :
        {topics::safe_region("scout"), topics::safe_region_delta("scout")}) {
+    const bool deltas = topic == topics::safe_region_delta("scout");
     Process echo(bin("saegt-gs"),
-                 {"echo", topic, "--count", "1", "--json", "--timeout", "5", "--security", sec},
+                 {"echo", topic, "--count", deltas ? "8" : "1", "--json", "--timeout", "3",
+                  "--security", sec},
                  dir + "/echo.log");
     const int code = echo.wait(milliseconds(10000)).value_or(-1);
-    if (topic == topics::safe_region("scout")) {
+    if (!deltas) {
       ASSERT_EQ(code, 0) << echo.log();
     }
-    if (code != 0) continue;  // no delta since the last keyframe
-    const auto line = nlohmann::json::parse(echo.log().substr(0, echo.log().find('\n')));
-    if (line["header"]["seq"].get<std::uint64_t>() > newest_seq) {
-      newest_seq = line["header"]["seq"].get<std::uint64_t>();
-      newest_epoch = line["epoch"].get<std::uint64_t>();
+    std::istringstream lines(echo.log());
+    for (std::string l; std::getline(lines, l);) {
+      const auto j = nlohmann::json::parse(l, nullptr, false);
+      if (!j.is_object() || !j.contains("header")) continue;
+      if (j["header"]["seq"].get<std::uint64_t>() > newest_seq) {
+        newest_seq = j["header"]["seq"].get<std::uint64_t>();
+        newest_epoch = j["epoch"].get<std::uint64_t>();
+      }
     }
   }
   EXPECT_EQ(newest_epoch, mission.final_epoch);
