@@ -134,6 +134,7 @@ void CertificateUpdates(benchmark::State& state) {
 
 BENCHMARK(CertificateUpdates)
     ->Args({200, 1000, 5, 0})
+    ->Args({1000, 5000, 5, 1})
     ->Args({2000, 20000, 5, 1})  // issue 17: about 10^6 certified cells
     ->Iterations(200)
     ->UseManualTime()
