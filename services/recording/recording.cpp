@@ -56,13 +56,20 @@ std::string certificate_topic(const std::string& topic) {
 namespace {
 
 // The gaps of each scout's certificate sequence (keyframes and deltas together), added to its
-// keyframe topic's stats.
+// keyframe topic's stats. The sequence starts at the first delta recorded, as a topic's starts at
+// its first sample: a keyframe recorded before it may be one a late-matching recorder got from
+// the writer's history, from long before (and the deltas between the two were never offered).
 void add_certificate_gaps(std::map<std::string, TopicStats>& topics,
-                          const std::map<std::string, std::set<std::uint64_t>>& seqs) {
-  for (const auto& [topic, set] : seqs) {
+                          const std::map<std::string, CertificateSeqs>& seqs) {
+  for (const auto& [topic, c] : seqs) {
+    const std::uint64_t start = c.deltas.empty() ? 0 : *c.deltas.begin();
+    std::set<std::uint64_t> all(c.deltas);
+    for (std::uint64_t k : c.keyframes) {
+      if (k >= start) all.insert(k);
+    }
     std::uint64_t gaps = 0, missing = 0, previous = 0;
     bool first = true;
-    for (std::uint64_t seq : set) {
+    for (std::uint64_t seq : all) {
       if (!first && seq > previous + 1) {
         ++gaps;
         missing += seq - previous - 1;
@@ -137,7 +144,8 @@ std::uint64_t Recorder::add(const std::string& topic, const std::string& type_na
   last = std::max(last, sample.seq);
   if (is_certificate_type(type_name)) {
     // Keyframes and deltas share one seq: a jump is counted at finish(), over both topics.
-    certificate_seqs_[certificate_topic(topic)].insert(sample.seq);
+    auto& c = certificate_seqs_[certificate_topic(topic)];
+    (type_name == "saegt::msg::SafeRegion" ? c.keyframes : c.deltas).insert(sample.seq);
   }
   return missing;
 }
@@ -166,7 +174,7 @@ FileInfo inspect(const std::string& path) {
   FileInfo info;
   mcap::Reader reader(path);
   std::map<std::pair<std::string, std::string>, std::uint64_t> last;
-  std::map<std::string, std::set<std::uint64_t>> certificate_seqs;
+  std::map<std::string, CertificateSeqs> certificate_seqs;
   info.report =
       reader.read([&](const mcap::Channel& c, const mcap::Schema* s, const mcap::Message& m) {
         TopicStats& t = info.topics[c.topic];
@@ -177,7 +185,10 @@ FileInfo inspect(const std::string& path) {
         std::uint64_t missing = 0;
         count(t, seq, prev, prev == 0, m.log_time, m.data.size(), missing);
         prev = std::max(prev, seq);
-        if (is_certificate_type(t.type)) certificate_seqs[certificate_topic(c.topic)].insert(seq);
+        if (is_certificate_type(t.type)) {
+          auto& cs = certificate_seqs[certificate_topic(c.topic)];
+          (t.type == "saegt::msg::SafeRegion" ? cs.keyframes : cs.deltas).insert(seq);
+        }
         info.payload_bytes += m.data.size();
         if (info.start_ns == 0 || m.log_time < info.start_ns) info.start_ns = m.log_time;
         info.end_ns = std::max(info.end_ns, m.log_time);

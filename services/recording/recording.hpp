@@ -47,14 +47,19 @@ struct TopicStats {
 /// jump is a lost sample. Not for Measurement (seq = the tick, only ticks with readings),
 /// TraversabilityMap (seq = the time step, several tiles or none per step), ScoutHistory, and the
 /// certificates: a keyframe (SafeRegion) and a delta (SafeRegionDelta) share one seq, so the two
-/// topics of a scout are counted together (certificate_topic), and their gaps are given on the
-/// keyframe topic.
+/// topics of a scout are counted together (certificate_topic), from the first delta recorded on,
+/// and their gaps are given on the keyframe topic.
 bool seq_counts_samples(const std::string& type_name);
 /// SafeRegion or SafeRegionDelta.
 bool is_certificate_type(const std::string& type_name);
 /// The keyframe topic of a certificate topic ("saegt/a/safe_region_delta" ->
 /// "saegt/a/safe_region").
 std::string certificate_topic(const std::string& topic);
+
+/// The seqs of one scout's certificates in a recording, keyframes and deltas apart.
+struct CertificateSeqs {
+  std::set<std::uint64_t> keyframes, deltas;
+};
 
 /// Writes one recording. Not thread-safe.
 class Recorder {
@@ -83,7 +88,7 @@ class Recorder {
   std::map<std::string, std::uint16_t> schema_of_type_, channel_of_topic_;
   std::map<std::string, TopicStats> topics_;
   std::map<std::pair<std::string, std::string>, std::uint64_t> last_seq_;  // (topic, agent)
-  std::map<std::string, std::set<std::uint64_t>> certificate_seqs_;        // by keyframe topic
+  std::map<std::string, CertificateSeqs> certificate_seqs_;                // by keyframe topic
 };
 
 /// What `saegt-gs info` prints and tests check: the file read from the start.

@@ -13,10 +13,17 @@
 /// **The protocol.** A scout writes a keyframe, a whole SafeRegion on saegt/<agent>/safe_region,
 /// then deltas against it on saegt/<agent>/safe_region_delta, each against the same keyframe
 /// (never against the previous delta), until a delta would exceed DeltaParams::max_delta_bytes or
-/// the keyframe itself; then it writes a new keyframe. Both topics keep the last sample
-/// (TRANSIENT_LOCAL, KEEP_LAST 1), so a late joiner needs two samples: the keyframe and the last
-/// delta. Every update has its own header.seq, so a receiver's acceptance (seq increasing, growth
-/// monotone) runs on the rebuilt certificates exactly as on whole ones.
+/// the keyframe itself; then it writes a new keyframe. The keyframe topic keeps its last sample
+/// (certificate QoS: TRANSIENT_LOCAL, KEEP_LAST 1) and the delta topic its last 8 (stream QoS,
+/// so that a reader matching while the first time steps go by still gets them); a late joiner
+/// needs the keyframe and the last delta. Every update has its own header.seq, so a receiver's
+/// acceptance (seq increasing, growth monotone) runs on the rebuilt certificates exactly as on
+/// whole ones.
+///
+/// **Cost** per update, n cells, p polygons: the writer O(n (1 + p)) (the cells decoded and
+/// compared with the keyframe's, then the delta rebuilt once as a receiver would); a receiver
+/// O(n (1 + p)) to rebuild, then the verification of a whole certificate. bench_certificate:
+/// 80 ms and 54 ms at 2000 x 2000 with 1.09 x 10^6 certified cells.
 ///
 /// **What a receiver checks** (RegionAssembler): the delta's own CRC, that it holds the keyframe
 /// the delta names (seq and CRC), the delta's sizes, and that the rebuilt SafeRegion's CRC is the

@@ -47,11 +47,14 @@ struct LingeringMission {
   std::uint64_t final_epoch = 0;
 };
 
-// The newest certificate a participant reads within `ms` (its keyframe and deltas rebuilt: the
-// final one of a lingering mission is its last keyframe or a delta against it), if any. It waits
-// `settle` more after the first for a delta that follows its keyframe.
-std::optional<msg::SafeRegion> read_certificate(transport::Participant& p, milliseconds ms,
-                                                milliseconds settle = milliseconds(500)) {
+// The newest certificate a participant reads (its keyframe and deltas rebuilt: the final one of
+// a lingering mission is its last keyframe or a delta against it), once `done` holds for it or
+// `ms` passed; nullopt when it read none.
+std::optional<msg::SafeRegion> read_certificate(
+    transport::Participant& p, milliseconds ms,
+    const std::function<bool(const msg::SafeRegion&)>& done = [](const msg::SafeRegion&) {
+      return true;
+    }) {
   transport::CertificateFeed feed(p, "scout", nullptr);
   std::optional<msg::SafeRegion> newest;
   std::vector<std::string> refused;
@@ -59,16 +62,12 @@ std::optional<msg::SafeRegion> read_certificate(transport::Participant& p, milli
     if (!newest || m.header().seq() > newest->header().seq()) newest = m;
     return true;
   };
-  if (!eventually(
-          [&] {
-            feed.take(keep, refused);
-            return newest.has_value();
-          },
-          ms)) {
-    return std::nullopt;
-  }
-  std::this_thread::sleep_for(settle);
-  feed.take(keep, refused);
+  eventually(
+      [&] {
+        feed.take(keep, refused);
+        return newest && done(*newest);
+      },
+      ms);
   return newest;
 }
 
@@ -99,7 +98,9 @@ TEST(Dds, SecureMissionShutsOutUnauthenticatedParticipants) {
   const auto t0 = Clock::now();
   {
     transport::Participant gs(secure_options("late-gs", creds(sec, "gs")));
-    const auto got = read_certificate(gs, milliseconds(5000));
+    const auto got = read_certificate(gs, milliseconds(5000), [&](const msg::SafeRegion& m) {
+      return m.epoch() == mission.final_epoch;
+    });
     ASSERT_TRUE(got.has_value()) << "the ground station got no certificate";
     EXPECT_EQ(got->epoch(), mission.final_epoch);
   }
@@ -117,7 +118,9 @@ TEST(Dds, SecureMissionShutsOutUnauthenticatedParticipants) {
   EXPECT_EQ(cmd.matched(), 0);
   // Nothing of it reached the mission's participants: the gs identity still reads the genuine one.
   transport::Participant gs(secure_options("gs-after", creds(sec, "gs")));
-  const auto after = read_certificate(gs, milliseconds(5000));
+  const auto after = read_certificate(gs, milliseconds(5000), [&](const msg::SafeRegion& m) {
+    return m.epoch() == mission.final_epoch;
+  });
   ASSERT_TRUE(after.has_value());
   EXPECT_EQ(after->epoch(), mission.final_epoch);
   EXPECT_NE(after->header().seq(), 1000u);

@@ -45,12 +45,18 @@ function tally(topics, channel, schema, decoders, message) {
 
 function finish(topics) {
   // A scout's keyframes (safe_region) and deltas (safe_region_delta) share one seq: lossless
-  // means that together they fill the seq range.
+  // means that together they fill the seq range from the first delta on (a keyframe before it
+  // may come from the writer's history, long before; recording.hpp, seq_counts_samples).
   const certificate = (topic) => topic.replace(/_delta$/, "");
   const shared = {};
   for (const [topic, t] of Object.entries(topics)) {
     if (t.type !== "saegt::msg::SafeRegion" && t.type !== "saegt::msg::SafeRegionDelta") continue;
-    (shared[certificate(topic)] ||= []).push(...t.header_seq);
+    const c = (shared[certificate(topic)] ||= { keyframes: [], deltas: [] });
+    (t.type === "saegt::msg::SafeRegion" ? c.keyframes : c.deltas).push(...t.header_seq);
+  }
+  for (const c of Object.values(shared)) {
+    const start = c.deltas.length ? Math.min(...c.deltas) : -Infinity;
+    c.seqs = [...c.deltas, ...c.keyframes.filter((k) => k >= start)];
   }
   for (const [topic, t] of Object.entries(topics)) {
     // Lossless: each writer's seq goes up by one, so the distinct seqs fill the seq range
@@ -59,9 +65,9 @@ function finish(topics) {
     // counted apart.
     const distinct = new Set(t.header_seq).size;
     t.duplicates = t.count - distinct;
-    const seqs = shared[certificate(topic)];
-    if (seqs && (t.type === "saegt::msg::SafeRegion" || t.type === "saegt::msg::SafeRegionDelta")) {
-      const all = new Set(seqs);
+    const c = shared[certificate(topic)];
+    if (c && (t.type === "saegt::msg::SafeRegion" || t.type === "saegt::msg::SafeRegionDelta")) {
+      const all = new Set(c.seqs);
       t.lossless = Math.max(...all) - Math.min(...all) + 1 === all.size;
     } else {
       t.lossless = t.seq_max - t.seq_min + 1 === distinct;

@@ -1,0 +1,2 @@
+saegt_unit_test(recording_test recording_test.cpp)
+target_link_libraries(recording_test PRIVATE saegt_recording saegt_test_support)
