@@ -45,6 +45,15 @@ class CanonicalCrc {
     u64(v.size());
     for (std::uint32_t x : v) u32(x);
   }
+  /// The key and header fields every certificate CRC starts with: agent_id, header.mission_id,
+  /// header.frame_id, header.seq, header.sim_time_ns (the two stamps are left out).
+  void key_and_header(const std::string& agent_id, const msg::MsgHeader& h) {
+    str(agent_id);
+    str(h.mission_id());
+    str(h.frame_id());
+    u64(h.seq());
+    u64(h.sim_time_ns());
+  }
   void ring(const msg::Ring& r) {
     u64(r.points().size());
     for (const auto& p : r.points()) {

@@ -137,11 +137,7 @@ msg::SafeRegion encode_safe_region(const CertificateContent& c) {
 
 std::uint32_t safe_region_crc(const msg::SafeRegion& m) {
   CanonicalCrc c;
-  c.str(m.agent_id());
-  c.str(m.header().mission_id());
-  c.str(m.header().frame_id());
-  c.u64(m.header().seq());
-  c.u64(m.header().sim_time_ns());
+  c.key_and_header(m.agent_id(), m.header());
   c.u32(m.epoch());
   c.u32(m.iteration());
   c.f64(m.grid().origin_x());

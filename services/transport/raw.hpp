@@ -11,15 +11,6 @@
 
 #include "transport.hpp"
 
-/// Applies X(Name) to every saegt::msg topic type.
-#define SAEGT_FOR_EACH_MSG(X)                                                                \
-  X(AgentState)                                                                              \
-  X(Measurement)                                                                             \
-  X(VelocityCommand)                                                                         \
-  X(SafeRegion)                                                                              \
-  X(SafeRegionDelta) X(TraversabilityMap) X(Frontier) X(Subgoal) X(MissionGoal) X(RoverPlan) \
-      X(MissionStatus) X(MissionEvent) X(ScoutHistory)
-
 namespace saegt::transport {
 
 /// One received sample as wire bytes, with what the recorder and gateway need from its header.

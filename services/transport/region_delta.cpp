@@ -123,11 +123,7 @@ std::optional<RegionCells> region_cells(const msg::SafeRegion& region, const cor
 
 std::uint32_t safe_region_delta_crc(const msg::SafeRegionDelta& m) {
   CanonicalCrc c;
-  c.str(m.agent_id());
-  c.str(m.header().mission_id());
-  c.str(m.header().frame_id());
-  c.u64(m.header().seq());
-  c.u64(m.header().sim_time_ns());
+  c.key_and_header(m.agent_id(), m.header());
   c.u64(m.base_seq());
   c.u32(m.base_crc32());
   c.u32(m.epoch());

@@ -84,19 +84,12 @@ std::uint64_t wall_ns() {
 
 template <typename T>
 struct PubSubOf;
-#define SAEGT_MSG_TYPES(X)                                                                   \
-  X(AgentState)                                                                              \
-  X(Measurement)                                                                             \
-  X(VelocityCommand)                                                                         \
-  X(SafeRegion)                                                                              \
-  X(SafeRegionDelta) X(TraversabilityMap) X(Frontier) X(Subgoal) X(MissionGoal) X(RoverPlan) \
-      X(MissionStatus) X(MissionEvent) X(ScoutHistory)
 #define SAEGT_PUBSUB(Name)              \
   template <>                           \
   struct PubSubOf<msg::Name> {          \
     using type = msg::Name##PubSubType; \
   };
-SAEGT_MSG_TYPES(SAEGT_PUBSUB)
+SAEGT_FOR_EACH_MSG(SAEGT_PUBSUB)
 #undef SAEGT_PUBSUB
 
 // The registered type of a participant, with getKey() serialised. fastddsgen 2.3's getKey()
@@ -792,7 +785,7 @@ bool from_cdr(const std::string& cdr, T& sample) {
   template std::size_t serialized_size<msg::Name>(const msg::Name& sample); \
   template std::string to_cdr<msg::Name>(const msg::Name& sample);          \
   template bool from_cdr<msg::Name>(const std::string& cdr, msg::Name& sample);
-SAEGT_MSG_TYPES(SAEGT_INSTANTIATE)
+SAEGT_FOR_EACH_MSG(SAEGT_INSTANTIATE)
 #undef SAEGT_INSTANTIATE
 
 }  // namespace saegt::transport

@@ -17,6 +17,17 @@
 #include "credentials.hpp"
 #include "saegt_msgs.h"
 
+/// Applies X(Name) to every saegt::msg topic type (the type supports, the raw readers and
+/// writers, the explicit instantiations).
+#define SAEGT_FOR_EACH_MSG(X)                                                              \
+  X(AgentState)                                                                            \
+  X(Measurement)                                                                           \
+  X(VelocityCommand)                                                                       \
+  X(SafeRegion)                                                                            \
+  X(SafeRegionDelta)                                                                       \
+  X(TraversabilityMap) X(Frontier) X(Subgoal) X(MissionGoal) X(RoverPlan) X(MissionStatus) \
+      X(MissionEvent) X(ScoutHistory)
+
 namespace saegt::transport {
 
 /// The DDS domain id from `SAEGT_DDS_DOMAIN` (default 0).
