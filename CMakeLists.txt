@@ -40,6 +40,11 @@ include(GNUInstallDirs)
 set(SAEGT_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/saegt)
 file(RELATIVE_PATH SAEGT_BIN_TO_DATA /prefix/${CMAKE_INSTALL_BINDIR}
      /prefix/${SAEGT_DATA_INSTALL_DIR})
+# The full `saegt` tool set lives in libexec/saegt (the `saegt` in bin runs replay and hands it
+# everything else: services/cli/replay_command.hpp), in a prefix and in the build tree alike.
+set(SAEGT_TOOLS_DIR ${CMAKE_INSTALL_LIBEXECDIR}/saegt)
+file(RELATIVE_PATH SAEGT_TOOLS_TO_BIN /prefix/${SAEGT_TOOLS_DIR} /prefix/${CMAKE_INSTALL_BINDIR})
+file(RELATIVE_PATH SAEGT_BIN_TO_TOOLS /prefix/${CMAKE_INSTALL_BINDIR} /prefix/${SAEGT_TOOLS_DIR})
 set(SAEGT_BUILD_DATA_DIR ${CMAKE_BINARY_DIR}/${SAEGT_DATA_INSTALL_DIR})
 file(MAKE_DIRECTORY ${SAEGT_BUILD_DATA_DIR})
 foreach(pair "dds=deploy/dds" "scenarios=config/scenarios" "examples=config/examples")

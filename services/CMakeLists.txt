@@ -19,3 +19,4 @@ add_subdirectory(ground_station)
 
 install(TARGETS saegt saegt-sim saegt-scout saegt-rover saegt-gs
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS saegt-tools RUNTIME DESTINATION ${SAEGT_TOOLS_DIR})

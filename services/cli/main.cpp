@@ -1,4 +1,5 @@
-// The `saegt` command-line tool. Thin: parses arguments, calls the library, maps errors to exit
+// The `saegt` tool set (installed as libexec/saegt/saegt; `saegt` itself, front.cpp, runs replay
+// and hands it everything else). Thin: parses arguments, calls the library, maps errors to exit
 // codes (service_cli/exit_codes.hpp: 0 success, 1 ran but failed, 2 bad command line or input,
 // 3 internal error, 128 + N stopped by signal N).
 #include <CLI/CLI.hpp>
@@ -20,33 +21,12 @@
 #include "mission_run.hpp"
 #include "parse.hpp"
 #include "render_record.hpp"
-#include "replay.hpp"
+#include "replay_command.hpp"
 #include "saegt/core/error.hpp"
 #include "scenario.hpp"
 #include "version.hpp"
 
 namespace {
-
-int run_replay_command(const std::string& case_path, const std::string& out_path, bool summary) {
-  using namespace saegt::cli;
-  const std::string text = read_file(case_path);
-  const nlohmann::json doc = parse_json_text(text, case_path);
-  // Every refusal names the case file, as a scenario's names the scenario file.
-  const auto naming_the_file = [&](auto&& f) {
-    try {
-      return f();
-    } catch (const saegt::core::ConfigError& e) {
-      const std::string what = e.what();
-      if (what.rfind(case_path + ": ", 0) == 0) throw;
-      throw saegt::core::ConfigError(case_path + ": " + what);
-    }
-  };
-  const ReplayCase rc = naming_the_file([&] { return parse_replay_case(doc); });
-  const ReplayResult out = naming_the_file([&] { return compute_replay(rc); });
-  write_file_atomically(out_path, dump_replay(out) + "\n");
-  if (summary) std::cout << summarize_replay(out.head, rc.grid.resolution) << "\n";
-  return 0;
-}
 
 // Parses "YYYY-MM-DDTHH:MM:SS" (UTC) for --not-before.
 saegt::security::TimePoint parse_utc(const std::string& text) {
@@ -174,41 +154,11 @@ int run_bench_safety_command(int trials, std::uint64_t seed, double scale, int s
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "saegt: SAEGT rover-scout mission tools (missions in one process or over DDS, replay, "
-      "credentials, pictures)",
-      "saegt"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", saegt::version::line("saegt"));
-  app.option_defaults()->always_capture_default();  // help shows every default
-  app.fallthrough();  // --log-level (and the like) also after the command word
-  app.footer(
-      "Examples:\n"
-      "  saegt mission --scenario /usr/share/saegt/scenarios/default.yaml --out /tmp/m\n"
-      "  saegt launch --scenario /usr/share/saegt/scenarios/rover_escort.yaml --out /tmp/l "
-      "--record /tmp/l.mcap\n"
-      "  saegt replay case.json -o out.json --summary\n"
-      "  saegt security init /etc/saegt/security\n"
-      "  saegt render --record /tmp/l.mcap --out /tmp/pictures\n"
-      "Exit status: 0 passed, 1 criteria failed, 2 bad input, 3 internal error, 128+N stopped by "
-      "signal N.\n"
-      "Environment: SAEGT_LOG_LEVEL, SAEGT_DATA_DIR, SAEGT_DDS_DOMAIN, SAEGT_DDS_PROFILE, "
-      "SAEGT_SECURITY.\n"
-      "See saegt(1) and /usr/share/doc/saegt/docs/cli.md.");
+  CLI::App app;
   saegt::service_cli::LogOption log_option;
-  log_option.add_to(app);
-
-  std::string case_path, out_path;
-  bool summary = false;
-  CLI::App* replay = app.add_subcommand(
-      "replay", "Replay Algorithm 1 over the measurements of CASE.json and write the final state");
-  replay
-      ->add_option("CASE", case_path,
-                   "input case (JSON; format in docs/records.md, section saegt replay)")
-      ->required();
-  replay->add_option("-o,--output", out_path, "output file (JSON); written only on success")
-      ->required();
-  replay->add_flag("--summary", summary, "print a one-line human summary to stdout");
+  saegt::cli::configure_app(app, log_option);
+  saegt::cli::ReplayArgs replay_args;
+  CLI::App* replay = saegt::cli::add_replay_command(app, replay_args);
 
   std::string scenario_path, mission_out;
   std::optional<std::uint64_t> mission_seed;
@@ -344,11 +294,10 @@ int main(int argc, char** argv) {
 
   if (const auto code = saegt::service_cli::parse(app, argc, argv, "saegt")) return *code;
 
-  using saegt::service_cli::exit_code::kBadInput;
-  try {
+  return saegt::cli::guarded([&]() -> int {
     log_option.start("saegt");
     launch_opt.log_level = log_option.level;
-    if (*replay) return run_replay_command(case_path, out_path, summary);
+    if (*replay) return saegt::cli::run_replay_command(replay_args);
     if (*render_cmd) return saegt::cli::render_record(render_opt);
     if (*mission) {
       return run_mission_command(scenario_path, mission_out, mission_seed, frames,
@@ -373,12 +322,6 @@ int main(int argc, char** argv) {
     if (*bench_safety)
       return run_bench_safety_command(trials, bench_seed, lipschitz_scale, bench_scouts, bench_keep,
                                       bench_json);
-  } catch (const saegt::core::ConfigError& e) {
-    saegt::log::report_error(std::string("saegt: ") + e.what());
-    return kBadInput;
-  } catch (const std::exception& e) {
-    saegt::log::report_error(std::string("saegt: internal error: ") + e.what());
-    return saegt::service_cli::exit_code::kInternal;
-  }
-  return kBadInput;
+    return saegt::service_cli::exit_code::kBadInput;
+  });
 }

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "record.hpp"
+#include "files.hpp"
 #include "saegt/core/grid.hpp"
 #include "saegt/explore/explorer.hpp"
 #include "saegt/gp/measurement.hpp"

@@ -22,7 +22,13 @@ std::string data_dir();
 /// data_dir() / `relative`.
 std::string data_file(const std::string& relative);
 
-/// The directory of the running executable (from /proc/self/exe).
+/// The directory of the saegt executables: the running executable's (from /proc/self/exe), or,
+/// for the full `saegt` tool set in SAEGT_TOOLS_DIR (`libexec/saegt`, in a prefix or a build
+/// tree), the bin directory beside it.
 std::string executable_dir();
+
+/// The full `saegt` tool set, `libexec/saegt/saegt` beside executable_dir(), to which the light
+/// `saegt` hands every command but replay.
+std::string tools_executable();
 
 }  // namespace saegt::paths

@@ -39,16 +39,6 @@ double reachable_safe_area(const core::Grid& grid, const std::vector<std::uint8_
   return static_cast<double>(count) * grid.resolution() * grid.resolution();
 }
 
-void make_directory(const std::string& dir, const std::string& key) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) {
-    throw ConfigError(
-        key, "\"" + dir + "\"",
-        "a directory that can be created (" + (ec ? ec.message() : "not a directory") + ")");
-  }
-}
-
 long heading_reversals(const std::vector<core::Vec2>& path) {
   long n = 0;
   for (std::size_t i = 2; i < path.size(); ++i) {
@@ -321,29 +311,6 @@ TraceWriter::TraceWriter(const std::string& path) {
 void TraceWriter::row(double t, const std::string& agent, core::Vec2 p, double f_true) {
   if (!out_.is_open()) return;
   out_ << t << ',' << agent << ',' << p.x << ',' << p.y << ',' << f_true << '\n';
-}
-
-void write_file_atomically(const std::string& path, const std::string& text,
-                           const std::string& key) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) {
-      throw ConfigError(key, "\"" + path + "\"",
-                        "a writable file path (" + std::string(std::strerror(errno)) + ")");
-    }
-    f << text;
-    f.flush();
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw ConfigError(key, "\"" + path + "\"", "a file path with space to write");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw ConfigError(key, "\"" + path + "\"", "a path that can be replaced (" + why + ")");
-  }
 }
 
 SeriesWriter::SeriesWriter(const std::string& path) {

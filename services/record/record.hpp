@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// What a mission run records: the pass criteria and metrics.json (evaluate), trace.csv, and
-/// files written atomically. The harness (services/harness) fills the summaries.
+/// What a mission run records: the pass criteria and metrics.json (evaluate), trace.csv (files.hpp:
+/// files written atomically). The harness (services/harness) fills the summaries.
 
 #include <cstdint>
 #include <fstream>
@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "files.hpp"
 #include "saegt/core/grid.hpp"
 #include "saegt/core/types.hpp"
 #include "saegt/geometry/cell_region.hpp"
@@ -169,15 +170,5 @@ class SeriesWriter {
   std::ofstream out_;
   std::vector<SeriesRow> rows_;
 };
-
-/// Creates directory `dir` (and its parents).
-/// @throws core::ConfigError naming `key` when it cannot ("a directory that can be created").
-void make_directory(const std::string& dir, const std::string& key);
-
-/// Writes `text` to `path` through a temporary file in the same directory and a rename, so that
-/// `path` is either untouched or complete.
-/// @throws core::ConfigError naming `key` (the option that chose the path) when it cannot.
-void write_file_atomically(const std::string& path, const std::string& text,
-                           const std::string& key = "-o");
 
 }  // namespace saegt::record

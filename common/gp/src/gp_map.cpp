@@ -41,6 +41,9 @@ namespace {
 constexpr double kDegenerateRelative = 1e-13;
 // Reached ranges up to this many measurements are scanned linearly by the triangular solves.
 constexpr std::size_t kLinearScan = 2048;
+// A measurement's axis factors are kept over the box where a term of this amplitude (relative to
+// sigma_f^2) is above the tolerance: every term whose |w_j| is below it finds its box in them.
+constexpr double kCachedAmplitude = 1e6;
 }  // namespace
 
 GpMap::GpMap(const core::Grid& grid, const GpMapParams& params) : grid_(grid), params_(params) {
@@ -327,14 +330,9 @@ void accumulate_box(int H, int W, int T, const double* __restrict A, const doubl
 
 }  // namespace
 
-// Collects one term amplitude * exp(-|x - p|^2 / (2 l^2)) of c_n, with the box of cells where it
-// is at least tau * sigma_f^2 (the bounding square of a disc, clipped to the grid); terms below
-// the tolerance everywhere are dropped.
-void GpMap::add_term(Vec2 p, double amplitude) {
-  const double thresh = tau_ * sf2_;
-  const double a = std::abs(amplitude);
-  if (!(a >= thresh)) return;
-  const double rho2 = std::log(a / thresh) / inv_two_l2_;
+// The cells whose centre is within rho of p along each axis (the bounding square of the disc),
+// clipped to the grid; empty ranges where the square misses the grid.
+GpMap::Box GpMap::box_around(Vec2 p, double rho) const {
   const double res = grid_.resolution();
   const double ox = grid_.origin().x, oy = grid_.origin().y;
   const int nx = grid_.nx(), ny = grid_.ny();
@@ -342,17 +340,85 @@ void GpMap::add_term(Vec2 p, double amplitude) {
   // fuzz_replay under UBSan): clamp it, before the conversions below, to one that covers the
   // whole grid from p, which selects the same cells.
   const double reach = std::abs(p.x - ox) + std::abs(p.y - oy) + (nx + ny + 2) * res;
-  double rho = std::sqrt(rho2);
   if (!(rho <= reach)) rho = reach;
+  Box b;
+  b.ix0 = std::max(0, static_cast<int>(std::ceil((p.x - rho - ox) / res - 0.5)));
+  b.ix1 = std::min(nx - 1, static_cast<int>(std::floor((p.x + rho - ox) / res - 0.5)));
+  b.iy0 = std::max(0, static_cast<int>(std::ceil((p.y - rho - oy) / res - 0.5)));
+  b.iy1 = std::min(ny - 1, static_cast<int>(std::floor((p.y + rho - oy) / res - 0.5)));
+  return b;
+}
+
+// Appends the axis factors of a measurement at p over its cache box (the box of a term of
+// relative amplitude kCachedAmplitude), unit amplitude.
+void GpMap::push_axis_cache(Vec2 p) {
+  const double rho = std::sqrt(std::log(kCachedAmplitude / tau_) / inv_two_l2_);
+  const Box b = box_around(p, rho);
+  AxisCache c;
+  c.box = b;
+  c.x_at = factor_store_.size();
+  const int w = std::max(0, b.ix1 - b.ix0 + 1), h = std::max(0, b.iy1 - b.iy0 + 1);
+  c.y_at = c.x_at + static_cast<std::size_t>(w);
+  factor_store_.resize(c.y_at + static_cast<std::size_t>(h));
+  if (w > 0) {
+    axis_factors(p.x, grid_.centre_x(0), grid_.resolution(), inv_two_l2_, axis_ratio_, b.ix0, b.ix1,
+                 1.0, factor_store_.data() + c.x_at);
+  }
+  if (h > 0) {
+    axis_factors(p.y, grid_.centre_y(0), grid_.resolution(), inv_two_l2_, axis_ratio_, b.iy0, b.iy1,
+                 1.0, factor_store_.data() + c.y_at);
+  }
+  axis_cache_.push_back(c);
+}
+
+void GpMap::pop_axis_cache() {
+  factor_store_.resize(axis_cache_.back().x_at);
+  axis_cache_.pop_back();
+}
+
+// Collects one term amplitude * exp(-|x - p|^2 / (2 l^2)) of c_n (p the position of measurement
+// `source`), with the box of cells where it is at least tau * sigma_f^2 (the bounding square of a
+// disc, clipped to the grid); terms below the tolerance everywhere are dropped.
+void GpMap::add_term(std::int32_t source, double amplitude) {
+  const double thresh = tau_ * sf2_;
+  const double a = std::abs(amplitude);
+  if (!(a >= thresh)) return;
   Term term;
-  term.p = p;
+  term.source = source;
+  term.p = {px_[source], py_[source]};
   term.amplitude = amplitude;
-  term.ix0 = std::max(0, static_cast<int>(std::ceil((p.x - rho - ox) / res - 0.5)));
-  term.ix1 = std::min(nx - 1, static_cast<int>(std::floor((p.x + rho - ox) / res - 0.5)));
-  term.iy0 = std::max(0, static_cast<int>(std::ceil((p.y - rho - oy) / res - 0.5)));
-  term.iy1 = std::min(ny - 1, static_cast<int>(std::floor((p.y + rho - oy) / res - 0.5)));
-  if (term.ix0 > term.ix1 || term.iy0 > term.iy1) return;
+  term.box = box_around(term.p, std::sqrt(std::log(a / thresh) / inv_two_l2_));
+  if (term.box.ix0 > term.box.ix1 || term.box.iy0 > term.box.iy1) return;
+  const Box& c = axis_cache_[source].box;
+  term.cached = term.box.ix0 >= c.ix0 && term.box.ix1 <= c.ix1 && term.box.iy0 >= c.iy0 &&
+                term.box.iy1 <= c.iy1;
   terms_.push_back(term);
+}
+
+// amplitude * e(c_i - p) along one axis for i in [i0, i1], into out[0 .. i1 - i0]. From the
+// source's cached factors when the term's own box lies in its cache box: they cover the own box,
+// and beyond the cache box, which is outside the own box, the term is below the tolerance and is
+// written as 0. Computed otherwise (a weight above kCachedAmplitude). O(i1 - i0).
+void GpMap::term_factors(const Term& term, bool y_axis, int i0, int i1, double amplitude,
+                         double* out) const {
+  if (!term.cached) {
+    const double res = grid_.resolution();
+    if (y_axis) {
+      axis_factors(term.p.y, grid_.centre_y(0), res, inv_two_l2_, axis_ratio_, i0, i1, amplitude,
+                   out);
+    } else {
+      axis_factors(term.p.x, grid_.centre_x(0), res, inv_two_l2_, axis_ratio_, i0, i1, amplitude,
+                   out);
+    }
+    return;
+  }
+  const AxisCache& c = axis_cache_[term.source];
+  const int c0 = y_axis ? c.box.iy0 : c.box.ix0, c1 = y_axis ? c.box.iy1 : c.box.ix1;
+  const double* f = factor_store_.data() + (y_axis ? c.y_at : c.x_at) - c0;
+  const int a = std::max(i0, c0), b = std::min(i1, c1);
+  for (int i = i0; i < std::min(a, i1 + 1); ++i) out[i - i0] = 0.0;
+  for (int i = a; i <= b; ++i) out[i - i0] = amplitude * f[i];
+  for (int i = std::max(b + 1, i0); i <= i1; ++i) out[i - i0] = 0.0;
 }
 
 void GpMap::touch_rows(int iy0, int iy1, int ix0, int ix1) {
@@ -375,12 +441,12 @@ void GpMap::touch_rows(int iy0, int iy1, int ix0, int ix1) {
 // which only makes c_n more exact. Otherwise each term is added over its own box.
 void GpMap::accumulate_terms() {
   if (terms_.empty()) return;
-  const double res = grid_.resolution();
-  const double cx0 = grid_.centre_x(0), cy0 = grid_.centre_y(0);
   const int nx = grid_.nx();
-  int ux0 = terms_[0].ix0, ux1 = terms_[0].ix1, uy0 = terms_[0].iy0, uy1 = terms_[0].iy1;
+  int ux0 = terms_[0].box.ix0, ux1 = terms_[0].box.ix1;
+  int uy0 = terms_[0].box.iy0, uy1 = terms_[0].box.iy1;
   double own = 0.0;
-  for (const Term& t : terms_) {
+  for (const Term& term : terms_) {
+    const Box& t = term.box;
     ux0 = std::min(ux0, t.ix0);
     ux1 = std::max(ux1, t.ix1);
     uy0 = std::min(uy0, t.iy0);
@@ -402,10 +468,9 @@ void GpMap::accumulate_terms() {
     axis_scratch_.resize(static_cast<std::size_t>(std::max(W, H)));
     for (int t = 0; t < T; ++t) {
       const Term& term = terms_[t];
-      axis_factors(term.p.x, cx0, res, inv_two_l2_, axis_ratio_, ux0, ux1, 1.0,
+      term_factors(term, false, ux0, ux1, 1.0,
                    box_cols_.data() + static_cast<std::size_t>(t) * ldb);
-      axis_factors(term.p.y, cy0, res, inv_two_l2_, axis_ratio_, uy0, uy1, term.amplitude,
-                   axis_scratch_.data());
+      term_factors(term, true, uy0, uy1, term.amplitude, axis_scratch_.data());
       for (int y = 0; y < H; ++y) box_rows_[static_cast<std::size_t>(y) * T + t] = axis_scratch_[y];
     }
     accumulate_box(H, W, T, box_rows_.data(), box_cols_.data(), ldb,
@@ -414,22 +479,22 @@ void GpMap::accumulate_terms() {
   } else {
     const double thresh = tau_ * sf2_;
     for (const Term& term : terms_) {
-      const int w = term.ix1 - term.ix0 + 1, h = term.iy1 - term.iy0 + 1;
+      const Box& b = term.box;
+      const int w = b.ix1 - b.ix0 + 1, h = b.iy1 - b.iy0 + 1;
       axis_scratch_.resize(static_cast<std::size_t>(w + h));
       double* ex = axis_scratch_.data();
       double* ey = ex + w;
-      axis_factors(term.p.x, cx0, res, inv_two_l2_, axis_ratio_, term.ix0, term.ix1, 1.0, ex);
-      axis_factors(term.p.y, cy0, res, inv_two_l2_, axis_ratio_, term.iy0, term.iy1, term.amplitude,
-                   ey);
+      term_factors(term, false, b.ix0, b.ix1, 1.0, ex);
+      term_factors(term, true, b.iy0, b.iy1, term.amplitude, ey);
       // Whole rows of the bounding box: the cells outside the disc get terms below the
       // tolerance, which are kept (harmless and slightly more exact) because a branch-free row is
       // cheaper.
       for (int y = 0; y < h; ++y) {
         const double eyv = ey[y];
         if (!(std::abs(eyv) >= thresh)) continue;
-        double* row = cell_acc_.data() + static_cast<std::size_t>(term.iy0 + y) * nx + term.ix0;
+        double* row = cell_acc_.data() + static_cast<std::size_t>(b.iy0 + y) * nx + b.ix0;
         for (int x = 0; x < w; ++x) row[x] += eyv * ex[x];
-        touch_rows(term.iy0 + y, term.iy0 + y, term.ix0, term.ix1);
+        touch_rows(b.iy0 + y, b.iy0 + y, b.ix0, b.ix1);
       }
     }
   }
@@ -459,9 +524,13 @@ AddStatus GpMap::add(const Measurement& m) {
 
   backward_solve(l, w);
 
-  // Cells: c_n(x) = k(x, x_n) - sum_j w_j k(x, x_j).
-  add_term(m.position, sf2_);
-  for (const Entry& e : w) add_term({px_[e.index], py_[e.index]}, -e.value * sf2_);
+  // Cells: c_n(x) = k(x, x_n) - sum_j w_j k(x, x_j). Measurement n's position and axis factors
+  // are stored first (its term reads them like the others).
+  px_.push_back(m.position.x);
+  py_.push_back(m.position.y);
+  push_axis_cache(m.position);
+  add_term(static_cast<std::int32_t>(n), sf2_);
+  for (const Entry& e : w) add_term(e.index, -e.value * sf2_);
   accumulate_terms();
   std::size_t cells = 0;
   const int nx = grid_.nx();
@@ -487,8 +556,6 @@ AddStatus GpMap::add(const Measurement& m) {
   touched_rows_.clear();
 
   // Append row n of L.
-  px_.push_back(m.position.x);
-  py_.push_back(m.position.y);
   diag_.push_back(d);
   z_.push_back(zn);
   SparseVec row;

@@ -18,8 +18,11 @@
 ///  3. `w = L^-T l = K^-1 k(X, x_n)`: sparse backward substitution, the same way;
 ///  4. the posterior covariance column `c_n(x) = k(x, x_n) - sum_j w_j k(x, x_j)` is accumulated
 ///     on the cells where the terms exceed the tolerance. The kernel is separable,
-///     `k = sigma_f^2 e_x(dx) e_y(dy)`, and on the grid each axis factor follows a two-term
-///     multiplicative recurrence (three exps per term and axis, not one per cell). When the
+///     `k = sigma_f^2 e_x(dx) e_y(dy)`. Each measurement's axis factors are computed once, when it
+///     is added (a two-term multiplicative recurrence, three exps per axis), over the box where a
+///     term of amplitude 1e6 sigma_f^2 is above the tolerance, and kept; a term then copies them
+///     (zero beyond that box, outside its own box, where it is below the tolerance), and only a
+///     weight |w_j| > 1e6 recomputes them. When the
 ///     terms' boxes overlap (the usual case) the sum over T terms on their union box of H x W
 ///     cells is one product (H x T)(T x W), register-blocked, with an AVX2 clone chosen at run
 ///     time; otherwise each term is added over its own box. Then `mu += (c_n / d_n) z_n` and
@@ -50,7 +53,10 @@
 /// |row j of L| + cells changed x terms), where R is the number of measurements reached, span the
 /// index range scanned linearly (at most max(2048, 16 R)), and cells changed x terms is the union
 /// box times 1 + |w| (at most 3 times the sum of the terms' own boxes, else their sum). This
-/// follows the neighbourhood a measurement changes, not |D| or n. Memory: O(|D| + nnz(L)).
+/// follows the neighbourhood a measurement changes, not |D| or n. Memory: O(|D| + nnz(L) + n r/h),
+/// the last the kept axis factors (2 (2 r/h + 1) doubles per measurement, r = lengthscale
+/// sqrt(2 ln(1e6 / tau)), 9.6 lengthscales at the default tau; about 1 KB per measurement at a
+/// lengthscale of 3 cells).
 
 #include <cstddef>
 #include <cstdint>
@@ -144,12 +150,27 @@ class GpMap {
   void collect_neighbours(core::Vec2 p, std::vector<Entry>& out) const;
   void forward_solve(const std::vector<Entry>& rhs, std::vector<Entry>& out) const;
   void backward_solve(const std::vector<Entry>& l, std::vector<Entry>& out) const;
+  struct Box {
+    int ix0, ix1, iy0, iy1;  // inclusive cell ranges (empty when lo > hi)
+  };
   struct Term {
+    std::int32_t source;  // the measurement at p
     core::Vec2 p;
     double amplitude;
-    int ix0, ix1, iy0, iy1;  // the box where the term is at least tau sigma_f^2
+    Box box;      // the box where the term is at least tau sigma_f^2
+    bool cached;  // box lies in the source's cache box
   };
-  void add_term(core::Vec2 p, double amplitude);
+  /// A measurement's unit axis factors e(c_i - p) over its cache box, in factor_store_.
+  struct AxisCache {
+    Box box;
+    std::size_t x_at, y_at;  // offsets of the x factors (box.ix0..ix1) and y factors
+  };
+  Box box_around(core::Vec2 p, double rho) const;
+  void push_axis_cache(core::Vec2 p);
+  void pop_axis_cache();
+  void add_term(std::int32_t source, double amplitude);
+  void term_factors(const Term& term, bool y_axis, int i0, int i1, double amplitude,
+                    double* out) const;
   void accumulate_terms();
   void touch_rows(int iy0, int iy1, int ix0, int ix1);
   std::size_t bucket_of(double x, double y) const;
@@ -175,6 +196,8 @@ class GpMap {
   std::vector<double> z_;        // whitened innovations
   std::vector<SparseVec> rows_;  // row i of L: (j < i, L_ij)
   std::vector<SparseVec> cols_;  // column i of L: (k > i, L_ki)
+  std::vector<AxisCache> axis_cache_;
+  std::vector<double> factor_store_;
   std::size_t factor_nnz_ = 0;
 
   // Spatial buckets of measurements (square buckets of side bucket_size_).
