@@ -10,6 +10,8 @@ find_package(GDAL 3.6 REQUIRED)
 set(SAEGT_DEM_MODULE_DIR ${CMAKE_INSTALL_LIBDIR}/saegt)
 file(RELATIVE_PATH SAEGT_BIN_TO_DEM_MODULE /prefix/${CMAKE_INSTALL_BINDIR}
      /prefix/${SAEGT_DEM_MODULE_DIR})
+# The full `saegt` tool set runs from SAEGT_TOOLS_DIR (libexec/saegt), not bin/.
+file(RELATIVE_PATH SAEGT_TOOLS_TO_DEM_MODULE /prefix/${SAEGT_TOOLS_DIR} /prefix/${SAEGT_DEM_MODULE_DIR})
 add_library(saegt_dem MODULE src/dem_module.cpp)
 set_target_properties(saegt_dem PROPERTIES PREFIX "lib" OUTPUT_NAME saegt_dem
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${SAEGT_DEM_MODULE_DIR})
@@ -19,7 +21,9 @@ install(TARGETS saegt_dem LIBRARY DESTINATION ${SAEGT_DEM_MODULE_DIR})
 
 add_library(saegt_sim STATIC src/terrain.cpp src/world.cpp src/dem_loader.cpp)
 target_include_directories(saegt_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_definitions(saegt_sim PRIVATE SAEGT_BIN_TO_DEM_MODULE="${SAEGT_BIN_TO_DEM_MODULE}")
+target_compile_definitions(saegt_sim PRIVATE SAEGT_BIN_TO_DEM_MODULE="${SAEGT_BIN_TO_DEM_MODULE}"
+                           SAEGT_TOOLS_DIR="${SAEGT_TOOLS_DIR}"
+                           SAEGT_TOOLS_TO_DEM_MODULE="${SAEGT_TOOLS_TO_DEM_MODULE}")
 target_link_libraries(saegt_sim PUBLIC saegt_core PRIVATE PNG::PNG yaml-cpp ${CMAKE_DL_LIBS}
                       saegt_warnings)
 add_dependencies(saegt_sim saegt_dem)  # whatever reads scenarios can read a DEM

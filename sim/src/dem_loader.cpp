@@ -33,7 +33,14 @@ const Module& module() {
   static Module m;
   static std::once_flag once;
   std::call_once(once, [] {
-    m.path = executable_dir() + "/" + SAEGT_BIN_TO_DEM_MODULE + "/" + kDemModule;
+    // From bin/, or from the full `saegt` tool set in libexec/saegt (the rule of
+    // services/paths, which sim/ does not depend on).
+    const std::string dir = executable_dir();
+    const std::string tools = std::string("/") + SAEGT_TOOLS_DIR;
+    const bool in_tools = dir.size() > tools.size() &&
+                          dir.compare(dir.size() - tools.size(), tools.size(), tools) == 0;
+    m.path = dir + "/" + (in_tools ? SAEGT_TOOLS_TO_DEM_MODULE : SAEGT_BIN_TO_DEM_MODULE) + "/" +
+             kDemModule;
     void* handle = ::dlopen(m.path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (handle == nullptr) {
       const char* e = ::dlerror();
