@@ -93,6 +93,8 @@ endforeach()
 add_executable(cli_process_test cli_test.cpp)
 target_link_libraries(cli_process_test PRIVATE saegt_test_support nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main saegt_warnings)
+target_compile_definitions(cli_process_test PRIVATE
+                           SAEGT_TOOLS="${CMAKE_BINARY_DIR}/${SAEGT_TOOLS_DIR}/saegt")
 add_dependencies(cli_process_test saegt)
 gtest_discover_tests(cli_process_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)
 

@@ -89,6 +89,75 @@ TEST(ReplayCli, BadInputExitsTwoWithOneLineAndWritesNothing) {
   expect_rejected("frobnicate", "frobnicate", "unknown command");
 }
 
+// --- one command, two executables (services/cli/replay_command.hpp) -------------------------
+
+std::string file_text(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+TEST(SaegtFront, ReplaysAsTheToolSetDoesAndHandsItEverythingElse) {
+  const test::TempDir dir("front");
+  const std::string c = test::source("tests/data/bench/r01_walk_100x100_500.json");
+  const auto front = [&](const std::string& args) {
+    return test::run_command(test::bin("saegt"), test::split_args(args));
+  };
+  const auto tools = [&](const std::string& args) {
+    return test::run_command(SAEGT_TOOLS, test::split_args(args));
+  };
+  const test::CommandResult a =
+      front("--log-level warn replay " + c + " -o " + (dir / "a.json").string() + " --summary");
+  const test::CommandResult b =
+      tools("replay " + c + " -o " + (dir / "b.json").string() + " --summary --log-level warn");
+  ASSERT_EQ(a.status, 0) << a.err;
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_EQ(file_text(dir / "a.json"), file_text(dir / "b.json"));
+  // The same answers, whichever executable gives them.
+  for (const char* args : {"--help", "replay --help", "mission --help", "--version", "frobnicate",
+                           "replay", "--log-level loud replay x -o y", "security check"}) {
+    SCOPED_TRACE(args);
+    const test::CommandResult f = front(args), t = tools(args);
+    EXPECT_EQ(f.status, t.status);
+    EXPECT_EQ(f.out, t.out);
+    EXPECT_EQ(f.err, t.err);
+  }
+  EXPECT_EQ(front("frobnicate").status, 2);
+  EXPECT_NE(front("--help").out.find("launch"), std::string::npos);
+}
+
+TEST(SaegtFront, LoadsNoneOfTheHeavyLibraries) {
+  const auto needed = [](const std::string& exe) {
+    const test::CommandResult r = test::run_command("/usr/bin/readelf", {"-d", exe});
+    EXPECT_EQ(r.status, 0) << r.err;
+    return r.out;
+  };
+  const std::string front = needed(test::bin("saegt")), tools = needed(SAEGT_TOOLS);
+  for (const char* lib :
+       {"libfastrtps", "libompl", "libcairo", "libcrypto", "libgmp", "libyaml-cpp", "libpng"}) {
+    SCOPED_TRACE(lib);
+    EXPECT_EQ(front.find(lib), std::string::npos);
+    EXPECT_NE(tools.find(lib), std::string::npos);  // the control: the check sees them
+  }
+}
+
+TEST(SaegtFront, WithoutTheToolSetSaysSoAndExitsThree) {
+  const test::TempDir dir("front_alone");
+  fs::create_directories(dir / "bin");
+  fs::copy_file(test::bin("saegt"), dir / "bin" / "saegt");
+  const std::string alone = (dir / "bin" / "saegt").string();
+  const test::CommandResult r = test::run_command(alone, {"mission", "--help"});
+  EXPECT_EQ(r.status, 3);
+  EXPECT_NE(r.err.find("saegt: internal error: cannot run the saegt tools"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // Replay needs nothing else.
+  const test::CommandResult ok =
+      test::run_command(alone, {"replay", (examples_dir() / "c5_hand_8x6.json").string(), "-o",
+                                (dir / "out.json").string()});
+  EXPECT_EQ(ok.status, 0) << ok.err;
+}
+
 // --- saegt mission ------------------------------------------------------------------------
 
 int run(const std::string& args, std::string& err) {
