@@ -395,6 +395,18 @@ void GpMap::add_term(std::int32_t source, double amplitude) {
   terms_.push_back(term);
 }
 
+namespace {
+
+/// out[0, lead) = 0, out[lead + k] = s f[k] for k < len, out[lead + len, n) = 0. O(n).
+void scaled_window(const double* __restrict f, double s, int lead, int len, int n,
+                   double* __restrict out) {
+  std::fill_n(out, lead, 0.0);
+  for (int k = 0; k < len; ++k) out[lead + k] = s * f[k];
+  std::fill_n(out + lead + len, n - lead - len, 0.0);
+}
+
+}  // namespace
+
 // amplitude * e(c_i - p) along one axis for i in [i0, i1], into out[0 .. i1 - i0]. From the
 // source's cached factors when the term's own box lies in its cache box: they cover the own box,
 // and beyond the cache box, which is outside the own box, the term is below the tolerance and is
@@ -414,11 +426,14 @@ void GpMap::term_factors(const Term& term, bool y_axis, int i0, int i1, double a
   }
   const AxisCache& c = axis_cache_[term.source];
   const int c0 = y_axis ? c.box.iy0 : c.box.ix0, c1 = y_axis ? c.box.iy1 : c.box.ix1;
-  const double* f = factor_store_.data() + (y_axis ? c.y_at : c.x_at) - c0;
   const int a = std::max(i0, c0), b = std::min(i1, c1);
-  for (int i = i0; i < std::min(a, i1 + 1); ++i) out[i - i0] = 0.0;
-  for (int i = a; i <= b; ++i) out[i - i0] = amplitude * f[i];
-  for (int i = std::max(b + 1, i0); i <= i1; ++i) out[i - i0] = 0.0;
+  const int n = i1 - i0 + 1;
+  if (b < a) {
+    std::fill_n(out, n, 0.0);
+    return;
+  }
+  scaled_window(factor_store_.data() + (y_axis ? c.y_at : c.x_at) + (a - c0), amplitude, a - i0,
+                b - a + 1, n, out);
 }
 
 void GpMap::touch_rows(int iy0, int iy1, int ix0, int ix1) {
