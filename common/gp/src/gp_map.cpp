@@ -44,6 +44,8 @@ constexpr std::size_t kLinearScan = 2048;
 // A measurement's axis factors are kept over the box where a term of this amplitude (relative to
 // sigma_f^2) is above the tolerance: every term whose |w_j| is below it finds its box in them.
 constexpr double kCachedAmplitude = 1e6;
+// The column factors of one chunk of terms in accumulate_terms(): half an L1 data cache.
+constexpr std::size_t kChunkBytes = 16 * 1024;
 }  // namespace
 
 GpMap::GpMap(const core::Grid& grid, const GpMapParams& params) : grid_(grid), params_(params) {
@@ -285,22 +287,22 @@ void axis_factors(double p, double c0, double h, double s, double q, int i0, int
   }
 }
 
-/// C[y * ldc + x] += sum_t A[y * T + t] * B[t * ldb + x] for y < H, x < W: the accumulation of T
-/// separable terms over one box, register-blocked (4 rows x 8 columns of C held in registers
-/// while t runs, so each element of B is loaded once per 4 rows). A has at least
+/// C[y * ldc + x] += sum_t A[y * lda + t] * B[t * ldb + x] for y < H, x < W, t < T: the
+/// accumulation of T separable terms over one box, register-blocked (4 rows x 8 columns of C held
+/// in registers while t runs, so each element of B is loaded once per 4 rows). A has at least
 /// round_up(H, 4) rows and B a row stride ldb >= round_up(W, 8), both zero-padded.
 /// O(H W T) multiply-adds; on x86-64 built for AVX2 + FMA as well and chosen at run time.
 SAEGT_TARGET_CLONES
-void accumulate_box(int H, int W, int T, const double* __restrict A, const double* __restrict B,
-                    int ldb, double* __restrict C, int ldc) {
+void accumulate_box(int H, int W, int T, const double* __restrict A, int lda,
+                    const double* __restrict B, int ldb, double* __restrict C, int ldc) {
   // GCC/Clang vector extensions: 4 doubles, one AVX register (two SSE2 registers by default).
   using v4d = double __attribute__((vector_size(32)));
   constexpr int kRows = 4, kCols = 8;
   for (int y0 = 0; y0 < H; y0 += kRows) {
-    const double* a0 = A + static_cast<std::size_t>(y0) * T;
-    const double* a1 = a0 + T;
-    const double* a2 = a1 + T;
-    const double* a3 = a2 + T;
+    const double* a0 = A + static_cast<std::size_t>(y0) * lda;
+    const double* a1 = a0 + lda;
+    const double* a2 = a1 + lda;
+    const double* a3 = a2 + lda;
     for (int x0 = 0; x0 < W; x0 += kCols) {
       v4d c00{}, c01{}, c10{}, c11{}, c20{}, c21{}, c30{}, c31{};
       const double* b = B + x0;
@@ -488,8 +490,14 @@ void GpMap::accumulate_terms() {
       term_factors(term, true, uy0, uy1, term.amplitude, axis_scratch_.data());
       for (int y = 0; y < H; ++y) box_rows_[static_cast<std::size_t>(y) * T + t] = axis_scratch_[y];
     }
-    accumulate_box(H, W, T, box_rows_.data(), box_cols_.data(), ldb,
-                   cell_acc_.data() + static_cast<std::size_t>(uy0) * nx + ux0, nx);
+    // In chunks of terms whose column factors stay in the L1 cache while every block of the box
+    // runs over them.
+    const int chunk = std::max(8, static_cast<int>(kChunkBytes / (sizeof(double) * ldb)));
+    for (int t0 = 0; t0 < T; t0 += chunk) {
+      accumulate_box(H, W, std::min(chunk, T - t0), box_rows_.data() + t0, T,
+                     box_cols_.data() + static_cast<std::size_t>(t0) * ldb, ldb,
+                     cell_acc_.data() + static_cast<std::size_t>(uy0) * nx + ux0, nx);
+    }
     touch_rows(uy0, uy1, ux0, ux1);
   } else {
     const double thresh = tau_ * sf2_;
@@ -523,7 +531,10 @@ AddStatus GpMap::add(const Measurement& m) {
   scratch_val_.resize(n + 1, 0.0);
   scratch_flag_.resize(n + 1, 0);
 
-  std::vector<Entry> rhs, l, w;
+  // Kept between calls (no allocation per measurement once they have grown).
+  std::vector<Entry>& rhs = add_rhs_;
+  std::vector<Entry>& l = add_l_;
+  std::vector<Entry>& w = add_w_;
   collect_neighbours(m.position, rhs);
   forward_solve(rhs, l);
 

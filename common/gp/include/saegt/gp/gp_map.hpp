@@ -212,10 +212,11 @@ class GpMap {
   std::vector<double> cell_acc_;      // c_n per cell, zero outside the touched spans
   std::vector<int> row_lo_, row_hi_;  // touched span per row (lo > hi: untouched)
   std::vector<int> touched_rows_;
-  std::vector<Term> terms_;           // the terms of c_n being collected
-  std::vector<double> box_rows_;      // row factors of the union box (H x T)
-  std::vector<double> box_cols_;      // column factors of the union box (T x W, padded)
-  std::vector<double> axis_scratch_;  // per-term axis factors
+  std::vector<Term> terms_;                     // the terms of c_n being collected
+  std::vector<Entry> add_rhs_, add_l_, add_w_;  // add(): k(X, x_n), l and w
+  std::vector<double> box_rows_;                // row factors of the union box (H x T)
+  std::vector<double> box_cols_;                // column factors of the union box (T x W, padded)
+  std::vector<double> axis_scratch_;            // per-term axis factors
   UpdateStats stats_;
 };
 
