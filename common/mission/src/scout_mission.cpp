@@ -43,6 +43,8 @@ void ScoutParams::validate() const {
                      format_number(agent_margin), "metres >= 0");
   SAEGT_THROW_UNLESS(agent_wait_ticks >= 1, "scout.agent_wait_ticks",
                      std::to_string(agent_wait_ticks), "an integer >= 1");
+  SAEGT_THROW_UNLESS(agent_wait_rounds >= 1, "scout.agent_wait_rounds",
+                     std::to_string(agent_wait_rounds), "an integer >= 1");
   SAEGT_THROW_UNLESS(std::isfinite(diffeo_smoothing_cells) && diffeo_smoothing_cells >= 0.0,
                      "mission.diffeo_smoothing", format_number(diffeo_smoothing_cells),
                      "cells >= 0");
@@ -818,6 +820,7 @@ ScoutCommand ScoutMission::period(Vec2 position, double dt,
   batch_.insert(batch_.end(), readings.begin(), readings.end());
   if (phase_ == Phase::kMeasure) {  // the arrival reading came with `readings`
     ++iterations_;
+    wait_rounds_ = 0;
     phase_ = Phase::kPlan;
   }
   if (phase_ != Phase::kPlan && fleet_time_step) {
@@ -855,7 +858,10 @@ ScoutCommand ScoutMission::period(Vec2 position, double dt,
     ++agent_waits_;
     if (++waited_ > params_.agent_wait_ticks) {  // they stay: measure as near as they allow
       waited_ = 0;
-      if (detour(position)) {
+      // At most agent_wait_rounds detours per iteration: an agent that stays for good (a
+      // finished scout parked beside the subgoal) would otherwise keep it detouring and waiting
+      // again forever, each detour moving it a little (found by the fleet rejoin test).
+      if (++wait_rounds_ <= params_.agent_wait_rounds && detour(position)) {
         phase_ = Phase::kMove;
         next_waypoint_ = 1;
         since_footstep_ = 0.0;

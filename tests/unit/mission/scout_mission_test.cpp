@@ -30,6 +30,14 @@ TEST(ScoutParams, ValidationNamesTheKey) {
   p = ScoutParams{};
   p.max_iterations = 0;
   EXPECT_THROW(p.validate(), core::ConfigError);
+  p = ScoutParams{};
+  p.agent_wait_rounds = 0;
+  try {
+    p.validate();
+    FAIL();
+  } catch (const core::ConfigError& e) {
+    EXPECT_EQ(e.key(), "scout.agent_wait_rounds");
+  }
 }
 
 // A flat, safe world: the scout must reach a goal 4 m away, moving only inside the certificate.

@@ -54,6 +54,10 @@ struct ScoutParams {
   /// Periods a blocked leg waits for the agents to move before the scout measures where it
   /// stands instead (one Algorithm 1 iteration), >= 1.
   int agent_wait_ticks = 100;
+  /// Waits (of agent_wait_ticks periods, each ended by a detour around the agents) in one
+  /// iteration before the scout measures where it stands instead, >= 1: an agent that stays for
+  /// good (a finished scout parked beside the subgoal) cannot hold it forever.
+  int agent_wait_rounds = 2;
   /// Metres; > 0: the goal counts as reached only once a disc of this radius around it lies in
   /// the certified polygon (sampled at 32 points of the circle widened by half a cell), so that
   /// a rover of that footprint can stand there; until then the scout keeps exploring around it.
@@ -173,8 +177,10 @@ class ScoutMission {
 
   /// The other agents' bodies at the start of the coming period (empty: alone). Planned paths
   /// keep clear of them; a target reachable only through them makes the scout wait (zero
-  /// velocity, replanning every 10 periods) for up to agent_wait_ticks periods, then measure where
-  /// it stands. Staying clear within a period is the owner's shield (ScoutAgent's yield).
+  /// velocity, replanning every 10 periods) for up to agent_wait_ticks periods, then detour
+  /// around them; after agent_wait_rounds such waits in one iteration it measures where it stands
+  /// (a new iteration and subgoal). Staying clear within a period is the owner's shield
+  /// (ScoutAgent's yield).
   void set_others(std::vector<core::AgentDisc> others) { others_ = std::move(others); }
   /// Periods spent waiting for other agents to clear the way.
   long agent_waits() const { return agent_waits_; }
@@ -265,6 +271,7 @@ class ScoutMission {
   std::vector<core::AgentDisc> others_;
   planning::AgentClearance clearance_;  // the discs the planners respect (empty: none)
   int waited_ = 0;
+  int wait_rounds_ = 0;  // waits ended by a detour in this iteration
   int held_ = 0;
   int held_replans_ = 0;  // replans in a row that left it held
   core::Vec2 last_position_{std::numeric_limits<double>::quiet_NaN(), 0.0};
