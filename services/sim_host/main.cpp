@@ -25,6 +25,7 @@
 #include "parse.hpp"
 #include "protocol.hpp"
 #include "saegt/core/error.hpp"
+#include "saegt/mission/scout_agent.hpp"
 #include "scenario.hpp"
 #include "security_option.hpp"
 #include "service.hpp"
@@ -123,8 +124,20 @@ int run(const scenario::Scenario& s, const Options& o,
   const auto wall0 = std::chrono::steady_clock::now();
   // The first completed tick (discovery, handshakes and the agents' first replies are before it).
   std::optional<std::chrono::steady_clock::time_point> first_tick;
+  // Where the lockstep's wall time goes (metrics' lockstep_profile): each tick's wall time from
+  // the end of the one before (pacing excluded), apart for the ticks that ran a time step.
+  std::vector<double> tick_ms, time_step_tick_ms;
+  std::optional<std::chrono::steady_clock::time_point> last_tick;
+  bool time_step = false;
+  h.on_time_step = [&](const harness::MissionHarness&) { time_step = true; };
   h.on_tick = [&](const harness::MissionHarness& hh) {
-    if (!first_tick) first_tick = std::chrono::steady_clock::now();
+    const auto tick_end = std::chrono::steady_clock::now();
+    if (!first_tick) first_tick = tick_end;
+    if (last_tick) {
+      (time_step ? time_step_tick_ms : tick_ms)
+          .push_back(std::chrono::duration<double, std::milli>(tick_end - *last_tick).count());
+    }
+    time_step = false;
     for (const std::string& r : participant.take_security_refusals()) {
       events.publish(msg::SEVERITY_ERROR, msg::EVENT_SECURITY_DENIED, r, hh.world().now());
     }
@@ -134,6 +147,7 @@ int run(const scenario::Scenario& s, const Options& o,
           wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                       std::chrono::duration<double>(hh.world().now_seconds() / o.rate)));
     }
+    last_tick = std::chrono::steady_clock::now();
   };
   h.annotate = [&](nlohmann::json& m) {
     m["transport"] = "dds";
@@ -144,6 +158,16 @@ int run(const scenario::Scenario& s, const Options& o,
     m["lockstep_wall_s"] = std::chrono::duration<double>(now - first_tick.value_or(now)).count();
     m["startup_wall_s"] = std::chrono::duration<double>(first_tick.value_or(now) - wall0).count();
     m["rejected_messages"] = link.rejected;
+    double time_step_wall_ms = 0.0;
+    for (double t : time_step_tick_ms) time_step_wall_ms += t;
+    m["lockstep_profile"] = {
+        {"ticks", tick_ms.size()},
+        {"tick_ms_median", mission::quantile(tick_ms, 0.5)},
+        {"tick_ms_p95", mission::quantile(tick_ms, 0.95)},
+        {"time_step_ticks", time_step_tick_ms.size()},
+        {"time_step_tick_ms_median", mission::quantile(time_step_tick_ms, 0.5)},
+        {"time_step_tick_ms_p95", mission::quantile(time_step_tick_ms, 0.95)},
+        {"time_step_wall_s", time_step_wall_ms / 1000.0}};
   };
   std::uint64_t status_seq = 0;
   auto publish_status = [&](msg::AgentMode state, const std::string& outcome) {

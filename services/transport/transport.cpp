@@ -281,15 +281,25 @@ struct Participant::Impl {
   // profiles therefore give liveliness-watched writers MANUAL_BY_TOPIC, which is asserted per
   // writer, and this thread asserts them (a heartbeat each) every tenth of their shortest lease:
   // a writer is alive while its process runs, and a lease expires by loss alone only when ten
-  // heartbeats in a row are lost (at 20 % loss, 1e-7 per period). Cost: O(writers) per period.
+  // heartbeats in a row are lost (at 20 % loss, 1e-7 per period). A sample asserts its writer's
+  // liveliness at every reader that receives it (StatefulReader::processDataMsg), so a writer
+  // that wrote within the last period is not asserted again: the lockstep writers, which write
+  // every tick, send no liveliness heartbeats at all (in a 12-agent fleet they were a tenth of
+  // every RTPS message, each encrypted under DDS Security). The largest gap between two
+  // assertions is two periods, once, when a writer falls silent. Cost: O(writers) per period.
+  struct ManualWriter {
+    fdds::DataWriter* writer;
+    const std::atomic<std::int64_t>* last_write_ns;  ///< steady clock; the Writer's own
+  };
   std::mutex live_mutex;
   std::condition_variable live_cv;
-  std::vector<fdds::DataWriter*> manual_writers;
+  std::vector<ManualWriter> manual_writers;
   std::chrono::nanoseconds live_period = std::chrono::hours(1);
   bool live_stop = false;
   std::thread live_thread;
 
-  void watch_liveliness(fdds::DataWriter* w, const fdds::DataWriterQos& qos) {
+  void watch_liveliness(fdds::DataWriter* w, const fdds::DataWriterQos& qos,
+                        const std::atomic<std::int64_t>* last_write_ns) {
     if (qos.liveliness().kind != fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS ||
         qos.liveliness().lease_duration == eprosima::fastrtps::c_TimeInfinite) {
       return;
@@ -298,13 +308,18 @@ struct Participant::Impl {
     const std::chrono::nanoseconds period(
         (static_cast<std::int64_t>(lease.seconds) * 1000000000 + lease.nanosec) / 10);
     std::lock_guard<std::mutex> lock(live_mutex);
-    manual_writers.push_back(w);
+    manual_writers.push_back({w, last_write_ns});
     live_period = std::min(live_period, std::max(period, std::chrono::nanoseconds(1000000)));
     if (!live_thread.joinable()) {
       live_thread = std::thread([this] {
         std::unique_lock<std::mutex> lk(live_mutex);
         while (!live_stop) {
-          for (fdds::DataWriter* x : manual_writers) x->assert_liveliness();
+          const auto now = static_cast<std::int64_t>(monotonic_ns());
+          for (const ManualWriter& x : manual_writers) {
+            if (now - x.last_write_ns->load(std::memory_order_relaxed) >= live_period.count()) {
+              x.writer->assert_liveliness();
+            }
+          }
           live_cv.wait_for(lk, live_period, [this] { return live_stop; });
         }
       });
@@ -312,7 +327,8 @@ struct Participant::Impl {
   }
   void unwatch_liveliness(fdds::DataWriter* w) {
     std::lock_guard<std::mutex> lock(live_mutex);
-    manual_writers.erase(std::remove(manual_writers.begin(), manual_writers.end(), w),
+    manual_writers.erase(std::remove_if(manual_writers.begin(), manual_writers.end(),
+                                        [w](const ManualWriter& x) { return x.writer == w; }),
                          manual_writers.end());
   }
   void stop_liveliness() {
@@ -596,6 +612,7 @@ template <typename T>
 struct Writer<T>::Impl {
   Participant::Impl* p = nullptr;
   fdds::DataWriter* writer = nullptr;
+  std::atomic<std::int64_t> last_write_ns{std::numeric_limits<std::int64_t>::min() / 2};
 };
 
 template <typename T>
@@ -612,7 +629,7 @@ Writer<T>::Writer(Participant& participant, const std::string& topic, Role role)
   if (impl_->p->security) qos.data_sharing().off();  // incompatible with the security plugins
   impl_->writer = impl_->p->publisher->create_datawriter(t, qos);
   if (impl_->writer == nullptr) impl_->p->refused("writer", topic);
-  impl_->p->watch_liveliness(impl_->writer, qos);
+  impl_->p->watch_liveliness(impl_->writer, qos, &impl_->last_write_ns);
   impl_->p->listener.add({topic, t->get_type_name()});
   impl_->p->listener.touch();
 }
@@ -628,7 +645,11 @@ Writer<T>::~Writer() {
 
 template <typename T>
 bool Writer<T>::write(const T& sample) {
-  return impl_->writer->write(const_cast<T*>(&sample));
+  const bool ok = impl_->writer->write(const_cast<T*>(&sample));
+  if (ok)
+    impl_->last_write_ns.store(static_cast<std::int64_t>(monotonic_ns()),
+                               std::memory_order_relaxed);
+  return ok;
 }
 
 template <typename T>

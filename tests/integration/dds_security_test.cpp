@@ -499,8 +499,8 @@ TEST(Dds, SecureMissionEqualsInsecureMission) {
   run("insecure", true);
   auto metrics = [&](const std::string& name) {
     nlohmann::json m = read_json(dir + "/" + name + "/metrics.json");
-    for (const char* k :
-         {"wall_time_s", "iteration_compute_ms", "lockstep_wall_s", "startup_wall_s"}) {
+    for (const char* k : {"wall_time_s", "iteration_compute_ms", "lockstep_wall_s",
+                          "startup_wall_s", "lockstep_profile"}) {
       m.erase(k);
     }
     return m;

@@ -123,8 +123,9 @@ inline msg::SafeRegion fake_certificate(const scenario::Scenario& s, std::uint64
 // metrics.json less what differs between equal missions: wall and compute times, and the fields
 // only a DDS mission has.
 inline nlohmann::json comparable_metrics(nlohmann::json m) {
-  for (const char* k : {"wall_time_s", "iteration_compute_ms", "transport", "lockstep", "ticks",
-                        "rejected_messages", "lockstep_wall_s", "startup_wall_s"}) {
+  for (const char* k :
+       {"wall_time_s", "iteration_compute_ms", "transport", "lockstep", "ticks",
+        "rejected_messages", "lockstep_wall_s", "startup_wall_s", "lockstep_profile"}) {
     m.erase(k);
   }
   return m;
