@@ -128,6 +128,10 @@ class RoverNode : transport::Node {
 
   void take_certificates(std::size_t from) {
     std::vector<std::string> refused;
+    // A fleet's scouts deliver the same certificate for a seq: once one is accepted, the others'
+    // deltas up to it are not rebuilt or verified again (they could not replace it). Their
+    // keyframes still are, so each scout's feed keeps its own verified base.
+    if (latest_) feeds_[from]->hold(latest_->claim.seq);
     feeds_[from]->take(
         [&](const msg::SafeRegion& r) {
           std::string why;

@@ -76,6 +76,8 @@ class CertificateFeed {
     deltas_.take(delta_samples_);
     for (const auto& s : delta_samples_) assembler_.add(s.data, accept, rejected);
   }
+  /// RegionAssembler::hold: deltas up to `seq` are not rebuilt (the receiver holds one).
+  void hold(std::uint64_t seq) { assembler_.hold(seq); }
   /// Whether a writer of either topic is alive (its liveliness asserted).
   bool writers_alive() const {
     return keyframes_.writers().alive > 0 || deltas_.writers().alive > 0;

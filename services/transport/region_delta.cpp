@@ -412,6 +412,10 @@ void RegionAssembler::add(const msg::SafeRegion& keyframe, const AcceptRegion& a
 
 void RegionAssembler::add(const msg::SafeRegionDelta& delta, const AcceptRegion& accept,
                           std::vector<std::string>& rejected) {
+  if (delta.header().seq() <= held_) {
+    ++superseded_;
+    return;
+  }
   if (!base_ || delta.base_seq() > base_->header().seq()) {
     // Its keyframe has not been accepted yet: it waits, the kMaxWaiting lowest seqs kept (a CRC
     // check first, so a corrupt one takes no place; a flood of high seqs cannot push out the
@@ -434,6 +438,10 @@ void RegionAssembler::add(const msg::SafeRegionDelta& delta, const AcceptRegion&
 
 void RegionAssembler::rebuild(const msg::SafeRegionDelta& delta, const AcceptRegion& accept,
                               std::vector<std::string>& rejected) {
+  if (delta.header().seq() <= held_) {
+    ++superseded_;
+    return;
+  }
   std::string why;
   if (auto region = apply_delta(*base_, base_cells_, delta, why)) {
     if (accept(*region)) last_accepted_ = {region->header().seq(), region->crc32()};

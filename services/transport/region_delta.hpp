@@ -37,6 +37,7 @@
 /// publishes: mission::published_polygons); the encoder rebuilds every delta itself and writes a
 /// keyframe instead whenever the rebuild would differ, so any polygon still reaches receivers.
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -170,9 +171,17 @@ class RegionAssembler {
   void add(const msg::SafeRegionDelta& delta, const AcceptRegion& accept,
            std::vector<std::string>& rejected);
 
+  /// The receiver holds an accepted certificate of seq `seq` from elsewhere (another scout of a
+  /// fleet, whose certificates are the same): from now on a delta up to that seq is neither
+  /// rebuilt nor handed to `accept` (it could not replace what the receiver holds), only counted
+  /// (superseded()). Keyframes are still handed on, so the base and its protection against
+  /// forged keyframes are unchanged. Lowering it is ignored. O(1).
+  void hold(std::uint64_t seq) { held_ = std::max(held_, seq); }
+
   /// The seq of the keyframe held as the base.
   std::optional<std::uint64_t> base_seq() const;
   std::uint64_t stale() const { return stale_; }
+  std::uint64_t superseded() const { return superseded_; }
   static constexpr std::size_t kMaxWaiting = 8;
 
  private:
@@ -186,6 +195,7 @@ class RegionAssembler {
   RegionCells base_cells_;
   std::map<std::uint64_t, msg::SafeRegionDelta> waiting_;  ///< by header.seq
   std::uint64_t stale_ = 0;
+  std::uint64_t held_ = 0, superseded_ = 0;
   std::optional<std::pair<std::uint64_t, std::uint32_t>> last_accepted_;  ///< (seq, crc32)
 };
 

@@ -238,6 +238,55 @@ TEST(RegionDelta, ADeltaAgainstAnOlderKeyframeIsStaleNotRefused) {
   EXPECT_EQ(a.stale(), 1u);
 }
 
+// A fleet receiver that holds seq n from one scout skips the other scouts' deltas up to n
+// (RegionAssembler::hold), and the next delta after them is rebuilt bit for bit and accepted
+// by that feed's own acceptor, which last saw a certificate several updates older.
+TEST(RegionDelta, DeltasUpToTheHeldSeqAreSkippedAndTheNextIsRebuiltAndAccepted) {
+  const Stream s = write(4, true, 30);
+  ASSERT_FALSE(s.deltas[0].has_value());  // the first update is a keyframe
+  const core::GridParams grid = GrowingCertificate(4, true).grid();
+  RegionAssembler a(&grid);
+  mission::CertificateAcceptor acceptor(acceptance(grid));
+  std::vector<msg::SafeRegion> out;
+  std::vector<std::string> rejected;
+  auto offer = [&](const msg::SafeRegion& m) {
+    out.push_back(m);
+    std::string why;
+    auto claim = decode_safe_region(m, &grid, why);
+    EXPECT_TRUE(claim) << why;
+    return claim && static_cast<bool>(acceptor.offer(std::move(*claim), 0.0));
+  };
+  a.add(s.regions[0], offer, rejected);
+  ASSERT_EQ(out.size(), 1u);
+  // Updates 2..6 arrived from another scout first: held, so this feed's deltas are skipped.
+  a.hold(s.regions[5].header().seq());
+  a.hold(2);  // lowering is ignored
+  std::size_t next = 1, skipped = 0;
+  for (; next <= 5; ++next) {
+    if (!s.deltas[next]) continue;  // a keyframe would still be handed on
+    a.add(*s.deltas[next], offer, rejected);
+    ++skipped;
+  }
+  EXPECT_EQ(out.size(), 1u);
+  EXPECT_GT(skipped, 0u);
+  EXPECT_EQ(a.superseded(), skipped);
+  ASSERT_TRUE(s.deltas[6].has_value());
+  a.add(*s.deltas[6], offer, rejected);
+  EXPECT_TRUE(rejected.empty());
+  ASSERT_EQ(out.size(), 2u);
+  expect_same(out[1], s.regions[6]);
+  EXPECT_EQ(acceptor.accepted(), 2u);  // seq 1, then seq 7 against it
+  // The control: without the hold the same deltas are rebuilt and handed on.
+  RegionAssembler b(&grid);
+  std::vector<msg::SafeRegion> all;
+  b.add(s.regions[0], keep(all), rejected);
+  for (std::size_t i = 1; i <= 6; ++i) {
+    if (s.deltas[i]) b.add(*s.deltas[i], keep(all), rejected);
+  }
+  EXPECT_EQ(all.size(), 1 + skipped + 1);
+  EXPECT_EQ(b.superseded(), 0u);
+}
+
 TEST(RegionDelta, TheSizeBoundMakesKeyframes) {
   const Stream s = write(2, false, 30, {true, 700});
   int keyframes = 0;
