@@ -3,7 +3,7 @@
   SAEGT Fast DDS 2.9 profiles: loopback only (the default, and what every test uses).
   - UDPv4 pinned to 127.0.0.1 by the interface whitelist, plus shared memory; builtin transports
     off, so Fast DDS opens no socket on any other interface and sends no multicast.
-  - Unicast discovery through 127.0.0.1; participant lease 20 s, announced every 100 ms (fast discovery, also under loss). Loss of a process is noticed by the writers' 1 s
+  - Unicast discovery through 127.0.0.1; participant lease 20 s, announced every 500 ms (a new participant is announced to at once, and its first five announcements come 50 ms apart; every 100 ms, announcements were about 40 % of all datagrams of a 13-participant fleet, docs/limits.md). Loss of a process is noticed by the writers' 1 s
     liveliness lease, not by this lease; a long lease keeps a briefly frozen or cut-off
     participant matched on both sides. Fast DDS 2.9.1 does not recover when only one side has
     dropped the other (a process frozen for about one lease: its peers drop it, it keeps them);
@@ -37,7 +37,7 @@
         <builtin>
           <discovery_config>
             <leaseDuration><sec>20</sec></leaseDuration>
-            <leaseAnnouncement><sec>0</sec><nanosec>100000000</nanosec></leaseAnnouncement>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
             <initialAnnouncements>
               <count>5</count>
               <period><sec>0</sec><nanosec>50000000</nanosec></period>
