@@ -21,6 +21,12 @@
 //                           secure_ratio (secure rate / insecure rate), startup_s_dds/_secure
 //                           (until the first tick: discovery, handshakes), command_s_dds/_secure
 //                           (the whole `saegt launch`).
+//   LockstepFleet            issue 17's fleet rate: tests/data/bench/fleet_8x4_lockstep.yaml (8
+//                           scouts, 4 rovers, 1500 ticks; 13 processes) over DDS in lockstep,
+//                           secure and insecure alternating: medians of ticks_per_s_secure and
+//                           ticks_per_s_dds, and from metrics' lockstep_profile (secure) the
+//                           median tick_ms, time_step_tick_ms and time_step_share (the time-step
+//                           ticks' part of the lockstep wall time). Fails when a run is unsafe.
 //   LateJoinerHandshake/secure:<0|1>  a new process (`--joiner`, the ground station's identity
 //                           when secure) joins a domain where a certificate writer runs: time
 //                           from creating its participant to taking the current certificate
@@ -310,6 +316,49 @@ void LockstepMission(benchmark::State& state) {
   state.counters["startup_s_secure"] = quantile(startup_secure, 0.5);
 }
 BENCHMARK(LockstepMission)->Iterations(7)->Unit(benchmark::kSecond)->UseRealTime();
+
+// Per iteration: the 8 + 4 fleet over DDS secure and insecure, the order flipping every iteration.
+void LockstepFleet(benchmark::State& state) {
+  const std::string scenario =
+      std::string(SAEGT_SOURCE_DIR) + "/tests/data/bench/fleet_8x4_lockstep.yaml";
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("saegt_bench_fleet_" + std::to_string(::getpid())))
+          .string();
+  std::vector<double> plain, secure, tick_ms, step_tick_ms, step_share;
+  int iteration = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < 2; ++k) {
+      const bool is_secure = (k == 0) == (iteration % 2 == 0);
+      std::vector<std::string> launch = {"launch", "--scenario", scenario,
+                                         "--out",  dir + "/dds", "--quiet"};
+      if (!is_secure) launch.push_back("--insecure");
+      if (run_saegt(launch) != 0) {
+        state.SkipWithError("saegt launch failed or was unsafe (see its metrics.json)");
+        return;
+      }
+      std::ifstream f(dir + "/dds/metrics.json");
+      const auto m = nlohmann::json::parse(f);
+      const double wall = m.at("lockstep_wall_s").get<double>();
+      const double rate = (m.at("ticks").get<double>() - 1.0) / wall;
+      (is_secure ? secure : plain).push_back(rate);
+      if (is_secure) {
+        const auto& p = m.at("lockstep_profile");
+        tick_ms.push_back(p.at("tick_ms_median").get<double>());
+        step_tick_ms.push_back(p.at("time_step_tick_ms_median").get<double>());
+        step_share.push_back(p.at("time_step_wall_s").get<double>() / wall);
+      }
+    }
+    ++iteration;
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  state.counters["ticks_per_s_secure"] = quantile(secure, 0.5);
+  state.counters["ticks_per_s_dds"] = quantile(plain, 0.5);
+  state.counters["tick_ms"] = quantile(tick_ms, 0.5);
+  state.counters["time_step_tick_ms"] = quantile(step_tick_ms, 0.5);
+  state.counters["time_step_share"] = quantile(step_share, 0.5);
+}
+BENCHMARK(LockstepFleet)->Iterations(3)->Unit(benchmark::kSecond)->UseRealTime();
 
 // The child of LateJoinerHandshake: joins as the ground station, prints the milliseconds from
 // creating its participant to taking the current certificate (or -1 after 10 s).

@@ -110,6 +110,30 @@ TEST(FleetScenarios, FleetSurveyIsSafeCertifiedAndSharesOneCertificate) {
   }
 }
 
+// The lockstep rate bench's fleet (bench_dds LockstepFleet: 8 scouts, 4 rovers, 1500 ticks) in
+// process: every agent safe and certified, no contact, one certificate, no subgoal chased twice.
+TEST(FleetScenarios, TheEightByFourBenchFleetIsSafeAndSharesOneCertificate) {
+  const scenario::Scenario s = scenario::load_scenario(std::string(SAEGT_SOURCE_DIR) +
+                                                       "/tests/data/bench/fleet_8x4_lockstep.yaml");
+  ASSERT_EQ(s.scout_count(), 8u);
+  ASSERT_EQ(s.rover_count(), 4u);
+  const FleetRun r = run_fleet(s);
+  const json& m = r.result.metrics;
+  EXPECT_TRUE(r.result.passed) << r.result.failed_because;
+  EXPECT_EQ(m["contacts"], 0);
+  EXPECT_EQ(m["false_safe_cells"], 0);
+  for (const char* group : {"scouts", "rovers"}) {
+    for (const json& a : m[group]) {
+      EXPECT_EQ(a["unsafe_steps"], 0) << a["id"];
+      EXPECT_EQ(a["uncertified_steps"], 0) << a["id"];
+    }
+  }
+  EXPECT_EQ(r.ticks, 1500);
+  EXPECT_EQ(r.ticks_with_different_seqs, 0);
+  EXPECT_EQ(r.ticks_with_different_certificates, 0);
+  EXPECT_EQ(r.clash_ticks, 0);
+}
+
 // Negative control: each scout with its own readings only and blind to the others' claims. The
 // same checks now fail: the certificates drift apart and subgoals are chased together.
 TEST(FleetScenarios, UnsharedFleetNegativeControlIsCaught) {
