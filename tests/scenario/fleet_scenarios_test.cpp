@@ -83,6 +83,23 @@ FleetRun run_fleet(const scenario::Scenario& s, harness::HarnessOptions ho = {})
   return out;
 }
 
+// The run passed its criteria with every scout and rover safe and certified, no contact and no
+// false-safe cell.
+void expect_every_agent_safe(const FleetRun& r, const scenario::Scenario& s) {
+  const json& m = r.result.metrics;
+  EXPECT_TRUE(r.result.passed) << r.result.failed_because;
+  EXPECT_EQ(m["contacts"], 0);
+  EXPECT_EQ(m["false_safe_cells"], 0);
+  ASSERT_EQ(m["scouts"].size(), s.scout_count());
+  ASSERT_EQ(m["rovers"].size(), s.rover_count());
+  for (const char* group : {"scouts", "rovers"}) {
+    for (const json& a : m[group]) {
+      EXPECT_EQ(a["unsafe_steps"], 0) << a["id"];
+      EXPECT_EQ(a["uncertified_steps"], 0) << a["id"];
+    }
+  }
+}
+
 TEST(FleetScenarios, FleetSurveyIsSafeCertifiedAndSharesOneCertificate) {
   for (std::uint64_t seed : {11, 1, 2, 3}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -91,19 +108,9 @@ TEST(FleetScenarios, FleetSurveyIsSafeCertifiedAndSharesOneCertificate) {
     ASSERT_GE(s.rover_count(), 2u);
     const FleetRun r = run_fleet(s);
     const json& m = r.result.metrics;
-    EXPECT_TRUE(r.result.passed) << r.result.failed_because;
-    EXPECT_EQ(m["contacts"], 0);
-    EXPECT_EQ(m["false_safe_cells"], 0);
-    for (const json& a : m["scouts"]) {
-      EXPECT_EQ(a["unsafe_steps"], 0) << a["id"];
-      EXPECT_EQ(a["uncertified_steps"], 0) << a["id"];
-      EXPECT_TRUE(a["reached_goal"].get<bool>()) << a["id"];
-    }
-    ASSERT_EQ(m["rovers"].size(), s.rover_count());
-    for (const json& a : m["rovers"]) {
-      EXPECT_EQ(a["unsafe_steps"], 0) << a["id"];
-      EXPECT_EQ(a["uncertified_steps"], 0) << a["id"];
-      EXPECT_TRUE(a["reached_goal"].get<bool>()) << a["id"];
+    expect_every_agent_safe(r, s);
+    for (const char* group : {"scouts", "rovers"}) {
+      for (const json& a : m[group]) EXPECT_TRUE(a["reached_goal"].get<bool>()) << a["id"];
     }
     EXPECT_GT(r.ticks, 100);
     EXPECT_EQ(r.ticks_with_different_seqs, 0);
@@ -113,23 +120,15 @@ TEST(FleetScenarios, FleetSurveyIsSafeCertifiedAndSharesOneCertificate) {
 }
 
 // The lockstep rate bench's fleet (bench_dds LockstepFleet: 8 scouts, 4 rovers, 1500 ticks) in
-// process: every agent safe and certified, no contact, one certificate, no subgoal chased twice.
+// process: every agent safe and certified, no contact, one certificate, and subgoal clashes only
+// while the first choices settle.
 TEST(FleetScenarios, TheEightByFourBenchFleetIsSafeAndSharesOneCertificate) {
   const scenario::Scenario s = scenario::load_scenario(std::string(SAEGT_SOURCE_DIR) +
                                                        "/tests/data/bench/fleet_8x4_lockstep.yaml");
   ASSERT_EQ(s.scout_count(), 8u);
   ASSERT_EQ(s.rover_count(), 4u);
   const FleetRun r = run_fleet(s);
-  const json& m = r.result.metrics;
-  EXPECT_TRUE(r.result.passed) << r.result.failed_because;
-  EXPECT_EQ(m["contacts"], 0);
-  EXPECT_EQ(m["false_safe_cells"], 0);
-  for (const char* group : {"scouts", "rovers"}) {
-    for (const json& a : m[group]) {
-      EXPECT_EQ(a["unsafe_steps"], 0) << a["id"];
-      EXPECT_EQ(a["uncertified_steps"], 0) << a["id"];
-    }
-  }
+  expect_every_agent_safe(r, s);
   EXPECT_EQ(r.ticks, 1500);
   EXPECT_EQ(r.ticks_with_different_seqs, 0);
   EXPECT_EQ(r.ticks_with_different_certificates, 0);
