@@ -21,9 +21,13 @@ struct ShmReclaim {
   int in_use = 0;   ///< segments and ports a live process holds
 };
 
-/// Removes the segments and ports in `dir` whose lock file no process holds: the same rule as
-/// `fastdds shm clean`. A lock file younger than `min_age` is left alone (its creator may not have
-/// locked it yet). Never throws: a file that cannot be examined is skipped.
+/// Removes the segments and ports in `dir` whose lock file no process holds: the rule of
+/// `fastdds shm clean`, made safe beside running Fast DDS processes. Left alone: a lock file or a
+/// segment file younger than `min_age` (its creator may not have locked it yet, or it was
+/// created again since), and a port whose creation mutex (`sem.<port>_mutex`, which Fast DDS
+/// 2.9.1 holds while it opens or creates a port) is taken. The lock file, and for a port the
+/// mutex, are held while the files go, so no Fast DDS process can take them up meanwhile. Never
+/// throws: a file that cannot be examined is skipped.
 /// Linear in the number of files in `dir`.
 ShmReclaim reclaim_shared_memory(std::chrono::milliseconds min_age = std::chrono::milliseconds(500),
                                  const std::string& dir = "/dev/shm");
