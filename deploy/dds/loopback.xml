@@ -3,11 +3,13 @@
   SAEGT Fast DDS 2.9 profiles: loopback only (the default, and what every test uses).
   - UDPv4 pinned to 127.0.0.1 by the interface whitelist, plus shared memory; builtin transports
     off, so Fast DDS opens no socket on any other interface and sends no multicast.
-  - Discovery (metatraffic) over UDP 127.0.0.1; user data over shared memory: no default unicast
-    locator list, so each transport announces its own (the SHM port and 127.0.0.1), and Fast DDS
-    sends to a participant of the same host through shared memory. (Until 2026-12-24 a
-    defaultUnicastLocatorList of 127.0.0.1 sent all user data over UDP: the 8 + 4 fleet's
-    lockstep ran 185-227 ticks/s insecure that way, 296 through shared memory; docs/limits.md.)
+  - Samples go over UDP too: the defaultUnicastLocatorList below is the only locator announced
+    for them. Without it they would go through shared memory (the 8 + 4 fleet's lockstep: about
+    296 ticks/s insecure against 185-227), but the fault tests did not hold up that way (measured
+    2026-12-24): a scout stopped with SIGSTOP loses what was sent to it meanwhile, so on SIGCONT
+    its simulator lease had lapsed and it stopped (4 of 4 runs); and under ctest -j2 a restarted
+    rover's events and a secure Foxglove session each failed once, causes not found
+    (docs/limits.md, "Lockstep cost").
   - Unicast discovery through 127.0.0.1; participant lease 20 s, announced every 500 ms (a new participant is announced to at once, and its first five announcements come 50 ms apart; every 100 ms, announcements were about 40 % of all datagrams of a 13-participant fleet, docs/limits.md). Loss of a process is noticed by the writers' 1 s
     liveliness lease, not by this lease; a long lease keeps a briefly frozen or cut-off
     participant matched on both sides. Fast DDS 2.9.1 does not recover when only one side has
@@ -55,6 +57,9 @@
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </initialPeersList>
         </builtin>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </defaultUnicastLocatorList>
       </rtps>
     </participant>
 

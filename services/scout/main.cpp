@@ -80,17 +80,9 @@ class ScoutNode : transport::Node {
       // The simulator's writers (status, state, measurements), once alive, lost liveliness
       // (lease 1 s) before it reported the end: its process is gone or frozen. All three,
       // because Fast DDS may never count one of them alive (transport::any_writer_alive).
-      // A loss seen just after this scout was itself stopped waits one lease for the simulator
-      // to show itself (mission::StallGrace).
-      const double now_s = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
-      stall_.pass(now_s);
-      if (sim_.observe(transport::any_writer_alive(sim_status_in_, state_in_, meas_in_)) ==
-          mission::LivelinessWatch::Change::kLost) {
-        sim_loss_pending_ = true;
-      }
-      if (sim_.alive()) sim_loss_pending_ = false;
-      const bool sim_lost = sim_loss_pending_ && !stall_.in_grace(now_s);
-      if (sim_lost) sim_loss_pending_ = false;
+      const bool sim_lost =
+          sim_.observe(transport::any_writer_alive(sim_status_in_, state_in_, meas_in_)) ==
+          mission::LivelinessWatch::Change::kLost;
       if (finished) {
         // Stay (the rover may still drive on the final certificate, and needs this process
         // alive) until the sim reports the end or disappears.
@@ -293,10 +285,6 @@ class ScoutNode : transport::Node {
   std::vector<core::AgentDisc> others_;
   bool first_map_ = true, sim_done_ = false;
   mission::LivelinessWatch sim_;
-  // Longer than any turn of the loop (a wait is at most 50 ms) is a stall; the grace is the
-  // simulator writers' lease (1 s) and half a second more.
-  mission::StallGrace stall_{0.5, 1.5};
-  bool sim_loss_pending_ = false;
 };
 
 }  // namespace

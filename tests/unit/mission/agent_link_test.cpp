@@ -85,29 +85,5 @@ TEST(LivelinessWatch, ReportsEdgesAndABackOnlyAfterSeen) {
   EXPECT_TRUE(w.seen());
 }
 
-// Turns 50 ms apart are no stall; a gap of 5 s (SIGSTOP) opens a grace of 1.5 s from the turn
-// that ends it; a later gap opens a new one. The first turn is no stall whenever it comes.
-TEST(StallGrace, AGapLongerThanTheStallOpensAGracePeriod) {
-  StallGrace g(0.5, 1.5);
-  g.pass(100.0);
-  EXPECT_FALSE(g.in_grace(100.0));
-  for (double t = 100.05; t < 102.0; t += 0.05) {
-    g.pass(t);
-    EXPECT_FALSE(g.in_grace(t)) << t;
-  }
-  g.pass(107.0);  // stopped for 5 s
-  EXPECT_TRUE(g.in_grace(107.0));
-  for (int k = 1; k <= 30; ++k) {
-    const double t = 107.0 + 0.05 * k;
-    g.pass(t);
-    EXPECT_EQ(g.in_grace(t), k < 30) << t;  // until 108.5
-  }
-  g.pass(109.1);  // a gap of 0.6 s
-  EXPECT_TRUE(g.in_grace(109.1));
-  g.pass(109.55);  // 0.45 s: no stall, the grace runs on from 109.1
-  EXPECT_TRUE(g.in_grace(110.5));
-  EXPECT_FALSE(g.in_grace(110.6));
-}
-
 }  // namespace
 }  // namespace saegt::mission

@@ -73,33 +73,4 @@ class LivelinessWatch {
   bool alive_ = false, seen_ = false;
 };
 
-/// Whether this process was itself stopped (SIGSTOP, a stalled host) just now. A process stopped
-/// for longer than a liveliness lease sees every peer's lease lapse the moment it resumes, before
-/// any fresh sample can arrive (Fast DDS's shared-memory transport drops what was queued for a
-/// stopped reader, where a UDP socket kept it): such a loss says nothing about the peer. A loop
-/// calls pass() on every turn; a gap of more than `stall_s` between two turns opens a grace
-/// period of `grace_s` in which a peer's loss is not yet concluded. Clock-injected, O(1).
-class StallGrace {
- public:
-  /// @param stall_s the longest gap between two turns that is not a stall, > 0.
-  /// @param grace_s how long after a stall a loss waits to be confirmed, >= 0.
-  StallGrace(double stall_s, double grace_s) : stall_s_(stall_s), grace_s_(grace_s) {}
-  /// One turn of the caller's loop at `now_s`.
-  void pass(double now_s) {
-    if (seen_ && now_s - last_s_ > stall_s_) {
-      stalled_ = true;
-      resumed_s_ = now_s;
-    }
-    seen_ = true;
-    last_s_ = now_s;
-  }
-  /// Within the grace period after a stall.
-  bool in_grace(double now_s) const { return stalled_ && now_s - resumed_s_ < grace_s_; }
-
- private:
-  double stall_s_, grace_s_;
-  bool seen_ = false, stalled_ = false;
-  double last_s_ = 0.0, resumed_s_ = 0.0;
-};
-
 }  // namespace saegt::mission
