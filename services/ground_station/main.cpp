@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "fatal_signal.hpp"
 #include "log_option.hpp"
 #include "parse.hpp"
 #include "saegt/core/grid.hpp"
@@ -121,6 +122,7 @@ int main(int argc, char** argv) {
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-gs")) return *code;
 
   transport::install_stop_handlers();
+  transport::install_fatal_signal_report("saegt-gs");
   if (*inf) {
     return service_cli::guarded("saegt-gs", [&] {
       log_option.start("saegt-gs");

@@ -19,6 +19,7 @@
 
 #include "codec.hpp"
 #include "exit_codes.hpp"
+#include "fatal_signal.hpp"
 #include "intake.hpp"
 #include "log_option.hpp"
 #include "parse.hpp"
@@ -373,6 +374,7 @@ int main(int argc, char** argv) {
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-rover")) return *code;
   o.exit_with_sim = !stay;
   transport::install_stop_handlers();
+  transport::install_fatal_signal_report("saegt-rover");
   return service_cli::guarded("saegt-rover", [&] {
     log_option.start("saegt-rover");
     const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);

@@ -13,6 +13,7 @@
 
 #include "codec.hpp"
 #include "exit_codes.hpp"
+#include "fatal_signal.hpp"
 #include "intake.hpp"
 #include "log_option.hpp"
 #include "parse.hpp"
@@ -322,6 +323,7 @@ int main(int argc, char** argv) {
   log_option.add_to(app);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-scout")) return *code;
   transport::install_stop_handlers();
+  transport::install_fatal_signal_report("saegt-scout");
   return service_cli::guarded("saegt-scout", [&] {
     log_option.start("saegt-scout");
     const scenario::Scenario s = scenario::load_scenario(scenario_file, seed);

@@ -19,6 +19,7 @@
 
 #include "dds_agents.hpp"
 #include "exit_codes.hpp"
+#include "fatal_signal.hpp"
 #include "harness.hpp"
 #include "log_option.hpp"
 #include "notify.hpp"
@@ -250,6 +251,7 @@ int main(int argc, char** argv) {
   log_option.add_to(app);
   if (const auto code = service_cli::parse(app, argc, argv, "saegt-sim")) return *code;
   transport::install_stop_handlers();
+  transport::install_fatal_signal_report("saegt-sim");
   return service_cli::guarded("saegt-sim", [&] {
     log_option.start("saegt-sim");
     const scenario::Scenario s = scenario::load_scenario(o.scenario_file, o.seed);

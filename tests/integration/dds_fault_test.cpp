@@ -66,18 +66,17 @@ TEST(Dds, RoverNoticesAKilledScoutWithinTheLivelinessLease) {
 
 // The rover's loop is guarded like the scout's: an internal error (injected at a tick) gives an
 // event, an ERROR status and a final zero command, and the process exits 3; the simulator goes on
-// without it and the rover never moved unsafely.
+// without it and the rover never moved unsafely. Paced (tick 300 comes 3 s after the start): at
+// full speed the rover reached it 0.3 s after starting, and under ctest -j2 once exited before
+// this observer had matched its event writer.
 TEST(Dds, RoverStopsSafelyOnAnInternalError) {
   const std::string dir = work_dir("rover_fault");
   transport::Participant p(transport::ParticipantOptions::named("observer"));
   transport::Reader<msg::MissionEvent> events(p, topics::events("rover"), Role::kEvent);
   transport::Reader<msg::MissionStatus> status(p, topics::status("rover"), Role::kStream);
   transport::Reader<msg::VelocityCommand> cmds(p, topics::cmd_vel("rover"), Role::kStream);
-  MissionSetup setup;
-  setup.scenario = kEscort;
-  setup.dir = dir;
+  MissionSetup setup = paced_escort(dir);  // (its simulator writes dir/out)
   setup.rover_args = {"--fault-at-tick", "300"};
-  setup.sim_args = {"--out", dir + "/out"};
   MissionProcesses mission(setup);
   Process &rover = mission.rover(), &sim = mission.sim();
   const auto e = wait_sample(
@@ -144,7 +143,8 @@ nlohmann::json kill_and_restart_scout(const std::string& name,
                   status, [](const msg::MissionStatus& st) { return st.state() != msg::MODE_HOLD; },
                   milliseconds(10000))
                   .has_value())
-      << rover.log();
+      << rover.log() << "restarted scout:\n"
+      << mission.scout().log();
   EXPECT_EQ(sim.wait(milliseconds(120000)).value_or(-1), 0) << sim.log();
   return mission.metrics();
 }
