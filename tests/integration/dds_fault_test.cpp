@@ -143,7 +143,11 @@ nlohmann::json kill_and_restart_scout(const std::string& name,
                   status, [](const msg::MissionStatus& st) { return st.state() != msg::MODE_HOLD; },
                   milliseconds(10000))
                   .has_value())
-      << rover.log() << "restarted scout:\n"
+      << rover.log() << "restarted scout ("
+      << (mission.scout().running()
+              ? std::string("running")
+              : "exited " + std::to_string(mission.scout().wait(milliseconds(0)).value_or(-1)))
+      << "):\n"
       << mission.scout().log();
   EXPECT_EQ(sim.wait(milliseconds(120000)).value_or(-1), 0) << sim.log();
   return mission.metrics();
